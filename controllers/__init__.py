@@ -1,0 +1,39 @@
+"""Controllers for the HUAUV: pure Python/numpy, they know nothing of MuJoCo.
+
+``make("pid" | "backstepping" | "robust", params=None)`` builds one.
+"""
+
+from __future__ import annotations
+
+from controllers.allocation import Allocator
+from controllers.backstepping import Backstepping, RobustBackstepping
+from controllers.base import Controller, ControllerError, Reference, State, Wrench
+from controllers.pid import PID
+from huauv_mj.params import VehicleParams
+
+__all__ = [
+    "CONTROLLERS",
+    "Allocator",
+    "Backstepping",
+    "Controller",
+    "ControllerError",
+    "PID",
+    "Reference",
+    "RobustBackstepping",
+    "State",
+    "Wrench",
+    "make",
+]
+
+CONTROLLERS = {"pid": PID, "backstepping": Backstepping, "robust": RobustBackstepping}
+
+
+def make(name: str, params: VehicleParams | None = None) -> Controller:
+    """A controller by name, with its documented default gains and nominal model."""
+    try:
+        cls = CONTROLLERS[name]
+    except KeyError:
+        raise ControllerError(
+            f"unknown controller {name!r}; valid names: {', '.join(CONTROLLERS)}"
+        ) from None
+    return cls(params)

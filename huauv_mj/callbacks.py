@@ -1,0 +1,145 @@
+"""Per-model dispatch for MuJoCo's process-global callbacks.
+
+MuJoCo has one ``mjcb_passive`` and one ``mjcb_control`` for the whole process. This module
+installs a dispatcher in each slot that looks the calling model up by identity and runs only
+the handlers registered for it. Any other model (a second simulation, a dm_control cartpole)
+gets nothing from us; if a foreign callback was installed before ours, those models are
+passed on to it unchanged.
+
+Registration is a context manager and nests: the dispatcher goes in with the first handler
+and the previous callback comes back with the last one. An exception inside a handler comes
+out of ``mj_step`` as :class:`CallbackError`, naming the handler, the model and the time.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import mujoco
+
+__all__ = ["CallbackError", "Phase", "registered", "handlers_for", "is_installed"]
+
+Handler = Callable[[Any, Any], None]
+
+
+class CallbackError(RuntimeError):
+    """A registered handler raised inside a MuJoCo callback."""
+
+
+class Phase:
+    """The two callback slots we dispatch."""
+
+    PASSIVE = "passive"
+    CONTROL = "control"
+
+
+_SLOTS = {
+    Phase.PASSIVE: (mujoco.get_mjcb_passive, mujoco.set_mjcb_passive),
+    Phase.CONTROL: (mujoco.get_mjcb_control, mujoco.set_mjcb_control),
+}
+
+
+class _Dispatcher:
+    """Owns one callback slot while at least one handler is registered."""
+
+    def __init__(self, phase: str) -> None:
+        self.phase = phase
+        self._get, self._set = _SLOTS[phase]
+        # model address -> list of (order, token, label, handler), kept sorted by order
+        self._table: dict[int, list[tuple[int, int, str, Handler]]] = {}
+        self._fast: dict[int, tuple[tuple[str, Handler], ...]] = {}
+        self._models: dict[int, Any] = {}  # keeps registered models alive (stable address)
+        self._previous: Handler | None = None
+        self._installed = False
+
+    def __call__(self, m: Any, d: Any) -> None:
+        entries = self._fast.get(m._address)
+        if entries is None:
+            if self._previous is not None:
+                self._previous(m, d)
+            return
+        for label, handler in entries:
+            try:
+                handler(m, d)
+            except CallbackError:
+                raise
+            except Exception as exc:  # re-raised with context, never swallowed
+                raise CallbackError(
+                    f"{self.phase} callback {label!r} failed for model at time "
+                    f"{d.time:.6f} s: {type(exc).__name__}: {exc}"
+                ) from exc
+
+    def add(self, model: Any, order: int, token: int, label: str, handler: Handler) -> None:
+        if not self._installed:
+            current = self._get()
+            self._previous = None if current is self else current
+            self._set(self)
+            self._installed = True
+        key = model._address
+        self._models[key] = model
+        entries = self._table.setdefault(key, [])
+        entries.append((order, token, label, handler))
+        entries.sort(key=lambda e: (e[0], e[1]))
+        self._refresh(key)
+
+    def remove(self, model: Any, token: int) -> None:
+        key = model._address
+        entries = [e for e in self._table.get(key, []) if e[1] != token]
+        if entries:
+            self._table[key] = entries
+        else:
+            self._table.pop(key, None)
+            self._models.pop(key, None)
+        self._refresh(key)
+        if not self._table and self._installed:
+            if self._get() is self:
+                self._set(self._previous)
+            self._previous = None
+            self._installed = False
+
+    def _refresh(self, key: int) -> None:
+        if key in self._table:
+            self._fast[key] = tuple((e[2], e[3]) for e in self._table[key])
+        else:
+            self._fast.pop(key, None)
+
+    def labels(self, model: Any) -> list[str]:
+        return [e[2] for e in self._table.get(model._address, [])]
+
+
+_DISPATCHERS = {phase: _Dispatcher(phase) for phase in _SLOTS}
+_TOKENS = itertools.count(1)
+
+
+@contextlib.contextmanager
+def registered(
+    model: Any, phase: str, handler: Handler, *, label: str, order: int = 0
+) -> Iterator[None]:
+    """Register ``handler(m, d)`` for ``model`` in ``phase`` for the ``with`` block.
+
+    Handlers of one model and phase run in ascending ``order``.
+    """
+    if phase not in _DISPATCHERS:
+        raise ValueError(f"unknown callback phase {phase!r}; known: {sorted(_DISPATCHERS)}")
+    if not isinstance(model, mujoco.MjModel):
+        raise TypeError(f"model must be a mujoco.MjModel, got {type(model).__name__}")
+    dispatcher = _DISPATCHERS[phase]
+    token = next(_TOKENS)
+    dispatcher.add(model, order, token, label, handler)
+    try:
+        yield
+    finally:
+        dispatcher.remove(model, token)
+
+
+def handlers_for(model: Any, phase: str) -> list[str]:
+    """Labels of the handlers registered for ``model`` in ``phase``, in run order."""
+    return _DISPATCHERS[phase].labels(model)
+
+
+def is_installed(phase: str) -> bool:
+    """Whether our dispatcher currently owns the ``phase`` slot."""
+    return _DISPATCHERS[phase]._installed

@@ -1,0 +1,111 @@
+"""The fixed-rate control loop, run inside MuJoCo's ``mjcb_control`` for one model.
+
+Every ``1 / rate`` seconds of simulated time the loop reads the (optionally noisy) state,
+asks the controller for a wrench, allocates it to the eight rotors and writes ``ctrl``. Between
+updates ``ctrl`` is left as it is: a zero-order hold. The update instants are whole numbers of
+physics steps, so the rate must divide the timestep exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from controllers import Allocator, Controller, ControllerError, Reference, Wrench
+from controllers.nominal import NominalModel
+from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_JOINT
+from huauv_mj.sensing import SensorNoise, read_state
+
+__all__ = ["ControlLoop", "steps_per_period"]
+
+ReferenceFn = Callable[[float], Reference]
+
+
+def steps_per_period(rate: float, timestep: float) -> int:
+    """Physics steps per control period; raises unless ``rate`` divides the timestep."""
+    if (
+        isinstance(rate, bool)
+        or not isinstance(rate, int | float)
+        or not math.isfinite(rate)
+        or rate <= 0
+    ):
+        raise ControllerError(f"control rate must be a positive number of Hz, got {rate!r}")
+    ratio = 1.0 / (rate * timestep)
+    n = round(ratio)
+    if n < 1 or abs(ratio - n) > 1e-9 * max(1.0, ratio):
+        raise ControllerError(
+            f"control rate {rate} Hz is not a whole number of {timestep} s physics steps "
+            f"(1/(rate*dt) = {ratio:.6g})"
+        )
+    return n
+
+
+class ControlLoop:
+    """A controller, an allocator and a reference, clocked by the physics."""
+
+    def __init__(
+        self,
+        model: Any,
+        controller: Controller,
+        reference: ReferenceFn,
+        rate: float = 100.0,
+        noise: SensorNoise | None = None,
+        seed: int | None = None,
+        allocator: Allocator | None = None,
+    ) -> None:
+        self.controller = controller
+        self.reference = reference
+        self.rate = float(rate)
+        self.timestep = float(model.opt.timestep)
+        self.steps = steps_per_period(rate, self.timestep)
+        self.noise = noise
+        self.rng = np.random.default_rng(seed)
+        nominal = getattr(controller, "model", None)
+        self.nominal = nominal if isinstance(nominal, NominalModel) else NominalModel()
+        self.allocator = allocator or Allocator(self.nominal.params)
+        joint = model.joint(VEHICLE_JOINT)
+        self._qadr = int(joint.qposadr[0])
+        self._vadr = int(joint.dofadr[0])
+        self._ctrl_ids = np.array([model.actuator(n).id for n in ROTOR_ACTUATORS])
+        self.calls = 0
+        self._next_step = 0
+        self._last_step = -1
+        self.last_wrench = Wrench(0.0, (0.0, 0.0, 0.0))
+        self.last_reference: Reference | None = None
+        self.last_command = np.zeros(8)
+        self.on_command: Callable[[Any, list[float], list[float]], None] | None = None
+
+    def reset(self) -> None:
+        self.controller.reset()
+        self.calls = 0
+        self._next_step = 0
+        self._last_step = -1
+
+    def control(self, m: Any, d: Any) -> None:
+        """The ``mjcb_control`` handler."""
+        k = round(d.time / self.timestep)
+        if k < self._last_step:  # time went backwards: the data was reset
+            self._next_step = k
+        self._last_step = k
+        if k < self._next_step:
+            return
+        self._next_step = k + self.steps
+        qa, va = self._qadr, self._vadr
+        state = read_state(
+            d.qpos[qa : qa + 7].tolist(), d.qvel[va : va + 6].tolist(), self.noise, self.rng
+        )
+        t = d.time
+        ref = self.reference(t)
+        wrench = self.controller.update(state, ref, t)
+        eff = self.nominal.layer_effectiveness(state.pos[2], state.euler)
+        command = self.allocator.allocate(wrench, state.pos[2], eff)
+        if self.on_command is not None:
+            self.on_command(d, d.ctrl[self._ctrl_ids].tolist(), command.tolist())
+        d.ctrl[self._ctrl_ids] = command
+        self.calls += 1
+        self.last_wrench = wrench
+        self.last_reference = ref
+        self.last_command = command

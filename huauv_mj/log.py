@@ -1,0 +1,81 @@
+"""The simulation log: named arrays, saved atomically as ``.npz``."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["LOG_KEYS", "Log", "atomic_write"]
+
+# key -> (columns or None for a vector, meaning); the README documents the same table.
+LOG_KEYS: dict[str, tuple[int | None, str]] = {
+    "t": (None, "time, s"),
+    "pos": (3, "world position of the CoM: z up, z = 0 the surface"),
+    "vel": (3, "world linear velocity of the CoM"),
+    "quat": (4, "orientation, w x y z"),
+    "euler": (3, "roll, pitch, yaw (alpha, beta, gamma)"),
+    "omega": (3, "body angular velocity eta"),
+    "rotor_thrust": (8, "effective thrust of each rotor in N, after medium effectiveness"),
+    "ctrl": (8, "commanded thrust of each rotor in N"),
+    "density": (None, "rho at the centre of mass"),
+    "disturbance": (6, "injected Lambda: m/s^2 on x, y, z and rad/s^2 on roll, pitch, yaw"),
+    "ref_pos": (3, "reference position, NaN where there is none"),
+    "ref_euler": (3, "reference attitude, NaN where there is none"),
+    "wrench": (4, "controller's desired thrust and moments, NaN in open loop"),
+}
+
+
+def atomic_write(path: str | Path, write) -> Path:  # noqa: ANN001 - write(file) callable
+    """Call ``write(fileobj)`` on a temporary file beside ``path``, then rename it into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+@dataclass
+class Log:
+    """Arrays sampled at the control rate (see :data:`LOG_KEYS`), plus metadata."""
+
+    arrays: dict[str, np.ndarray]
+    meta: dict[str, str] = field(default_factory=dict)
+
+    @classmethod
+    def empty(cls, n: int) -> Log:
+        arrays = {}
+        for key, (cols, _) in LOG_KEYS.items():
+            shape = (n,) if cols is None else (n, cols)
+            arrays[key] = np.full(shape, np.nan)
+        return cls(arrays)
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.arrays[key]
+
+    def __len__(self) -> int:
+        return len(self.arrays["t"])
+
+    def truncate(self, n: int) -> None:
+        self.arrays = {k: v[:n] for k, v in self.arrays.items()}
+
+    def save(self, path: str | Path) -> Path:
+        """Write an ``.npz`` atomically (temp file, then rename)."""
+        meta = {f"meta_{k}": np.array(v) for k, v in self.meta.items()}
+        return atomic_write(path, lambda f: np.savez_compressed(f, **self.arrays, **meta))
+
+    @classmethod
+    def load(cls, path: str | Path) -> Log:
+        with np.load(path) as data:
+            arrays = {k: data[k] for k in data.files if not k.startswith("meta_")}
+            meta = {k[5:]: str(data[k]) for k in data.files if k.startswith("meta_")}
+        return cls(arrays, meta)

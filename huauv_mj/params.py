@@ -1,0 +1,215 @@
+"""Vehicle and fluid parameters: the single home of Table 1 and READING.md's defaults.
+
+Everything physical about the vehicle lives in :class:`VehicleParams`. The MJCF in
+``models/huauv.xml`` carries the same numbers; ``tests/test_model.py`` checks that the two
+agree, so neither is a copy that can drift silently.
+
+This module imports only the standard library, so the controllers (which must not import
+MuJoCo) can use it for their nominal model.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field, fields
+
+__all__ = [
+    "ForceTerms",
+    "ParameterError",
+    "VehicleParams",
+    "density",
+    "medium_blend",
+]
+
+
+class ParameterError(ValueError):
+    """A parameter is out of its domain. The message names the field and the value."""
+
+
+@dataclass(frozen=True)
+class ForceTerms:
+    """Switches for the composable fluid force terms (all on by default)."""
+
+    buoyancy: bool = True
+    linear_drag: bool = True
+    angular_drag: bool = True
+    gyroscopic: bool = True
+    medium: bool = True  # per-rotor medium effectiveness
+    uncertainty: bool = True  # the matched disturbance Lambda(t)
+
+    def without(self, *names: str) -> ForceTerms:
+        """A copy with the named terms switched off."""
+        known = {f.name for f in fields(self)}
+        for name in names:
+            if name not in known:
+                raise ParameterError(f"unknown force term {name!r}; known: {sorted(known)}")
+        return dataclasses.replace(self, **{n: False for n in names})
+
+
+_POSITIVE = (
+    "mass",
+    "arm_length",
+    "volume",
+    "gravity",
+    "rho_air",
+    "rho_water",
+    "r_c",
+    "b_air",
+    "d_air",
+    "omega_max_air",
+    "b_water",
+    "d_water",
+    "omega_max_water",
+    "rotor_inertia_air",
+    "rotor_inertia_water",
+    "rotor_blend",
+    "timestep",
+)
+_POSITIVE_TRIPLES = ("inertia",)
+_NONNEGATIVE_TRIPLES = ("drag_linear", "drag_angular")
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Physical parameters of the two-layer octorotor (SI units).
+
+    Table 1 of Khatri et al. (2023) gives ``mass`` .. ``drag_angular``. The rotor
+    coefficients, the density band ``r_c``, the layer heights and the timestep are
+    READING.md's defaults. ``models/README.md`` gives each number's source.
+    """
+
+    # --- Table 1 -------------------------------------------------------------------
+    mass: float = 1.5  # m [kg]
+    arm_length: float = 0.27  # l [m], rotor centre to CoM, X layout
+    volume: float = 1.3427e-3  # V [m^3]
+    inertia: tuple[float, float, float] = (0.014464898, 0.014464861, 0.015410484)  # [kg m^2]
+    rotor_inertia_air: float = 4.439e-5  # I_ar, read as g m^2 (READING.md, correction 6)
+    rotor_inertia_water: float = 1.0e-5  # I_wr, read as g m^2
+    gravity: float = 9.81  # g [m/s^2]
+    cob_offset: float = 0.02  # d_e [m], centre of buoyancy above the CoM
+    rho_air: float = 1.24  # [kg/m^3]
+    rho_water: float = 1000.0  # [kg/m^3]
+    drag_linear: tuple[float, float, float] = (0.016321, 0.016321, 0.02568)  # D_P, body frame
+    drag_angular: tuple[float, float, float] = (0.004738, 0.004738, 0.009477)  # D_zeta
+    # --- READING.md defaults -------------------------------------------------------
+    b_air: float = 3.13e-5  # aerial thrust coefficient [N s^2]
+    d_air: float = 7.5e-7  # aerial drag-torque coefficient [N m s^2]
+    omega_max_air: float = 500.0  # [rad/s]
+    b_water: float = 2.55e-3  # screw thrust coefficient [N s^2]
+    d_water: float = 6.1e-5  # screw torque coefficient [N m s^2]
+    omega_max_water: float = 50.0  # [rad/s]
+    r_c: float = 0.10  # half-width of the density band [m]
+    layer_height: float = 0.08  # aerial discs this far above the CoM, screws below [m]
+    rotor_blend: float = 0.05  # half-width of a rotor's own medium blend [m] (chosen)
+    timestep: float = 0.001  # physics step [s]
+    # --- the matched uncertainty Lambda(t) = scale * (bias + amplitude sin(freq t)) ---
+    uncertainty_bias: float = 0.02
+    uncertainty_amplitude: float = 0.2
+    uncertainty_frequency: float = 1.0  # [rad/s]
+    uncertainty_scale: float = 1.0
+    terms: ForceTerms = field(default_factory=ForceTerms)
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "terms":
+                if not isinstance(value, ForceTerms):
+                    raise ParameterError(f"terms must be a ForceTerms, got {value!r}")
+                continue
+            values = value if isinstance(value, tuple) else (value,)
+            if isinstance(value, tuple) and len(value) != 3:
+                raise ParameterError(f"{f.name} must have 3 components, got {value!r}")
+            for v in values:
+                if isinstance(v, bool) or not isinstance(v, int | float):
+                    raise ParameterError(f"{f.name} must be a number, got {v!r}")
+                if not math.isfinite(v):
+                    raise ParameterError(f"{f.name} must be finite, got {value!r}")
+            if f.name in _POSITIVE and value <= 0:
+                raise ParameterError(f"{f.name} must be positive, got {value!r}")
+            if f.name in _POSITIVE_TRIPLES and min(values) <= 0:
+                raise ParameterError(f"{f.name} must be positive, got {value!r}")
+            if f.name in _NONNEGATIVE_TRIPLES and min(values) < 0:
+                raise ParameterError(f"{f.name} must be non-negative, got {value!r}")
+        if self.cob_offset < 0 or self.layer_height < 0 or self.uncertainty_scale < 0:
+            raise ParameterError("cob_offset, layer_height and uncertainty_scale must be >= 0")
+        if self.rho_water <= self.rho_air:
+            raise ParameterError(
+                f"rho_water ({self.rho_water}) must exceed rho_air ({self.rho_air})"
+            )
+
+    def replace(self, **changes: object) -> VehicleParams:
+        """A validated copy with some fields changed."""
+        return dataclasses.replace(self, **changes)
+
+    # --- derived quantities ----------------------------------------------------------
+    @property
+    def thrust_max_air(self) -> float:
+        """Largest aerial rotor thrust b * omega_max^2 [N]; aerial rotors only push."""
+        return self.b_air * self.omega_max_air**2
+
+    @property
+    def thrust_max_water(self) -> float:
+        """Largest screw thrust magnitude b_w * omega_w,max^2 [N]; screws are bidirectional."""
+        return self.b_water * self.omega_max_water**2
+
+    @property
+    def half_arm(self) -> float:
+        """The x and y offset of each rotor in the X layout, l / sqrt(2) [m]."""
+        return self.arm_length / math.sqrt(2.0)
+
+    def rotor_positions(self) -> tuple[tuple[float, float, float], ...]:
+        """Body-frame disc centres of rotors 1-8 (1-4 aerial, 5-8 screw).
+
+        Rotor 1 is front-left (+x, +y), then 2 rear-left, 3 rear-right, 4 front-right, so
+        that roll = a(T1 + T2 - T3 - T4) and pitch = a(-T1 + T2 + T3 - T4), the sign
+        patterns of eqs. 4-A/4-B. Screw 4+i sits under aerial rotor i.
+        """
+        a, h = self.half_arm, self.layer_height
+        xy = ((a, a), (-a, a), (-a, -a), (a, -a))
+        return tuple((x, y, h) for x, y in xy) + tuple((x, y, -h) for x, y in xy)
+
+    def yaw_ratios(self) -> tuple[float, ...]:
+        """Reaction yaw torque per newton of thrust for rotors 1-8 [m].
+
+        Eq. 4-A: yaw = d(w1^2 - w2^2 + w3^2 - w4^2); eq. 4-B: d_w(-w5^2 + w6^2 - w7^2 + w8^2).
+        """
+        ka, kw = self.d_air / self.b_air, self.d_water / self.b_water
+        return (ka, -ka, ka, -ka, -kw, kw, -kw, kw)
+
+    def thrust_ranges(self) -> tuple[tuple[float, float], ...]:
+        """(low, high) thrust of rotors 1-8 [N]."""
+        air, water = self.thrust_max_air, self.thrust_max_water
+        return ((0.0, air),) * 4 + ((-water, water),) * 4
+
+    def density(self, z: float) -> float:
+        """Fluid density at altitude ``z`` (eq. 5, read as READING.md corrects it)."""
+        return density(z, self.rho_air, self.rho_water, self.r_c)
+
+    def hover_thrust(self, z: float) -> float:
+        """Total thrust that balances weight and buoyancy at altitude ``z``: (m - rho V) g."""
+        return (self.mass - self.density(z) * self.volume) * self.gravity
+
+
+def density(z: float, rho_air: float, rho_water: float, r_c: float) -> float:
+    """Eq. 5: rho_a above r_c, rho_w below -r_c, linear in between.
+
+    ``s = clip((r_c - z) / (2 r_c), 0, 1)``, ``rho = rho_a + s (rho_w - rho_a)``.
+    """
+    s = (r_c - z) / (2.0 * r_c)
+    s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
+    return rho_air + s * (rho_water - rho_air)
+
+
+def medium_blend(height: float, half_width: float) -> float:
+    """Fraction of a rotor disc in air at ``height`` above the surface, smooth (C1).
+
+    0 at ``height <= -half_width``, 1 at ``height >= half_width``, a cubic smoothstep
+    between, so a rotor's thrust never jumps as it crosses the surface.
+    """
+    x = (height + half_width) / (2.0 * half_width)
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    return x * x * (3.0 - 2.0 * x)
