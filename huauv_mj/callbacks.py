@@ -9,6 +9,13 @@ passed on to it unchanged.
 Registration is a context manager and nests: the dispatcher goes in with the first handler
 and the previous callback comes back with the last one. An exception inside a handler comes
 out of ``mj_step`` as :class:`CallbackError`, naming the handler, the model and the time.
+
+Compiling a model while *any* Python callback is installed fails in the MuJoCo bindings
+("engine error: Python exception raised", google-deepmind/mujoco#1376: the compiler steps
+an internal mjData that has no Python object). :func:`suspended` lifts our dispatchers for
+the duration of a compile; :func:`huauv_mj.model.load_model` uses it. Models of other
+libraries (a dm_control environment) should be built outside our ``with`` blocks, or inside
+``callbacks.suspended()``.
 """
 
 from __future__ import annotations
@@ -20,7 +27,7 @@ from typing import Any
 
 import mujoco
 
-__all__ = ["CallbackError", "Phase", "registered", "handlers_for", "is_installed"]
+__all__ = ["CallbackError", "Phase", "registered", "handlers_for", "is_installed", "suspended"]
 
 Handler = Callable[[Any, Any], None]
 
@@ -143,3 +150,18 @@ def handlers_for(model: Any, phase: str) -> list[str]:
 def is_installed(phase: str) -> bool:
     """Whether our dispatcher currently owns the ``phase`` slot."""
     return _DISPATCHERS[phase]._installed
+
+
+@contextlib.contextmanager
+def suspended() -> Iterator[None]:
+    """Hand the callback slots back to their previous owners for the ``with`` block."""
+    lifted = []
+    for dispatcher in _DISPATCHERS.values():
+        if dispatcher._installed and dispatcher._get() is dispatcher:
+            dispatcher._set(dispatcher._previous)
+            lifted.append(dispatcher)
+    try:
+        yield
+    finally:
+        for dispatcher in lifted:
+            dispatcher._set(dispatcher)

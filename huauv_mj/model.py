@@ -7,6 +7,7 @@ from pathlib import Path
 
 import mujoco
 
+from huauv_mj import callbacks
 from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_BODY
 from huauv_mj.params import ParameterError, VehicleParams
 
@@ -29,9 +30,10 @@ def load_model(
     path = Path(path) if path is not None else SCENE_XML
     if not path.is_file():
         raise FileNotFoundError(f"model file not found: {path}")
-    model = mujoco.MjModel.from_xml_path(str(path))
-    if params is not None:
-        apply_params(model, params)
+    with callbacks.suspended():  # compiling with a Python callback installed fails
+        model = mujoco.MjModel.from_xml_path(str(path))
+        if params is not None:
+            apply_params(model, params)
     return model
 
 

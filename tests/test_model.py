@@ -1,0 +1,128 @@
+"""The MJCF against Table 1, and model invariants."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from huauv_mj.fluid import ROTOR_ACTUATORS
+from huauv_mj.model import SCENE_XML, VEHICLE_XML, load_model
+from huauv_mj.params import VehicleParams
+from huauv_mj.simulation import Simulation, Start
+
+P = VehicleParams()
+
+
+@pytest.fixture(scope="module")
+def raw():
+    """The MJCF's own numbers, not overwritten from the parameters."""
+    return load_model()
+
+
+def _names(model, objtype, count):
+    return [mujoco.mj_id2name(model, objtype, i) for i in range(count)]
+
+
+def test_every_element_is_named(raw):
+    m = raw
+    groups = {
+        "body": (mujoco.mjtObj.mjOBJ_BODY, m.nbody, 1),  # the world body is implicit
+        "joint": (mujoco.mjtObj.mjOBJ_JOINT, m.njnt, 0),
+        "geom": (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom, 0),
+        "site": (mujoco.mjtObj.mjOBJ_SITE, m.nsite, 0),
+        "camera": (mujoco.mjtObj.mjOBJ_CAMERA, m.ncam, 0),
+        "light": (mujoco.mjtObj.mjOBJ_LIGHT, m.nlight, 0),
+        "actuator": (mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu, 0),
+        "sensor": (mujoco.mjtObj.mjOBJ_SENSOR, m.nsensor, 0),
+        "material": (mujoco.mjtObj.mjOBJ_MATERIAL, m.nmat, 0),
+        "texture": (mujoco.mjtObj.mjOBJ_TEXTURE, m.ntex, 0),
+        "key": (mujoco.mjtObj.mjOBJ_KEY, m.nkey, 0),
+    }
+    for kind, (objtype, count, skip) in groups.items():
+        names = _names(m, objtype, count)[skip:]
+        assert all(names), f"unnamed {kind}: {names}"
+        assert len(set(names)) == len(names), f"duplicate {kind} names"
+    assert m.ncam >= 2
+    assert any(m.cam_mode[i] != mujoco.mjtCamLight.mjCAMLIGHT_FIXED for i in range(m.ncam))
+
+
+def test_mass_and_inertia_equal_table1(raw):
+    body = raw.body("huauv")
+    assert body.mass[0] == pytest.approx(P.mass, rel=1e-9)
+    np.testing.assert_allclose(body.inertia, P.inertia, rtol=1e-7)
+    np.testing.assert_allclose(body.ipos, 0.0, atol=1e-12)
+    assert raw.nbody == 2 and raw.njnt == 1
+    assert raw.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
+
+
+def test_rotors_sites_ranges_and_yaw_ratios_equal_the_parameters(raw):
+    positions, ranges, yaw = P.rotor_positions(), P.thrust_ranges(), P.yaw_ratios()
+    for i, name in enumerate(ROTOR_ACTUATORS):
+        act = raw.actuator(name)
+        np.testing.assert_allclose(raw.site(name).pos, positions[i], atol=1e-8)
+        np.testing.assert_allclose(act.ctrlrange, ranges[i], rtol=1e-9)
+        np.testing.assert_allclose(act.gear, [0, 0, 1, 0, 0, yaw[i]], rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(raw.site("cob").pos, [0, 0, P.cob_offset])
+    assert math.hypot(*positions[0][:2]) == pytest.approx(P.arm_length)
+    assert raw.opt.timestep == P.timestep
+    np.testing.assert_allclose(raw.opt.gravity, [0, 0, -P.gravity])
+    assert raw.opt.density == 0.0 and raw.opt.viscosity == 0.0
+
+
+def test_spin_directions_follow_eq4(raw):
+    """Unit thrust on each rotor gives the moment sign pattern of eqs. 4-A/4-B."""
+    d = mujoco.MjData(raw)
+    roll, pitch, yaw = [], [], []
+    for i in range(8):
+        mujoco.mj_resetData(raw, d)
+        d.ctrl[:] = 0.0
+        d.ctrl[i] = 1.0 if i < 4 else 1.0
+        mujoco.mj_forward(raw, d)
+        roll.append(np.sign(d.qfrc_actuator[3]))
+        pitch.append(np.sign(d.qfrc_actuator[4]))
+        yaw.append(np.sign(d.qfrc_actuator[5]))
+    assert roll == [1, 1, -1, -1] * 2
+    assert pitch == [-1, 1, 1, -1] * 2
+    assert yaw == [1, -1, 1, -1, -1, 1, -1, 1]
+
+
+def test_hover_keyframes_match_their_derivation(raw):
+    air = raw.key("hover")
+    water = raw.key("hover_water")
+    np.testing.assert_allclose(air.ctrl[:4].sum(), P.hover_thrust(air.qpos[2]), rtol=1e-6)
+    np.testing.assert_allclose(water.ctrl[4:].sum(), P.hover_thrust(water.qpos[2]), rtol=1e-6)
+
+
+@pytest.mark.parametrize("key", ["hover", "hover_water"])
+def test_hover_keyframe_holds_with_the_fluid(raw, key):
+    k = raw.key(key)
+    sim = Simulation(
+        params=P.replace(terms=P.terms.without("uncertainty")), start=Start(pos=tuple(k.qpos[:3]))
+    )
+    log = sim.run(2.0, thrusts=k.ctrl.copy())
+    np.testing.assert_allclose(log["pos"][-1], k.qpos[:3], atol=1e-6)
+
+
+def test_scene_includes_the_vehicle_and_a_deep_floor(raw):
+    assert "huauv.xml" in SCENE_XML.read_text()
+    assert VEHICLE_XML.is_file()
+    assert raw.geom("seabed").pos[2] <= -5.0
+    surface = raw.geom("water_surface")
+    assert surface.contype[0] == 0 and surface.conaffinity[0] == 0
+    assert 0 < raw.mat_rgba[surface.matid[0]][3] < 1
+
+
+def test_missing_model_path_is_a_clear_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match="model file not found"):
+        load_model(tmp_path / "nope.xml")
+
+
+def test_quasi_random_commands_across_the_surface_raise_no_warning():
+    rng = np.random.default_rng(7)
+    ranges = np.array(P.thrust_ranges())
+    sim = Simulation(start=Start(pos=(0.0, 0.0, 0.05)))
+    commands = rng.uniform(ranges[:, 0], ranges[:, 1], size=(100, 8))
+    log = sim.run(1.0, thrusts=lambda t: commands[min(int(t * 100), 99)])
+    assert np.all(np.isfinite(log["pos"]))
+    assert np.all(sim.data.warning.number == 0), sim.data.warning.number
