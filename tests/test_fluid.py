@@ -73,7 +73,7 @@ def test_drag_opposes_velocity_and_has_the_quadratic_magnitude():
 
 
 def test_sinking_from_rest_matches_the_closed_forms():
-    """Initial acceleration (m - rho_w V) g / m, terminal speed sqrt(2 (m - rho_w V) g / (rho D_r))."""
+    """Initial acceleration (m - rho_w V) g / m; terminal speed sqrt(2 net / (rho_w D_r))."""
     p = VehicleParams(
         terms=ForceTerms(
             buoyancy=True,
