@@ -42,8 +42,10 @@ class Backstepping:
 
     The position laws give the accelerations (T_p, T_q, T_r) that the cascade turns into the
     thrust and alpha_ref, beta_ref; the attitude laws give angular accelerations, and the
-    moments are I u. Gains: k1 = 2, k2 = 3 on position and altitude (section 5); k1 = 6,
-    k2 = 10 on attitude (faster, see :mod:`controllers.tuning`).
+    moments are I u. Gains: k1 = 2, k2 = 3 on position and altitude (section 5); k1 = 15,
+    k2 = 25 on attitude (faster, see :mod:`controllers.tuning`). The attitude reference's
+    rate alpha_1d' is the cascade reference differenced and low-passed (``ref_rate_filter``
+    = 20 ms); its second derivative is taken as 0.
     """
 
     name = "backstepping"
@@ -56,7 +58,7 @@ class Backstepping:
         max_tilt: float = math.radians(35.0),
         max_tilt_water: float = math.radians(20.0),
         drag: str = "reference",
-        ref_rate_filter: float = 0.0,
+        ref_rate_filter: float = 0.02,
     ) -> None:
         if drag not in ("reference", "measured"):
             raise ControllerError(f"drag must be 'reference' or 'measured', got {drag!r}")

@@ -9,13 +9,21 @@ integrator ``x'' = u`` (the nominal F(.) terms are compensated or, for PID, smal
   ``s^3 + Kd s^2 + Kp s + Ki = (s + k1)(s + k2)(s + p_i)``, i.e. Kd = k1 + k2 + p_i,
   Kp = k1 k2 + (k1 + k2) p_i, Ki = k1 k2 p_i. p_i = 1 on position (half the slowest pole)
   and p_i = 3 on attitude.
-* Attitude must be faster than position: k1 = 6, k2 = 10 (poles 3x and 3.3x those of
-  position; at 100 Hz the fastest pole, 10 rad/s, is 60x below the sampling rate).
+* Attitude must be faster than position: k1 = 15, k2 = 25 (poles 7.5x and 8.3x those of
+  position; at 100 Hz the fastest pole, 25 rad/s, is 25x below the sampling rate). A search
+  over (6, 10), (10, 15), (15, 25), (20, 30) for the robust law's hover under Lambda(t) gave
+  11.7, 4.2, 0.4 and 0.3 cm: its sign-driven lambda limit-cycles through the attitude lag
+  when the attitude loop is slow. (15, 25) is the slowest that holds 1 cm. PID's attitude
+  integrator pole is at -5.
 * Gain scheduling (eq. 6B): underwater the buoyancy acting above the CoM adds a restoring
   stiffness rho_w V g d_e / I = 18.2 rad/s^2 per rad to roll and pitch, so the water roll and
-  pitch Kp is lowered by that amount to keep the same poles. Position and yaw have no such
-  term at rest (quadratic drag has no linear part at zero speed), so their water gains equal
-  the air gains; the feed-forward (m - rho(z) V) g carries the medium change.
+  pitch Kp is lowered by that amount to keep the same poles. Underwater, lateral motion comes
+  from tilting a thrust that barely exceeds the net weight (1.54 N: 0.37 m/s^2 at the 20 deg
+  tilt limit) through a drag-limited attitude loop; with the air poles the PID's lateral loop
+  saturates and limit-cycles (16 cm, 19 deg at a hover). A search over lateral pole scales
+  {1, 0.5, 0.33} (hover from a 0.36 m offset, 30 s) gave 15.6, 0.02 and 0.40 cm: the water
+  x, y gains use scale 0.5, poles (1, 1.5, 0.5). Altitude and yaw keep the air poles; the
+  feed-forward (m - rho(z) V) g carries the medium change.
 
 No gain is detuned for the comparison: the PID and the backstepping laws share the dominant
 poles, and the PID's extra integrator only adds disturbance rejection.
@@ -29,6 +37,8 @@ from controllers.base import check_gain
 from huauv_mj.params import VehicleParams
 
 __all__ = ["PIDGains", "PIDSchedule", "BacksteppingGains", "pid_from_poles", "default_pid"]
+
+WATER_LATERAL_SCALE = 0.5
 
 Vec3 = tuple[float, float, float]
 
@@ -92,8 +102,8 @@ class BacksteppingGains:
     k1_pos: float = 2.0
     k2_pos: float = 3.0
     k3_pos: float = 1.5
-    k1_att: float = 6.0
-    k2_att: float = 10.0
+    k1_att: float = 15.0
+    k2_att: float = 25.0
     k3_att: float = 1.5
     lambda_max_pos: float = 1.0
     lambda_max_att: float = 1.0
@@ -112,7 +122,7 @@ def default_pid(
     p = params or VehicleParams()
     bs = bs or BacksteppingGains()
     kp, ki, kd = pid_from_poles(bs.k1_pos, bs.k2_pos, 1.0)
-    kpa, kia, kda = pid_from_poles(bs.k1_att, bs.k2_att, 3.0)
+    kpa, kia, kda = pid_from_poles(bs.k1_att, bs.k2_att, 5.0)
     air = PIDGains(
         kp_pos=(kp,) * 3,
         ki_pos=(ki,) * 3,
