@@ -95,12 +95,7 @@ class FluidModel:
     # ---------------------------------------------------------------- helpers
     def uncertainty(self, t: float) -> float:
         """Lambda(t) on every channel (0 when the term is switched off)."""
-        p = self.params
-        if not self._terms.uncertainty:
-            return 0.0
-        return p.uncertainty_scale * (
-            p.uncertainty_bias + p.uncertainty_amplitude * math.sin(p.uncertainty_frequency * t)
-        )
+        return self.params.uncertainty(t)
 
     # ---------------------------------------------------------------- passive phase
     def passive(self, m: Any, d: Any) -> None:

@@ -186,6 +186,15 @@ class VehicleParams:
         """Fluid density at altitude ``z`` (eq. 5, read as READING.md corrects it)."""
         return density(z, self.rho_air, self.rho_water, self.r_c)
 
+    def uncertainty(self, t: float) -> float:
+        """The matched disturbance Lambda(t) = s (bias + amplitude sin(freq t)), 0 when off."""
+        if not self.terms.uncertainty:
+            return 0.0
+        return self.uncertainty_scale * (
+            self.uncertainty_bias
+            + self.uncertainty_amplitude * math.sin(self.uncertainty_frequency * t)
+        )
+
     def hover_thrust(self, z: float) -> float:
         """Total thrust that balances weight and buoyancy at altitude ``z``: (m - rho V) g."""
         return (self.mass - self.density(z) * self.volume) * self.gravity

@@ -56,12 +56,8 @@ class ReferenceModel:
         return np.concatenate([air[:4], 1.0 - air[4:]])
 
     def uncertainty(self, t: float) -> float:
-        p = self.p
-        if not p.terms.uncertainty:
-            return 0.0
-        return p.uncertainty_scale * (
-            p.uncertainty_bias + p.uncertainty_amplitude * np.sin(p.uncertainty_frequency * t)
-        )
+        """Lambda(t) on every channel (0 when the term is switched off)."""
+        return self.p.uncertainty(t)
 
     def derivative(self, t: float, y: np.ndarray, thrusts: np.ndarray) -> np.ndarray:
         p, terms = self.p, self.p.terms
