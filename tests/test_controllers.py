@@ -156,3 +156,20 @@ def test_one_metre_altitude_step_in_air_settles_in_the_2_percent_band(name):
     outside = np.flatnonzero(np.abs(z - 3.0) > 0.02)
     settle = log["t"][outside[-1] + 1]
     assert settle < 10.0
+
+
+def test_sensor_noise_is_seeded():
+    from huauv_mj.sensing import SensorNoise
+
+    def run(seed):
+        sim = Simulation(
+            params=CALM,
+            controller="pid",
+            seed=seed,
+            noise=SensorNoise(pos=0.002, vel=0.01, euler=0.001, omega=0.01),
+            reference=lambda t: Reference((0.0, 0.0, 2.0)),
+        )
+        return sim.run(1.0)["pos"]
+
+    np.testing.assert_array_equal(run(4), run(4))
+    assert not np.array_equal(run(4), run(5))
