@@ -78,7 +78,9 @@ class Backstepping:
         self._att_ref_prev: tuple[float, float, float] | None = None
         self._att_rate_ref = [0.0, 0.0, 0.0]
 
-    def _channel(self, i: int, e1: float, de1: float, f: float, acc_d: float, dt: float) -> float:
+    def _channel(
+        self, i: int, e1: float, de1: float, f: float, acc_d: float, dt: float, water: bool
+    ) -> float:
         g = self.gains
         pos = i < 3
         k1 = g.k1_pos if pos else g.k1_att
@@ -89,7 +91,7 @@ class Backstepping:
         if self.robust:
             k3 = g.k3_pos if pos else g.k3_att
             bound = g.lambda_max_pos if pos else g.lambda_max_att
-            phi = g.boundary_pos if pos else g.boundary_att
+            phi = (g.boundary_pos_water if water else g.boundary_pos) if pos else g.boundary_att
             drive = _sign(e2) if phi <= 0.0 else max(-1.0, min(1.0, e2 / phi))
             lam = self.lam[i] - k3 * drive * dt
             self.lam[i] = max(-bound, min(bound, lam))
@@ -102,9 +104,16 @@ class Backstepping:
         self._t_prev = t
         measured = self.drag == "measured"
         f_pos = self.model.translational(state, None if measured else ref.vel)
+        water = state.pos[2] < 0.0
         acc = [
             self._channel(
-                i, state.pos[i] - ref.pos[i], state.vel[i] - ref.vel[i], f_pos[i], ref.acc[i], dt
+                i,
+                state.pos[i] - ref.pos[i],
+                state.vel[i] - ref.vel[i],
+                f_pos[i],
+                ref.acc[i],
+                dt,
+                water,
             )
             for i in range(3)
         ]
@@ -130,7 +139,8 @@ class Backstepping:
             e1 = state.euler[j] - self.last_attitude_ref[j]
             if j == 2:
                 e1 = _wrap(e1)
-            u = self._channel(3 + j, e1, rates[j] - self._att_rate_ref[j], f_att[j], 0.0, dt)
+            de1 = rates[j] - self._att_rate_ref[j]
+            u = self._channel(3 + j, e1, de1, f_att[j], 0.0, dt, water)
             moments.append(p.inertia[j] * u)
         return Wrench(thrust, (moments[0], moments[1], moments[2]))
 
@@ -148,6 +158,9 @@ class RobustBackstepping(Backstepping):
     Lambda'`` (eq. 25): for ``k3 >= |Lambda'|`` lambda converges to -Lambda and the
     uncertainty is cancelled. Paper gains k1 = 2, k2 = 3, k3 = 1.5 on position and altitude;
     on attitude k3 = 1.5 (>= |Lambda'| = 0.2). |lambda| is projected onto ``lambda_max``.
+    On position, sign(e2) is smoothed to sat(e2 / phi) with a boundary layer phi scheduled
+    by medium (0.05 m/s in air, 0.2 m/s underwater; :class:`~controllers.tuning.
+    BacksteppingGains` gives the search); phi = 0 recovers eq. 23 exactly.
     """
 
     name = "robust"

@@ -110,7 +110,7 @@ def _hover(name, params, z, seconds=30.0):
 
 
 @pytest.mark.parametrize("z", [2.0, -2.0])
-@pytest.mark.parametrize("name", ["pid", "backstepping"])
+@pytest.mark.parametrize("name", ["pid", "backstepping", "robust"])
 def test_hover_without_uncertainty(name, z):
     err, tilt, _ = _hover(name, CALM, z)
     assert err < 0.01 and tilt < 0.5
@@ -123,12 +123,24 @@ def test_robust_hover_in_air_under_the_papers_uncertainty():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="known: the sign-driven lambda limit-cycles underwater "
-    "(8.8 cm, 19 deg) through the drag-limited attitude loop",
+    reason="known: under Lambda every controller keeps a lateral limit cycle at depth "
+    "(robust 2.3 cm, PID 3.5 cm, backstepping 5.5 cm)",
 )
-def test_robust_hover_underwater_without_uncertainty():
-    err, tilt, _ = _hover("robust", CALM, -2.0)
-    assert err < 0.01 and tilt < 0.5
+def test_robust_hover_underwater_under_the_papers_uncertainty():
+    err, _, _ = _hover("robust", PAPER, -2.0)
+    assert err < 0.01
+
+
+def test_pure_sign_law_is_available():
+    gains = BacksteppingGains(boundary_pos=0.0, boundary_pos_water=0.0)
+    sim = Simulation(
+        params=PAPER,
+        start=Start(pos=(0, 0, 2.5)),
+        controller=controllers.RobustBackstepping(PAPER, gains),
+        reference=lambda t: Reference((0.0, 0.0, 2.0)),
+    )
+    log = sim.run(20.0)
+    assert np.abs(log["pos"][-500:, 2] - 2.0).max() < 0.005  # altitude has no cascade lag
 
 
 def test_uncertainty_robust_cancels_lambda_plain_backstepping_does_not():
