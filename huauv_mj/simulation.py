@@ -193,4 +193,4 @@ def _progress(total: int, enabled: bool):  # noqa: ANN202
         return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, unit="step", file=None, leave=False, mininterval=0.5)
+    return tqdm(total=total, unit="period", leave=False, mininterval=0.5)
