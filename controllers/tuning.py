@@ -8,13 +8,12 @@ integrator ``x'' = u`` (the nominal F(.) terms are compensated or, for PID, smal
 * PID gets the *same two poles* plus an integrator pole at -p_i:
   ``s^3 + Kd s^2 + Kp s + Ki = (s + k1)(s + k2)(s + p_i)``, i.e. Kd = k1 + k2 + p_i,
   Kp = k1 k2 + (k1 + k2) p_i, Ki = k1 k2 p_i. p_i = 1 on position (half the slowest pole)
-  and p_i = 3 on attitude.
+  and p_i = 5 on attitude.
 * Attitude must be faster than position: k1 = 15, k2 = 25 (poles 7.5x and 8.3x those of
   position; at 100 Hz the fastest pole, 25 rad/s, is 25x below the sampling rate). A search
   over (6, 10), (10, 15), (15, 25), (20, 30) for the robust law's hover under Lambda(t) gave
   11.7, 4.2, 0.4 and 0.3 cm: its sign-driven lambda limit-cycles through the attitude lag
-  when the attitude loop is slow. (15, 25) is the slowest that holds 1 cm. PID's attitude
-  integrator pole is at -5.
+  when the attitude loop is slow. (15, 25) is the slowest that holds 1 cm.
 * Gain scheduling (eq. 6B): underwater the buoyancy acting above the CoM adds a restoring
   stiffness rho_w V g d_e / I = 18.2 rad/s^2 per rad to roll and pitch, so the water roll and
   pitch Kp is lowered by that amount to keep the same poles. Underwater, lateral motion comes

@@ -11,11 +11,12 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from controllers import CONTROLLERS
 from huauv_mj import __version__
 
 __all__ = ["main"]
 
-CONTROLLER_NAMES = ("pid", "backstepping", "robust")
+CONTROLLER_NAMES = tuple(CONTROLLERS)  # the registry in controllers/ is the one list
 # Scenarios available now; the paper's manoeuvres and the mission come with their issue.
 SCENARIOS = {
     "dive": "air to water: a step from z = +2 m to z = -2 m (the default main job for now)",

@@ -37,8 +37,7 @@ def dive(
         start=Start(pos=(0.0, 0.0, START_Z)),
     )
     log = sim.run(duration, progress=progress)
-    if out is not None:
-        log.save(out / f"dive_{controller}.npz")
+    path = log.save(out / f"dive_{controller}.npz") if out is not None else None
     t, z = log["t"], log["pos"][:, 2]
     lines = [f"dive with {controller}: z {START_Z:+.1f} m -> {TARGET_Z:+.1f} m over {duration:g} s"]
     below = np.flatnonzero(z < 0.0)
@@ -60,6 +59,6 @@ def dive(
     err = np.linalg.norm(log["pos"][-1] - (0.0, 0.0, TARGET_Z))
     tilt = np.degrees(np.abs(log["euler"][:, :2]).max())
     lines.append(f"  final position error {100 * err:.1f} cm; largest tilt {tilt:.1f} deg")
-    if out is not None:
-        lines.append(f"  log: {out / f'dive_{controller}.npz'}")
+    if path is not None:
+        lines.append(f"  log: {path}")
     return "\n".join(lines)

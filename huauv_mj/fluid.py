@@ -92,11 +92,6 @@ class FluidModel:
         self.effective_thrust = [0.0] * 8
         self.disturbance = (0.0,) * 6
 
-    # ---------------------------------------------------------------- helpers
-    def uncertainty(self, t: float) -> float:
-        """Lambda(t) on every channel (0 when the term is switched off)."""
-        return self.params.uncertainty(t)
-
     # ---------------------------------------------------------------- passive phase
     def passive(self, m: Any, d: Any) -> None:
         """Every fluid term, added to ``qfrc_passive`` of the vehicle's free joint."""
@@ -183,7 +178,7 @@ class FluidModel:
                 tx += y * lost
                 ty -= x * lost
                 tz += self._yaw[i] * lost
-        lam = self.uncertainty(d.time)
+        lam = p.uncertainty(d.time)
         if lam != 0.0:
             mlam = p.mass * lam
             fx += mlam

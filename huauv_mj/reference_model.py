@@ -55,10 +55,6 @@ class ReferenceModel:
         air = np.array([medium_blend(float(h), self.p.rotor_blend) for h in heights])
         return np.concatenate([air[:4], 1.0 - air[4:]])
 
-    def uncertainty(self, t: float) -> float:
-        """Lambda(t) on every channel (0 when the term is switched off)."""
-        return self.p.uncertainty(t)
-
     def derivative(self, t: float, y: np.ndarray, thrusts: np.ndarray) -> np.ndarray:
         p, terms = self.p, self.p.terms
         pos, vel, q, eta = y[:3], y[3:6], y[6:10], y[10:13]
@@ -87,7 +83,7 @@ class ReferenceModel:
         if terms.gyroscopic:
             h = self.gyro @ (np.sign(f) * np.sqrt(np.abs(f)))
             torque = torque - np.cross(eta, h * ez)
-        lam = self.uncertainty(t)
+        lam = p.uncertainty(t)
         force_world = force_world + p.mass * lam
         torque = torque + self.inertia * lam
 
