@@ -33,12 +33,14 @@ class Backstepping:
 
     so that ``e2' = -k2 e2`` (eq. 14) and ``V = e1^2/2 + e2^2/2`` decreases (eqs. 15-16).
     Drag. F(.) keeps every term of eqs. 34A-F, but the drag inside it is evaluated at the
-    *reference* velocity (``drag="reference"``, the default): the law feeds forward the drag
-    that the reference motion needs and leaves the measured drag alone, as the dissipative
-    term it is. Cancelling the measured drag (``drag="measured"``, the paper's literal
-    reading) destabilises the sampled loop underwater: water's angular drag decays a 1 rad/s
-    rotation in about 6 ms, faster than the 10 ms control period, so its cancellation
-    arrives a period late and acts as negative damping.
+    *reference* velocity and the reference attitude rate (``drag="reference"``, the default):
+    the law feeds forward the drag that the reference motion needs and leaves the measured
+    drag alone, as the dissipative term it is. Underwater the feed-forward matters: turning at
+    0.3 rad/s costs about 15 rad/s^2 against water's angular drag.
+    Cancelling the measured drag (``drag="measured"``, the paper's literal reading)
+    destabilises the sampled loop underwater: water's angular drag decays a 1 rad/s rotation
+    in about 6 ms, faster than the 10 ms control period, so its cancellation arrives a period
+    late and acts as negative damping.
 
     The position laws give the accelerations (T_p, T_q, T_r) that the cascade turns into the
     thrust and alpha_ref, beta_ref; the attitude laws give angular accelerations, and the
@@ -78,9 +80,7 @@ class Backstepping:
         self._att_ref_prev: tuple[float, float, float] | None = None
         self._att_rate_ref = [0.0, 0.0, 0.0]
 
-    def _channel(
-        self, i: int, e1: float, de1: float, f: float, acc_d: float, dt: float, water: bool
-    ) -> float:
+    def _channel(self, i: int, e1: float, de1: float, f: float, acc_d: float, dt: float) -> float:
         g = self.gains
         pos = i < 3
         k1 = g.k1_pos if pos else g.k1_att
@@ -91,7 +91,7 @@ class Backstepping:
         if self.robust:
             k3 = g.k3_pos if pos else g.k3_att
             bound = g.lambda_max_pos if pos else g.lambda_max_att
-            phi = (g.boundary_pos_water if water else g.boundary_pos) if pos else g.boundary_att
+            phi = g.boundary_pos if pos else g.boundary_att
             drive = _sign(e2) if phi <= 0.0 else max(-1.0, min(1.0, e2 / phi))
             lam = self.lam[i] - k3 * drive * dt
             self.lam[i] = max(-bound, min(bound, lam))
@@ -104,7 +104,6 @@ class Backstepping:
         self._t_prev = t
         measured = self.drag == "measured"
         f_pos = self.model.translational(state, None if measured else ref.vel)
-        water = state.pos[2] < 0.0
         acc = [
             self._channel(
                 i,
@@ -113,7 +112,6 @@ class Backstepping:
                 f_pos[i],
                 ref.acc[i],
                 dt,
-                water,
             )
             for i in range(3)
         ]
@@ -133,14 +131,16 @@ class Backstepping:
                 self._att_rate_ref[j] += blend * (raw - self._att_rate_ref[j])
         self._att_ref_prev = att_ref
         rates = euler_rates(state.euler, state.omega)
-        f_att = self.model.rotational(state, rates, drag_rates=None if measured else (0.0,) * 3)
+        f_att = self.model.rotational(
+            state, rates, drag_rates=None if measured else tuple(self._att_rate_ref)
+        )
         moments = []
         for j in range(3):
             e1 = state.euler[j] - self.last_attitude_ref[j]
             if j == 2:
                 e1 = _wrap(e1)
             de1 = rates[j] - self._att_rate_ref[j]
-            u = self._channel(3 + j, e1, de1, f_att[j], 0.0, dt, water)
+            u = self._channel(3 + j, e1, de1, f_att[j], 0.0, dt)
             moments.append(p.inertia[j] * u)
         return Wrench(thrust, (moments[0], moments[1], moments[2]))
 
@@ -158,9 +158,9 @@ class RobustBackstepping(Backstepping):
     Lambda'`` (eq. 25): for ``k3 >= |Lambda'|`` lambda converges to -Lambda and the
     uncertainty is cancelled. Paper gains k1 = 2, k2 = 3, k3 = 1.5 on position and altitude;
     on attitude k3 = 1.5 (>= |Lambda'| = 0.2). |lambda| is projected onto ``lambda_max``.
-    On position, sign(e2) is smoothed to sat(e2 / phi) with a boundary layer phi scheduled
-    by medium (0.05 m/s in air, 0.2 m/s underwater; :class:`~controllers.tuning.
-    BacksteppingGains` gives the search); phi = 0 recovers eq. 23 exactly.
+    On position, sign(e2) is smoothed to sat(e2 / phi) with a thin boundary layer phi =
+    0.02 m/s (:class:`~controllers.tuning.BacksteppingGains` gives the search); phi = 0
+    recovers eq. 23 exactly.
     """
 
     name = "robust"

@@ -95,12 +95,13 @@ class BacksteppingGains:
     """k1, k2 (and k3 for the robust law) on position/altitude and on attitude.
 
     ``boundary_*`` is the width phi of the boundary layer that replaces sign(e2) by
-    sat(e2 / phi) in the adaptive law (phi = 0 is the paper's pure sign). A search over phi in
-    {0, 0.05, 0.1, 0.2} m/s for hover (air and water, with and without Lambda) found: the pure
-    sign limit-cycles on x, y through the attitude lag (0.19 cm and 1.3 deg in air without
-    Lambda, 8.8 cm underwater); phi = 0.05 holds the air cases (0.00 cm, 0.53 cm under Lambda)
-    but not water (9.5 cm); phi = 0.2 holds water (0.00 cm; 2.3 cm under Lambda) but loosens
-    air under Lambda (2.2 cm). So phi is scheduled by medium, like the PID's gains (eq. 6B).
+    sat(e2 / phi) in the adaptive law (phi = 0 is the paper's pure sign). The search
+    (``scripts/search_boundary.py``: hover at +-2 m from a 0.36 m offset, 30 s, worst error
+    over the last 10 s, with and without Lambda) over phi in {0, 0.02, 0.05, 0.1, 0.2} m/s
+    found: the pure sign limit-cycles on x, y through the attitude lag (0.34 cm in air under
+    Lambda, 22 cm underwater); phi = 0.02 holds 0.21 cm in both media under Lambda (0.00 cm
+    without); wider layers trade accuracy linearly (0.53, 1.08, 2.2 cm), since the adaptive
+    term then needs e2 = phi |Lambda'| / k3 to keep up with Lambda.
 
     ``lambda_max_*`` bounds the adaptive term |lambda| (projection anti-windup): four times the
     paper's peak |Lambda| = 0.22, so it never binds against the disturbance itself.
@@ -114,8 +115,7 @@ class BacksteppingGains:
     k3_att: float = 1.5
     lambda_max_pos: float = 1.0
     lambda_max_att: float = 1.0
-    boundary_pos: float = 0.05  # m/s, in air
-    boundary_pos_water: float = 0.2  # m/s, underwater
+    boundary_pos: float = 0.02  # m/s
     boundary_att: float = 0.0  # rad/s (0: the pure sign of eq. 23)
 
     def __post_init__(self) -> None:

@@ -116,23 +116,14 @@ def test_hover_without_uncertainty(name, z):
     assert err < 0.01 and tilt < 0.5
 
 
-def test_robust_hover_in_air_under_the_papers_uncertainty():
-    err, _, _ = _hover("robust", PAPER, 2.0)
-    assert err < 0.01
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="known: under Lambda every controller keeps a lateral limit cycle at depth "
-    "(robust 2.3 cm, PID 3.5 cm, backstepping 5.5 cm)",
-)
-def test_robust_hover_underwater_under_the_papers_uncertainty():
-    err, _, _ = _hover("robust", PAPER, -2.0)
+@pytest.mark.parametrize("z", [2.0, -2.0])
+def test_robust_hover_under_the_papers_uncertainty(z):
+    err, _, _ = _hover("robust", PAPER, z)
     assert err < 0.01
 
 
 def test_pure_sign_law_is_available():
-    gains = BacksteppingGains(boundary_pos=0.0, boundary_pos_water=0.0)
+    gains = BacksteppingGains(boundary_pos=0.0)
     sim = Simulation(
         params=PAPER,
         start=Start(pos=(0, 0, 2.5)),
