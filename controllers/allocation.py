@@ -29,8 +29,8 @@ from huauv_mj.params import VehicleParams
 __all__ = ["Allocator"]
 
 
-def _spread(v: np.ndarray) -> float:
-    return float(v.max() - v.min())
+def _spread(v: list[float]) -> float:
+    return max(v) - min(v)
 
 
 class Allocator:
@@ -48,6 +48,8 @@ class Allocator:
         ranges = p.thrust_ranges()
         self.low = np.array([r[0] for r in ranges])
         self.high = np.array([r[1] for r in ranges])
+        self._inv_rows = [tuple(tuple(map(float, row)) for row in inv) for inv in self._inv]
+        self._low, self._high = self.low.tolist(), self.high.tolist()
         self.handover = max(p.layer_height - p.rotor_blend, 0.01)
         self.min_effectiveness = min_effectiveness
 
@@ -69,40 +71,53 @@ class Allocator:
     ) -> np.ndarray:
         """Rotor thrusts 1-8 [N] for ``wrench`` at altitude ``z``."""
         w = self.air_share(z)
-        eff = np.ones(8) if effectiveness is None else np.asarray(effectiveness, dtype=float)
-        scale = 1.0 / np.maximum(eff, self.min_effectiveness)
-        out = np.zeros(8)
-        request = np.array([wrench.thrust, *wrench.moments])
+        floor = self.min_effectiveness
+        eff = [1.0] * 8 if effectiveness is None else effectiveness
+        scale = [1.0 / (e if e > floor else floor) for e in eff]
+        out = [0.0] * 8
+        moments = wrench.moments
         for layer, share in ((0, w), (1, 1.0 - w)):
             if share <= 0.0:
                 continue
             s = slice(4 * layer, 4 * layer + 4)
-            out[s] = self._saturate(
-                share * request, self._inv[layer], scale[s], self.low[s], self.high[s]
+            request = (
+                share * wrench.thrust,
+                share * moments[0],
+                share * moments[1],
+                share * moments[2],
             )
-        return out
+            out[s] = self._saturate(
+                request, self._inv_rows[layer], scale[s], self._low[s], self._high[s]
+            )
+        return np.array(out)
 
     @staticmethod
     def _saturate(
-        req: np.ndarray, inv: np.ndarray, scale: np.ndarray, lo: np.ndarray, hi: np.ndarray
-    ) -> np.ndarray:
-        f_thrust = inv[:, 0] * scale  # per newton of collective thrust
-        f_rp = (inv[:, 1] * req[1] + inv[:, 2] * req[2]) * scale
-        f_yaw = inv[:, 3] * req[3] * scale
-        room = float(np.min(hi - lo))
-        k_rp = 1.0
-        if _spread(f_rp) > room:
-            k_rp = room / _spread(f_rp)
-        f_att = k_rp * f_rp
-        if _spread(f_att + f_yaw) > room:
+        req: tuple[float, float, float, float],
+        inv: tuple[tuple[float, float, float, float], ...],
+        scale: list[float],
+        lo: list[float],
+        hi: list[float],
+    ) -> list[float]:
+        """One layer's four thrusts; plain floats, since it runs at every control update."""
+        r0, r1, r2, r3 = req
+        f_thrust = [row[0] * k for row, k in zip(inv, scale)]  # per newton of collective
+        f_rp = [(row[1] * r1 + row[2] * r2) * k for row, k in zip(inv, scale)]
+        f_yaw = [row[3] * r3 * k for row, k in zip(inv, scale)]
+        room = min(h - lw for h, lw in zip(hi, lo))
+        spread = _spread(f_rp)
+        if spread > room:
+            f_rp = [room / spread * f for f in f_rp]
+        if _spread([a + b for a, b in zip(f_rp, f_yaw)]) > room:
             a, b = 0.0, 1.0  # bisection on the yaw scale; spread is convex in it
             for _ in range(30):
                 mid = 0.5 * (a + b)
-                a, b = (mid, b) if _spread(f_att + mid * f_yaw) <= room else (a, mid)
-            f_att = f_att + a * f_yaw
+                fits = _spread([x + mid * y for x, y in zip(f_rp, f_yaw)]) <= room
+                a, b = (mid, b) if fits else (a, mid)
+            f_att = [x + a * y for x, y in zip(f_rp, f_yaw)]
         else:
-            f_att = f_att + f_yaw
-        t_lo = float(np.max((lo - f_att) / f_thrust))
-        t_hi = float(np.min((hi - f_att) / f_thrust))
-        thrust = min(max(req[0], t_lo), t_hi) if t_lo <= t_hi else 0.5 * (t_lo + t_hi)
-        return np.clip(f_att + thrust * f_thrust, lo, hi)
+            f_att = [x + y for x, y in zip(f_rp, f_yaw)]
+        t_lo = max((lw - f) / ft for lw, f, ft in zip(lo, f_att, f_thrust))
+        t_hi = min((h - f) / ft for h, f, ft in zip(hi, f_att, f_thrust))
+        thrust = min(max(r0, t_lo), t_hi) if t_lo <= t_hi else 0.5 * (t_lo + t_hi)
+        return [min(max(f + thrust * ft, lw), h) for f, ft, lw, h in zip(f_att, f_thrust, lo, hi)]

@@ -20,6 +20,10 @@ class NominalModel:
 
     def __init__(self, params: VehicleParams | None = None) -> None:
         self.params = params or VehicleParams()
+        self._rotors = self.params.rotor_positions()
+        p = self.params
+        # beyond this |z| every rotor disc is wholly in one medium, whatever the attitude
+        self._reach = math.sqrt(2.0 * p.half_arm**2 + p.layer_height**2) + p.rotor_blend
 
     def density(self, z: float) -> float:
         """rho(z) of eq. 5 at the measured altitude."""
@@ -83,11 +87,15 @@ class NominalModel:
     def layer_effectiveness(self, z: float, euler: tuple[float, float, float]) -> list[float]:
         """Expected medium effectiveness of rotors 1-8 at the measured pose."""
         p = self.params
+        if z > self._reach:
+            return [1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+        if z < -self._reach:
+            return [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]
         a, b, _ = euler
         # third row of R (body to world) for Z-Y-X angles: (-sin b, sin a cos b, cos a cos b)
         r20, r21, r22 = -math.sin(b), math.sin(a) * math.cos(b), math.cos(a) * math.cos(b)
         out = []
-        for i, (x, y, zb) in enumerate(p.rotor_positions()):
+        for i, (x, y, zb) in enumerate(self._rotors):
             air = medium_blend(z + r20 * x + r21 * y + r22 * zb, p.rotor_blend)
             out.append(air if i < 4 else 1.0 - air)
         return out

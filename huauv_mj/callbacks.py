@@ -22,10 +22,13 @@ from __future__ import annotations
 
 import contextlib
 import itertools
+import math
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import Any, NamedTuple
 
 import mujoco
+
+from huauv_mj import native
 
 __all__ = ["CallbackError", "Phase", "registered", "handlers_for", "is_installed", "suspended"]
 
@@ -49,14 +52,22 @@ _SLOTS = {
 }
 
 
+class _Entry(NamedTuple):
+    order: int
+    token: int
+    label: str
+    handler: Handler
+    native: Any  # a native.FluidStruct the compiled layer runs instead of ``handler``
+    period: int | None  # the handler acts only every ``period`` steps
+
+
 class _Dispatcher:
     """Owns one callback slot while at least one handler is registered."""
 
     def __init__(self, phase: str) -> None:
         self.phase = phase
         self._get, self._set = _SLOTS[phase]
-        # model address -> list of (order, token, label, handler), kept sorted by order
-        self._table: dict[int, list[tuple[int, int, str, Handler]]] = {}
+        self._table: dict[int, list[_Entry]] = {}  # model address -> entries, in run order
         self._fast: dict[int, tuple[tuple[str, Handler], ...]] = {}
         self._models: dict[int, Any] = {}  # keeps registered models alive (stable address)
         self._previous: Handler | None = None
@@ -79,22 +90,24 @@ class _Dispatcher:
                     f"{d.time:.6f} s: {type(exc).__name__}: {exc}"
                 ) from exc
 
-    def add(self, model: Any, order: int, token: int, label: str, handler: Handler) -> None:
+    def add(self, model: Any, entry: _Entry) -> None:
         if not self._installed:
             current = self._get()
             self._previous = None if current is self else current
             self._set(self)
             self._installed = True
+            if (lay := native.layer()) is not None:
+                lay.wrap(self.phase)
         key = model._address
         self._models[key] = model
         entries = self._table.setdefault(key, [])
-        entries.append((order, token, label, handler))
-        entries.sort(key=lambda e: (e[0], e[1]))
+        entries.append(entry)
+        entries.sort(key=lambda e: (e.order, e.token))
         self._refresh(key)
 
     def remove(self, model: Any, token: int) -> None:
         key = model._address
-        entries = [e for e in self._table.get(key, []) if e[1] != token]
+        entries = [e for e in self._table.get(key, []) if e.token != token]
         if entries:
             self._table[key] = entries
         else:
@@ -102,44 +115,88 @@ class _Dispatcher:
             self._models.pop(key, None)
         self._refresh(key)
         if not self._table and self._installed:
+            if (lay := native.layer()) is not None:
+                lay.unwrap(self.phase)
             if self._get() is self:
                 self._set(self._previous)
             self._previous = None
             self._installed = False
 
     def _refresh(self, key: int) -> None:
+        compiled = native.layer() is not None
+        python = [e for e in self._table.get(key, []) if not (compiled and e.native is not None)]
         if key in self._table:
-            self._fast[key] = tuple((e[2], e[3]) for e in self._table[key])
+            self._fast[key] = tuple((e.label, e.handler) for e in python)
         else:
             self._fast.pop(key, None)
 
     def labels(self, model: Any) -> list[str]:
-        return [e[2] for e in self._table.get(model._address, [])]
+        return [e.label for e in self._table.get(model._address, [])]
+
+    def entries(self, model: Any) -> list[_Entry]:
+        return list(self._table.get(model._address, []))
 
 
 _DISPATCHERS = {phase: _Dispatcher(phase) for phase in _SLOTS}
 _TOKENS = itertools.count(1)
 
 
+def _sync_native(model: Any) -> None:
+    """Tell the compiled layer what it does for ``model``: its fluid, and the control period."""
+    lay = native.layer()
+    if lay is None:
+        return
+    passive = _DISPATCHERS[Phase.PASSIVE].entries(model)
+    control = _DISPATCHERS[Phase.CONTROL].entries(model)
+    if not passive and not control:
+        lay.forget(model)
+        return
+    fluid = next((e.native for e in passive if e.native is not None), None)
+    python_passive = any(e.native is None for e in passive)
+    periods = [e.period for e in control]
+    period = math.gcd(*periods) if periods and None not in periods else 0  # type: ignore[arg-type]
+    lay.configure(model, fluid, python_passive, period)
+
+
 @contextlib.contextmanager
 def registered(
-    model: Any, phase: str, handler: Handler, *, label: str, order: int = 0
+    model: Any,
+    phase: str,
+    handler: Handler,
+    *,
+    label: str,
+    order: int = 0,
+    period: int | None = None,
+    native_fluid: Any = None,
 ) -> Iterator[None]:
     """Register ``handler(m, d)`` for ``model`` in ``phase`` for the ``with`` block.
 
-    Handlers of one model and phase run in ascending ``order``.
+    Handlers of one model and phase run in ascending ``order``. ``period`` (control phase)
+    promises that the handler acts only every ``period`` physics steps, counted from its
+    first call and restarted when time goes backwards (as
+    :class:`~huauv_mj.control_loop.ControlLoop` does); the compiled layer then skips the
+    Python call on the other steps. ``native_fluid`` (passive phase) is a
+    :class:`~huauv_mj.native.FluidStruct` that the compiled layer evaluates in C, before any
+    Python handler of the model, instead of ``handler``; without the compiled layer
+    ``handler`` runs.
     """
     if phase not in _DISPATCHERS:
         raise ValueError(f"unknown callback phase {phase!r}; known: {sorted(_DISPATCHERS)}")
     if not isinstance(model, mujoco.MjModel):
         raise TypeError(f"model must be a mujoco.MjModel, got {type(model).__name__}")
+    if period is not None and (isinstance(period, bool) or not isinstance(period, int)):
+        raise TypeError(f"period must be an int number of steps, got {period!r}")
+    if period is not None and period < 1:
+        raise ValueError(f"period must be >= 1 step, got {period}")
     dispatcher = _DISPATCHERS[phase]
     token = next(_TOKENS)
-    dispatcher.add(model, order, token, label, handler)
+    dispatcher.add(model, _Entry(order, token, label, handler, native_fluid, period))
+    _sync_native(model)
     try:
         yield
     finally:
         dispatcher.remove(model, token)
+        _sync_native(model)
 
 
 def handlers_for(model: Any, phase: str) -> list[str]:
@@ -155,9 +212,12 @@ def is_installed(phase: str) -> bool:
 @contextlib.contextmanager
 def suspended() -> Iterator[None]:
     """Hand the callback slots back to their previous owners for the ``with`` block."""
+    lay = native.layer()
     lifted = []
     for dispatcher in _DISPATCHERS.values():
         if dispatcher._installed and dispatcher._get() is dispatcher:
+            if lay is not None:
+                lay.unwrap(dispatcher.phase)
             dispatcher._set(dispatcher._previous)
             lifted.append(dispatcher)
     try:
@@ -165,3 +225,5 @@ def suspended() -> Iterator[None]:
     finally:
         for dispatcher in lifted:
             dispatcher._set(dispatcher)
+            if lay is not None:
+                lay.wrap(dispatcher.phase)

@@ -38,7 +38,7 @@ from typing import Any
 
 import mujoco
 
-from huauv_mj import callbacks
+from huauv_mj import callbacks, native
 from huauv_mj.params import VehicleParams
 
 __all__ = ["FluidModel", "install"]
@@ -249,13 +249,29 @@ class FluidModel:
 
 
 @contextlib.contextmanager
-def install(model: mujoco.MjModel, params: VehicleParams | None = None) -> Iterator[FluidModel]:
+def install(
+    model: mujoco.MjModel, params: VehicleParams | None = None, compiled: bool | None = None
+) -> Iterator[FluidModel]:
     """Apply the fluid forces to ``model`` (and no other model) inside the ``with`` block.
 
+    ``compiled``: None uses the C evaluation where it is available (:mod:`huauv_mj.native`),
+    False forces the Python reference, True requires C (RuntimeError if unavailable).
     A controller that writes ``ctrl`` from ``mjcb_control`` must report each change through
     :meth:`FluidModel.command_changed` (our :class:`~huauv_mj.control_loop.ControlLoop` does),
     since the passive phase has already run by then.
     """
-    fluid = FluidModel(params or VehicleParams(), model)
-    with callbacks.registered(model, callbacks.Phase.PASSIVE, fluid.passive, label="fluid"):
+    params = params or VehicleParams()
+    use_c = native.available() if compiled is None else compiled
+    if use_c and not native.available():
+        raise RuntimeError("compiled fluid requested but huauv_mj.native is unavailable")
+    if use_c:
+        from huauv_mj.compiled_fluid import CompiledFluid
+
+        fluid: FluidModel = CompiledFluid(params, model)
+        struct = fluid.struct  # type: ignore[attr-defined]
+    else:
+        fluid, struct = FluidModel(params, model), None
+    with callbacks.registered(
+        model, callbacks.Phase.PASSIVE, fluid.passive, label="fluid", native_fluid=struct
+    ):
         yield fluid

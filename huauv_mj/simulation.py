@@ -12,6 +12,7 @@ import numpy as np
 
 from controllers import Controller, Reference, make
 from huauv_mj import callbacks, fluid
+from huauv_mj.contact_gate import ContactGate
 from huauv_mj.control_loop import ControlLoop, steps_per_period
 from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_JOINT
 from huauv_mj.log import Log
@@ -54,7 +55,8 @@ class Simulation:
     With ``controller`` (a name or an object) and ``reference`` (t -> Reference), the
     control loop runs at ``rate`` Hz inside ``mjcb_control``; without, rotor commands are
     given to :meth:`run` (open loop). Callbacks are registered for this model only, and only
-    while :meth:`run` (or :meth:`session`) is active.
+    while :meth:`run` (or :meth:`session`) is active. ``compiled`` picks the fluid's
+    evaluation (:func:`huauv_mj.fluid.install`: None = C where available).
     """
 
     def __init__(
@@ -68,6 +70,7 @@ class Simulation:
         start: Start | None = None,
         model_path: str | None = None,
         world_limit: float = 100.0,
+        compiled: bool | None = None,
     ) -> None:
         self.params = params or VehicleParams()
         self.model = load_model(model_path, self.params)
@@ -75,6 +78,7 @@ class Simulation:
         self.rate = float(rate)
         self.steps = steps_per_period(rate, self.params.timestep)
         self.world_limit = world_limit
+        self.compiled = compiled
         self.start = start or Start()
         self.loop: ControlLoop | None = None
         if controller is not None:
@@ -86,6 +90,7 @@ class Simulation:
         self._vadr = int(self.model.joint(VEHICLE_JOINT).dofadr[0])
         self._ctrl_ids = np.array([self.model.actuator(n).id for n in ROTOR_ACTUATORS])
         self.fluid_model: fluid.FluidModel | None = None
+        self.contact_gate = ContactGate(self.model, fluid.VEHICLE_BODY)
         self.reset()
 
     def reset(self, start: Start | None = None) -> None:
@@ -103,12 +108,18 @@ class Simulation:
     def session(self) -> Iterator[fluid.FluidModel]:
         """Register this model's fluid (and control) callbacks for a ``with`` block."""
         with contextlib.ExitStack() as stack:
-            self.fluid_model = stack.enter_context(fluid.install(self.model, self.params))
+            self.fluid_model = stack.enter_context(
+                fluid.install(self.model, self.params, self.compiled)
+            )
             if self.loop is not None:
                 self.loop.on_command = self.fluid_model.command_changed
                 stack.enter_context(
                     callbacks.registered(
-                        self.model, callbacks.Phase.CONTROL, self.loop.control, label="control_loop"
+                        self.model,
+                        callbacks.Phase.CONTROL,
+                        self.loop.control,
+                        label="control_loop",
+                        period=self.loop.steps,
                     )
                 )
             yield self.fluid_model
@@ -133,51 +144,91 @@ class Simulation:
         fixed = None if thrusts is None or callable(thrusts) else np.asarray(thrusts, float)
         if fixed is not None and fixed.shape != (8,):
             raise ParameterError(f"thrusts must have 8 values, got shape {fixed.shape}")
-        m, d, a = self.model, self.data, log.arrays
+        m, d = self.model, self.data
         qa, va = self._qadr, self._vadr
+        ids = self._ctrl_ids.tolist()
+        loop = self.loop
+        nan3, nan4 = [math.nan] * 3, [math.nan] * 4
+        rows: list[list[float]] = []
+        gate, period = self.contact_gate, 1.0 / self.rate
         bar = _progress(n, progress)
-        with self.session() as fm:
-            for k in range(n):
-                t = d.time
-                qpos = d.qpos[qa : qa + 7]
-                a["t"][k] = t
-                a["pos"][k] = qpos[:3]
-                a["quat"][k] = qpos[3:]
-                a["euler"][k] = quat_to_euler(*qpos[3:].tolist())
-                a["vel"][k] = d.qvel[va : va + 3]
-                a["omega"][k] = d.qvel[va + 3 : va + 6]
-                if self.loop is None:
-                    cmd = fixed if fixed is not None else np.asarray(thrusts(t), float)  # type: ignore[operator]
-                    d.ctrl[self._ctrl_ids] = cmd
-                mujoco.mj_step(m, d)  # the period's first step: what it applied is logged
-                a["ctrl"][k] = d.ctrl[self._ctrl_ids]
-                a["rotor_thrust"][k] = fm.effective_thrust
-                a["density"][k] = fm.density
-                a["disturbance"][k] = fm.disturbance
-                if self.steps > 1:
-                    mujoco.mj_step(m, d, nstep=self.steps - 1)
-                if self.loop is not None and self.loop.last_reference is not None:
-                    ref = self.loop.last_reference
-                    a["ref_pos"][k] = ref.pos
-                    a["ref_euler"][k] = getattr(
-                        self.loop.controller, "last_attitude_ref", (np.nan,) * 3
-                    )
-                    w = self.loop.last_wrench
-                    a["wrench"][k] = (w.thrust, *w.moments)
-                self._check(k, log)
-                bar.update(1)
-        bar.close()
+        try:
+            with self.session() as fm:
+                for _ in range(n):
+                    t = d.time
+                    qpos = d.qpos[qa : qa + 7].tolist()
+                    qvel = d.qvel[va : va + 6].tolist()
+                    gate.update(qpos[2], math.hypot(*qvel[:3]), period)
+                    if loop is None:
+                        cmd = fixed if fixed is not None else np.asarray(thrusts(t), float)  # type: ignore[operator]
+                        d.ctrl[self._ctrl_ids] = cmd
+                    mujoco.mj_step(m, d)  # the period's first step: what it applied is logged
+                    ctrl = d.ctrl.tolist()
+                    row = [t, *qpos, *quat_to_euler(*qpos[3:]), *qvel]
+                    row += [ctrl[i] for i in ids]
+                    row += fm.effective_thrust
+                    row.append(fm.density)
+                    row += fm.disturbance
+                    if self.steps > 1:
+                        mujoco.mj_step(m, d, nstep=self.steps - 1)
+                    if loop is not None and loop.last_reference is not None:
+                        w = loop.last_wrench
+                        row += loop.last_reference.pos
+                        row += getattr(loop.controller, "last_attitude_ref", nan3)
+                        row += (w.thrust, *w.moments)
+                    else:
+                        row += nan3 + nan3 + nan4
+                    rows.append(row)
+                    self._check()
+                    bar.update(1)
+        except SimulationDiverged:
+            _fill(log, rows)
+            log.truncate(len(rows))
+            raise
+        finally:
+            gate.restore()
+            bar.close()
+        _fill(log, rows)
         return log
 
-    def _check(self, k: int, log: Log) -> None:
+    def _check(self) -> None:
         d = self.data
-        pos = d.qpos[self._qadr : self._qadr + 3]
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-            log.truncate(k + 1)
+        qa = self._qadr
+        x, y, z = d.qpos[qa : qa + 3].tolist()
+        state = sum(d.qpos.tolist()) + sum(d.qvel.tolist())
+        if not math.isfinite(state):
             raise SimulationDiverged("non-finite state (NaN or Inf)", d.time)
-        if np.max(np.abs(pos)) > self.world_limit:
-            log.truncate(k + 1)
+        if max(abs(x), abs(y), abs(z)) > self.world_limit:
             raise SimulationDiverged(f"left the world (|position| > {self.world_limit} m)", d.time)
+
+
+# the order of a row's columns in Simulation.run
+_ROW = (
+    ("t", 1),
+    ("pos", 3),
+    ("quat", 4),
+    ("euler", 3),
+    ("vel", 3),
+    ("omega", 3),
+    ("ctrl", 8),
+    ("rotor_thrust", 8),
+    ("density", 1),
+    ("disturbance", 6),
+    ("ref_pos", 3),
+    ("ref_euler", 3),
+    ("wrench", 4),
+)
+
+
+def _fill(log: Log, rows: list[list[float]]) -> None:
+    if not rows:
+        return
+    table = np.array(rows, dtype=float)
+    col = 0
+    for key, width in _ROW:
+        block = table[:, col : col + width]
+        log.arrays[key][: len(rows)] = block[:, 0] if width == 1 else block
+        col += width
 
 
 class _NoBar:

@@ -1,0 +1,177 @@
+"""The compiled fast path: build, load and drive ``huauv_native.c``.
+
+The C file holds a per-model copy of the fluid forces and a control-rate divider (see its
+header comment). It is compiled on first use with the system C compiler against the headers
+that ship in the MuJoCo wheel, and cached under ``$HUAUV_NATIVE_CACHE`` (default
+``~/.cache/huauv-mj``), keyed by the source and the MuJoCo version. Set ``HUAUV_NATIVE=0`` to
+use the pure-Python callbacks; when no compiler is found the Python callbacks are used and a
+warning says so. Results agree either way (``tests/test_native.py``).
+
+The layer sits *on top of* :mod:`huauv_mj.callbacks`' Python dispatchers in the process-global
+slots: whatever it does not handle natively it passes down to them, unchanged.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+
+import mujoco
+
+__all__ = ["FluidStruct", "available", "layer"]
+
+_SOURCE = Path(__file__).with_name("huauv_native.c")
+_SLOT_NAMES = {"passive": "mjcb_passive", "control": "mjcb_control"}
+
+
+class FluidStruct(ctypes.Structure):
+    """Mirror of ``huauv_fluid`` in ``huauv_native.c`` (checked against its size on load)."""
+
+    _fields_ = [
+        ("qadr", ctypes.c_int),
+        ("vadr", ctypes.c_int),
+        ("ctrl_ids", ctypes.c_int * 8),
+        ("buoyancy", ctypes.c_int),
+        ("linear_drag", ctypes.c_int),
+        ("angular_drag", ctypes.c_int),
+        ("gyroscopic", ctypes.c_int),
+        ("medium", ctypes.c_int),
+        ("uncertainty", ctypes.c_int),
+        *[
+            (name, ctypes.c_double)
+            for name in ("dt mass ix iy iz volume gravity cob_offset r_c rho_air rho_water".split())
+        ],
+        ("drag_linear", ctypes.c_double * 3),
+        ("drag_angular", ctypes.c_double * 3),
+        ("rotors", (ctypes.c_double * 3) * 8),
+        ("yaw", ctypes.c_double * 8),
+        ("lo", ctypes.c_double * 8),
+        ("hi", ctypes.c_double * 8),
+        ("gyro", ctypes.c_double * 8),
+        *[
+            (name, ctypes.c_double)
+            for name in (
+                "reach blend air_max water_max unc_scale unc_bias unc_amplitude "
+                "unc_frequency density disturbance".split()
+            )
+        ],
+        ("rot", ctypes.c_double * 9),
+        ("eff", ctypes.c_double * 8),
+        ("effective_thrust", ctypes.c_double * 8),
+    ]
+
+
+def _cache_dir() -> Path:
+    root = os.environ.get("HUAUV_NATIVE_CACHE")
+    return Path(root) if root else Path.home() / ".cache" / "huauv-mj"
+
+
+def _build() -> Path:
+    """Compile the library if the cache lacks it; return its path. Raises OSError."""
+    include = Path(mujoco.__file__).parent / "include"
+    key = hashlib.sha256(_SOURCE.read_bytes() + mujoco.__version__.encode()).hexdigest()[:16]
+    target = _cache_dir() / f"huauv_native_{key}.so"
+    if target.exists():
+        return target
+    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        raise OSError("no C compiler found (looked for $CC, cc, gcc)")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".so", dir=target.parent)
+    os.close(fd)
+    cmd = [compiler, "-O2", "-shared", "-fPIC", "-ffp-contract=off", f"-I{include}"]
+    try:
+        out = subprocess.run(
+            [*cmd, str(_SOURCE), "-o", tmp, "-lm"], capture_output=True, text=True, check=False
+        )
+        if out.returncode != 0:
+            raise OSError(f"compiling {_SOURCE.name} failed:\n{out.stderr.strip()}")
+        os.replace(tmp, target)  # atomic: a half-written library is never loaded
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return target
+
+
+class _Layer:
+    """The loaded library and its place on top of the Python dispatchers."""
+
+    def __init__(self, lib: ctypes.CDLL) -> None:
+        self.lib = lib
+        if lib.huauv_abi() != ctypes.sizeof(FluidStruct):
+            raise OSError("huauv_native.c and FluidStruct disagree on the struct layout")
+        mj = glob.glob(str(Path(mujoco.__file__).parent / "libmujoco.so*"))
+        if not mj:
+            raise OSError("libmujoco shared library not found beside the bindings")
+        self._mujoco = ctypes.CDLL(mj[0])  # the same, already loaded library
+        self._slots = {p: ctypes.c_void_p.in_dll(self._mujoco, s) for p, s in _SLOT_NAMES.items()}
+        self._own = {
+            "passive": ctypes.cast(lib.huauv_passive, ctypes.c_void_p).value,
+            "control": ctypes.cast(lib.huauv_control, ctypes.c_void_p).value,
+        }
+        self._below: dict[str, int | None] = {"passive": None, "control": None}
+        lib.huauv_set.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_long]
+        lib.huauv_set.restype = ctypes.c_int
+        lib.huauv_forget.argtypes = [ctypes.c_void_p]
+        lib.huauv_set_below.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+
+    def wrap(self, phase: str) -> None:
+        """Put the native callback on top of whatever holds ``phase``'s slot now."""
+        slot = self._slots[phase]
+        if slot.value == self._own[phase]:
+            return
+        self._below[phase] = slot.value
+        self.lib.huauv_set_below(self._below["passive"], self._below["control"])
+        slot.value = self._own[phase]
+
+    def unwrap(self, phase: str) -> None:
+        """Give ``phase``'s slot back to what was below the native callback."""
+        slot = self._slots[phase]
+        if slot.value == self._own[phase]:
+            slot.value = self._below[phase]
+        self._below[phase] = None
+        self.lib.huauv_set_below(self._below["passive"], self._below["control"])
+
+    def configure(
+        self, model: mujoco.MjModel, fluid: FluidStruct | None, python_passive: bool, period: int
+    ) -> None:
+        """Set what the native callbacks do for ``model``."""
+        ptr = ctypes.addressof(fluid) if fluid is not None else None
+        if self.lib.huauv_set(model._address, ptr, int(python_passive), period) != 0:
+            raise RuntimeError("too many models registered with the native callbacks")
+
+    def forget(self, model: mujoco.MjModel) -> None:
+        self.lib.huauv_forget(model._address)
+
+
+_LAYER: _Layer | None = None
+_TRIED = False
+
+
+def layer() -> _Layer | None:
+    """The native layer, built and loaded on first call; None where it is unavailable."""
+    global _LAYER, _TRIED
+    if not _TRIED:
+        _TRIED = True
+        if os.environ.get("HUAUV_NATIVE", "1") != "0":
+            try:
+                _LAYER = _Layer(ctypes.CDLL(str(_build())))
+            except OSError as exc:
+                warnings.warn(
+                    f"huauv-mj: compiled callbacks unavailable, using Python ones ({exc})",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+    return _LAYER
+
+
+def available() -> bool:
+    """Whether the compiled callbacks are in use."""
+    return layer() is not None

@@ -1,0 +1,134 @@
+"""The compiled callbacks against the Python reference, and the contact gate."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from controllers import Reference
+from huauv_mj import callbacks, fluid, native
+from huauv_mj.model import load_model
+from huauv_mj.params import ForceTerms, VehicleParams
+from huauv_mj.simulation import Simulation, Start
+
+pytestmark = pytest.mark.skipif(not native.available(), reason="no C compiler here")
+
+
+def _open_loop(compiled: bool, params: VehicleParams) -> np.ndarray:
+    """Random rotor commands while tumbling through the surface: every term is exercised."""
+    model = load_model(params=params)
+    data = mujoco.MjData(model)
+    data.qpos[:7] = (0.0, 0.0, 0.3, 0.9, 0.3, -0.2, 0.1)
+    data.qvel[:6] = (0.5, -0.3, -2.0, 3.0, -2.0, 1.0)
+    rng = np.random.default_rng(7)
+    out = []
+    with fluid.install(model, params, compiled=compiled) as fm:
+        for k in range(3000):
+            if k % 10 == 0:
+                data.ctrl[:4] = rng.uniform(0.0, 7.8, 4)
+                data.ctrl[4:] = rng.uniform(-6.3, 6.3, 4)
+            mujoco.mj_step(model, data)
+            out.append([*data.qpos, *data.qvel, *fm.effective_thrust, fm.density])
+    return np.array(out)
+
+
+@pytest.mark.parametrize(
+    "terms", [ForceTerms(), ForceTerms(medium=False, gyroscopic=False), ForceTerms(buoyancy=False)]
+)
+def test_compiled_fluid_matches_the_python_reference(terms):
+    params = VehicleParams(terms=terms)
+    reference = _open_loop(False, params)
+    compiled = _open_loop(True, params)
+    assert reference[:, 2].min() < -0.1  # through the density band, from 0.3 m above it
+    np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("name", ["pid", "robust"])
+def test_closed_loop_dive_and_takeoff_agree(name):
+    logs = []
+    for compiled in (False, True):
+        sim = Simulation(
+            controller=name,
+            compiled=compiled,
+            reference=lambda t: Reference((0.0, 0.0, -1.0 if t < 6.0 else 1.0)),
+        )
+        logs.append(sim.run(12.0))
+    for key in ("pos", "euler", "ctrl", "rotor_thrust", "density"):
+        np.testing.assert_allclose(logs[1][key], logs[0][key], rtol=0, atol=1e-10, err_msg=key)
+
+
+def test_the_divider_calls_the_loop_only_on_its_steps():
+    sim = Simulation(controller="pid", reference=lambda t: Reference((0.0, 0.0, 2.0)), rate=50)
+    calls = []
+    inner = sim.loop.control
+    sim.loop.control = lambda m, d: (calls.append(round(d.time / 0.001)), inner(m, d))
+    sim.run(1.0)
+    assert calls == list(range(0, 1000, 20))
+
+
+def test_a_python_handler_beside_the_compiled_fluid_still_runs():
+    model = load_model()
+    data = mujoco.MjData(model)
+    seen = []
+    with (
+        fluid.install(model, compiled=True),
+        callbacks.registered(
+            model, callbacks.Phase.PASSIVE, lambda m, d: seen.append(d.time), label="probe"
+        ),
+    ):
+        mujoco.mj_step(model, data, nstep=5)
+    assert len(seen) == 5
+    assert not callbacks.is_installed(callbacks.Phase.PASSIVE)
+
+
+def test_contact_gate_keeps_the_seabed_solid():
+    """Sinking from -8 m with the rotors off, the vehicle comes to rest on the seabed."""
+    sim = Simulation(start=Start(pos=(0.0, 0.0, -8.0)))
+    assert sim.contact_gate.active and sim.contact_gate.floor == -10.0
+    log = sim.run(15.0, thrusts=[0.0] * 8)
+    bottom = log["pos"][-1, 2]
+    assert -10.0 < bottom < -9.8 and abs(log["vel"][-1, 2]) < 1e-3
+    assert not sim.model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+
+
+def test_contact_gate_changes_nothing_far_from_the_floor():
+    ref = lambda t: Reference((0.0, 0.0, -2.0))  # noqa: E731
+    gated = Simulation(controller="robust", reference=ref).run(5.0)
+    plain = Simulation(controller="robust", reference=ref)
+    plain.contact_gate.floor = None  # never gate
+    ungated = plain.run(5.0)
+    np.testing.assert_array_equal(gated["pos"], ungated["pos"])
+
+
+def test_contact_gate_stays_open_for_other_scenes():
+    model = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><geom type='box' size='1 1 1' pos='0 0 -5'/>"
+        "<body name='huauv'><freejoint/><geom size='0.1'/></body></worldbody></mujoco>"
+    )
+    from huauv_mj.contact_gate import ContactGate
+
+    gate = ContactGate(model, "huauv")
+    assert not gate.active
+    gate.update(100.0, 0.0, 0.01)
+    assert model.opt.disableflags == 0
+    assert math.isfinite(gate.radius)
+
+
+def test_without_a_compiler_the_python_callbacks_take_over(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import warnings; warnings.simplefilter('always')\n"
+        "from huauv_mj import native; from huauv_mj.simulation import Simulation\n"
+        "print(native.available())\n"
+        "print(Simulation().run(0.1, thrusts=[3.67]*4+[0]*4)['pos'][-1, 2] > 1.9)\n"
+    )
+    env = dict(os.environ, HUAUV_NATIVE_CACHE=str(tmp_path), CC="/bin/false")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "True"]
+    assert "compiled callbacks unavailable" in out.stderr
+    assert not list(tmp_path.glob("*.so"))  # nothing half-built left behind
