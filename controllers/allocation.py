@@ -50,6 +50,12 @@ class Allocator:
         self.high = np.array([r[1] for r in ranges])
         self._inv_rows = [tuple(tuple(map(float, row)) for row in inv) for inv in self._inv]
         self._low, self._high = self.low.tolist(), self.high.tolist()
+        # per newton of collective thrust, for a layer at full effectiveness (the usual case)
+        self._unit = [[row[0] for row in inv] for inv in self._inv_rows]
+        self._room = [
+            min(h - lw for h, lw in zip(self._high[s], self._low[s]))
+            for s in (slice(0, 4), slice(4, 8))
+        ]
         self.handover = max(p.layer_height - p.rotor_blend, 0.01)
         self.min_effectiveness = min_effectiveness
 
@@ -70,6 +76,12 @@ class Allocator:
         self, wrench: Wrench, z: float, effectiveness: list[float] | None = None
     ) -> np.ndarray:
         """Rotor thrusts 1-8 [N] for ``wrench`` at altitude ``z``."""
+        return np.array(self.allocate_list(wrench, z, effectiveness))
+
+    def allocate_list(
+        self, wrench: Wrench, z: float, effectiveness: list[float] | None = None
+    ) -> list[float]:
+        """:meth:`allocate` as a plain list (the control loop's hot path)."""
         w = self.air_share(z)
         floor = self.min_effectiveness
         eff = [1.0] * 8 if effectiveness is None else effectiveness
@@ -86,10 +98,18 @@ class Allocator:
                 share * moments[1],
                 share * moments[2],
             )
+            k = scale[s]
+            unit = self._unit[layer] if k == [1.0, 1.0, 1.0, 1.0] else None
             out[s] = self._saturate(
-                request, self._inv_rows[layer], scale[s], self._low[s], self._high[s]
+                request,
+                self._inv_rows[layer],
+                k,
+                self._low[s],
+                self._high[s],
+                unit,
+                self._room[layer],
             )
-        return np.array(out)
+        return out
 
     @staticmethod
     def _saturate(
@@ -98,13 +118,21 @@ class Allocator:
         scale: list[float],
         lo: list[float],
         hi: list[float],
+        unit: list[float] | None = None,
+        room: float | None = None,
     ) -> list[float]:
         """One layer's four thrusts; plain floats, since it runs at every control update."""
         r0, r1, r2, r3 = req
-        f_thrust = [row[0] * k for row, k in zip(inv, scale)]  # per newton of collective
-        f_rp = [(row[1] * r1 + row[2] * r2) * k for row, k in zip(inv, scale)]
-        f_yaw = [row[3] * r3 * k for row, k in zip(inv, scale)]
-        room = min(h - lw for h, lw in zip(hi, lo))
+        if unit is None:  # per newton of collective thrust
+            f_thrust = [row[0] * k for row, k in zip(inv, scale)]
+            f_rp = [(row[1] * r1 + row[2] * r2) * k for row, k in zip(inv, scale)]
+            f_yaw = [row[3] * r3 * k for row, k in zip(inv, scale)]
+        else:  # all four at full effectiveness: scale is 1
+            f_thrust = unit
+            f_rp = [row[1] * r1 + row[2] * r2 for row in inv]
+            f_yaw = [row[3] * r3 for row in inv]
+        if room is None:
+            room = min([h - lw for h, lw in zip(hi, lo)])
         spread = _spread(f_rp)
         if spread > room:
             f_rp = [room / spread * f for f in f_rp]
@@ -117,7 +145,7 @@ class Allocator:
             f_att = [x + a * y for x, y in zip(f_rp, f_yaw)]
         else:
             f_att = [x + y for x, y in zip(f_rp, f_yaw)]
-        t_lo = max((lw - f) / ft for lw, f, ft in zip(lo, f_att, f_thrust))
-        t_hi = min((h - f) / ft for h, f, ft in zip(hi, f_att, f_thrust))
+        t_lo = max([(lw - f) / ft for lw, f, ft in zip(lo, f_att, f_thrust)])
+        t_hi = min([(h - f) / ft for h, f, ft in zip(hi, f_att, f_thrust)])
         thrust = min(max(r0, t_lo), t_hi) if t_lo <= t_hi else 0.5 * (t_lo + t_hi)
         return [min(max(f + thrust * ft, lw), h) for f, ft, lw, h in zip(f_att, f_thrust, lo, hi)]

@@ -17,10 +17,6 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def _sign(x: float) -> float:
-    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-
-
 class Backstepping:
     r"""Backstepping on x, y, z (eqs. 7-16) and alpha, beta, gamma (same construction).
 
@@ -70,6 +66,10 @@ class Backstepping:
         self.max_tilt_water = max_tilt_water
         self.drag = drag
         self.ref_rate_filter = ref_rate_filter
+        g = self.gains
+        pos = (g.k1_pos, g.k2_pos, g.k3_pos, g.lambda_max_pos, g.boundary_pos)
+        att = (g.k1_att, g.k2_att, g.k3_att, g.lambda_max_att, g.boundary_att)
+        self._chan = (pos,) * 3 + (att,) * 3  # per channel: k1, k2, k3, |lambda| bound, phi
         self.reset()
 
     def reset(self) -> None:
@@ -81,21 +81,18 @@ class Backstepping:
         self._att_rate_ref = [0.0, 0.0, 0.0]
 
     def _channel(self, i: int, e1: float, de1: float, f: float, acc_d: float, dt: float) -> float:
-        g = self.gains
-        pos = i < 3
-        k1 = g.k1_pos if pos else g.k1_att
-        k2 = g.k2_pos if pos else g.k2_att
+        k1, k2, k3, bound, phi = self._chan[i]
         e2 = de1 + k1 * e1
         self.e2[i] = e2
         u = -f + acc_d - k2 * e2 - k1 * de1
         if self.robust:
-            k3 = g.k3_pos if pos else g.k3_att
-            bound = g.lambda_max_pos if pos else g.lambda_max_att
-            phi = g.boundary_pos if pos else g.boundary_att
-            drive = _sign(e2) if phi <= 0.0 else max(-1.0, min(1.0, e2 / phi))
+            if phi <= 0.0:
+                drive = 1.0 if e2 > 0.0 else (-1.0 if e2 < 0.0 else 0.0)
+            else:
+                drive = max(-1.0, min(1.0, e2 / phi))
             lam = self.lam[i] - k3 * drive * dt
-            self.lam[i] = max(-bound, min(bound, lam))
-            u += self.lam[i]
+            self.lam[i] = lam = max(-bound, min(bound, lam))
+            u += lam
         return u
 
     def update(self, state: State, ref: Reference, t: float) -> Wrench:

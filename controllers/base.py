@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 __all__ = [
     "ControllerError",
@@ -23,9 +22,8 @@ class ControllerError(ValueError):
     """Bad controller input: an unknown name, a negative or NaN gain, a bad rate."""
 
 
-@dataclass(frozen=True)
-class State:
-    """What the controller measures.
+class State(NamedTuple):
+    """What the controller measures (immutable; a NamedTuple, built at every update).
 
     ``pos``/``vel`` are the world position and velocity of the CoM (z up, z = 0 the
     surface); ``euler`` is (alpha, beta, gamma) = roll, pitch, yaw (Z-Y-X); ``omega`` is the
@@ -38,8 +36,7 @@ class State:
     omega: Vec3
 
 
-@dataclass(frozen=True)
-class Reference:
+class Reference(NamedTuple):
     """The desired position with its first two derivatives, and the desired yaw."""
 
     pos: Vec3
@@ -48,8 +45,7 @@ class Reference:
     yaw: float = 0.0
 
 
-@dataclass(frozen=True)
-class Wrench:
+class Wrench(NamedTuple):
     """Desired total thrust along body z [N] and body moments (roll, pitch, yaw) [N m]."""
 
     thrust: float

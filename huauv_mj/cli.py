@@ -6,25 +6,38 @@ Exit codes: 0 success, 1 a simulation or I/O failure, 2 a usage error (bad argum
 from __future__ import annotations
 
 import argparse
-import os
+import signal
 import sys
 from collections.abc import Sequence
-from pathlib import Path
 
 from controllers import CONTROLLERS
 from huauv_mj import __version__
+from huauv_mj.params import ParameterError
 
 __all__ = ["main"]
 
 CONTROLLER_NAMES = tuple(CONTROLLERS)  # the registry in controllers/ is the one list
-# Scenarios available now; the paper's manoeuvres and the mission come with their issue.
-SCENARIOS = {
-    "dive": "air to water: a step from z = +2 m to z = -2 m (the default main job for now)",
-}
 
 
 class UsageError(ValueError):
     """A bad command-line argument (exit status 2)."""
+
+
+def _scenario(value: str) -> str:
+    from huauv_mj.scenarios import SCENARIOS
+
+    if value not in SCENARIOS:
+        raise argparse.ArgumentTypeError(
+            f"unknown scenario {value!r}; valid names: {', '.join(SCENARIOS)}"
+        )
+    return value
+
+
+def _controller_list(value: str) -> list[str]:
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("no controllers given")
+    return [_controller(n) for n in names]
 
 
 def _controller(value: str) -> str:
@@ -45,41 +58,65 @@ def _positive(value: str) -> float:
     return x
 
 
-def _writable_dir(path: Path) -> Path:
-    """Create ``path`` if needed and check it is writable, before any simulation."""
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"--out {path}: cannot create directory ({exc.strerror})") from None
-    if not os.access(path, os.W_OK):
-        raise UsageError(f"--out {path}: directory is not writable")
-    return path
-
-
 def cmd_list(_args: argparse.Namespace) -> int:
+    from huauv_mj.scenarios import SCENARIOS
+
     print("scenarios:")
-    for name, text in SCENARIOS.items():
-        print(f"  {name:<14} {text}")
+    for name, sc in SCENARIOS.items():
+        print(f"  {name:<18} {sc.description}")
     print("controllers:")
     for name in CONTROLLER_NAMES:
         print(f"  {name}")
     return 0
 
 
-def cmd_dive(args: argparse.Namespace) -> int:
-    from huauv_mj.demo import dive
+def cmd_run(args: argparse.Namespace) -> int:
+    from huauv_mj import experiments, metrics
+    from huauv_mj.simulation import request_stop
 
-    out = _writable_dir(Path(args.out)) if args.out else None
-    report = dive(
-        controller=args.controller,
+    signal.signal(signal.SIGINT, request_stop)  # Ctrl-C stops between steps, cleanly
+
+    if args.out is not None:
+        experiments.check_writable(args.out)
+    result = experiments.run(
+        args.scenario,
+        args.controller,
         duration=args.duration,
-        uncertainty=not args.no_uncertainty,
+        out=args.out,
         seed=args.seed,
-        out=out,
+        uncertainty=not args.no_uncertainty,
+        smooth=args.smooth,
         progress=not args.quiet,
     )
-    print(report)
+    print(metrics.to_markdown(result.metrics), end="")
+    if result.path is not None:
+        print(f"log: {result.path}")
     return 0
+
+
+def cmd_mission(args: argparse.Namespace) -> int:
+    from huauv_mj import experiments, metrics
+
+    table = experiments.mission(
+        args.controllers,
+        duration=args.duration,
+        out=args.out,
+        seed=args.seed,
+        uncertainty=not args.no_uncertainty,
+        smooth=args.smooth,
+        progress=not args.quiet,
+        jobs=args.jobs,
+    )
+    print(metrics.to_markdown(table), end="")
+    print(f"results: {args.out}/ (mission_*.npz, figure8_*.npz, metrics.csv, metrics.md, *.png)")
+    return 0
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seed", type=int, default=0, help="sensor-noise seed (default 0)")
+    p.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
+    p.add_argument("--smooth", action="store_true", help="minimum-jerk instead of step references")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -92,14 +129,32 @@ def build_parser() -> argparse.ArgumentParser:
     p_list = sub.add_parser("list", help="list scenarios and controllers")
     p_list.set_defaults(func=cmd_list)
 
-    p_dive = sub.add_parser("dive", help="a short dive across the surface, with a report")
-    p_dive.add_argument("--controller", type=_controller, default="robust")
-    p_dive.add_argument("--duration", type=_positive, default=30.0, help="seconds (default 30)")
-    p_dive.add_argument("--seed", type=int, default=0)
-    p_dive.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
-    p_dive.add_argument("--out", default=None, help="directory for dive_<controller>.npz")
-    p_dive.add_argument("--quiet", action="store_true", help="no progress bar")
-    p_dive.set_defaults(func=cmd_dive)
+    p_run = sub.add_parser("run", help="run one scenario with one controller")
+    p_run.add_argument("scenario", type=_scenario, help="see `huauv list`")
+    p_run.add_argument("--controller", type=_controller, default="robust")
+    p_run.add_argument(
+        "--duration", type=_positive, default=None, help="seconds (default: the scenario's)"
+    )
+    p_run.add_argument("--out", default=None, help="directory for SCENARIO_CONTROLLER.npz")
+    _common(p_run)
+    p_run.set_defaults(func=cmd_run)
+
+    p_mission = sub.add_parser("mission", help="the main job: figure 8 and the 3000 s mission")
+    p_mission.add_argument(
+        "--controllers",
+        type=_controller_list,
+        default=list(CONTROLLER_NAMES),
+        help="comma-separated (default: all)",
+    )
+    p_mission.add_argument(
+        "--duration", type=_positive, default=3000.0, help="seconds (default 3000)"
+    )
+    p_mission.add_argument("--out", default="results/mission", help="default results/mission")
+    p_mission.add_argument(
+        "--jobs", type=int, default=None, help="worker processes (default: cores)"
+    )
+    _common(p_mission)
+    p_mission.set_defaults(func=cmd_mission)
     return parser
 
 
@@ -108,7 +163,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except UsageError as exc:
+    except (UsageError, ParameterError) as exc:
         parser.print_usage(sys.stderr)
         print(f"huauv: error: {exc}", file=sys.stderr)
         return 2

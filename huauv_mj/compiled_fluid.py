@@ -18,6 +18,8 @@ class CompiledFluid(FluidModel):
     ``tests/test_native.py`` compares the two. The logged outputs live in the C struct.
     """
 
+    corrects_itself = True  # huauv_control applies command_changed in C
+
     def __init__(self, params: VehicleParams, model: mujoco.MjModel) -> None:
         self.struct = native.FluidStruct()
         super().__init__(params, model)

@@ -69,7 +69,11 @@ class ControlLoop:
         joint = model.joint(VEHICLE_JOINT)
         self._qadr = int(joint.qposadr[0])
         self._vadr = int(joint.dofadr[0])
-        self._ctrl_ids = np.array([model.actuator(n).id for n in ROTOR_ACTUATORS])
+        ids = [int(model.actuator(n).id) for n in ROTOR_ACTUATORS]
+        self._ctrl_ids = np.array(ids)
+        # rotors 1-8 usually sit in ctrl[i0 : i0 + 8]: a slice is cheaper than fancy indexing
+        contiguous = ids == list(range(ids[0], ids[0] + 8))
+        self._ctrl_slice = slice(ids[0], ids[0] + 8) if contiguous else self._ctrl_ids
         self.calls = 0
         self._next_step = 0
         self._last_step = -1
@@ -101,11 +105,11 @@ class ControlLoop:
         ref = self.reference(t)
         wrench = self.controller.update(state, ref, t)
         eff = self.nominal.layer_effectiveness(state.pos[2], state.euler)
-        command = self.allocator.allocate(wrench, state.pos[2], eff)
+        command = self.allocator.allocate_list(wrench, state.pos[2], eff)
         if self.on_command is not None:
-            self.on_command(d, d.ctrl[self._ctrl_ids].tolist(), command.tolist())
-        d.ctrl[self._ctrl_ids] = command
+            self.on_command(d, d.ctrl[self._ctrl_slice].tolist(), command)
+        d.ctrl[self._ctrl_slice] = command
         self.calls += 1
         self.last_wrench = wrench
         self.last_reference = ref
-        self.last_command = command
+        self.last_command = np.array(command)

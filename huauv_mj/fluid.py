@@ -60,6 +60,8 @@ class FluidModel:
     attributes for logging (one ``MjData`` per model is assumed).
     """
 
+    corrects_itself = False  # True where the control phase's correction happens natively
+
     def __init__(self, params: VehicleParams, model: mujoco.MjModel) -> None:
         self.params = params
         joint = model.joint(VEHICLE_JOINT)

@@ -25,6 +25,18 @@ __all__ = ["SimulationDiverged", "Simulation", "Start"]
 Thrusts = Sequence[float] | np.ndarray | Callable[[float], Sequence[float]]
 
 
+_STOP = {"requested": False}
+
+
+def request_stop(*_args: object) -> None:
+    """Ask every running :meth:`Simulation.run` to stop at its next log row.
+
+    A signal handler for Ctrl-C: a KeyboardInterrupt raised inside a MuJoCo callback does not
+    reliably leave ``mj_step``, so the run loop raises it itself, between steps.
+    """
+    _STOP["requested"] = True
+
+
 class SimulationDiverged(RuntimeError):
     """The state became non-finite or left the world. ``time`` and ``cause`` say where and why."""
 
@@ -112,7 +124,8 @@ class Simulation:
                 fluid.install(self.model, self.params, self.compiled)
             )
             if self.loop is not None:
-                self.loop.on_command = self.fluid_model.command_changed
+                fm = self.fluid_model
+                self.loop.on_command = None if fm.corrects_itself else fm.command_changed
                 stack.enter_context(
                     callbacks.registered(
                         self.model,
@@ -124,17 +137,36 @@ class Simulation:
                 )
             yield self.fluid_model
 
-    def run(self, duration: float, thrusts: Thrusts | None = None, progress: bool = False) -> Log:
+    def run(
+        self,
+        duration: float,
+        thrusts: Thrusts | None = None,
+        progress: bool = False,
+        label: str = "",
+        position: int = 0,
+        log_rate: float | None = None,
+    ) -> Log:
         """Simulate ``duration`` seconds from the current state and return the log.
 
-        The log has one row per control period: the state at the start of the period, and
-        the commands and forces applied during its first physics step.
+        The log has one row per control period (or per ``1 / log_rate`` seconds, a whole
+        number of control periods): the state at the start of the period, and the commands
+        and forces applied during its first physics step. The state is checked for NaN and
+        for leaving the world at every row.
         """
         if not math.isfinite(duration) or duration <= 0:
             raise ParameterError(f"duration must be a positive number of seconds, got {duration!r}")
         if self.loop is None and thrusts is None:
             raise ParameterError("open-loop runs need rotor thrusts (8 values or t -> 8 values)")
-        n = int(round(duration * self.rate))
+        every = 1
+        if log_rate is not None:
+            ratio = self.rate / log_rate if log_rate and math.isfinite(log_rate) else 0.0
+            every = round(ratio)
+            if every < 1 or abs(ratio - every) > 1e-9 * ratio:
+                raise ParameterError(
+                    f"log_rate must divide the control rate {self.rate:g} Hz, got {log_rate!r}"
+                )
+        periods = int(round(duration * self.rate))
+        n = -(-periods // every)
         log = Log.empty(n)
         log.meta = {
             "controller": self.loop.controller.name if self.loop else "open-loop",
@@ -150,15 +182,22 @@ class Simulation:
         loop = self.loop
         nan3, nan4 = [math.nan] * 3, [math.nan] * 4
         rows: list[list[float]] = []
-        gate, period = self.contact_gate, 1.0 / self.rate
-        bar = _progress(n, progress)
+        gate, horizon, steps = self.contact_gate, every / self.rate, self.steps
+        bar = _progress(n, progress, label, position)
         try:
             with self.session() as fm:
-                for _ in range(n):
+                for j in range(periods):
+                    if j % every:  # a period between log rows
+                        if loop is None:
+                            t = d.time
+                            cmd = fixed if fixed is not None else np.asarray(thrusts(t), float)  # type: ignore[operator]
+                            d.ctrl[self._ctrl_ids] = cmd
+                        mujoco.mj_step(m, d, nstep=steps)
+                        continue
                     t = d.time
                     qpos = d.qpos[qa : qa + 7].tolist()
                     qvel = d.qvel[va : va + 6].tolist()
-                    gate.update(qpos[2], math.hypot(*qvel[:3]), period)
+                    gate.update(qpos[2], math.hypot(*qvel[:3]), horizon)
                     if loop is None:
                         cmd = fixed if fixed is not None else np.asarray(thrusts(t), float)  # type: ignore[operator]
                         d.ctrl[self._ctrl_ids] = cmd
@@ -169,8 +208,8 @@ class Simulation:
                     row += fm.effective_thrust
                     row.append(fm.density)
                     row += fm.disturbance
-                    if self.steps > 1:
-                        mujoco.mj_step(m, d, nstep=self.steps - 1)
+                    if steps > 1:
+                        mujoco.mj_step(m, d, nstep=steps - 1)
                     if loop is not None and loop.last_reference is not None:
                         w = loop.last_wrench
                         row += loop.last_reference.pos
@@ -179,6 +218,8 @@ class Simulation:
                     else:
                         row += nan3 + nan3 + nan4
                     rows.append(row)
+                    if _STOP["requested"]:
+                        raise KeyboardInterrupt
                     self._check()
                     bar.update(1)
         except SimulationDiverged:
@@ -239,9 +280,18 @@ class _NoBar:
         pass
 
 
-def _progress(total: int, enabled: bool):  # noqa: ANN202
+def _progress(total: int, enabled: bool, label: str, position: int):  # noqa: ANN202
+    """A tqdm bar on stderr; it appears only once a run has taken 2 s of wall time."""
     if not enabled:
         return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, unit="period", leave=False, mininterval=0.5)
+    return tqdm(
+        total=total,
+        unit="period",
+        desc=label or None,
+        position=position,
+        leave=False,
+        mininterval=0.5,
+        delay=2.0,
+    )

@@ -45,28 +45,55 @@ def test_version_and_list(capsys):
     assert __version__ in capsys.readouterr().out
     assert main(["list"]) == 0
     out = capsys.readouterr().out
-    assert "dive" in out and "robust" in out and "pid" in out
+    for name in ("hover-air", "figure8", "water-to-air", "surface-to-air", "mission", "robust"):
+        assert name in out
 
 
-def test_unknown_controller_exits_2_and_lists_the_valid_names(capsys):
+def test_unknown_scenario_exits_2_and_lists_the_valid_names(capsys):
     with pytest.raises(SystemExit) as exc:
-        main(["dive", "--controller", "lqr"])
+        main(["run", "barrel-roll"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "'barrel-roll'" in err and "air-to-water" in err and "mission" in err
+
+
+@pytest.mark.parametrize(
+    "argv", [["run", "figure8", "--controller", "lqr"], ["mission", "--controllers", "pid,lqr"]]
+)
+def test_unknown_controller_exits_2_and_lists_the_valid_names(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "'lqr'" in err and "pid, backstepping, robust" in err
 
 
-def test_unwritable_out_fails_before_simulating(tmp_path, capsys):
+@pytest.mark.parametrize("command", [["run", "hover-air"], ["mission"]])
+def test_unwritable_out_fails_before_simulating(command, tmp_path, capsys, monkeypatch):
+    import huauv_mj.simulation
+
+    def no_simulation(*args, **kwargs):
+        raise AssertionError("a simulation started")
+
+    monkeypatch.setattr(huauv_mj.simulation.Simulation, "run", no_simulation)
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    assert main(["dive", "--out", str(blocker / "sub"), "--quiet"]) == 2
+    assert main([*command, "--out", str(blocker / "sub"), "--quiet"]) == 2
     assert "--out" in capsys.readouterr().err
 
 
-def test_dive_reports_and_writes_its_log(tmp_path, capsys):
-    assert main(["dive", "--duration", "3", "--out", str(tmp_path), "--quiet"]) == 0
+def test_bad_duration_exits_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["run", "hover-air", "--duration", "-3"])
+    assert exc.value.code == 2
+    assert "-3" in capsys.readouterr().err
+
+
+def test_run_prints_metrics_and_writes_its_log(tmp_path, capsys):
+    assert main(["run", "air-to-water", "--duration", "4", "--out", str(tmp_path), "--quiet"]) == 0
     out = capsys.readouterr().out
-    assert "crossed the surface" in out
-    log = Log.load(tmp_path / "dive_robust.npz")
+    assert "| air-to-water | robust |" in out
+    log = Log.load(tmp_path / "air-to-water_robust.npz")
     assert log["pos"][-1, 2] < 0.0 < log["pos"][0, 2]
     assert log["density"][0] == pytest.approx(1.24) and log["density"][-1] == 1000.0
+    assert log.meta["scenario"] == "air-to-water"
