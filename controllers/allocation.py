@@ -33,6 +33,40 @@ def _spread(v: list[float]) -> float:
     return max(v) - min(v)
 
 
+def _unsaturated(
+    req: tuple[float, float, float, float],
+    inv: tuple[tuple[float, float, float, float], ...],
+    unit: list[float],
+    lo: list[float],
+    hi: list[float],
+    room: float,
+) -> list[float] | None:
+    """The common case, unrolled: nothing saturates, so no priority rule changes anything.
+
+    Computes the same expressions in the same order as :meth:`Allocator._saturate` (so the
+    bits agree) and returns None whenever any of its limits would act.
+    """
+    r0, r1, r2, r3 = req
+    a, b, c, d = inv
+    p0, p1, p2, p3 = (
+        a[1] * r1 + a[2] * r2,
+        b[1] * r1 + b[2] * r2,
+        c[1] * r1 + c[2] * r2,
+        d[1] * r1 + d[2] * r2,
+    )
+    if max(p0, p1, p2, p3) - min(p0, p1, p2, p3) > room:
+        return None
+    q0, q1, q2, q3 = p0 + a[3] * r3, p1 + b[3] * r3, p2 + c[3] * r3, p3 + d[3] * r3
+    if max(q0, q1, q2, q3) - min(q0, q1, q2, q3) > room:
+        return None
+    u0, u1, u2, u3 = unit
+    out = [q0 + r0 * u0, q1 + r0 * u1, q2 + r0 * u2, q3 + r0 * u3]
+    for f, lw, h in zip(out, lo, hi):
+        if f < lw or f > h:
+            return None
+    return out
+
+
 class Allocator:
     """Wrench to rotor thrusts for the two-layer octorotor."""
 
@@ -123,6 +157,10 @@ class Allocator:
     ) -> list[float]:
         """One layer's four thrusts; plain floats, since it runs at every control update."""
         r0, r1, r2, r3 = req
+        if unit is not None and room is not None:
+            fast = _unsaturated(req, inv, unit, lo, hi, room)
+            if fast is not None:
+                return fast
         if unit is None:  # per newton of collective thrust
             f_thrust = [row[0] * k for row, k in zip(inv, scale)]
             f_rp = [(row[1] * r1 + row[2] * r2) * k for row, k in zip(inv, scale)]

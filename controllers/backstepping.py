@@ -88,10 +88,12 @@ class Backstepping:
         if self.robust:
             if phi <= 0.0:
                 drive = 1.0 if e2 > 0.0 else (-1.0 if e2 < 0.0 else 0.0)
-            else:
-                drive = max(-1.0, min(1.0, e2 / phi))
+            else:  # sat(e2 / phi)
+                drive = e2 / phi
+                drive = 1.0 if drive > 1.0 else (-1.0 if drive < -1.0 else drive)
             lam = self.lam[i] - k3 * drive * dt
-            self.lam[i] = lam = max(-bound, min(bound, lam))
+            lam = bound if lam > bound else (-bound if lam < -bound else lam)  # projection
+            self.lam[i] = lam
             u += lam
         return u
 

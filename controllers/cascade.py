@@ -34,16 +34,19 @@ def thrust_and_tilt(
 ) -> tuple[float, float, float]:
     """Return (thrust [N], alpha_ref, beta_ref) for desired accelerations ``acc``."""
     ax, ay, az = acc
-    fade = min(max(az / a_min, 0.0), 1.0)
-    az_up = max(az, a_min)
-    cg, sg = math.cos(yaw), math.sin(yaw)
-    fwd = ax * cg + ay * sg
-    side = ax * sg - ay * cg
+    fade = az / a_min
+    fade = 0.0 if fade < 0.0 else (1.0 if fade > 1.0 else fade)
+    az_up = az if az > a_min else a_min
+    if yaw == 0.0:
+        fwd, side = ax, -ay
+    else:
+        cg, sg = math.cos(yaw), math.sin(yaw)
+        fwd, side = ax * cg + ay * sg, ax * sg - ay * cg
     beta = math.atan(fwd / az_up)
-    norm = math.sqrt(fwd * fwd + side * side + az_up * az_up)
-    alpha = math.asin(max(-1.0, min(1.0, side / norm)))
-    beta = fade * max(-max_tilt, min(max_tilt, beta))
-    alpha = fade * max(-max_tilt, min(max_tilt, alpha))
+    # |side| < norm always, so asin's argument is in range
+    alpha = math.asin(side / math.sqrt(fwd * fwd + side * side + az_up * az_up))
+    beta = fade * (max_tilt if beta > max_tilt else (-max_tilt if beta < -max_tilt else beta))
+    alpha = fade * (max_tilt if alpha > max_tilt else (-max_tilt if alpha < -max_tilt else alpha))
     a, b, _ = euler
-    tilt = max(math.cos(a) * math.cos(b), 0.5)
-    return mass * az / tilt, alpha, beta
+    tilt = math.cos(a) * math.cos(b)
+    return mass * az / (tilt if tilt > 0.5 else 0.5), alpha, beta

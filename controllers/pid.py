@@ -65,8 +65,9 @@ class PID:
             store[i] = 0.0
             return 0.0
         bound = limit / ki
-        store[i] = max(-bound, min(bound, store[i] + e * dt))
-        return ki * store[i]
+        x = store[i] + e * dt
+        store[i] = x = bound if x > bound else (-bound if x < -bound else x)
+        return ki * x
 
     def update(self, state: State, ref: Reference, t: float) -> Wrench:
         p = self.model.params

@@ -79,7 +79,7 @@ class ControlLoop:
         self._last_step = -1
         self.last_wrench = Wrench(0.0, (0.0, 0.0, 0.0))
         self.last_reference: Reference | None = None
-        self.last_command = np.zeros(8)
+        self.last_command: list[float] = [0.0] * 8
         self.on_command: Callable[[Any, list[float], list[float]], None] | None = None
 
     def reset(self) -> None:
@@ -112,4 +112,4 @@ class ControlLoop:
         self.calls += 1
         self.last_wrench = wrench
         self.last_reference = ref
-        self.last_command = np.array(command)
+        self.last_command = command

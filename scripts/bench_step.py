@@ -20,7 +20,7 @@ from huauv_mj.simulation import Simulation
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--steps", type=int, default=50000)
     n = parser.parse_args().steps
     model = load_model(params=VehicleParams())
     data = mujoco.MjData(model)
@@ -28,19 +28,23 @@ def main() -> None:
     t = time.perf_counter()
     mujoco.mj_step(model, data, nstep=n)
     bare = (time.perf_counter() - t) / n * 1e6
-    mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
-    with fluid.install(model):
-        t = time.perf_counter()
-        mujoco.mj_step(model, data, nstep=n)
-        with_fluid = (time.perf_counter() - t) / n * 1e6
-    print(f"bare mj_step        {bare:7.2f} us/step")
-    print(f"with fluid callback {with_fluid:7.2f} us/step  ({with_fluid / bare:.1f}x bare)")
+    print(f"bare mj_step             {bare:7.2f} us/step")
+    for compiled in (False, True):
+        mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+        with fluid.install(model, compiled=compiled):
+            t = time.perf_counter()
+            mujoco.mj_step(model, data, nstep=n)
+            cost = (time.perf_counter() - t) / n * 1e6
+        label = "with C fluid" if compiled else "with Python fluid"
+        print(f"{label:<24} {cost:7.2f} us/step  ({cost / bare:.1f}x bare)")
     for name in ("pid", "backstepping", "robust"):
         sim = Simulation(controller=name, reference=lambda t: Reference((0.0, 0.0, 2.0)))
         t = time.perf_counter()
         sim.run(n * sim.params.timestep)
         closed = (time.perf_counter() - t) / n * 1e6
         print(f"closed loop {name:<12} {closed:7.2f} us/step  ({closed / bare:.1f}x bare)")
+    print("(closed loop runs with the C fluid, the C rate divider and the contact gate;")
+    print(" bare mj_step keeps the collision pass, which the gate skips far from the seabed)")
 
 
 if __name__ == "__main__":
