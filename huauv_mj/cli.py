@@ -6,9 +6,11 @@ Exit codes: 0 success, 1 a simulation or I/O failure, 2 a usage error (bad argum
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from controllers import CONTROLLERS
 from huauv_mj import __version__
@@ -112,6 +114,29 @@ def cmd_mission(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_render(args: argparse.Namespace) -> int:
+    from huauv_mj import render
+
+    settings = render.RenderSettings(args.width, args.height, args.fps, args.speed)
+    render.select_backend(args.gl)  # before MuJoCo's GL is touched; fails fast if missing
+    out = Path(args.out)
+    experiments_check = out.parent if str(out.parent) else Path(".")
+    from huauv_mj.experiments import check_writable
+
+    check_writable(experiments_check)
+    path = render.render(
+        args.scenario,
+        args.controller,
+        out,
+        duration=args.duration,
+        settings=settings,
+        backend=args.gl,
+        uncertainty=not args.no_uncertainty,
+    )
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    return 0
+
+
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="sensor-noise seed (default 0)")
     p.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
@@ -155,10 +180,42 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _common(p_mission)
     p_mission.set_defaults(func=cmd_mission)
+    p_render = sub.add_parser("render", help="an offscreen MP4 of a scenario (OSMesa)")
+    p_render.add_argument("scenario", type=_scenario)
+    p_render.add_argument(
+        "--controller",
+        type=_controller_list,
+        default=["robust"],
+        help="one name, or two comma-separated for side by side",
+    )
+    p_render.add_argument("--duration", type=_positive, default=None)
+    p_render.add_argument("--width", type=int, default=640)
+    p_render.add_argument("--height", type=int, default=360)
+    p_render.add_argument("--fps", type=int, default=30)
+    p_render.add_argument("--speed", type=_positive, default=1.0, help="x real time")
+    p_render.add_argument("--gl", choices=("osmesa", "egl"), default=None, help="default osmesa")
+    p_render.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
+    p_render.add_argument("--out", required=True, help="FILE.mp4")
+    p_render.set_defaults(func=cmd_render)
     return parser
 
 
+def _preselect_gl(argv: Sequence[str]) -> None:
+    """MuJoCo reads MUJOCO_GL when it is imported, which parsing may already do: set it first.
+
+    The tool renders headless: OSMesa unless ``--gl egl`` is given or MUJOCO_GL is set.
+    """
+    args = list(argv)
+    for i, a in enumerate(args):
+        if a == "--gl" and i + 1 < len(args):
+            os.environ["MUJOCO_GL"] = args[i + 1]
+        elif a.startswith("--gl="):
+            os.environ["MUJOCO_GL"] = a.split("=", 1)[1]
+    os.environ.setdefault("MUJOCO_GL", "osmesa")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    _preselect_gl(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -170,7 +227,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("huauv: interrupted; no partial results were written", file=sys.stderr)
         return 130
-    except (RuntimeError, OSError) as exc:
+    except (RuntimeError, OSError) as exc:  # includes RenderError
         print(f"huauv: error: {exc}", file=sys.stderr)
         return 1
 
