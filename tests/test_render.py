@@ -36,7 +36,8 @@ def test_underwater_frames_are_tinted_and_side_by_side_is_twice_as_wide(tmp_path
     model = load_model()
     with render._renderer(model, SMALL) as r:
         below = next(render.frames(log, model, SMALL, "x", r))
-        air = next(render.frames(experiments.run("hover-air", "robust", 0.5).log, model, SMALL, "x", r))
+        air_log = experiments.run("hover-air", "robust", 0.5).log
+        air = next(render.frames(air_log, model, SMALL, "x", r))
     mean_below, mean_air = below.reshape(-1, 3).mean(0), air.reshape(-1, 3).mean(0)
     assert np.abs(mean_below - mean_air).max() > 10.0
     # the tint pulls frames towards the water colour: green-blue over red
