@@ -29,6 +29,12 @@ LOG_KEYS: dict[str, tuple[int | None, str]] = {
 }
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | Path, write) -> Path:  # noqa: ANN001 - write(file) callable
     """Call ``write(fileobj)`` on a temporary file beside ``path``, then rename it into place."""
     path = Path(path)
@@ -37,6 +43,7 @@ def atomic_write(path: str | Path, write) -> Path:  # noqa: ANN001 - write(file)
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a result file is a normal file
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -81,3 +81,12 @@ def test_bad_render_settings_exit_2(tmp_path, capsys):
     assert main(["render", "air-to-water", "--out", str(tmp_path / "a.gif")]) == 2
     assert ".mp4" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+@needs_osmesa
+def test_the_render_command_writes_an_mp4(tmp_path, capsys):
+    out = tmp_path / "clips" / "dive.mp4"
+    argv = ["render", "air-to-water", "--duration", "1", "--width", "96", "--height", "64"]
+    assert main([*argv, "--fps", "10", "--out", str(out)]) == 0
+    assert "wrote" in capsys.readouterr().out
+    assert mediapy.read_video(out).shape == (10, 64, 96, 3)

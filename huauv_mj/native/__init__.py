@@ -93,6 +93,9 @@ def _build() -> Path:
         )
         if out.returncode != 0:
             raise OSError(f"compiling {_SOURCE.name} failed:\n{out.stderr.strip()}")
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o755 & ~mask)
         os.replace(tmp, target)  # atomic: a half-written library is never loaded
     finally:
         if os.path.exists(tmp):
