@@ -78,7 +78,8 @@ class Log:
     def save(self, path: str | Path) -> Path:
         """Write an ``.npz`` atomically (temp file, then rename)."""
         meta = {f"meta_{k}": np.array(v) for k, v in self.meta.items()}
-        return atomic_write(path, lambda f: np.savez_compressed(f, **self.arrays, **meta))
+        # uncompressed: compression saves a third of the size and costs 50x the time
+        return atomic_write(path, lambda f: np.savez(f, **self.arrays, **meta))
 
     @classmethod
     def load(cls, path: str | Path) -> Log:
