@@ -97,7 +97,7 @@ class _Dispatcher:
             self._set(self)
             self._installed = True
             if (lay := native.layer()) is not None:
-                lay.wrap(self.phase)
+                lay.wrap(self.phase, foreign=self._previous is not None)
         key = model._address
         self._models[key] = model
         entries = self._table.setdefault(key, [])
@@ -226,4 +226,4 @@ def suspended() -> Iterator[None]:
         for dispatcher in lifted:
             dispatcher._set(dispatcher)
             if lay is not None:
-                lay.wrap(dispatcher.phase)
+                lay.wrap(dispatcher.phase, foreign=dispatcher._previous is not None)

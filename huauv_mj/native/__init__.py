@@ -120,19 +120,33 @@ class _Layer:
             "control": ctypes.cast(lib.huauv_control, ctypes.c_void_p).value,
         }
         self._below: dict[str, int | None] = {"passive": None, "control": None}
+        self._foreign = {"passive": False, "control": False}
         lib.huauv_set.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_long]
         lib.huauv_set.restype = ctypes.c_int
         lib.huauv_forget.argtypes = [ctypes.c_void_p]
-        lib.huauv_set_below.argtypes = [ctypes.c_void_p, ctypes.c_void_p]
+        lib.huauv_set_below.argtypes = [
+            ctypes.c_void_p,
+            ctypes.c_void_p,
+            ctypes.c_int,
+            ctypes.c_int,
+        ]
 
-    def wrap(self, phase: str) -> None:
-        """Put the native callback on top of whatever holds ``phase``'s slot now."""
+    def _push(self) -> None:
+        b, f = self._below, self._foreign
+        self.lib.huauv_set_below(b["passive"], b["control"], int(f["passive"]), int(f["control"]))
+
+    def wrap(self, phase: str, foreign: bool) -> None:
+        """Put the native callback on top of whatever holds ``phase``'s slot now.
+
+        ``foreign``: a callback that is not ours sits below the Python dispatcher, so models
+        we do not know must still be passed down to it.
+        """
         slot = self._slots[phase]
-        if slot.value == self._own[phase]:
-            return
-        self._below[phase] = slot.value
-        self.lib.huauv_set_below(self._below["passive"], self._below["control"])
-        slot.value = self._own[phase]
+        self._foreign[phase] = foreign
+        if slot.value != self._own[phase]:
+            self._below[phase] = slot.value
+            slot.value = self._own[phase]
+        self._push()
 
     def unwrap(self, phase: str) -> None:
         """Give ``phase``'s slot back to what was below the native callback."""
@@ -140,7 +154,8 @@ class _Layer:
         if slot.value == self._own[phase]:
             slot.value = self._below[phase]
         self._below[phase] = None
-        self.lib.huauv_set_below(self._below["passive"], self._below["control"])
+        self._foreign[phase] = False
+        self._push()
 
     def configure(
         self, model: mujoco.MjModel, fluid: FluidStruct | None, python_passive: bool, period: int

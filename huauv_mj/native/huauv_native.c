@@ -51,6 +51,10 @@ typedef void (*huauv_callback)(const mjModel*, mjData*);
 static huauv_entry entries[HUAUV_MAX_MODELS];
 static int nentries = 0;
 static huauv_callback below_passive = NULL, below_control = NULL;
+/* Models with no entry are passed down only if something foreign sits below our Python
+   dispatcher; otherwise they get nothing, without entering Python at all. That also keeps
+   MuJoCo's compiler (which steps an internal model) out of the Python bindings. */
+static int foreign_passive = 0, foreign_control = 0;
 
 static huauv_entry* find(const mjModel* m) {
   for (int i = 0; i < nentries; i++) {
@@ -89,9 +93,12 @@ void huauv_forget(const mjModel* m) {
   }
 }
 
-void huauv_set_below(huauv_callback passive, huauv_callback control) {
+void huauv_set_below(huauv_callback passive, huauv_callback control, int foreign_p,
+                     int foreign_c) {
   below_passive = passive;
   below_control = control;
+  foreign_passive = foreign_p;
+  foreign_control = foreign_c;
 }
 
 void huauv_reset_divider(const mjModel* m) {
@@ -225,7 +232,11 @@ static void fluid_passive(huauv_fluid* p, mjData* d) {
 
 void huauv_passive(const mjModel* m, mjData* d) {
   huauv_entry* e = find(m);
-  if (e && e->fluid) {
+  if (!e) {
+    if (foreign_passive && below_passive) below_passive(m, d);
+    return;
+  }
+  if (e->fluid) {
     fluid_passive(e->fluid, d);
     if (!e->python_passive) return;
   }
@@ -264,7 +275,11 @@ static void fluid_command_changed(huauv_fluid* p, mjData* d, const double* old) 
 
 void huauv_control(const mjModel* m, mjData* d) {
   huauv_entry* e = find(m);
-  if (e && e->period > 0) {
+  if (!e) {
+    if (foreign_control && below_control) below_control(m, d);
+    return;
+  }
+  if (e->period > 0) {
     long k = lround(d->time / m->opt.timestep);
     if (k < e->last_step) e->next_step = k; /* time went backwards: the data was reset */
     e->last_step = k;
@@ -272,7 +287,7 @@ void huauv_control(const mjModel* m, mjData* d) {
     e->next_step = k + e->period;
   }
   if (!below_control) return;
-  if (e && e->fluid) {
+  if (e->fluid) {
     double old[8];
     huauv_fluid* p = e->fluid;
     for (int i = 0; i < 8; i++) {

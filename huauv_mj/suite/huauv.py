@@ -1,0 +1,288 @@
+"""The huauv domain: hover, figure 8, dive, takeoff and cross-media tasks for dm_control.
+
+The model is ``models/scene.xml`` with :class:`~huauv_mj.params.VehicleParams` applied, and
+the fluid callback is registered for this physics' model for as long as the physics lives
+(until :meth:`Physics.free` or garbage collection). No control callback is installed: the
+agent writes ``ctrl`` through the action, between steps.
+
+Actions are eight rotor commands in [-1, 1], mapped linearly onto each rotor's thrust range
+(aerial rotors 0..7.825 N, screws -6.375..+6.375 N). The control timestep is 0.01 s (ten 1 ms
+physics steps).
+
+Reward, in [0, 1]: ``tolerance(|p - p*|, bounds=(0, 0.05), margin=0.5, gaussian)`` (1 within
+5 cm of the target, 0.56 at 0.3 m, 0.1 at 0.55 m), times ``(3 + cos(tilt)) / 4`` so that an
+upright vehicle earns up to a quarter more than one on its side.
+"""
+
+from __future__ import annotations
+
+import collections
+import contextlib
+import math
+import weakref
+
+import numpy as np
+from dm_control import mujoco
+from dm_control.mujoco.wrapper import core
+from dm_control.rl import control
+from dm_control.suite import base
+from dm_control.utils import containers, rewards
+from dm_env import specs
+
+from huauv_mj import fluid, scenarios
+from huauv_mj.model import load_model
+from huauv_mj.params import VehicleParams
+
+__all__ = ["SUITE", "Physics", "make"]
+
+CONTROL_TIMESTEP = 0.01  # s: ten physics steps
+TIME_LIMITS = {  # s
+    "hover_air": 10.0,
+    "hover_water": 10.0,
+    "figure8": 40.0,  # one lap
+    "dive": 15.0,
+    "takeoff": 15.0,
+    "cross_media": 15.0,
+}
+TARGET_BOUND = 0.05  # m: full reward within this distance
+TARGET_MARGIN = 0.5  # m: reward 0.1 this far beyond the bound
+START_SPREAD = 0.5  # m: random start offset around a hover target
+START_TILT = math.radians(10.0)  # random initial roll and pitch, each up to this
+ALTITUDE = 2.0  # m: the air side; -ALTITUDE is the water side
+
+SUITE = containers.TaggedTasks()
+
+
+class Physics(mujoco.Physics):
+    """The vehicle scene with the fluid callback attached; named readers only."""
+
+    params: VehicleParams = VehicleParams()
+
+    @classmethod
+    def from_params(cls, params: VehicleParams | None = None) -> Physics:
+        params = params or VehicleParams()
+        physics = cls.from_model(core.MjModel(load_model(params=params)))
+        physics.params = params
+        physics._attach_fluid()
+        return physics
+
+    def _attach_fluid(self) -> None:
+        stack = contextlib.ExitStack()
+        stack.enter_context(fluid.install(self.model.ptr, self.params))
+        self._fluid_stack = stack
+        weakref.finalize(self, stack.close)  # also when the physics is garbage collected
+
+    def free(self) -> None:
+        """Detach the fluid callback, then free the native data."""
+        stack = getattr(self, "_fluid_stack", None)
+        if stack is not None:
+            stack.close()
+        super().free()
+
+    # --- named readers -------------------------------------------------------------------
+    def position(self) -> np.ndarray:
+        """World position of the centre of mass (z up, z = 0 the surface)."""
+        return self.named.data.xipos["huauv"].copy()
+
+    def altitude(self) -> float:
+        return float(self.named.data.xipos["huauv", "z"])
+
+    def velocity(self) -> np.ndarray:
+        """World linear velocity of the centre of mass."""
+        return self.named.data.qvel["root"][:3].copy()
+
+    def angular_velocity(self) -> np.ndarray:
+        """Body angular velocity."""
+        return self.named.data.qvel["root"][3:].copy()
+
+    def orientation(self) -> np.ndarray:
+        """Body-to-world rotation matrix, flattened row-major."""
+        return self.named.data.xmat["huauv"].copy()
+
+    def quaternion(self) -> np.ndarray:
+        return self.named.data.qpos["root"][3:].copy()
+
+    def upright(self) -> float:
+        """cos(tilt): the world-z component of the body z axis."""
+        return float(self.named.data.xmat["huauv", "zz"])
+
+    def immersion(self) -> float:
+        """0 in air, 1 under water: eq. 5's blend s at the centre of mass."""
+        p = self.params
+        return (self.density() - p.rho_air) / (p.rho_water - p.rho_air)
+
+    def density(self) -> float:
+        return self.params.density(self.altitude())
+
+    def soft_immersion(self) -> float:
+        """A smooth immersion signal for observations: 1 / (1 + exp(z / r_c)).
+
+        0.5 at the surface, near 1 deep under water and near 0 high in air, and never flat,
+        so that it carries height information on both sides (unlike eq. 5's blend, which is
+        exactly 0 or 1 outside +-r_c).
+        """
+        x = self.altitude() / self.params.r_c
+        return 1.0 / (1.0 + math.exp(x)) if x > -700.0 else 1.0
+
+    def thrust_range(self) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = self.named.model.actuator_ctrlrange[list(fluid.ROTOR_ACTUATORS)].T
+        return lo.copy(), hi.copy()
+
+
+class _Reach(base.Task):
+    """Reach and hold a target: the shared episode logic of every huauv task.
+
+    Each episode draws a start height in ``start_z``, a target height in ``target_z`` and a
+    target x, y in +-``target_xy``; the start x, y lie within +-0.5 m of the origin.
+    """
+
+    def __init__(
+        self,
+        start_z: tuple[float, float],
+        target_z: tuple[float, float],
+        target_xy: float = 1.0,
+        random=None,  # noqa: ANN001
+    ) -> None:
+        self._start_z = start_z
+        self._target_z = target_z
+        self._target_xy = target_xy
+        self._target = np.zeros(3)
+        super().__init__(random=random)
+
+    def action_spec(self, physics: Physics) -> specs.BoundedArray:
+        return specs.BoundedArray((8,), np.float64, -1.0, 1.0, name="rotor_commands")
+
+    def before_step(self, action, physics: Physics) -> None:  # noqa: ANN001
+        lo, hi = physics.thrust_range()
+        a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+        physics.set_control(lo + 0.5 * (a + 1.0) * (hi - lo))
+
+    def target(self, physics: Physics) -> np.ndarray:
+        return self._target
+
+    def _draw(self) -> None:
+        """This episode's start height range and target (overridden by cross_media)."""
+        r = self.random
+        self._target = np.array(
+            [*r.uniform(-self._target_xy, self._target_xy, 2), r.uniform(*self._target_z)]
+        )
+
+    def _start(self, physics: Physics) -> None:
+        r = self.random
+        xy = r.uniform(-START_SPREAD, START_SPREAD, 2)
+        z = r.uniform(*self._start_z)
+        roll, pitch = r.uniform(-START_TILT, START_TILT, 2)
+        yaw = r.uniform(-math.pi, math.pi)
+        cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+        cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+        cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+        quat = (
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        )
+        physics.named.data.qpos["root"] = (*xy, z, *quat)
+        physics.named.data.qvel["root"] = 0.0
+        physics.data.ctrl[:] = 0.0
+
+    def initialize_episode(self, physics: Physics) -> None:
+        self._draw()
+        self._start(physics)
+        super().initialize_episode(physics)
+
+    def get_observation(self, physics: Physics) -> collections.OrderedDict:
+        target = self.target(physics)
+        obs = collections.OrderedDict()
+        obs["to_target"] = target - physics.position()
+        obs["velocity"] = physics.velocity()
+        obs["orientation"] = physics.orientation()
+        obs["angular_velocity"] = physics.angular_velocity()
+        obs["immersion"] = np.array([physics.soft_immersion()])
+        obs["target"] = np.array(target, dtype=float)
+        return obs
+
+    def get_reward(self, physics: Physics) -> float:
+        distance = float(np.linalg.norm(self.target(physics) - physics.position()))
+        near = rewards.tolerance(
+            distance, bounds=(0.0, TARGET_BOUND), margin=TARGET_MARGIN, sigmoid="gaussian"
+        )
+        return float(near) * (3.0 + physics.upright()) / 4.0
+
+
+class _Figure8(_Reach):
+    """Track the aerial lemniscate of :mod:`huauv_mj.scenarios` (the target moves).
+
+    Each episode shifts the figure by a random offset: x, y within +-``target_xy`` and the
+    altitude within ``target_z``; the vehicle starts near the figure's centre.
+    """
+
+    _offset = np.zeros(3)  # until the first episode draws one
+
+    def target(self, physics: Physics) -> np.ndarray:
+        return np.array(scenarios.figure8(physics.data.time).pos) + self._offset
+
+    def _draw(self) -> None:
+        super()._draw()
+        self._offset = self._target - (0.0, 0.0, scenarios.FIGURE8_ALTITUDE)
+
+    def _start(self, physics: Physics) -> None:
+        self._start_z = (self._target[2], self._target[2])
+        super()._start(physics)
+        physics.named.data.qpos["root"][:2] += self._offset[:2]
+
+
+class _CrossMedia(_Reach):
+    """A random start on one side of the surface and a random target on the other."""
+
+    def _draw(self) -> None:
+        side = 1.0 if self.random.uniform() < 0.5 else -1.0  # the start's side
+        self._start_z = (1.0, 3.0) if side > 0 else (-3.0, -1.0)
+        self._target_z = (-3.0, -1.0) if side > 0 else (1.0, 3.0)
+        super()._draw()
+
+
+A, W = ALTITUDE, 0.5  # the nominal height of each side, and the spread around it
+_TASKS = {
+    "hover_air": lambda random: _Reach((A - W, A + W), (A - W, A + W), 1.0, random),
+    "hover_water": lambda random: _Reach((-A - W, -A + W), (-A - W, -A + W), 1.0, random),
+    "figure8": lambda random: _Figure8((A, A), (A - W, A + W), 1.0, random),
+    "dive": lambda random: _Reach((1.0, 3.0), (-A - W, -A + W), 1.0, random),
+    "takeoff": lambda random: _Reach((-3.0, -1.0), (A - W, A + W), 1.0, random),
+    "cross_media": lambda random: _CrossMedia((1.0, 3.0), (-3.0, -1.0), 1.0, random),
+}
+
+
+def make(
+    name: str,
+    time_limit: float | None = None,
+    random=None,  # noqa: ANN001
+    uncertainty: bool = True,
+    environment_kwargs: dict | None = None,
+) -> control.Environment:
+    """One environment of the domain; ``uncertainty`` switches the paper's Lambda(t)."""
+    params = VehicleParams()
+    if not uncertainty:
+        params = params.replace(terms=params.terms.without("uncertainty"))
+    physics = Physics.from_params(params)
+    task = _TASKS[name](random)
+    return control.Environment(
+        physics,
+        task,
+        time_limit=TIME_LIMITS[name] if time_limit is None else time_limit,
+        control_timestep=CONTROL_TIMESTEP,
+        **(environment_kwargs or {}),
+    )
+
+
+def _register(name: str, tags: tuple[str, ...]) -> None:
+    def factory(time_limit=None, random=None, uncertainty=True, environment_kwargs=None):  # noqa: ANN001, ANN202
+        return make(name, time_limit, random, uncertainty, environment_kwargs)
+
+    factory.__name__ = name
+    factory.__doc__ = f"The huauv {name} task ({TIME_LIMITS[name]:g} s)."
+    SUITE.add(*tags)(factory)
+
+
+for _name in _TASKS:
+    _register(_name, ("benchmarking",) if _name != "figure8" else ("benchmarking", "tracking"))

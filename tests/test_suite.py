@@ -1,0 +1,185 @@
+"""The huauv dm_control suite: dm_env conformance, dm_control's suite invariants, baselines."""
+
+import unittest
+
+import numpy as np
+import pytest
+from dm_env import test_utils
+
+from huauv_mj import callbacks, suite
+from huauv_mj.suite.policies import POLICIES
+
+TASKS = list(suite.SUITE)
+OBJECTS = [
+    ("body", "nbody"), ("joint", "njnt"), ("geom", "ngeom"), ("site", "nsite"),
+    ("camera", "ncam"), ("light", "nlight"), ("mesh", "nmesh"), ("texture", "ntex"),
+    ("material", "nmat"), ("actuator", "nu"), ("sensor", "nsensor"), ("tendon", "ntendon"),
+]  # fmt: skip
+
+
+@pytest.fixture(params=TASKS)
+def task(request):
+    return request.param
+
+
+def _env(task, seed=0, time_limit=None):
+    kwargs = {"random": seed}
+    if time_limit is not None:
+        kwargs["time_limit"] = time_limit
+    return suite.load(task, task_kwargs=kwargs)
+
+
+def _random_trajectory(task, seed, steps=200):
+    env = _env(task, seed)
+    rng = np.random.default_rng(seed)
+    spec = env.action_spec()
+    ts = env.reset()
+    out = [ts]
+    for _ in range(steps):
+        ts = env.step(rng.uniform(spec.minimum, spec.maximum))
+        out.append(ts)
+        if ts.last():
+            ts = env.reset()
+    env.physics.free()
+    return out
+
+
+def _conformance_case(name):
+    """dm_env's own conformance tests (a unittest mixin) for one task, 0.5 s episodes."""
+
+    class Case(test_utils.EnvironmentTestMixin, unittest.TestCase):
+        def make_object_under_test(self):
+            return _env(name, time_limit=0.5)
+
+    Case.__name__ = Case.__qualname__ = f"TestDmEnvConformance_{name}"
+    return Case
+
+
+for _name in TASKS:
+    globals()[f"TestDmEnvConformance_{_name}"] = _conformance_case(_name)
+
+
+def test_suite_lists_the_six_tasks():
+    assert set(TASKS) == {"hover_air", "hover_water", "figure8", "dive", "takeoff", "cross_media"}
+    assert suite.ALL_TASKS == tuple(("huauv", t) for t in TASKS)
+    with pytest.raises(ValueError, match="'swim'.*hover_air"):
+        suite.load("swim")
+
+
+def test_every_model_element_is_named_and_there_are_cameras(task):
+    env = _env(task)
+    model = env.physics.model
+    for kind, size in OBJECTS:
+        for i in range(getattr(model, size)):
+            assert model.id2name(i, kind) != "", (kind, i)
+    assert model.ncam >= 2
+    env.physics.free()
+
+
+def test_specs_bounds_rewards_and_discounts(task):
+    env = _env(task, time_limit=1.0)
+    spec = env.action_spec()
+    assert spec.shape == (8,) and np.all(spec.minimum == -1.0) and np.all(spec.maximum == 1.0)
+    for ts in _random_trajectory(task, 1, steps=150):
+        if not ts.first():
+            assert 0.0 <= ts.reward <= 1.0 and 0.0 <= ts.discount <= 1.0
+        for name, value in ts.observation.items():
+            env.observation_spec()[name].validate(value)
+            assert np.all(np.isfinite(value)), name
+    env.physics.free()
+
+
+def test_the_same_seed_gives_the_same_trajectory(task):
+    a, b = _random_trajectory(task, 3, 60), _random_trajectory(task, 3, 60)
+    for x, y in zip(a, b):
+        for name in x.observation:
+            np.testing.assert_array_equal(x.observation[name], y.observation[name])
+        assert x.reward == y.reward
+
+
+def test_resets_randomise_the_initial_state(task):
+    env = _env(task, 42)
+    first, second = env.reset().observation, env.reset().observation
+    assert not all(np.array_equal(first[k], second[k]) for k in first)
+    env.physics.free()
+
+
+def test_observations_do_not_share_memory(task):
+    env = _env(task)
+    obs1 = env.reset().observation
+    obs2 = env.step(np.zeros(8)).observation
+    for name in obs1:
+        assert not np.shares_memory(obs1[name], obs2[name]), name
+    env.physics.free()
+
+
+def test_no_observation_is_constant_under_random_actions(task):
+    env = _env(task, 0)
+    rng = np.random.default_rng(0)
+    steps = []
+    for _ in range(2):  # two episodes, as dm_control's suite test has
+        steps.append(env.reset())
+        for _ in range(150):
+            steps.append(env.step(rng.uniform(-1.0, 1.0, 8)))
+    env.physics.free()
+    for name in steps[0].observation:
+        stacked = np.array([ts.observation[name] for ts in steps])
+        assert not np.any(np.all(stacked == stacked[0], axis=0)), name
+    env.physics.free()
+
+
+def test_physics_renders_offscreen():
+    env = _env("dive")
+    env.reset()
+    pixels = env.physics.render(height=48, width=64, camera_id="side")
+    assert pixels.shape == (48, 64, 3) and pixels.std() > 0
+    env.physics.free()
+
+
+def test_the_fluid_is_attached_for_the_physics_lifetime_only():
+    env = _env("hover_water")
+    model = env.physics.model.ptr
+    assert callbacks.handlers_for(model, callbacks.Phase.PASSIVE) == ["fluid"]
+    assert callbacks.handlers_for(model, callbacks.Phase.CONTROL) == []
+    env.physics.free()
+    assert callbacks.handlers_for(model, callbacks.Phase.PASSIVE) == []
+
+
+def test_a_cartpole_in_the_same_process_is_untouched():
+    from dm_control import suite as dm_suite
+
+    def cartpole_run(interleave):
+        cart = dm_suite.load("cartpole", "swingup", task_kwargs={"random": 5})
+        ours = _env("cross_media") if interleave else None
+        ts = cart.reset()
+        if ours is not None:
+            ours.reset()
+        out = []
+        for k in range(200):
+            ts = cart.step(np.array([np.sin(0.1 * k)]))
+            out.append(ts.observation["position"].copy())
+            if ours is not None:
+                ours.step(np.full(8, 0.3))
+        if ours is not None:
+            ours.physics.free()
+        return np.array(out)
+
+    alone = cartpole_run(False)
+    np.testing.assert_array_equal(cartpole_run(True), alone)
+
+
+def _episode_return(task, policy_name, seed=0):
+    env = _env(task, seed)
+    policy = POLICIES[policy_name](env.action_spec())
+    ts, total = env.reset(), 0.0
+    while not ts.last():
+        ts = env.step(policy(ts))
+        total += ts.reward
+    env.physics.free()
+    return total
+
+
+def test_robust_backstepping_beats_the_zero_and_random_policies(task):
+    robust = _episode_return(task, "robust")
+    others = max(_episode_return(task, "zero"), _episode_return(task, "random"))
+    assert robust > 3.0 * others + 50.0, (robust, others)
