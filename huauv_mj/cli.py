@@ -137,6 +137,44 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _task_list(value: str) -> list[str]:
+    from huauv_mj.suite import SUITE
+
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    for n in names:
+        if n not in SUITE:
+            raise argparse.ArgumentTypeError(f"unknown task {n!r}; valid names: {', '.join(SUITE)}")
+    if not names:
+        raise argparse.ArgumentTypeError("no tasks given")
+    return names
+
+
+def _count(value: str) -> int:
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {value!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value!r}")
+    return n
+
+
+def cmd_suite_list(_args: argparse.Namespace) -> int:
+    from huauv_mj.suite import SUITE, huauv
+
+    print("tasks (domain huauv; load with huauv_mj.suite.load(name)):")
+    for name in SUITE:
+        print(f"  {name:<12} time limit {huauv.TIME_LIMITS[name]:g} s")
+    return 0
+
+
+def cmd_suite_bench(args: argparse.Namespace) -> int:
+    from huauv_mj.suite import SUITE, bench
+
+    print(bench.table(args.tasks or list(SUITE), args.episodes), end="")
+    return 0
+
+
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="sensor-noise seed (default 0)")
     p.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
@@ -180,6 +218,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _common(p_mission)
     p_mission.set_defaults(func=cmd_mission)
+    p_suite = sub.add_parser("suite", help="the dm_control tasks: list, bench")
+    suite_sub = p_suite.add_subparsers(dest="suite_command", required=True)
+    suite_sub.add_parser("list", help="list the tasks").set_defaults(func=cmd_suite_list)
+    p_bench = suite_sub.add_parser("bench", help="baseline returns and steps per second")
+    p_bench.add_argument("--episodes", type=_count, default=5, help="seeds per policy (5)")
+    p_bench.add_argument("--tasks", type=_task_list, default=None, help="comma-separated")
+    p_bench.set_defaults(func=cmd_suite_bench)
+
     p_render = sub.add_parser("render", help="an offscreen MP4 of a scenario (OSMesa)")
     p_render.add_argument("scenario", type=_scenario)
     p_render.add_argument(

@@ -183,3 +183,17 @@ def test_robust_backstepping_beats_the_zero_and_random_policies(task):
     robust = _episode_return(task, "robust")
     others = max(_episode_return(task, "zero"), _episode_return(task, "random"))
     assert robust > 3.0 * others + 50.0, (robust, others)
+
+
+def test_suite_cli_lists_and_benchmarks(capsys):
+    from huauv_mj.cli import main
+
+    assert main(["suite", "list"]) == 0
+    assert "cross_media" in capsys.readouterr().out
+    assert main(["suite", "bench", "--episodes", "1", "--tasks", "hover_air"]) == 0
+    out = capsys.readouterr().out
+    assert "| hover_air |" in out and "ratio to cartpole" in out
+    with pytest.raises(SystemExit) as exc:
+        main(["suite", "bench", "--tasks", "swim"])
+    assert exc.value.code == 2
+    assert "'swim'" in capsys.readouterr().err
