@@ -44,6 +44,7 @@ class CompiledFluid(FluidModel):
             st.lo[i], st.hi[i] = self._ranges[i]
         st.yaw[:] = self._yaw
         st.gyro[:] = self._gyro
+        st.gain[:] = self._gain
         st.reach, st.blend = self._reach, p.rotor_blend
         st.air_max, st.water_max = self._air_max, self._water_max
         st.unc_scale, st.unc_bias = p.uncertainty_scale, p.uncertainty_bias

@@ -55,6 +55,7 @@ class ControlLoop:
         noise: SensorNoise | None = None,
         seed: int | None = None,
         allocator: Allocator | None = None,
+        delay: int = 0,
     ) -> None:
         self.controller = controller
         self.reference = reference
@@ -74,6 +75,10 @@ class ControlLoop:
         # rotors 1-8 usually sit in ctrl[i0 : i0 + 8]: a slice is cheaper than fancy indexing
         contiguous = ids == list(range(ids[0], ids[0] + 8))
         self._ctrl_slice = slice(ids[0], ids[0] + 8) if contiguous else self._ctrl_ids
+        if isinstance(delay, bool) or not isinstance(delay, int) or delay < 0:
+            raise ControllerError(f"delay must be a whole number of periods >= 0, got {delay!r}")
+        self.delay = delay
+        self._pending: list[list[float]] = []
         self.calls = 0
         self._next_step = 0
         self._last_step = -1
@@ -84,6 +89,7 @@ class ControlLoop:
 
     def reset(self) -> None:
         self.controller.reset()
+        self._pending = []
         self.calls = 0
         self._next_step = 0
         self._last_step = -1
@@ -106,6 +112,12 @@ class ControlLoop:
         wrench = self.controller.update(state, ref, t)
         eff = self.nominal.layer_effectiveness(state.pos[2], state.euler)
         command = self.allocator.allocate_list(wrench, state.pos[2], eff)
+        if self.delay:  # a fault: the command reaches the rotors ``delay`` periods late
+            self._pending.append(command)
+            if len(self._pending) <= self.delay:
+                command = d.ctrl[self._ctrl_slice].tolist()  # hold what the rotors have
+            else:
+                command = self._pending.pop(0)
         if self.on_command is not None:
             self.on_command(d, d.ctrl[self._ctrl_slice].tolist(), command)
         d.ctrl[self._ctrl_slice] = command

@@ -77,6 +77,8 @@ class FluidModel:
         self._rotors = p.rotor_positions()
         self._yaw = p.yaw_ratios()
         self._ranges = p.thrust_ranges()
+        self._gain = tuple(float(g) for g in p.rotor_gain)
+        self._unit_gain = all(g == 1.0 for g in self._gain)
         self._spin_inertia = (p.rotor_inertia_air,) * 4 + (p.rotor_inertia_water,) * 4
         b = (p.b_air,) * 4 + (p.b_water,) * 4
         self._gyro = tuple(
@@ -152,10 +154,13 @@ class FluidModel:
         u = [ctrl[c] for c in self._ctrl_ids]
         if min(u[:4]) < 0.0 or max(u[:4]) > self._air_max or max(map(abs, u[4:])) > self._water_max:
             u = [min(max(ui, lo), hi) for ui, (lo, hi) in zip(u, self._ranges)]
+        spin = u  # rotor speeds follow the command; a weakened rotor only thrusts less
+        if not self._unit_gain:
+            u = [g * ui for g, ui in zip(self._gain, u)]
         if terms.gyroscopic:
             # h = sum of rotor angular momenta along body z; each spins opposite its reaction
             h = 0.0
-            for gi, ui in zip(self._gyro, u):
+            for gi, ui in zip(self._gyro, spin):
                 if ui:
                     h += gi * math.copysign(math.sqrt(abs(ui)), ui)
             tx -= wy * h  # -Gamma = -(eta x h e_z)
@@ -229,8 +234,9 @@ class FluidModel:
         thrust = list(self.effective_thrust)
         for i in range(8):
             lo, hi = self._ranges[i]
-            un = min(max(new[i], lo), hi)
-            delta = un - min(max(old[i], lo), hi)
+            g = self._gain[i]
+            un = g * min(max(new[i], lo), hi)
+            delta = un - g * min(max(old[i], lo), hi)
             thrust[i] = eff[i] * un
             lost = (eff[i] - 1.0) * delta
             if lost != 0.0:

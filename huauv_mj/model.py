@@ -56,6 +56,7 @@ def apply_params(model: mujoco.MjModel, params: VehicleParams) -> None:
         model.site(name).pos[:] = positions[i]
         actuator.ctrlrange[:] = ranges[i]
         actuator.gear[:] = (0.0, 0.0, 1.0, 0.0, 0.0, yaw[i])
+        actuator.gainprm[0] = params.rotor_gain[i]  # a weakened rotor delivers k u
     if not math.isclose(float(model.opt.timestep), params.timestep):
         raise ParameterError(f"timestep could not be set to {params.timestep}")
     mujoco.mj_setConst(model, mujoco.MjData(model))

@@ -108,6 +108,8 @@ class VehicleParams:
     uncertainty_amplitude: float = 0.2
     uncertainty_frequency: float = 1.0  # [rad/s]
     uncertainty_scale: float = 1.0
+    # --- faults (robustness campaigns): thrust delivered per unit command, rotors 1-8 ---
+    rotor_gain: tuple[float, ...] = (1.0,) * 8
     terms: ForceTerms = field(default_factory=ForceTerms)
 
     def __post_init__(self) -> None:
@@ -116,6 +118,11 @@ class VehicleParams:
             if f.name == "terms":
                 if not isinstance(value, ForceTerms):
                     raise ParameterError(f"terms must be a ForceTerms, got {value!r}")
+                continue
+            if f.name == "rotor_gain":
+                ok = isinstance(value, tuple) and len(value) == 8
+                if not ok or not all(isinstance(g, float | int) and 0 < g <= 2 for g in value):
+                    raise ParameterError(f"rotor_gain must be 8 numbers in (0, 2], got {value!r}")
                 continue
             values = value if isinstance(value, tuple) else (value,)
             if isinstance(value, tuple) and len(value) != 3:

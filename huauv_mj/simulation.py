@@ -68,7 +68,8 @@ class Simulation:
     control loop runs at ``rate`` Hz inside ``mjcb_control``; without, rotor commands are
     given to :meth:`run` (open loop). Callbacks are registered for this model only, and only
     while :meth:`run` (or :meth:`session`) is active. ``compiled`` picks the fluid's
-    evaluation (:func:`huauv_mj.fluid.install`: None = C where available).
+    evaluation (:func:`huauv_mj.fluid.install`: None = C where available); ``delay``
+    holds each command back that many control periods (a fault).
     """
 
     def __init__(
@@ -83,6 +84,7 @@ class Simulation:
         model_path: str | None = None,
         world_limit: float = 100.0,
         compiled: bool | None = None,
+        delay: int = 0,
     ) -> None:
         self.params = params or VehicleParams()
         self.model = load_model(model_path, self.params)
@@ -97,7 +99,7 @@ class Simulation:
             ctrl = make(controller) if isinstance(controller, str) else controller
             if reference is None:
                 raise ParameterError("a controller needs a reference (t -> Reference)")
-            self.loop = ControlLoop(self.model, ctrl, reference, rate, noise, seed)
+            self.loop = ControlLoop(self.model, ctrl, reference, rate, noise, seed, delay=delay)
         self._qadr = int(self.model.joint(VEHICLE_JOINT).qposadr[0])
         self._vadr = int(self.model.joint(VEHICLE_JOINT).dofadr[0])
         self._ctrl_ids = np.array([self.model.actuator(n).id for n in ROTOR_ACTUATORS])

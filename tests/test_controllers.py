@@ -176,3 +176,25 @@ def test_sensor_noise_is_seeded():
 
     np.testing.assert_array_equal(run(4), run(4))
     assert not np.array_equal(run(4), run(5))
+
+
+def test_a_one_period_delay_applies_the_previous_command():
+    class Ramp:
+        name = "ramp"
+
+        def reset(self):
+            pass
+
+        def update(self, state, ref, t):
+            return Wrench(10.0 + 10.0 * t, (0.0, 0.0, 0.0))
+
+    logs = {}
+    for delay in (0, 1):
+        sim = Simulation(
+            params=CALM, controller=Ramp(), reference=lambda t: Reference((0, 0, 2)), delay=delay
+        )
+        logs[delay] = sim.run(0.1)["ctrl"]
+    np.testing.assert_allclose(logs[1][1:], logs[0][:-1], rtol=1e-12)
+    assert np.all(logs[1][0] == 0.0)  # nothing had been commanded yet
+    with pytest.raises(ControllerError, match="delay"):
+        Simulation(controller="pid", reference=lambda t: Reference((0, 0, 2)), delay=-1)

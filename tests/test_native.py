@@ -132,3 +132,18 @@ def test_without_a_compiler_the_python_callbacks_take_over(tmp_path):
     assert out.stdout.split() == ["False", "True"]
     assert "compiled callbacks unavailable" in out.stderr
     assert not list(tmp_path.glob("*.so"))  # nothing half-built left behind
+
+
+def test_a_weakened_rotor_agrees_between_c_and_python_and_delivers_k_times_u():
+    params = VehicleParams(rotor_gain=(0.5, 1, 1, 1, 1, 1, 0.7, 1))
+    np.testing.assert_allclose(
+        _open_loop(True, params), _open_loop(False, params), rtol=0, atol=1e-10
+    )
+    model = load_model(params=params)
+    data = mujoco.MjData(model)
+    data.qpos[2] = 3.0
+    data.ctrl[:] = 2.0
+    with fluid.install(model, params) as fm:
+        mujoco.mj_step(model, data)
+    assert data.actuator_force[0] == pytest.approx(1.0) and data.actuator_force[1] == 2.0
+    assert fm.effective_thrust[0] == pytest.approx(1.0)

@@ -55,6 +55,7 @@ class FluidStruct(ctypes.Structure):
         ("lo", ctypes.c_double * 8),
         ("hi", ctypes.c_double * 8),
         ("gyro", ctypes.c_double * 8),
+        ("gain", ctypes.c_double * 8),
         *[
             (name, ctypes.c_double)
             for name in (

@@ -30,7 +30,7 @@ typedef struct {
   double dt, mass, ix, iy, iz, volume, gravity, cob_offset;
   double r_c, rho_air, rho_water;
   double drag_linear[3], drag_angular[3];
-  double rotors[8][3], yaw[8], lo[8], hi[8], gyro[8];
+  double rotors[8][3], yaw[8], lo[8], hi[8], gyro[8], gain[8];
   double reach, blend, air_max, water_max;
   double unc_scale, unc_bias, unc_amplitude, unc_frequency;
   /* outputs of the last evaluation, read by Python */
@@ -168,13 +168,16 @@ static void fluid_passive(huauv_fluid* p, mjData* d) {
     double ui = d->ctrl[p->ctrl_ids[i]];
     u[i] = ui < p->lo[i] ? p->lo[i] : (ui > p->hi[i] ? p->hi[i] : ui);
   }
-  if (p->gyroscopic) {
+  if (p->gyroscopic) { /* rotor speeds follow the command, before any weakening */
     double h = 0.0;
     for (int i = 0; i < 8; i++) {
       if (u[i] != 0.0) h += p->gyro[i] * copysign(sqrt(fabs(u[i])), u[i]);
     }
     tx -= wy * h;
     ty += wx * h;
+  }
+  for (int i = 0; i < 8; i++) {
+    if (p->gain[i] != 1.0) u[i] = p->gain[i] * u[i]; /* a weakened rotor delivers k u */
   }
   for (int i = 0; i < 8; i++) {
     double air;
@@ -250,8 +253,8 @@ static void fluid_command_changed(huauv_fluid* p, mjData* d, const double* old) 
   int changed = 0;
   for (int i = 0; i < 8; i++) {
     double un = d->ctrl[p->ctrl_ids[i]];
-    un = un < p->lo[i] ? p->lo[i] : (un > p->hi[i] ? p->hi[i] : un);
-    double delta = un - old[i];
+    un = p->gain[i] * (un < p->lo[i] ? p->lo[i] : (un > p->hi[i] ? p->hi[i] : un));
+    double delta = un - p->gain[i] * old[i];
     if (delta == 0.0) continue;
     changed = 1;
     p->effective_thrust[i] = p->eff[i] * un;
