@@ -175,6 +175,39 @@ def cmd_suite_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _manoeuvre_list(value: str) -> list[str]:
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("no manoeuvres given")
+    return [_scenario(n) for n in names]
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from huauv_mj import campaign, sweep
+    from huauv_mj.experiments import check_writable
+
+    spreads = campaign.parse_spreads(args.spread)
+    if args.backend == "ray" and args.address:
+        sweep.check_ray_address(args.address)  # fail fast, before anything is written
+    out = check_writable(args.out)
+    records = sweep.run_sweep(
+        args.samples,
+        args.controllers,
+        args.manoeuvres,
+        spreads,
+        out,
+        seed=args.seed,
+        backend=args.backend,
+        address=args.address,
+        duration=args.duration,
+        jobs=args.jobs,
+        progress=not args.quiet,
+    )
+    print((out / "summary.md").read_text(), end="")
+    print(f"{len(records)} runs in {out / 'samples.jsonl'}")
+    return 0
+
+
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="sensor-noise seed (default 0)")
     p.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
@@ -218,6 +251,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _common(p_mission)
     p_mission.set_defaults(func=cmd_mission)
+    p_sweep = sub.add_parser("sweep", help="a Monte Carlo robustness campaign")
+    p_sweep.add_argument("--samples", type=_count, required=True)
+    p_sweep.add_argument("--controllers", type=_controller_list, default=["pid", "robust"])
+    p_sweep.add_argument(
+        "--manoeuvres", type=_manoeuvre_list, default=["water-to-air", "surface-to-air"]
+    )
+    p_sweep.add_argument("--spread", default=None, help="e.g. mass=0.2,r_c=0.5 (relative)")
+    p_sweep.add_argument("--seed", type=int, default=0)
+    p_sweep.add_argument("--backend", choices=("local", "ray"), default="local")
+    p_sweep.add_argument("--address", default=None, help="Ray cluster host:port")
+    p_sweep.add_argument("--duration", type=_positive, default=None, help="s per run")
+    p_sweep.add_argument("--jobs", type=_count, default=None, help="workers (default: cores)")
+    p_sweep.add_argument("--out", default="results/sweep")
+    p_sweep.add_argument("--quiet", action="store_true")
+    p_sweep.set_defaults(func=cmd_sweep)
+
     p_suite = sub.add_parser("suite", help="the dm_control tasks: list, bench")
     suite_sub = p_suite.add_subparsers(dest="suite_command", required=True)
     suite_sub.add_parser("list", help="list the tasks").set_defaults(func=cmd_suite_list)

@@ -1,0 +1,181 @@
+"""Monte Carlo robustness campaigns: seeded plant samples, faults, one job per run.
+
+A *sample* is one plant: each perturbed parameter is its nominal value times
+``1 + spread * U(-1, 1)``, plus drawn faults. Its random stream is
+``SeedSequence([seed, index])``, so sample ``i`` of a campaign is the same whatever else
+runs, in whichever order or on whichever machine. Every sample runs against every chosen
+controller and manoeuvre (a *job*); the controllers keep their nominal model (Table 1).
+
+Faults drawn per sample:
+
+* sensor noise: each of sigma_pos 5 mm, sigma_vel 1 cm/s, sigma_att 0.2 deg, sigma_rate
+  0.01 rad/s scaled by one U(0, 1) draw;
+* a one-control-period delay, with probability 1/2;
+* one weakened rotor, with probability 1/2: a random rotor of the layer the manoeuvre ends in
+  delivers k u with k ~ U(0.6, 0.9).
+
+(First-order rotor lag is not sampled yet: MuJoCo's filter dynamics would add actuator
+states that both fluid implementations must then read.)
+
+A job *succeeds* when the simulation completes (no NaN, stays in the world), never tilts past
+90 deg, settles into the 2 % band and ends within 0.1 m of the set point. A diverging
+simulation is a failed job with its cause and time, not a crash.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from huauv_mj import scenarios
+from huauv_mj.experiments import segment_metrics
+from huauv_mj.params import ParameterError, VehicleParams
+from huauv_mj.sensing import SensorNoise
+from huauv_mj.simulation import Simulation, SimulationDiverged
+
+__all__ = ["DEFAULT_SPREADS", "Job", "Sample", "draw", "parse_spreads", "run_job"]
+
+DEFAULT_SPREADS = {
+    "mass": 0.1,
+    "volume": 0.05,
+    "inertia": 0.1,
+    "drag_linear": 0.3,  # D_P
+    "drag_angular": 0.3,  # D_zeta
+    "cob_offset": 0.3,  # d_e
+    "r_c": 0.3,
+    "uncertainty_amplitude": 0.5,
+    "uncertainty_frequency": 0.5,
+}
+NOISE = SensorNoise(pos=0.005, vel=0.01, euler=math.radians(0.2), omega=0.01)
+FINAL_TOLERANCE = 0.1  # m
+MAX_TILT = 90.0  # deg
+
+
+def parse_spreads(text: str | None) -> dict[str, float]:
+    """``"mass=0.2,r_c=0.5"`` over the defaults; unknown names and bad values raise."""
+    spreads = dict(DEFAULT_SPREADS)
+    if not text:
+        return spreads
+    for item in text.split(","):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if name not in DEFAULT_SPREADS:
+            raise ParameterError(
+                f"unknown perturbation {name!r}; valid names: {', '.join(DEFAULT_SPREADS)}"
+            )
+        try:
+            x = float(value) if sep else math.nan
+        except ValueError:
+            x = math.nan
+        if not math.isfinite(x) or x < 0:
+            raise ParameterError(f"spread {name}={value!r} must be a number >= 0")
+        if x >= 1 and name not in ("uncertainty_amplitude", "uncertainty_frequency"):
+            raise ParameterError(f"spread {name}={x} must be < 1 (a physical value stays > 0)")
+        spreads[name] = x
+    return spreads
+
+
+@dataclass(frozen=True)
+class Sample:
+    index: int
+    seed: int
+    factors: dict[str, float]
+    noise_level: float
+    delay: int
+    weak_rotor: int | None  # 0-3 aerial or 4-7 screw, counted within the end medium's layer
+    weak_gain: float
+
+
+def draw(index: int, seed: int, spreads: dict[str, float]) -> Sample:
+    """Sample ``index`` of the campaign seeded ``seed`` (independent of every other)."""
+    sample_seed = int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+    rng = np.random.default_rng(sample_seed)
+    factors = {name: float(1.0 + s * rng.uniform(-1.0, 1.0)) for name, s in sorted(spreads.items())}
+    noise_level = float(rng.uniform())
+    delay = int(rng.uniform() < 0.5)
+    weak = rng.uniform() < 0.5
+    rotor = int(rng.integers(0, 4))
+    gain = float(rng.uniform(0.6, 0.9))
+    return Sample(index, sample_seed, factors, noise_level, delay, rotor if weak else None, gain)
+
+
+@dataclass(frozen=True)
+class Job:
+    sample: Sample
+    controller: str
+    manoeuvre: str
+    duration: float | None = None
+    overrides: dict = field(default_factory=dict)  # plant fields set after perturbation
+
+    @property
+    def key(self) -> tuple[int, str, str]:
+        return (self.sample.index, self.controller, self.manoeuvre)
+
+
+def plant(job: Job) -> VehicleParams:
+    """The perturbed, faulty plant of ``job`` (the controllers never see it)."""
+    nominal = VehicleParams()
+    changes: dict = {}
+    for name, f in job.sample.factors.items():
+        value = getattr(nominal, name)
+        changes[name] = tuple(v * f for v in value) if isinstance(value, tuple) else value * f
+    if job.sample.weak_rotor is not None:
+        end_z = scenarios.get(job.manoeuvre).segments[-1].setpoint[2]
+        rotor = job.sample.weak_rotor + (4 if end_z < 0 else 0)
+        gains = [1.0] * 8
+        gains[rotor] = job.sample.weak_gain
+        changes["rotor_gain"] = tuple(gains)
+    changes.update(job.overrides)
+    return nominal.replace(**changes)
+
+
+def run_job(job: Job) -> dict:
+    """Run one job; return its record (a JSON-ready dict). Divergence is data, not a crash."""
+    s = job.sample
+    sc = scenarios.get(job.manoeuvre)
+    if job.duration is not None:
+        sc = sc.truncated(job.duration)
+    noise = SensorNoise(*(s.noise_level * v for v in asdict(NOISE).values()))
+    record = {
+        "sample": s.index,
+        "seed": s.seed,
+        "controller": job.controller,
+        "manoeuvre": job.manoeuvre,
+        "perturbation": s.factors,
+        "faults": {
+            "noise_level": s.noise_level,
+            "delay_periods": s.delay,
+            "weak_rotor": s.weak_rotor,
+            "weak_gain": s.weak_gain if s.weak_rotor is not None else 1.0,
+        },
+        "overrides": {k: v for k, v in job.overrides.items()},
+    }
+    try:
+        sim = Simulation(
+            params=plant(job),
+            controller=job.controller,
+            reference=sc.reference(),
+            start=sc.start,
+            noise=noise,
+            seed=s.seed,
+            delay=s.delay,
+        )
+        log = sim.run(sc.duration)
+    except SimulationDiverged as exc:
+        return {**record, "outcome": "failed", "success": False, "cause": exc.cause,
+                "time": exc.time, "metrics": None}  # fmt: skip
+    m = segment_metrics(sc, log, job.controller)[0]
+    final = float(np.linalg.norm(log["pos"][-1] - log["ref_pos"][-1]))
+    metrics = {k: v for k, v in asdict(m).items() if isinstance(v, float)}
+    metrics["final_error_m"] = final
+    cause = None
+    if m.max_tilt_deg > MAX_TILT:
+        cause = f"tumbled (tilt {m.max_tilt_deg:.0f} deg)"
+    elif not math.isfinite(m.settling_s):
+        cause = "never settled in the 2 % band"
+    elif final > FINAL_TOLERANCE:
+        cause = f"ended {final:.2f} m from the set point"
+    return {**record, "outcome": "completed", "success": cause is None, "cause": cause,
+            "time": None, "metrics": metrics}  # fmt: skip

@@ -1,0 +1,91 @@
+"""Robustness campaigns: seeded samples, resumption, failures as data, Ray == local."""
+
+import importlib.util
+import json
+
+import pytest
+
+from huauv_mj import campaign, sweep
+from huauv_mj.cli import main
+
+SPREADS = campaign.DEFAULT_SPREADS
+
+
+def test_the_same_seed_gives_identical_samples_and_indices_are_independent():
+    a = [campaign.draw(i, 7, SPREADS) for i in range(5)]
+    assert a == [campaign.draw(i, 7, SPREADS) for i in range(5)]
+    assert campaign.draw(3, 7, SPREADS) == a[3]  # no dependence on the other samples
+    assert len({s.seed for s in a}) == 5 and a[0] != campaign.draw(0, 8, SPREADS)
+    for s in a:
+        for name, f in s.factors.items():
+            assert abs(f - 1.0) <= SPREADS[name] + 1e-12
+
+
+def test_a_plant_sample_perturbs_the_plant_and_keeps_the_controller_nominal():
+    job = campaign.Job(campaign.draw(0, 1, SPREADS), "pid", "water-to-air")
+    p = campaign.plant(job)
+    assert p.mass == pytest.approx(1.5 * job.sample.factors["mass"])
+    if job.sample.weak_rotor is not None:  # the takeoff ends in air: an aerial rotor
+        assert p.rotor_gain[job.sample.weak_rotor] == job.sample.weak_gain
+
+
+def test_a_diverging_sample_is_recorded_as_failed_and_the_rest_complete():
+    sample = campaign.draw(0, 0, SPREADS)
+    bad = campaign.Job(sample, "pid", "hover-air", 20.0, {"uncertainty_scale": 400.0})
+    good = campaign.Job(campaign.draw(1, 0, SPREADS), "robust", "hover-air", 5.0)
+    records = {r["sample"]: r for r in sweep._local([bad, good], 2)}
+    assert records[0]["outcome"] == "failed" and not records[0]["success"]
+    assert records[0]["cause"] and records[0]["time"] > 0
+    assert records[1]["outcome"] == "completed" and records[1]["metrics"]["rmse_m"] >= 0
+
+
+def _campaign(out, samples, backend="local"):
+    return sweep.run_sweep(
+        samples, ["robust"], ["water-to-air"], SPREADS, out, seed=3, backend=backend,
+        duration=3.0, jobs=2, progress=False,
+    )  # fmt: skip
+
+
+def test_rerunning_resumes_and_skips_finished_samples(tmp_path):
+    _campaign(tmp_path, 2)
+    store = tmp_path / "samples.jsonl"
+    first = store.read_text().splitlines()
+    assert len(first) == 2
+    with open(store, "a") as f:
+        f.write('{"sample": 9, "torn')  # an interrupted write
+    records = _campaign(tmp_path, 3)
+    lines = store.read_text().splitlines()
+    assert lines[:2] == first and len(lines) == 3  # two kept, one new, the torn line dropped
+    assert [r["sample"] for r in records] == [0, 1, 2]
+    _campaign(tmp_path, 3)
+    assert store.read_text().splitlines() == lines  # nothing left to do
+    assert (tmp_path / "summary.csv").exists() and "| water-to-air | robust | 3 |" in (
+        tmp_path / "summary.md"
+    ).read_text()
+    with pytest.raises(ValueError, match="other settings"):
+        sweep.run_sweep(1, ["robust"], ["water-to-air"], SPREADS, tmp_path, seed=4, progress=False)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="Ray is not installed")
+def test_the_ray_backend_gives_exactly_the_local_results(tmp_path):
+    local = _campaign(tmp_path / "local", 2)
+    remote = _campaign(tmp_path / "ray", 2, backend="ray")
+    assert json.dumps(local, sort_keys=True) == json.dumps(remote, sort_keys=True)
+
+
+@pytest.mark.parametrize(
+    "spread, message", [("mass=0.2,wingspan=1", "'wingspan'"), ("mass=-0.1", "mass=")]
+)
+def test_bad_perturbations_exit_2(spread, message, tmp_path, capsys):
+    argv = ["sweep", "--samples", "1", "--spread", spread, "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_an_unreachable_ray_address_fails_fast_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "o"
+    argv = ["sweep", "--samples", "1", "--backend", "ray", "--address", "127.0.0.1:9"]
+    assert main([*argv, "--out", str(out)]) == 2
+    assert "unreachable" in capsys.readouterr().err
+    assert not out.exists()
