@@ -97,3 +97,15 @@ def test_run_prints_metrics_and_writes_its_log(tmp_path, capsys):
     assert log["pos"][-1, 2] < 0.0 < log["pos"][0, 2]
     assert log["density"][0] == pytest.approx(1.24) and log["density"][-1] == 1000.0
     assert log.meta["scenario"] == "air-to-water"
+
+
+def test_bench_json_has_the_documented_keys(capsys):
+    import json
+
+    assert main(["bench", "--json", "--steps", "200", "--mission", "2"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    for key in ("bare_us_per_step", "closed_loop_us_per_step", "closed_loop_ratio",
+                "mission_wall_s", "render_ratio", "suite_ratio"):  # fmt: skip
+        assert key in figures
+    assert set(figures["mission_wall_s"]) == {"pid", "backstepping", "robust"}
+    assert all(v > 0 for v in figures["mission_wall_s"].values())

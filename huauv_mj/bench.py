@@ -1,0 +1,119 @@
+"""``huauv bench``: what the simulator costs, in one table (or one JSON object).
+
+Every figure is measured in this run on this machine: bare ``mj_step`` for the vehicle scene;
+with the fluid (C and Python); closed loop with each controller at 100 Hz; one 3000 s
+mission per controller (one process, its wall time and real-time factor); rendering against a
+bare ``mujoco.Renderer`` at the same size; suite steps/s against dm_control's
+cartpole/swingup. Timings on a shared machine vary from run to run.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+__all__ = ["measure", "table"]
+
+
+def _per_step(fn, steps: int) -> float:  # noqa: ANN001
+    t = time.perf_counter()
+    fn()
+    return (time.perf_counter() - t) / steps * 1e6
+
+
+def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> dict:
+    import mujoco
+
+    from controllers import Reference
+    from huauv_mj import experiments, fluid, render
+    from huauv_mj.model import load_model
+    from huauv_mj.simulation import Simulation
+    from huauv_mj.suite import bench as suite_bench
+
+    out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
+    model = load_model()
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+    out["bare_us_per_step"] = _per_step(lambda: mujoco.mj_step(model, data, nstep=steps), steps)
+    for compiled, key in ((True, "fluid_c_us_per_step"), (False, "fluid_python_us_per_step")):
+        mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+        with fluid.install(model, compiled=compiled):
+            out[key] = _per_step(lambda: mujoco.mj_step(model, data, nstep=steps), steps)
+    closed = {}
+    for name in ("pid", "backstepping", "robust"):
+        sim = Simulation(controller=name, reference=lambda t: Reference((0.0, 0.0, 2.0)))
+        closed[name] = _per_step(lambda s=sim: s.run(steps / 1000.0), steps)
+    out["closed_loop_us_per_step_by_controller"] = closed
+    out["closed_loop_us_per_step"] = max(closed.values())
+    out["closed_loop_ratio"] = out["closed_loop_us_per_step"] / out["bare_us_per_step"]
+    wall = {}
+    for name in ("pid", "backstepping", "robust"):
+        t = time.perf_counter()
+        experiments.run("mission", name, duration=mission, log_rate=20.0)
+        wall[name] = time.perf_counter() - t
+    out["mission_s"] = mission
+    out["mission_wall_s"] = wall
+    out["mission_real_time_factor"] = {k: mission / v for k, v in wall.items()}
+    render.select_backend(None)
+    settings = render.RenderSettings(480, 270)
+    log = experiments.run("air-to-water", "robust", duration=frames / 30 + 0.1).log
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    cam, _ = render._Camera(mujoco).aim(log["pos"][0])
+    with render._renderer(model, settings) as r:
+        r.update_scene(data, camera=cam)
+        r.render()
+
+        def bare_frames() -> None:
+            for _ in range(frames):
+                r.update_scene(data, camera=cam)
+                r.render()
+
+        stream = render.frames(log, model, settings, "bench", r)
+        bare = _per_step(bare_frames, frames) / 1000.0
+        ours = _per_step(lambda: [next(stream) for _ in range(frames)], frames) / 1000.0
+    out["render_ms_per_frame"] = ours
+    out["bare_render_ms_per_frame"] = bare
+    out["render_ratio"] = ours / bare
+    cart = suite_bench.cartpole_steps_per_second(3000)
+    from huauv_mj import suite
+
+    env = suite.load("cross_media", task_kwargs={"random": 0})
+    ours_sps = suite_bench.steps_per_second(env, 3000)
+    env.physics.free()
+    out["suite_steps_per_s"] = ours_sps
+    out["cartpole_steps_per_s"] = cart
+    out["suite_ratio"] = ours_sps / cart
+    return out
+
+
+def table(m: dict) -> str:
+    rows = [
+        ("bare mj_step", f"{m['bare_us_per_step']:.2f} µs/step"),
+        ("with the C fluid", f"{m['fluid_c_us_per_step']:.2f} µs/step"),
+        ("with the Python fluid", f"{m['fluid_python_us_per_step']:.2f} µs/step"),
+    ]
+    for k, v in m["closed_loop_us_per_step_by_controller"].items():
+        rows.append((f"closed loop, {k} at 100 Hz", f"{v:.2f} µs/step"))
+    rows.append(("closed-loop / bare (worst controller)", f"{m['closed_loop_ratio']:.2f}x"))
+    for k, v in m["mission_wall_s"].items():
+        rtf = m["mission_real_time_factor"][k]
+        rows.append((f"{m['mission_s']:g} s mission, {k}", f"{v:.1f} s wall (RTF {rtf:.0f})"))
+    rows.append(
+        (
+            "render 480x270 vs bare Renderer",
+            f"{m['render_ms_per_frame']:.1f} vs {m['bare_render_ms_per_frame']:.1f} ms/frame "
+            f"({m['render_ratio']:.2f}x)",
+        )
+    )
+    rows.append(
+        (
+            "suite cross_media vs cartpole/swingup",
+            f"{m['suite_steps_per_s']:.0f} vs {m['cartpole_steps_per_s']:.0f} steps/s "
+            f"({m['suite_ratio']:.2f}x)",
+        )
+    )
+    lines = [f"huauv bench on {m['machine']}, MuJoCo {m['mujoco']}", "", "| what | figure |"]
+    lines.append("|---|---|")
+    lines += [f"| {a} | {b} |" for a, b in rows]
+    return "\n".join(lines) + "\n"

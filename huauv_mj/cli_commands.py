@@ -1,0 +1,141 @@
+"""The ``huauv`` subcommands: each takes the parsed arguments and returns an exit status."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+from pathlib import Path
+
+from huauv_mj.cli_args import CONTROLLER_NAMES
+
+__all__ = ["cmd_bench", "cmd_list", "cmd_mission", "cmd_render", "cmd_run", "cmd_suite_bench",
+           "cmd_suite_list", "cmd_sweep"]  # fmt: skip
+
+
+def cmd_list(_args: argparse.Namespace) -> int:
+    from huauv_mj.scenarios import SCENARIOS
+
+    print("scenarios:")
+    for name, sc in SCENARIOS.items():
+        print(f"  {name:<18} {sc.description}")
+    print("controllers:")
+    for name in CONTROLLER_NAMES:
+        print(f"  {name}")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from huauv_mj import experiments, metrics
+    from huauv_mj.simulation import request_stop
+
+    signal.signal(signal.SIGINT, request_stop)  # Ctrl-C stops between steps, cleanly
+
+    if args.out is not None:
+        experiments.check_writable(args.out)
+    result = experiments.run(
+        args.scenario,
+        args.controller,
+        duration=args.duration,
+        out=args.out,
+        seed=args.seed,
+        uncertainty=not args.no_uncertainty,
+        smooth=args.smooth,
+        progress=not args.quiet,
+    )
+    print(metrics.to_markdown(result.metrics), end="")
+    if result.path is not None:
+        print(f"log: {result.path}")
+    return 0
+
+
+def cmd_mission(args: argparse.Namespace) -> int:
+    from huauv_mj import experiments, metrics
+
+    table = experiments.mission(
+        args.controllers,
+        duration=args.duration,
+        out=args.out,
+        seed=args.seed,
+        uncertainty=not args.no_uncertainty,
+        smooth=args.smooth,
+        progress=not args.quiet,
+        jobs=args.jobs,
+    )
+    print(metrics.to_markdown(table), end="")
+    print(f"results: {args.out}/ (mission_*.npz, figure8_*.npz, metrics.csv, metrics.md, *.png)")
+    return 0
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from huauv_mj import render
+
+    settings = render.RenderSettings(args.width, args.height, args.fps, args.speed)
+    render.select_backend(args.gl)  # before MuJoCo's GL is touched; fails fast if missing
+    out = Path(args.out)
+    experiments_check = out.parent if str(out.parent) else Path(".")
+    from huauv_mj.experiments import check_writable
+
+    check_writable(experiments_check)
+    path = render.render(
+        args.scenario,
+        args.controller,
+        out,
+        duration=args.duration,
+        settings=settings,
+        backend=args.gl,
+        uncertainty=not args.no_uncertainty,
+    )
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from huauv_mj import campaign, sweep
+    from huauv_mj.experiments import check_writable
+
+    spreads = campaign.parse_spreads(args.spread)
+    if args.backend == "ray" and args.address:
+        sweep.check_ray_address(args.address)  # fail fast, before anything is written
+    out = check_writable(args.out)
+    records = sweep.run_sweep(
+        args.samples,
+        args.controllers,
+        args.manoeuvres,
+        spreads,
+        out,
+        seed=args.seed,
+        backend=args.backend,
+        address=args.address,
+        duration=args.duration,
+        jobs=args.jobs,
+        progress=not args.quiet,
+    )
+    print((out / "summary.md").read_text(), end="")
+    print(f"{len(records)} runs in {out / 'samples.jsonl'}")
+    return 0
+
+
+def cmd_suite_list(_args: argparse.Namespace) -> int:
+    from huauv_mj.suite import SUITE, huauv
+
+    print("tasks (domain huauv; load with huauv_mj.suite.load(name)):")
+    for name in SUITE:
+        print(f"  {name:<12} time limit {huauv.TIME_LIMITS[name]:g} s")
+    return 0
+
+
+def cmd_suite_bench(args: argparse.Namespace) -> int:
+    from huauv_mj.suite import SUITE, bench
+
+    print(bench.table(args.tasks or list(SUITE), args.episodes), end="")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    import json
+
+    from huauv_mj import bench
+
+    figures = bench.measure(steps=args.steps, mission=args.mission)
+    print(json.dumps(figures, indent=1) if args.json else bench.table(figures), end="\n")
+    return 0
