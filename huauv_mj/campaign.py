@@ -12,10 +12,9 @@ Faults drawn per sample:
   0.01 rad/s scaled by one U(0, 1) draw;
 * a one-control-period delay, with probability 1/2;
 * one weakened rotor, with probability 1/2: a random rotor of the layer the manoeuvre ends in
-  delivers k u with k ~ U(0.6, 0.9).
-
-(First-order rotor lag is not sampled yet: MuJoCo's filter dynamics would add actuator
-states that both fluid implementations must then read.)
+  delivers k u with k ~ U(0.6, 0.9);
+* first-order rotor lag, with probability 1/2: READING.md's realistic time constants (0.0125 s
+  aerial, 0.05 s screws) times U(0.5, 2), for every rotor.
 
 A job *succeeds* when the simulation completes (no NaN, stays in the world), never tilts past
 90 deg, settles into the 2 % band and ends within 0.1 m of the set point. A diverging
@@ -49,6 +48,7 @@ DEFAULT_SPREADS = {
     "uncertainty_frequency": 0.5,
 }
 NOISE = SensorNoise(pos=0.005, vel=0.01, euler=math.radians(0.2), omega=0.01)
+LAG_AIR, LAG_WATER = 0.0125, 0.05  # s: READING.md's rotor time constants (RotorS, UUV Sim.)
 FINAL_TOLERANCE = 0.1  # m
 MAX_TILT = 90.0  # deg
 
@@ -86,6 +86,7 @@ class Sample:
     delay: int
     weak_rotor: int | None  # 0-3 aerial or 4-7 screw, counted within the end medium's layer
     weak_gain: float
+    lag_level: float  # 0: no lag; else a multiple of READING.md's rotor time constants
 
 
 def draw(index: int, seed: int, spreads: dict[str, float]) -> Sample:
@@ -98,7 +99,18 @@ def draw(index: int, seed: int, spreads: dict[str, float]) -> Sample:
     weak = rng.uniform() < 0.5
     rotor = int(rng.integers(0, 4))
     gain = float(rng.uniform(0.6, 0.9))
-    return Sample(index, sample_seed, factors, noise_level, delay, rotor if weak else None, gain)
+    lagged = rng.uniform() < 0.5
+    lag = float(rng.uniform(0.5, 2.0))
+    return Sample(
+        index,
+        sample_seed,
+        factors,
+        noise_level,
+        delay,
+        rotor if weak else None,
+        gain,
+        lag if lagged else 0.0,
+    )
 
 
 @dataclass(frozen=True)
@@ -127,6 +139,9 @@ def plant(job: Job) -> VehicleParams:
         gains = [1.0] * 8
         gains[rotor] = job.sample.weak_gain
         changes["rotor_gain"] = tuple(gains)
+    if job.sample.lag_level > 0:
+        changes["rotor_lag_air"] = LAG_AIR * job.sample.lag_level
+        changes["rotor_lag_water"] = LAG_WATER * job.sample.lag_level
     changes.update(job.overrides)
     return nominal.replace(**changes)
 
@@ -149,6 +164,8 @@ def run_job(job: Job) -> dict:
             "delay_periods": s.delay,
             "weak_rotor": s.weak_rotor,
             "weak_gain": s.weak_gain if s.weak_rotor is not None else 1.0,
+            "rotor_lag_air_s": LAG_AIR * s.lag_level,
+            "rotor_lag_water_s": LAG_WATER * s.lag_level,
         },
         "overrides": {k: v for k, v in job.overrides.items()},
     }

@@ -77,7 +77,9 @@ def build_parser() -> argparse.ArgumentParser:
     p_sweep.add_argument("--backend", choices=("local", "ray"), default="local")
     p_sweep.add_argument("--address", default=None, help="Ray cluster host:port")
     p_sweep.add_argument("--duration", type=argtypes.positive, default=None, help="s per run")
-    p_sweep.add_argument("--jobs", type=argtypes.count, default=None, help="workers (default: cores)")
+    p_sweep.add_argument(
+        "--jobs", type=argtypes.count, default=None, help="workers (default: cores)"
+    )
     p_sweep.add_argument("--out", default="results/sweep")
     p_sweep.add_argument("--quiet", action="store_true")
     p_sweep.set_defaults(func=commands.cmd_sweep)

@@ -26,6 +26,7 @@ class CompiledFluid(FluidModel):
         p, st = params, self.struct
         st.qadr, st.vadr = self._qadr, self._vadr
         st.ctrl_ids[:] = self._ctrl_ids
+        st.act_ids[:] = self._act_ids
         for name in ("buoyancy", "linear_drag", "angular_drag", "gyroscopic", "medium"):
             setattr(st, name, int(getattr(p.terms, name)))
         st.uncertainty = int(p.terms.uncertainty)

@@ -78,6 +78,12 @@ class FluidModel:
         self._yaw = p.yaw_ratios()
         self._ranges = p.thrust_ranges()
         self._gain = tuple(float(g) for g in p.rotor_gain)
+        # a lagged rotor thrusts with its filter state ``act``, not with ``ctrl``
+        self._act_ids = [
+            int(model.actuator_actadr[c]) if model.actuator_dyntype[c] else -1
+            for c in self._ctrl_ids
+        ]
+        self._lagged = any(a >= 0 for a in self._act_ids)
         self._unit_gain = all(g == 1.0 for g in self._gain)
         self._spin_inertia = (p.rotor_inertia_air,) * 4 + (p.rotor_inertia_water,) * 4
         b = (p.b_air,) * 4 + (p.b_water,) * 4
@@ -152,6 +158,9 @@ class FluidModel:
             tz -= cz * wz / (1.0 + cz * dt / self._iz)
         ctrl = d.ctrl.tolist()
         u = [ctrl[c] for c in self._ctrl_ids]
+        if self._lagged:
+            act = d.act.tolist()
+            u = [act[a] if a >= 0 else ui for a, ui in zip(self._act_ids, u)]
         if min(u[:4]) < 0.0 or max(u[:4]) > self._air_max or max(map(abs, u[4:])) > self._water_max:
             u = [min(max(ui, lo), hi) for ui, (lo, hi) in zip(u, self._ranges)]
         spin = u  # rotor speeds follow the command; a weakened rotor only thrusts less
@@ -233,6 +242,8 @@ class FluidModel:
         bz = tx = ty = tz = 0.0
         thrust = list(self.effective_thrust)
         for i in range(8):
+            if self._act_ids[i] >= 0:
+                continue  # a lagged rotor's force this step is its state, whatever ctrl says
             lo, hi = self._ranges[i]
             g = self._gain[i]
             un = g * min(max(new[i], lo), hi)

@@ -31,10 +31,25 @@ def load_model(
     if not path.is_file():
         raise FileNotFoundError(f"model file not found: {path}")
     with callbacks.suspended():  # compiling with a Python callback installed fails
-        model = mujoco.MjModel.from_xml_path(str(path))
+        if params is not None and any(params.rotor_lags()):
+            model = _compile_with_lag(path, params)
+        else:
+            model = mujoco.MjModel.from_xml_path(str(path))
         if params is not None:
             apply_params(model, params)
     return model
+
+
+def _compile_with_lag(path: Path, params: VehicleParams) -> mujoco.MjModel:
+    """Rotors with a lag become first-order filters (an activation state each): a change of
+    the model's structure, so it is made in the spec, before compiling."""
+    spec = mujoco.MjSpec.from_file(str(path))
+    for name, tau in zip(ROTOR_ACTUATORS, params.rotor_lags()):
+        if tau > 0:
+            actuator = spec.actuator(name)
+            actuator.dyntype = mujoco.mjtDyn.mjDYN_FILTER
+            actuator.dynprm[0] = tau
+    return spec.compile()
 
 
 def apply_params(model: mujoco.MjModel, params: VehicleParams) -> None:

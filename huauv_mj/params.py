@@ -110,6 +110,9 @@ class VehicleParams:
     uncertainty_scale: float = 1.0
     # --- faults (robustness campaigns): thrust delivered per unit command, rotors 1-8 ---
     rotor_gain: tuple[float, ...] = (1.0,) * 8
+    # first-order rotor lag [s], 0 = none (READING.md's realistic levels: 0.0125 air, 0.05 water)
+    rotor_lag_air: float = 0.0
+    rotor_lag_water: float = 0.0
     terms: ForceTerms = field(default_factory=ForceTerms)
 
     def __post_init__(self) -> None:
@@ -138,6 +141,10 @@ class VehicleParams:
                 raise ParameterError(f"{f.name} must be positive, got {value!r}")
             if f.name in _NONNEGATIVE_TRIPLES and min(values) < 0:
                 raise ParameterError(f"{f.name} must be non-negative, got {value!r}")
+        if self.rotor_lag_air < 0 or self.rotor_lag_water < 0:
+            raise ParameterError(
+                f"rotor lags must be >= 0 s, got {self.rotor_lag_air}, {self.rotor_lag_water}"
+            )
         if self.cob_offset < 0 or self.layer_height < 0 or self.uncertainty_scale < 0:
             raise ParameterError("cob_offset, layer_height and uncertainty_scale must be >= 0")
         if self.rho_water <= self.rho_air:
@@ -201,6 +208,10 @@ class VehicleParams:
             self.uncertainty_bias
             + self.uncertainty_amplitude * math.sin(self.uncertainty_frequency * t)
         )
+
+    def rotor_lags(self) -> tuple[float, ...]:
+        """First-order time constant of rotors 1-8 [s] (0: the thrust follows the command)."""
+        return (self.rotor_lag_air,) * 4 + (self.rotor_lag_water,) * 4
 
     def hover_thrust(self, z: float) -> float:
         """Total thrust that balances weight and buoyancy at altitude ``z``: (m - rho V) g."""

@@ -147,3 +147,37 @@ def test_a_weakened_rotor_agrees_between_c_and_python_and_delivers_k_times_u():
         mujoco.mj_step(model, data)
     assert data.actuator_force[0] == pytest.approx(1.0) and data.actuator_force[1] == 2.0
     assert fm.effective_thrust[0] == pytest.approx(1.0)
+
+
+def test_rotor_lag_is_a_first_order_filter_and_both_fluids_agree():
+    params = VehicleParams(rotor_lag_air=0.0125, rotor_lag_water=0.05)
+    np.testing.assert_allclose(
+        _open_loop(True, params), _open_loop(False, params), rtol=0, atol=1e-10
+    )
+    model = load_model(params=params)
+    assert model.na == 8
+    data = mujoco.MjData(model)
+    data.qpos[2] = 3.0
+    data.ctrl[:4] = 4.0
+    with fluid.install(model, params) as fm:
+        for k in range(1, 21):
+            mujoco.mj_step(model, data)
+            # Euler-integrated filter: act_k = U (1 - (1 - dt/tau)^k); force uses act_{k-1}
+            expected = 4.0 * (1.0 - (1.0 - 0.001 / 0.0125) ** (k - 1))
+            assert data.actuator_force[0] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+            assert fm.effective_thrust[0] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+def test_a_lagged_closed_loop_agrees_between_c_and_python():
+    params = VehicleParams(rotor_lag_air=0.025, rotor_lag_water=0.1)
+    logs = []
+    for compiled in (False, True):
+        sim = Simulation(
+            params=params,
+            controller="pid",
+            compiled=compiled,
+            reference=lambda t: Reference((0.0, 0.0, -1.0 if t < 4.0 else 1.0)),
+        )
+        logs.append(sim.run(8.0))
+    np.testing.assert_allclose(logs[1]["pos"], logs[0]["pos"], rtol=0, atol=1e-10)
+    assert logs[0]["pos"][-1, 2] > 0.5  # it still flies out of the water

@@ -38,6 +38,7 @@ class FluidStruct(ctypes.Structure):
         ("qadr", ctypes.c_int),
         ("vadr", ctypes.c_int),
         ("ctrl_ids", ctypes.c_int * 8),
+        ("act_ids", ctypes.c_int * 8),
         ("buoyancy", ctypes.c_int),
         ("linear_drag", ctypes.c_int),
         ("angular_drag", ctypes.c_int),

@@ -26,6 +26,7 @@ typedef struct {
   /* configuration, written once by Python */
   int qadr, vadr;
   int ctrl_ids[8];
+  int act_ids[8]; /* >= 0: a lagged rotor, which thrusts with d->act[act_ids[i]] */
   int buoyancy, linear_drag, angular_drag, gyroscopic, medium, uncertainty;
   double dt, mass, ix, iy, iz, volume, gravity, cob_offset;
   double r_c, rho_air, rho_water;
@@ -165,7 +166,7 @@ static void fluid_passive(huauv_fluid* p, mjData* d) {
   }
   double u[8];
   for (int i = 0; i < 8; i++) {
-    double ui = d->ctrl[p->ctrl_ids[i]];
+    double ui = p->act_ids[i] >= 0 ? d->act[p->act_ids[i]] : d->ctrl[p->ctrl_ids[i]];
     u[i] = ui < p->lo[i] ? p->lo[i] : (ui > p->hi[i] ? p->hi[i] : ui);
   }
   if (p->gyroscopic) { /* rotor speeds follow the command, before any weakening */
@@ -252,6 +253,7 @@ static void fluid_command_changed(huauv_fluid* p, mjData* d, const double* old) 
   double bz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
   int changed = 0;
   for (int i = 0; i < 8; i++) {
+    if (p->act_ids[i] >= 0) continue; /* its force this step is its state */
     double un = d->ctrl[p->ctrl_ids[i]];
     un = p->gain[i] * (un < p->lo[i] ? p->lo[i] : (un > p->hi[i] ? p->hi[i] : un));
     double delta = un - p->gain[i] * old[i];
