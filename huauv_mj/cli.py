@@ -19,10 +19,6 @@ from huauv_mj.params import ParameterError
 __all__ = ["main"]
 
 
-class UsageError(ValueError):
-    """A bad command-line argument (exit status 2)."""
-
-
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="sensor-noise seed (default 0)")
     p.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
@@ -138,7 +134,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (UsageError, ParameterError) as exc:
+    except ParameterError as exc:  # bad input found after parsing: a usage error
         parser.print_usage(sys.stderr)
         print(f"huauv: error: {exc}", file=sys.stderr)
         return 2
