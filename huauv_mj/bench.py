@@ -35,7 +35,11 @@ def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> di
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
     out["bare_us_per_step"] = _per_step(lambda: mujoco.mj_step(model, data, nstep=steps), steps)
-    for compiled, key in ((True, "fluid_c_us_per_step"), (False, "fluid_python_us_per_step")):
+    from huauv_mj import native
+
+    out["fluid_c_us_per_step"] = None  # without a compiler (or HUAUV_NATIVE=0)
+    kinds = ((True, "fluid_c_us_per_step"),) if native.available() else ()
+    for compiled, key in (*kinds, (False, "fluid_python_us_per_step")):
         mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
         with fluid.install(model, compiled=compiled):
             out[key] = _per_step(lambda: mujoco.mj_step(model, data, nstep=steps), steps)
@@ -90,7 +94,12 @@ def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> di
 def table(m: dict) -> str:
     rows = [
         ("bare mj_step", f"{m['bare_us_per_step']:.2f} µs/step"),
-        ("with the C fluid", f"{m['fluid_c_us_per_step']:.2f} µs/step"),
+        (
+            "with the C fluid",
+            "unavailable"
+            if m["fluid_c_us_per_step"] is None
+            else f"{m['fluid_c_us_per_step']:.2f} µs/step",
+        ),
         ("with the Python fluid", f"{m['fluid_python_us_per_step']:.2f} µs/step"),
     ]
     for k, v in m["closed_loop_us_per_step_by_controller"].items():

@@ -12,7 +12,9 @@ from huauv_mj.model import load_model
 from huauv_mj.params import ForceTerms, VehicleParams
 from huauv_mj.simulation import Simulation, Start
 
-pytestmark = pytest.mark.skipif(not native.available(), reason="no C compiler here")
+pytestmark = pytest.mark.skipif(
+    not native.available(), reason="compiled callbacks unavailable (no compiler or HUAUV_NATIVE=0)"
+)
 
 
 def _open_loop(compiled: bool, params: VehicleParams) -> np.ndarray:
