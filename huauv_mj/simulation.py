@@ -188,13 +188,14 @@ class Simulation:
         bar = _progress(n, progress, label, position)
         try:
             with self.session() as fm:
-                for j in range(periods):
-                    if j % every:  # a period between log rows
-                        if loop is None:
-                            t = d.time
-                            cmd = fixed if fixed is not None else np.asarray(thrusts(t), float)  # type: ignore[operator]
-                            d.ctrl[self._ctrl_ids] = cmd
+                j = 0
+                while j < periods:
+                    if j % every:  # an open-loop period between log rows
+                        d.ctrl[self._ctrl_ids] = (
+                            fixed if fixed is not None else np.asarray(thrusts(d.time), float)  # type: ignore[operator]
+                        )
                         mujoco.mj_step(m, d, nstep=steps)
+                        j += 1
                         continue
                     t = d.time
                     qpos = d.qpos[qa : qa + 7].tolist()
@@ -212,6 +213,7 @@ class Simulation:
                     row += fm.disturbance
                     if steps > 1:
                         mujoco.mj_step(m, d, nstep=steps - 1)
+                    j += 1
                     if loop is not None and loop.last_reference is not None:
                         w = loop.last_wrench
                         row += loop.last_reference.pos
@@ -219,6 +221,11 @@ class Simulation:
                         row += (w.thrust, *w.moments)
                     else:
                         row += nan3 + nan3 + nan4
+                    if loop is not None:  # closed loop: the periods up to the next row at once
+                        more = min(every - 1, periods - j)
+                        if more:
+                            mujoco.mj_step(m, d, nstep=more * steps)
+                            j += more
                     rows.append(row)
                     if _STOP["requested"]:
                         raise KeyboardInterrupt
