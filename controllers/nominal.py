@@ -21,9 +21,7 @@ class NominalModel:
     def __init__(self, params: VehicleParams | None = None) -> None:
         self.params = params or VehicleParams()
         self._rotors = self.params.rotor_positions()
-        p = self.params
-        # beyond this |z| every rotor disc is wholly in one medium, whatever the attitude
-        self._reach = math.sqrt(2.0 * p.half_arm**2 + p.layer_height**2) + p.rotor_blend
+        self._reach = self.params.medium_reach
 
     def density(self, z: float) -> float:
         """rho(z) of eq. 5 at the measured altitude."""

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import time
 
-__all__ = ["measure", "table"]
+__all__ = ["measure", "mission_walls", "render_costs", "step_costs", "suite_rates", "table"]
 
 
 def _per_step(fn, steps: int) -> float:  # noqa: ANN001
@@ -21,52 +21,73 @@ def _per_step(fn, steps: int) -> float:  # noqa: ANN001
     return (time.perf_counter() - t) / steps * 1e6
 
 
-def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> dict:
+def step_costs(steps: int = 50000) -> dict:
+    """µs per physics step: bare, with each fluid, and closed loop with each controller."""
     import mujoco
 
     from controllers import Reference
-    from huauv_mj import experiments, fluid, render
+    from huauv_mj import fluid, native
     from huauv_mj.model import load_model
     from huauv_mj.simulation import Simulation
-    from huauv_mj.suite import bench as suite_bench
 
-    out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
     model = load_model()
     data = mujoco.MjData(model)
-    mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
-    out["bare_us_per_step"] = _per_step(lambda: mujoco.mj_step(model, data, nstep=steps), steps)
-    from huauv_mj import native
 
-    out["fluid_c_us_per_step"] = None  # without a compiler (or HUAUV_NATIVE=0)
-    kinds = ((True, "fluid_c_us_per_step"),) if native.available() else ()
-    for compiled, key in (*kinds, (False, "fluid_python_us_per_step")):
+    def stepping() -> float:
         mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+        return _per_step(lambda: mujoco.mj_step(model, data, nstep=steps), steps)
+
+    out: dict = {"bare_us_per_step": stepping(), "fluid_c_us_per_step": None}
+    kinds = ((True, "fluid_c_us_per_step"),) if native.available() else ()  # None without gcc
+    for compiled, key in (*kinds, (False, "fluid_python_us_per_step")):
         with fluid.install(model, compiled=compiled):
-            out[key] = _per_step(lambda: mujoco.mj_step(model, data, nstep=steps), steps)
+            out[key] = stepping()
     closed = {}
     for name in ("pid", "backstepping", "robust"):
         sim = Simulation(controller=name, reference=lambda t: Reference((0.0, 0.0, 2.0)))
-        closed[name] = _per_step(lambda s=sim: s.run(steps / 1000.0), steps)
+        closed[name] = _per_step(lambda s=sim: s.run(steps * s.params.timestep), steps)
     out["closed_loop_us_per_step_by_controller"] = closed
     out["closed_loop_us_per_step"] = max(closed.values())
     out["closed_loop_ratio"] = out["closed_loop_us_per_step"] / out["bare_us_per_step"]
+    return out
+
+
+def mission_walls(duration: float = 3000.0) -> dict:
+    """Wall time and real-time factor of one mission per controller, one after another."""
+    from huauv_mj import experiments
+
     wall = {}
     for name in ("pid", "backstepping", "robust"):
         t = time.perf_counter()
-        experiments.run("mission", name, duration=mission, log_rate=20.0)
+        experiments.run("mission", name, duration=duration, log_rate=20.0)
         wall[name] = time.perf_counter() - t
-    out["mission_s"] = mission
-    out["mission_wall_s"] = wall
-    out["mission_real_time_factor"] = {k: mission / v for k, v in wall.items()}
-    render.select_backend(None)
-    settings = render.RenderSettings(480, 270)
+    return {
+        "mission_s": duration,
+        "mission_wall_s": wall,
+        "mission_real_time_factor": {k: duration / v for k, v in wall.items()},
+    }
+
+
+def render_costs(frames: int = 30, width: int = 480, height: int = 270) -> dict:
+    """ms per frame of huauv's frames against a bare Renderer with the same camera and size."""
+    from huauv_mj import render
+
+    render.select_backend(None)  # before MuJoCo is imported: it reads MUJOCO_GL then
+    import mujoco
+
+    from huauv_mj import experiments
+    from huauv_mj.model import load_model
+
+    settings = render.RenderSettings(width, height)
     log = experiments.run("air-to-water", "robust", duration=frames / 30 + 0.1).log
+    model = load_model()
     data = mujoco.MjData(model)
+    data.qpos[:3] = log["pos"][0]
     mujoco.mj_forward(model, data)
-    cam, _ = render._Camera(mujoco).aim(log["pos"][0])
+    cam, _ = render._Camera(mujoco).aim(log["pos"][0])  # the view of our first frame
     with render._renderer(model, settings) as r:
         r.update_scene(data, camera=cam)
-        r.render()
+        r.render()  # warm up
 
         def bare_frames() -> None:
             for _ in range(frames):
@@ -76,18 +97,35 @@ def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> di
         stream = render.frames(log, model, settings, "bench", r)
         bare = _per_step(bare_frames, frames) / 1000.0
         ours = _per_step(lambda: [next(stream) for _ in range(frames)], frames) / 1000.0
-    out["render_ms_per_frame"] = ours
-    out["bare_render_ms_per_frame"] = bare
-    out["render_ratio"] = ours / bare
-    cart = suite_bench.cartpole_steps_per_second(3000)
-    from huauv_mj import suite
+    return {
+        "render_size": f"{width}x{height}",
+        "render_ms_per_frame": ours,
+        "bare_render_ms_per_frame": bare,
+        "render_ratio": ours / bare,
+    }
 
-    env = suite.load("cross_media", task_kwargs={"random": 0})
-    ours_sps = suite_bench.steps_per_second(env, 3000)
+
+def suite_rates(steps: int = 3000, task: str = "cross_media") -> dict:
+    """Environment steps/s of ``task`` against dm_control's cartpole/swingup."""
+    from huauv_mj import suite
+    from huauv_mj.suite import bench as suite_bench
+
+    cart = suite_bench.cartpole_steps_per_second(steps)
+    env = suite.load(task, task_kwargs={"random": 0})
+    ours = suite_bench.steps_per_second(env, steps)
     env.physics.free()
-    out["suite_steps_per_s"] = ours_sps
-    out["cartpole_steps_per_s"] = cart
-    out["suite_ratio"] = ours_sps / cart
+    return {"suite_steps_per_s": ours, "cartpole_steps_per_s": cart, "suite_ratio": ours / cart}
+
+
+def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> dict:
+    """Every figure of ``huauv bench`` in one dict."""
+    import mujoco
+
+    out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
+    out.update(step_costs(steps))
+    out.update(mission_walls(mission))
+    out.update(render_costs(frames))
+    out.update(suite_rates())
     return out
 
 
@@ -110,7 +148,7 @@ def table(m: dict) -> str:
         rows.append((f"{m['mission_s']:g} s mission, {k}", f"{v:.1f} s wall (RTF {rtf:.0f})"))
     rows.append(
         (
-            "render 480x270 vs bare Renderer",
+            f"render {m['render_size']} vs bare Renderer",
             f"{m['render_ms_per_frame']:.1f} vs {m['bare_render_ms_per_frame']:.1f} ms/frame "
             f"({m['render_ratio']:.2f}x)",
         )

@@ -167,7 +167,7 @@ def run_job(job: Job) -> dict:
             "rotor_lag_air_s": LAG_AIR * s.lag_level,
             "rotor_lag_water_s": LAG_WATER * s.lag_level,
         },
-        "overrides": {k: v for k, v in job.overrides.items()},
+        "overrides": dict(job.overrides),
     }
     try:
         sim = Simulation(

@@ -71,11 +71,10 @@ def cmd_render(args: argparse.Namespace) -> int:
 
     settings = render.RenderSettings(args.width, args.height, args.fps, args.speed)
     render.select_backend(args.gl)  # before MuJoCo's GL is touched; fails fast if missing
-    out = Path(args.out)
-    experiments_check = out.parent if str(out.parent) else Path(".")
     from huauv_mj.experiments import check_writable
 
-    check_writable(experiments_check)
+    out = Path(args.out)
+    check_writable(out.parent)
     path = render.render(
         args.scenario,
         args.controller,
@@ -91,12 +90,9 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from huauv_mj import campaign, sweep
-    from huauv_mj.experiments import check_writable
 
     spreads = campaign.parse_spreads(args.spread)
-    if args.backend == "ray" and args.address:
-        sweep.check_ray_address(args.address)  # fail fast, before anything is written
-    out = check_writable(args.out)
+    out = Path(args.out)
     records = sweep.run_sweep(
         args.samples,
         args.controllers,

@@ -92,7 +92,7 @@ class FluidModel:
             for j, bi, k in zip(self._spin_inertia, b, self._yaw)
         )
         # beyond this |z| every rotor disc is wholly in one medium
-        self._reach = math.sqrt(p.half_arm**2 * 2 + p.layer_height**2) + p.rotor_blend
+        self._reach = p.medium_reach
         self._eff = _AIR
         self._air_max, self._water_max = p.thrust_max_air, p.thrust_max_water
         # cached by the passive phase for the control phase of the same step

@@ -29,7 +29,8 @@ LOG_KEYS: dict[str, tuple[int | None, str]] = {
 }
 
 
-def _umask() -> int:
+def umask() -> int:
+    """The process's file-creation mask (os.umask can only be read by setting it)."""
     mask = os.umask(0)
     os.umask(mask)
     return mask
@@ -43,7 +44,7 @@ def atomic_write(path: str | Path, write) -> Path:  # noqa: ANN001 - write(file)
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a result file is a normal file
+        os.chmod(tmp, 0o666 & ~umask())  # mkstemp makes 0600; a result file is a normal file
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -172,6 +172,11 @@ class VehicleParams:
         """The x and y offset of each rotor in the X layout, l / sqrt(2) [m]."""
         return self.arm_length / math.sqrt(2.0)
 
+    @property
+    def medium_reach(self) -> float:
+        """Beyond this |z| of the CoM every rotor disc is wholly in one medium [m]."""
+        return math.sqrt(2.0 * self.half_arm**2 + self.layer_height**2) + self.rotor_blend
+
     def rotor_positions(self) -> tuple[tuple[float, float, float], ...]:
         """Body-frame disc centres of rotors 1-8 (1-4 aerial, 5-8 screw).
 

@@ -15,6 +15,7 @@ import contextlib
 import ctypes.util
 import math
 import os
+import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -59,7 +60,7 @@ def select_backend(backend: str | None = None) -> str:
     if chosen not in ("osmesa", "egl"):
         raise ParameterError(f"unknown GL backend {chosen!r}; valid: osmesa, egl")
     current = os.environ.get("MUJOCO_GL")
-    if current and current != chosen and "mujoco.gl_context" in __import__("sys").modules:
+    if current and current != chosen and "mujoco.gl_context" in sys.modules:
         raise RenderError(f"MUJOCO_GL is already {current!r} in this process; cannot switch")
     os.environ["MUJOCO_GL"] = chosen
     if chosen == "osmesa":

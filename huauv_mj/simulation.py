@@ -185,15 +185,17 @@ class Simulation:
         nan3, nan4 = [math.nan] * 3, [math.nan] * 4
         rows: list[list[float]] = []
         gate, horizon, steps = self.contact_gate, every / self.rate, self.steps
+        if fixed is not None:
+            command = lambda t: fixed  # noqa: E731
+        elif thrusts is not None:
+            command = lambda t: np.asarray(thrusts(t), float)  # type: ignore[operator]  # noqa: E731
         bar = _progress(n, progress, label, position)
         try:
             with self.session() as fm:
                 j = 0
                 while j < periods:
                     if j % every:  # an open-loop period between log rows
-                        d.ctrl[self._ctrl_ids] = (
-                            fixed if fixed is not None else np.asarray(thrusts(d.time), float)  # type: ignore[operator]
-                        )
+                        d.ctrl[self._ctrl_ids] = command(d.time)
                         mujoco.mj_step(m, d, nstep=steps)
                         j += 1
                         continue
@@ -202,8 +204,7 @@ class Simulation:
                     qvel = d.qvel[va : va + 6].tolist()
                     gate.update(qpos[2], math.hypot(*qvel[:3]), horizon)
                     if loop is None:
-                        cmd = fixed if fixed is not None else np.asarray(thrusts(t), float)  # type: ignore[operator]
-                        d.ctrl[self._ctrl_ids] = cmd
+                        d.ctrl[self._ctrl_ids] = command(t)
                     mujoco.mj_step(m, d)  # the period's first step: what it applied is logged
                     ctrl = d.ctrl.tolist()
                     row = [t, *qpos, *quat_to_euler(*qpos[3:]), *qvel]

@@ -10,6 +10,8 @@ atomically to ``summary.csv`` and ``summary.md``.
 from __future__ import annotations
 
 import concurrent.futures
+import csv
+import io
 import json
 import math
 import multiprocessing
@@ -21,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from huauv_mj import campaign
-from huauv_mj.experiments import _worker_init
+from huauv_mj.experiments import _worker_init, check_writable
 from huauv_mj.log import atomic_write
 from huauv_mj.params import ParameterError
 
@@ -114,7 +116,7 @@ def run_sweep(
     if backend == "ray" and address:
         check_ray_address(address)  # before anything is written
     settings = {"seed": seed, "spreads": spreads, "duration": duration}
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_writable(out)
     config = out / "campaign.json"
     if config.exists() and json.loads(config.read_text()) != settings:
         raise ParameterError(f"{out} holds a campaign with other settings ({config})")
@@ -188,13 +190,12 @@ def write_summary(out: Path, records: list[dict], controllers, manoeuvres) -> No
     rows = summarise(records, controllers, manoeuvres)
     if not rows:
         return
-    cols = list(rows[0])
-    csv = ",".join(cols) + "\n" + "".join(
-        ",".join(f"{v:.4g}" if isinstance(v, float) else f'"{v}"' if k == "failures" else str(v)
-                 for k, v in r.items()) + "\n"
-        for r in rows
-    )  # fmt: skip
-    atomic_write(out / "summary.csv", lambda f: f.write(csv.encode()))
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+    writer.writeheader()
+    for r in rows:
+        writer.writerow({k: f"{v:.4g}" if isinstance(v, float) else v for k, v in r.items()})
+    atomic_write(out / "summary.csv", lambda f: f.write(buf.getvalue().encode()))
     head = ("| manoeuvre | controller | runs | success | overshoot p50/p90/p99 [m] | "
             "settling p50/p90/p99 [s] | failures |")  # fmt: skip
     lines = [head, "|---|---|---|---|---|---|---|"]

@@ -25,6 +25,8 @@ from pathlib import Path
 
 import mujoco
 
+from huauv_mj.log import umask
+
 __all__ = ["FluidStruct", "available", "layer"]
 
 _SOURCE = Path(__file__).with_name("huauv_native.c")
@@ -95,9 +97,7 @@ def _build() -> Path:
         )
         if out.returncode != 0:
             raise OSError(f"compiling {_SOURCE.name} failed:\n{out.stderr.strip()}")
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o755 & ~mask)
+        os.chmod(tmp, 0o755 & ~umask())
         os.replace(tmp, target)  # atomic: a half-written library is never loaded
     finally:
         if os.path.exists(tmp):

@@ -16,12 +16,7 @@ __all__ = ["evaluate", "steps_per_second", "table"]
 def _episode(task: str, policy_name: str, seed: int) -> float:
     env = suite.load(task, task_kwargs={"random": seed})
     try:
-        factory = POLICIES[policy_name]
-        policy = (
-            factory(env.action_spec(), seed)
-            if policy_name == "random"
-            else factory(env.action_spec())
-        )
+        policy = POLICIES[policy_name](env.action_spec(), seed)
         ts, total = env.reset(), 0.0
         while not ts.last():
             ts = env.step(policy(ts))

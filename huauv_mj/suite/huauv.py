@@ -57,6 +57,7 @@ class Physics(mujoco.Physics):
     """The vehicle scene with the fluid callback attached; named readers only."""
 
     params: VehicleParams = VehicleParams()
+    _thrust_range: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def from_params(cls, params: VehicleParams | None = None) -> Physics:
@@ -125,8 +126,13 @@ class Physics(mujoco.Physics):
         return 1.0 / (1.0 + math.exp(x)) if x > -700.0 else 1.0
 
     def thrust_range(self) -> tuple[np.ndarray, np.ndarray]:
-        lo, hi = self.named.model.actuator_ctrlrange[list(fluid.ROTOR_ACTUATORS)].T
-        return lo.copy(), hi.copy()
+        """Each rotor's (low, high) thrust [N]: the model's ctrlrange, read once (every step
+        maps the action through it)."""
+        if self._thrust_range is None:
+            lo, hi = self.named.model.actuator_ctrlrange[list(fluid.ROTOR_ACTUATORS)].T.copy()
+            lo.flags.writeable = hi.flags.writeable = False
+            self._thrust_range = (lo, hi)
+        return self._thrust_range
 
 
 class _Reach(base.Task):

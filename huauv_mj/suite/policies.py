@@ -1,5 +1,7 @@
 """Baseline policies for the suite: zero, uniform random, and the built-in controllers.
 
+Every entry of :data:`POLICIES` is a factory ``(action_spec, seed=0) -> policy``.
+
 A controller policy rebuilds the controller's measured state from the observation alone
 (position = target - to_target, Z-Y-X angles from the rotation matrix, velocities as given),
 asks the controller for a wrench with the observed target as its set point, allocates it to
@@ -27,7 +29,7 @@ __all__ = ["POLICIES", "controller_policy", "random_policy", "zero_policy"]
 Policy = Callable[[object], np.ndarray]
 
 
-def zero_policy(action_spec) -> Policy:  # noqa: ANN001
+def zero_policy(action_spec, seed: int = 0) -> Policy:  # noqa: ANN001
     zeros = np.zeros(action_spec.shape)
     return lambda time_step: zeros.copy()
 
@@ -49,7 +51,7 @@ def _euler(r: np.ndarray) -> tuple[float, float, float]:
 def controller_policy(name: str, params: VehicleParams | None = None) -> Callable:
     """A policy factory (action_spec -> policy) driving the controller called ``name``."""
 
-    def factory(action_spec) -> Policy:  # noqa: ANN001
+    def factory(action_spec, seed: int = 0) -> Policy:  # noqa: ANN001 - deterministic
         params_ = params or VehicleParams()
         ctrl = controllers.make(name, params_)
         nominal = NominalModel(params_)
