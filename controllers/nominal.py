@@ -64,7 +64,8 @@ class NominalModel:
         a, b, _ = state.euler
         if drag_rates is None:
             drag_rates = rates
-        eta = math.sqrt(sum(w * w for w in drag_rates))
+        wa, wb, wg = drag_rates
+        eta = math.sqrt(wa * wa + wb * wb + wg * wg)  # no sum(): its rounding varies by version
         restoring = rho * p.volume * p.gravity * p.cob_offset
         dza, dzb, dzg = p.drag_angular
         f_a = (

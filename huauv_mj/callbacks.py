@@ -57,7 +57,7 @@ class _Entry(NamedTuple):
     token: int
     label: str
     handler: Handler
-    native: Any  # a native.FluidStruct the compiled layer runs instead of ``handler``
+    native: Any  # a FluidStruct or ControllerStruct the compiled layer runs instead of ``handler``
     period: int | None  # the handler acts only every ``period`` steps
 
 
@@ -142,7 +142,8 @@ _TOKENS = itertools.count(1)
 
 
 def _sync_native(model: Any) -> None:
-    """Tell the compiled layer what it does for ``model``: its fluid, and the control period."""
+    """Tell the compiled layer what it does for ``model``: its fluid, its controller and the
+    control period."""
     lay = native.layer()
     if lay is None:
         return
@@ -153,9 +154,12 @@ def _sync_native(model: Any) -> None:
         return
     fluid = next((e.native for e in passive if e.native is not None), None)
     python_passive = any(e.native is None for e in passive)
+    controller = next((e.native for e in control if e.native is not None), None)
+    # with no control entry at all the Python dispatcher still decides (foreign callbacks)
+    python_control = not control or any(e.native is None for e in control)
     periods = [e.period for e in control]
     period = math.gcd(*periods) if periods and None not in periods else 0  # type: ignore[arg-type]
-    lay.configure(model, fluid, python_passive, period)
+    lay.configure(model, fluid, python_passive, period, controller, python_control)
 
 
 @contextlib.contextmanager
@@ -168,6 +172,7 @@ def registered(
     order: int = 0,
     period: int | None = None,
     native_fluid: Any = None,
+    native_controller: Any = None,
 ) -> Iterator[None]:
     """Register ``handler(m, d)`` for ``model`` in ``phase`` for the ``with`` block.
 
@@ -178,7 +183,8 @@ def registered(
     Python call on the other steps. ``native_fluid`` (passive phase) is a
     :class:`~huauv_mj.native.FluidStruct` that the compiled layer evaluates in C, before any
     Python handler of the model, instead of ``handler``; without the compiled layer
-    ``handler`` runs.
+    ``handler`` runs. ``native_controller`` (control phase) is likewise a
+    :class:`~huauv_mj.native.ControllerStruct` run in C instead of ``handler``.
     """
     if phase not in _DISPATCHERS:
         raise ValueError(f"unknown callback phase {phase!r}; known: {sorted(_DISPATCHERS)}")
@@ -190,7 +196,8 @@ def registered(
         raise ValueError(f"period must be >= 1 step, got {period}")
     dispatcher = _DISPATCHERS[phase]
     token = next(_TOKENS)
-    dispatcher.add(model, _Entry(order, token, label, handler, native_fluid, period))
+    struct = native_fluid if phase == Phase.PASSIVE else native_controller
+    dispatcher.add(model, _Entry(order, token, label, handler, struct, period))
     _sync_native(model)
     try:
         yield

@@ -11,39 +11,28 @@ import mujoco
 import numpy as np
 
 from controllers import Controller, Reference, make
-from huauv_mj import callbacks, fluid
+from huauv_mj import callbacks, fluid, native
+from huauv_mj.compiled_control import CompiledControl, unsupported
 from huauv_mj.contact_gate import ContactGate
 from huauv_mj.control_loop import ControlLoop, steps_per_period
 from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_JOINT
 from huauv_mj.log import Log
 from huauv_mj.model import load_model
 from huauv_mj.params import ParameterError, VehicleParams
-from huauv_mj.sensing import SensorNoise, quat_to_euler
+from huauv_mj.sensing import SensorNoise
+from huauv_mj.stepping import (
+    SimulationDiverged,
+    compiled_rows,
+    divergence,
+    fill,
+    progress_bar,
+    python_rows,
+    request_stop,
+)
 
-__all__ = ["SimulationDiverged", "Simulation", "Start"]
+__all__ = ["SimulationDiverged", "Simulation", "Start", "request_stop"]
 
 Thrusts = Sequence[float] | np.ndarray | Callable[[float], Sequence[float]]
-
-
-_STOP = {"requested": False}
-
-
-def request_stop(*_args: object) -> None:
-    """Ask every running :meth:`Simulation.run` to stop at its next log row.
-
-    A signal handler for Ctrl-C: a KeyboardInterrupt raised inside a MuJoCo callback does not
-    reliably leave ``mj_step``, so the run loop raises it itself, between steps.
-    """
-    _STOP["requested"] = True
-
-
-class SimulationDiverged(RuntimeError):
-    """The state became non-finite or left the world. ``time`` and ``cause`` say where and why."""
-
-    def __init__(self, cause: str, time: float) -> None:
-        super().__init__(f"simulation diverged at t = {time:.3f} s: {cause}")
-        self.cause = cause
-        self.time = time
 
 
 @dataclass(frozen=True)
@@ -68,8 +57,14 @@ class Simulation:
     control loop runs at ``rate`` Hz inside ``mjcb_control``; without, rotor commands are
     given to :meth:`run` (open loop). Callbacks are registered for this model only, and only
     while :meth:`run` (or :meth:`session`) is active. ``compiled`` picks the fluid's
-    evaluation (:func:`huauv_mj.fluid.install`: None = C where available); ``delay``
-    holds each command back that many control periods (a fault).
+    evaluation (:func:`huauv_mj.fluid.install`: None = C where available);
+    ``compiled_control`` the control loop's (:mod:`huauv_mj.compiled_control`: None = C
+    where the fluid is in C and the loop has a C port, False = Python, True = C or a
+    ParameterError saying why not). ``delay`` holds each command back that many control
+    periods (a fault). The MJCF's sensors are evaluated only with ``sensors=True`` (the
+    controllers read the state, with :mod:`huauv_mj.sensing`'s noise; sensors cost 7 % of a
+    step). MuJoCo's profiler clock is taken out while a run is active unless
+    ``profiler=True`` (:func:`huauv_mj.native.profiler_suspended`: 20 % of a step).
     """
 
     def __init__(
@@ -85,14 +80,24 @@ class Simulation:
         world_limit: float = 100.0,
         compiled: bool | None = None,
         delay: int = 0,
+        compiled_control: bool | None = None,
+        sensors: bool = False,
+        profiler: bool = False,
     ) -> None:
         self.params = params or VehicleParams()
         self.model = load_model(model_path, self.params)
+        # a blow-up must be reported where it happens, not hidden by MuJoCo's reset to qpos0
+        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+        if not sensors:  # nothing here reads sensordata: the controllers read the state
+            self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        self.profiler = profiler
         self.data = mujoco.MjData(self.model)
         self.rate = float(rate)
         self.steps = steps_per_period(rate, self.params.timestep)
         self.world_limit = world_limit
         self.compiled = compiled
+        self.compiled_control = compiled_control
+        self._compiled_loop: CompiledControl | None = None
         self.start = start or Start()
         self.loop: ControlLoop | None = None
         if controller is not None:
@@ -122,12 +127,18 @@ class Simulation:
     def session(self) -> Iterator[fluid.FluidModel]:
         """Register this model's fluid (and control) callbacks for a ``with`` block."""
         with contextlib.ExitStack() as stack:
+            if not self.profiler:
+                stack.enter_context(native.profiler_suspended())
             self.fluid_model = stack.enter_context(
                 fluid.install(self.model, self.params, self.compiled)
             )
             if self.loop is not None:
                 fm = self.fluid_model
                 self.loop.on_command = None if fm.corrects_itself else fm.command_changed
+                compiled = self._compile_loop(fm)
+                if compiled is not None:
+                    compiled.load()
+                    stack.callback(self._end_compiled, compiled)
                 stack.enter_context(
                     callbacks.registered(
                         self.model,
@@ -135,9 +146,28 @@ class Simulation:
                         self.loop.control,
                         label="control_loop",
                         period=self.loop.steps,
+                        native_controller=None if compiled is None else compiled.struct,
                     )
                 )
+                self._compiled_loop = compiled
             yield self.fluid_model
+
+    def _compile_loop(self, fm: fluid.FluidModel) -> CompiledControl | None:
+        """The C control loop for this session, or None for the Python one."""
+        if self.compiled_control is False or self.loop is None:
+            return None
+        reason = unsupported(self.loop)
+        if reason is None and not fm.corrects_itself:
+            reason = "the fluid is evaluated in Python"
+        if reason is None:
+            return CompiledControl(self.loop, self.model)
+        if self.compiled_control:
+            raise ParameterError(f"compiled control requested, but {reason}")
+        return None
+
+    def _end_compiled(self, compiled: CompiledControl) -> None:
+        compiled.save()
+        self._compiled_loop = None
 
     def run(
         self,
@@ -175,133 +205,45 @@ class Simulation:
             "rate": str(self.rate),
             "timestep": str(self.params.timestep),
         }
-        fixed = None if thrusts is None or callable(thrusts) else np.asarray(thrusts, float)
-        if fixed is not None and fixed.shape != (8,):
-            raise ParameterError(f"thrusts must have 8 values, got shape {fixed.shape}")
-        m, d = self.model, self.data
-        qa, va = self._qadr, self._vadr
-        ids = self._ctrl_ids.tolist()
-        loop = self.loop
-        nan3, nan4 = [math.nan] * 3, [math.nan] * 4
-        rows: list[list[float]] = []
-        gate, horizon, steps = self.contact_gate, every / self.rate, self.steps
-        if fixed is not None:
+        command = None
+        if thrusts is not None and not callable(thrusts):
+            fixed = np.asarray(thrusts, float)
+            if fixed.shape != (8,):
+                raise ParameterError(f"thrusts must have 8 values, got shape {fixed.shape}")
             command = lambda t: fixed  # noqa: E731
         elif thrusts is not None:
             command = lambda t: np.asarray(thrusts(t), float)  # type: ignore[operator]  # noqa: E731
-        bar = _progress(n, progress, label, position)
+        rows: list = []
+        bar = progress_bar(n, progress, label, position)
         try:
             with self.session() as fm:
-                j = 0
-                while j < periods:
-                    if j % every:  # an open-loop period between log rows
-                        d.ctrl[self._ctrl_ids] = command(d.time)
-                        mujoco.mj_step(m, d, nstep=steps)
-                        j += 1
-                        continue
-                    t = d.time
-                    qpos = d.qpos[qa : qa + 7].tolist()
-                    qvel = d.qvel[va : va + 6].tolist()
-                    gate.update(qpos[2], math.hypot(*qvel[:3]), horizon)
-                    if loop is None:
-                        d.ctrl[self._ctrl_ids] = command(t)
-                    mujoco.mj_step(m, d)  # the period's first step: what it applied is logged
-                    ctrl = d.ctrl.tolist()
-                    row = [t, *qpos, *quat_to_euler(*qpos[3:]), *qvel]
-                    row += [ctrl[i] for i in ids]
-                    row += fm.effective_thrust
-                    row.append(fm.density)
-                    row += fm.disturbance
-                    if steps > 1:
-                        mujoco.mj_step(m, d, nstep=steps - 1)
-                    j += 1
-                    if loop is not None and loop.last_reference is not None:
-                        w = loop.last_wrench
-                        row += loop.last_reference.pos
-                        row += getattr(loop.controller, "last_attitude_ref", nan3)
-                        row += (w.thrust, *w.moments)
-                    else:
-                        row += nan3 + nan3 + nan4
-                    if loop is not None:  # closed loop: the periods up to the next row at once
-                        more = min(every - 1, periods - j)
-                        if more:
-                            mujoco.mj_step(m, d, nstep=more * steps)
-                            j += more
-                    rows.append(row)
-                    if _STOP["requested"]:
-                        raise KeyboardInterrupt
-                    self._check()
-                    bar.update(1)
+                if self._compiled_loop is not None:
+                    compiled_rows(self, self._compiled_loop, periods, every, rows, bar)
+                else:
+                    python_rows(self, fm, periods, every, command, rows, bar)
         except SimulationDiverged:
-            _fill(log, rows)
-            log.truncate(len(rows))
+            table = _table(rows)
+            fill(log, table)
+            log.truncate(len(table))
             raise
         finally:
-            gate.restore()
+            self.contact_gate.restore()
             bar.close()
-        _fill(log, rows)
+        fill(log, _table(rows))
         return log
 
     def _check(self) -> None:
+        """Raise :class:`SimulationDiverged` if the state is non-finite or out of the world."""
         d = self.data
         qa = self._qadr
-        x, y, z = d.qpos[qa : qa + 3].tolist()
-        state = sum(d.qpos.tolist()) + sum(d.qvel.tolist())
-        if not math.isfinite(state):
-            raise SimulationDiverged("non-finite state (NaN or Inf)", d.time)
-        if max(abs(x), abs(y), abs(z)) > self.world_limit:
-            raise SimulationDiverged(f"left the world (|position| > {self.world_limit} m)", d.time)
+        finite = math.isfinite(sum(d.qpos.tolist()) + sum(d.qvel.tolist()))
+        cause = divergence(finite, d.qpos[qa : qa + 3].tolist(), self.world_limit)
+        if cause is not None:
+            raise SimulationDiverged(cause, d.time)
 
 
-# the order of a row's columns in Simulation.run
-_ROW = (
-    ("t", 1),
-    ("pos", 3),
-    ("quat", 4),
-    ("euler", 3),
-    ("vel", 3),
-    ("omega", 3),
-    ("ctrl", 8),
-    ("rotor_thrust", 8),
-    ("density", 1),
-    ("disturbance", 6),
-    ("ref_pos", 3),
-    ("ref_euler", 3),
-    ("wrench", 4),
-)
-
-
-def _fill(log: Log, rows: list[list[float]]) -> None:
-    if not rows:
-        return
-    table = np.array(rows, dtype=float)
-    col = 0
-    for key, width in _ROW:
-        block = table[:, col : col + width]
-        log.arrays[key][: len(rows)] = block[:, 0] if width == 1 else block
-        col += width
-
-
-class _NoBar:
-    def update(self, _n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total: int, enabled: bool, label: str, position: int):  # noqa: ANN202
-    """A tqdm bar on stderr; it appears only once a run has taken 2 s of wall time."""
-    if not enabled:
-        return _NoBar()
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        unit="period",
-        desc=label or None,
-        position=position,
-        leave=False,
-        mininterval=0.5,
-        delay=2.0,
-    )
+def _table(rows: list) -> np.ndarray:
+    """Rows (lists, from the Python loop) or row tables (arrays, from C) as one array."""
+    if rows and isinstance(rows[0], np.ndarray):
+        return np.concatenate(rows)
+    return np.array(rows, dtype=float).reshape(len(rows), -1)

@@ -61,7 +61,12 @@ def test_closed_loop_dive_and_takeoff_agree(name):
 
 
 def test_the_divider_calls_the_loop_only_on_its_steps():
-    sim = Simulation(controller="pid", reference=lambda t: Reference((0.0, 0.0, 2.0)), rate=50)
+    sim = Simulation(
+        controller="pid",
+        reference=lambda t: Reference((0.0, 0.0, 2.0)),
+        rate=50,
+        compiled_control=False,  # the Python loop behind the C divider
+    )
     calls = []
     inner = sim.loop.control
     sim.loop.control = lambda m, d: (calls.append(round(d.time / 0.001)), inner(m, d))

@@ -1,11 +1,13 @@
-"""The compiled fast path: build, load and drive ``huauv_native.c``.
+"""The compiled fast path: build, load and drive ``huauv_native.c`` and ``huauv_controller.c``.
 
-The C file holds a per-model copy of the fluid forces and a control-rate divider (see its
-header comment). It is compiled on first use with the system C compiler against the headers
-that ship in the MuJoCo wheel, and cached under ``$HUAUV_NATIVE_CACHE`` (default
-``~/.cache/huauv-mj``), keyed by the source and the MuJoCo version. Set ``HUAUV_NATIVE=0`` to
-use the pure-Python callbacks; when no compiler is found the Python callbacks are used and a
-warning says so. Results agree either way (``tests/test_native.py``).
+The C files hold a per-model copy of the fluid forces, a control-rate divider (see
+``huauv_native.c``'s header comment) and the control laws with their log rows
+(``huauv_controller.h``). They are compiled on first use with the system C compiler against
+the headers that ship in the MuJoCo wheel, and cached under ``$HUAUV_NATIVE_CACHE`` (default
+``~/.cache/huauv-mj``), keyed by the sources and the MuJoCo version. Set ``HUAUV_NATIVE=0``
+to use the pure-Python callbacks; when no compiler is found the Python callbacks are used
+and a warning says so. Results agree either way (``tests/test_native.py``,
+``tests/test_compiled_control.py``).
 
 The layer sits *on top of* :mod:`huauv_mj.callbacks`' Python dispatchers in the process-global
 slots: whatever it does not handle natively it passes down to them, unchanged.
@@ -13,6 +15,7 @@ slots: whatever it does not handle natively it passes down to them, unchanged.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import glob
 import hashlib
@@ -21,55 +24,29 @@ import shutil
 import subprocess
 import tempfile
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
 
 import mujoco
 
 from huauv_mj.log import umask
+from huauv_mj.native.structs import DELAY_MAX, LOG_WIDTH, REF_MAX, ControllerStruct, FluidStruct
 
-__all__ = ["FluidStruct", "available", "layer"]
+__all__ = [
+    "DELAY_MAX",
+    "LOG_WIDTH",
+    "REF_MAX",
+    "ControllerStruct",
+    "FluidStruct",
+    "available",
+    "layer",
+    "profiler_suspended",
+]
 
-_SOURCE = Path(__file__).with_name("huauv_native.c")
+_HERE = Path(__file__).parent
+_SOURCES = (_HERE / "huauv_native.c", _HERE / "huauv_controller.c")
+_HEADERS = (_HERE / "huauv_controller.h",)
 _SLOT_NAMES = {"passive": "mjcb_passive", "control": "mjcb_control"}
-
-
-class FluidStruct(ctypes.Structure):
-    """Mirror of ``huauv_fluid`` in ``huauv_native.c`` (checked against its size on load)."""
-
-    _fields_ = [
-        ("qadr", ctypes.c_int),
-        ("vadr", ctypes.c_int),
-        ("ctrl_ids", ctypes.c_int * 8),
-        ("act_ids", ctypes.c_int * 8),
-        ("buoyancy", ctypes.c_int),
-        ("linear_drag", ctypes.c_int),
-        ("angular_drag", ctypes.c_int),
-        ("gyroscopic", ctypes.c_int),
-        ("medium", ctypes.c_int),
-        ("uncertainty", ctypes.c_int),
-        *[
-            (name, ctypes.c_double)
-            for name in ("dt mass ix iy iz volume gravity cob_offset r_c rho_air rho_water".split())
-        ],
-        ("drag_linear", ctypes.c_double * 3),
-        ("drag_angular", ctypes.c_double * 3),
-        ("rotors", (ctypes.c_double * 3) * 8),
-        ("yaw", ctypes.c_double * 8),
-        ("lo", ctypes.c_double * 8),
-        ("hi", ctypes.c_double * 8),
-        ("gyro", ctypes.c_double * 8),
-        ("gain", ctypes.c_double * 8),
-        *[
-            (name, ctypes.c_double)
-            for name in (
-                "reach blend air_max water_max unc_scale unc_bias unc_amplitude "
-                "unc_frequency density disturbance".split()
-            )
-        ],
-        ("rot", ctypes.c_double * 9),
-        ("eff", ctypes.c_double * 8),
-        ("effective_thrust", ctypes.c_double * 8),
-    ]
 
 
 def _cache_dir() -> Path:
@@ -80,7 +57,8 @@ def _cache_dir() -> Path:
 def _build() -> Path:
     """Compile the library if the cache lacks it; return its path. Raises OSError."""
     include = Path(mujoco.__file__).parent / "include"
-    key = hashlib.sha256(_SOURCE.read_bytes() + mujoco.__version__.encode()).hexdigest()[:16]
+    text = b"".join(f.read_bytes() for f in (*_SOURCES, *_HEADERS))
+    key = hashlib.sha256(text + mujoco.__version__.encode()).hexdigest()[:16]
     target = _cache_dir() / f"huauv_native_{key}.so"
     if target.exists():
         return target
@@ -90,13 +68,17 @@ def _build() -> Path:
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=target.parent)
     os.close(fd)
+    # -ffp-contract=off: no fused multiply-adds, so C rounds as Python does
     cmd = [compiler, "-O2", "-shared", "-fPIC", "-ffp-contract=off", f"-I{include}"]
     try:
         out = subprocess.run(
-            [*cmd, str(_SOURCE), "-o", tmp, "-lm"], capture_output=True, text=True, check=False
+            [*cmd, *map(str, _SOURCES), "-o", tmp, "-lm"],
+            capture_output=True,
+            text=True,
+            check=False,
         )
         if out.returncode != 0:
-            raise OSError(f"compiling {_SOURCE.name} failed:\n{out.stderr.strip()}")
+            raise OSError(f"compiling the native callbacks failed:\n{out.stderr.strip()}")
         os.chmod(tmp, 0o755 & ~umask())
         os.replace(tmp, target)  # atomic: a half-written library is never loaded
     finally:
@@ -112,6 +94,8 @@ class _Layer:
         self.lib = lib
         if lib.huauv_abi() != ctypes.sizeof(FluidStruct):
             raise OSError("huauv_native.c and FluidStruct disagree on the struct layout")
+        if lib.huauv_controller_abi() != ctypes.sizeof(ControllerStruct):
+            raise OSError("huauv_controller.h and ControllerStruct disagree on the layout")
         mj = glob.glob(str(Path(mujoco.__file__).parent / "libmujoco.so*"))
         if not mj:
             raise OSError("libmujoco shared library not found beside the bindings")
@@ -123,7 +107,14 @@ class _Layer:
         }
         self._below: dict[str, int | None] = {"passive": None, "control": None}
         self._foreign = {"passive": False, "control": False}
-        lib.huauv_set.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_long]
+        lib.huauv_set.argtypes = [
+            ctypes.c_void_p,
+            ctypes.c_void_p,
+            ctypes.c_int,
+            ctypes.c_long,
+            ctypes.c_void_p,
+            ctypes.c_int,
+        ]
         lib.huauv_set.restype = ctypes.c_int
         lib.huauv_forget.argtypes = [ctypes.c_void_p]
         lib.huauv_set_below.argtypes = [
@@ -160,11 +151,21 @@ class _Layer:
         self._push()
 
     def configure(
-        self, model: mujoco.MjModel, fluid: FluidStruct | None, python_passive: bool, period: int
+        self,
+        model: mujoco.MjModel,
+        fluid: FluidStruct | None,
+        python_passive: bool,
+        period: int,
+        controller: ControllerStruct | None = None,
+        python_control: bool = True,
     ) -> None:
         """Set what the native callbacks do for ``model``."""
         ptr = ctypes.addressof(fluid) if fluid is not None else None
-        if self.lib.huauv_set(model._address, ptr, int(python_passive), period) != 0:
+        cptr = ctypes.addressof(controller) if controller is not None else None
+        status = self.lib.huauv_set(
+            model._address, ptr, int(python_passive), period, cptr, int(python_control)
+        )
+        if status != 0:
             raise RuntimeError("too many models registered with the native callbacks")
 
     def forget(self, model: mujoco.MjModel) -> None:
@@ -195,3 +196,33 @@ def layer() -> _Layer | None:
 def available() -> bool:
     """Whether the compiled callbacks are in use."""
     return layer() is not None
+
+
+_PROFILER = {"depth": 0, "saved": None}
+
+
+@contextlib.contextmanager
+def profiler_suspended() -> Iterator[None]:
+    """Take MuJoCo's profiler clock (``mjcb_time``) out for the ``with`` block.
+
+    The Python bindings install ``mjcb_time``, and with it MuJoCo times every stage of every
+    step into ``mjData.timer``: about a fifth of a bare ``mj_step`` of the vehicle model. The
+    slot is process-global (it takes no model), so while a block is active no model's
+    ``timer`` statistics advance; physics is unchanged. Blocks nest; the clock comes back
+    with the last. A no-op without the compiled layer.
+    """
+    lay = layer()
+    if lay is None:
+        yield
+        return
+    slot = ctypes.c_void_p.in_dll(lay._mujoco, "mjcb_time")
+    if _PROFILER["depth"] == 0:
+        _PROFILER["saved"] = slot.value
+        slot.value = None
+    _PROFILER["depth"] += 1
+    try:
+        yield
+    finally:
+        _PROFILER["depth"] -= 1
+        if _PROFILER["depth"] == 0:
+            slot.value = _PROFILER["saved"]

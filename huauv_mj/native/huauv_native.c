@@ -7,8 +7,9 @@
      compare the two.
    * huauv_control: a rate divider. It forwards a model's control callback only on the steps
      where its fixed-rate loop runs, so the Python loop is not entered on the others. Where
-     the model has a native fluid, a command changed by the control callback is corrected
-     for in the same step (FluidModel.command_changed, done here).
+     the model has a compiled controller (huauv_controller.c) it runs that instead of the
+     Python loop. Where the model has a native fluid, a command changed in the control phase
+     is corrected for in the same step (FluidModel.command_changed, done here).
 
    Whatever a model has beside these (Python handlers, other models, foreign callbacks) is
    passed on to the callback that held the slot before: huauv_mj.callbacks installs its
@@ -19,6 +20,8 @@
 #include <string.h>
 
 #include <mujoco/mujoco.h>
+
+#include "huauv_controller.h"
 
 #define HUAUV_MAX_MODELS 256
 
@@ -43,6 +46,8 @@ typedef struct {
   const mjModel* model;
   huauv_fluid* fluid;  /* NULL: no native fluid */
   int python_passive;  /* the model also has Python passive handlers */
+  huauv_controller* controller; /* NULL: no compiled controller */
+  int python_control;  /* the model also has Python control handlers */
   long period;         /* control steps per call; 0: no divider (forward every step) */
   long next_step, last_step;
 } huauv_entry;
@@ -66,7 +71,8 @@ static huauv_entry* find(const mjModel* m) {
 
 /* ---- registration, called from Python through ctypes -------------------------------- */
 
-int huauv_set(const mjModel* m, huauv_fluid* fluid, int python_passive, long period) {
+int huauv_set(const mjModel* m, huauv_fluid* fluid, int python_passive, long period,
+              huauv_controller* controller, int python_control) {
   huauv_entry* e = find(m);
   if (!e) {
     if (nentries == HUAUV_MAX_MODELS) return -1;
@@ -77,6 +83,8 @@ int huauv_set(const mjModel* m, huauv_fluid* fluid, int python_passive, long per
   }
   e->fluid = fluid;
   e->python_passive = python_passive;
+  e->controller = controller;
+  e->python_control = python_control;
   if (e->period != period) {
     e->period = period;
     e->next_step = 0;
@@ -278,6 +286,32 @@ static void fluid_command_changed(huauv_fluid* p, mjData* d, const double* old) 
   q[5] += tz;
 }
 
+/* A row of Simulation.run's log (huauv_mj/stepping.py: ROW) at a period's first step, once
+   its command is in place: the state at the step's start, the command, the fluid's outputs
+   for the step and the controller's. */
+static void log_row(huauv_controller* c, const huauv_fluid* p, const mjData* d) {
+  if (!c->log_every) return;
+  int phase = c->log_phase;
+  c->log_phase = (phase + 1) % c->log_every;
+  if (phase || c->log_rows >= HUAUV_REF_MAX) return;
+  double* r = c->log[c->log_rows++];
+  const mjtNum* q = d->qpos + c->qadr;
+  const mjtNum* v = d->qvel + c->vadr;
+  int k = 0;
+  r[k++] = d->time;
+  for (int i = 0; i < 7; i++) r[k++] = q[i];
+  huauv_quat_to_euler(q + 3, r + k);
+  k += 3;
+  for (int i = 0; i < 6; i++) r[k++] = v[i];
+  for (int i = 0; i < 8; i++) r[k++] = d->ctrl[c->ctrl_ids[i]];
+  for (int i = 0; i < 8; i++) r[k++] = p->effective_thrust[i];
+  r[k++] = p->density;
+  for (int i = 0; i < 6; i++) r[k++] = p->disturbance;
+  for (int i = 0; i < 3; i++) r[k++] = c->last_ref[i];
+  for (int i = 0; i < 3; i++) r[k++] = c->last_att_ref[i];
+  for (int i = 0; i < 4; i++) r[k++] = c->last_wrench[i];
+}
+
 void huauv_control(const mjModel* m, mjData* d) {
   huauv_entry* e = find(m);
   if (!e) {
@@ -291,19 +325,22 @@ void huauv_control(const mjModel* m, mjData* d) {
     if (k < e->next_step) return;
     e->next_step = k + e->period;
   }
-  if (!below_control) return;
-  if (e->fluid) {
-    double old[8];
-    huauv_fluid* p = e->fluid;
+  int python = e->python_control && below_control;
+  if (!python && !e->controller) return;
+  double old[8];
+  huauv_fluid* p = e->fluid;
+  if (p) {
     for (int i = 0; i < 8; i++) {
       double u = d->ctrl[p->ctrl_ids[i]];
       old[i] = u < p->lo[i] ? p->lo[i] : (u > p->hi[i] ? p->hi[i] : u);
     }
-    below_control(m, d);
-    fluid_command_changed(p, d, old);
-  } else {
-    below_control(m, d);
   }
+  int updated = e->controller && huauv_controller_update(e->controller, m, d);
+  if (python) below_control(m, d);
+  if (p) fluid_command_changed(p, d, old);
+  if (updated && p) log_row(e->controller, p, d);
 }
 
 int huauv_abi(void) { return (int)sizeof(huauv_fluid); }
+
+int huauv_controller_abi(void) { return (int)sizeof(huauv_controller); }

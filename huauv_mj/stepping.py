@@ -1,0 +1,222 @@
+"""The stepping loops behind :meth:`huauv_mj.simulation.Simulation.run`, and its log rows.
+
+Two loops give the same rows (``tests/test_compiled_control.py``):
+
+* :func:`python_rows` steps one log row at a time and builds each row in Python. It serves
+  open-loop runs and the Python control loop, and is the reference.
+* :func:`compiled_rows` serves the compiled control loop (:mod:`huauv_mj.compiled_control`):
+  C writes the rows and gates contacts at every update, so Python steps whole tables of
+  updates at once and checks the rows afterwards.
+
+A row (``ROW``) is the state at the start of a logged period, and the commands and forces
+applied during its first physics step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import mujoco
+import numpy as np
+
+from huauv_mj.log import Log
+from huauv_mj.sensing import quat_to_euler
+
+if TYPE_CHECKING:
+    from huauv_mj.compiled_control import CompiledControl
+    from huauv_mj.simulation import Simulation
+
+__all__ = [
+    "ROW",
+    "SimulationDiverged",
+    "compiled_rows",
+    "divergence",
+    "fill",
+    "progress_bar",
+    "python_rows",
+    "request_stop",
+]
+
+# the order of a row's columns
+ROW = (
+    ("t", 1),
+    ("pos", 3),
+    ("quat", 4),
+    ("euler", 3),
+    ("vel", 3),
+    ("omega", 3),
+    ("ctrl", 8),
+    ("rotor_thrust", 8),
+    ("density", 1),
+    ("disturbance", 6),
+    ("ref_pos", 3),
+    ("ref_euler", 3),
+    ("wrench", 4),
+)
+_STATE = slice(1, 17)  # pos, quat, euler, vel, omega
+_POS = slice(1, 4)
+
+_STOP = {"requested": False}
+
+
+class SimulationDiverged(RuntimeError):
+    """The state became non-finite or left the world. ``time`` and ``cause`` say where and why."""
+
+    def __init__(self, cause: str, time: float) -> None:
+        super().__init__(f"simulation diverged at t = {time:.3f} s: {cause}")
+        self.cause = cause
+        self.time = time
+
+
+def divergence(finite: bool, pos: list[float], world_limit: float) -> str | None:
+    """Why a state with position ``pos`` is a divergence (None: it is not)."""
+    if not finite:
+        return "non-finite state (NaN or Inf)"
+    if max(abs(x) for x in pos) > world_limit:
+        return f"left the world (|position| > {world_limit} m)"
+    return None
+
+
+def request_stop(*_args: object) -> None:
+    """Ask every running loop to stop at its next row (or table of rows).
+
+    A signal handler for Ctrl-C: a KeyboardInterrupt raised inside a MuJoCo callback does not
+    reliably leave ``mj_step``, so the loops raise it themselves, between steps.
+    """
+    _STOP["requested"] = True
+
+
+def python_rows(
+    sim: Simulation,
+    fm: Any,
+    periods: int,
+    every: int,
+    command: Callable[[float], Any] | None,
+    rows: list,
+    bar: Any,
+) -> None:
+    """Step ``periods`` control periods, appending a row every ``every`` to ``rows``.
+
+    ``command`` (t -> 8 thrusts) drives an open-loop run; without it ``sim.loop`` runs.
+    """
+    m, d, loop = sim.model, sim.data, sim.loop
+    qa, va, ids, steps = sim._qadr, sim._vadr, sim._ctrl_ids, sim.steps
+    id_list = ids.tolist()
+    gate, horizon = sim.contact_gate, every / sim.rate
+    nan3, nan4 = [math.nan] * 3, [math.nan] * 4
+    j = 0
+    while j < periods:
+        if j % every:  # an open-loop period between log rows
+            d.ctrl[ids] = command(d.time)  # type: ignore[misc]
+            mujoco.mj_step(m, d, nstep=steps)
+            j += 1
+            continue
+        t = d.time
+        qpos = d.qpos[qa : qa + 7].tolist()
+        qvel = d.qvel[va : va + 6].tolist()
+        gate.update(qpos[2], math.hypot(*qvel[:3]), horizon)
+        if command is not None:
+            d.ctrl[ids] = command(t)
+        mujoco.mj_step(m, d)  # the period's first step: what it applied is logged
+        ctrl = d.ctrl.tolist()
+        row = [t, *qpos, *quat_to_euler(*qpos[3:]), *qvel]
+        row += [ctrl[i] for i in id_list]
+        row += fm.effective_thrust
+        row.append(fm.density)
+        row += fm.disturbance
+        if steps > 1:
+            mujoco.mj_step(m, d, nstep=steps - 1)
+        j += 1
+        if loop is not None and loop.last_reference is not None:
+            w = loop.last_wrench
+            row += loop.last_reference.pos
+            row += getattr(loop.controller, "last_attitude_ref", nan3)
+            row += (w.thrust, *w.moments)
+        else:
+            row += nan3 + nan3 + nan4
+        if loop is not None:  # closed loop: the periods up to the next row at once
+            more = min(every - 1, periods - j)
+            if more:
+                mujoco.mj_step(m, d, nstep=more * steps)
+                j += more
+        rows.append(row)
+        if _STOP["requested"]:
+            raise KeyboardInterrupt
+        sim._check()
+        bar.update(1)
+
+
+def compiled_rows(
+    sim: Simulation, cl: CompiledControl, periods: int, every: int, tables: list, bar: Any
+) -> None:
+    """Step ``periods`` periods with the compiled loop, appending row tables to ``tables``.
+
+    The state in each row is checked as :func:`python_rows` checks it after each row
+    (a row's state is the previous row's end); the last state is checked at the end.
+    """
+    m, d, steps = sim.model, sim.data, sim.steps
+    gate = sim.contact_gate
+    cl.start_log(every, gate, steps * m.opt.timestep)
+    first = True
+    j = 0
+    while j < periods:
+        k = cl.prepare(d.time, periods - j)
+        mujoco.mj_step(m, d, nstep=k * steps)
+        j += k
+        cl.check(d.time)
+        table = cl.take_rows()
+        check = table[1:] if first else table  # the start state is not checked
+        bad = ~np.isfinite(check[:, _STATE]).all(axis=1)
+        bad |= (np.abs(check[:, _POS]) > sim.world_limit).any(axis=1)
+        if bad.any():
+            i = int(np.argmax(bad)) + (1 if first else 0)
+            tables.append(table[:i])
+            state = table[i, _STATE]
+            cause = divergence(bool(np.isfinite(state).all()), state[:3].tolist(), sim.world_limit)
+            raise SimulationDiverged(str(cause), float(table[i, 0]))
+        tables.append(table)
+        first = False
+        if _STOP["requested"]:
+            raise KeyboardInterrupt
+        if j < periods:
+            sim._check()
+        bar.update(len(table))
+    sim._check()
+
+
+def fill(log: Log, table: np.ndarray) -> None:
+    """Write a table of rows (``ROW``'s columns) into ``log``'s arrays."""
+    if not len(table):
+        return
+    col = 0
+    for key, width in ROW:
+        block = table[:, col : col + width]
+        log.arrays[key][: len(table)] = block[:, 0] if width == 1 else block
+        col += width
+
+
+class _NoBar:
+    def update(self, _n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def progress_bar(total: int, enabled: bool, label: str, position: int):  # noqa: ANN201
+    """A tqdm bar on stderr; it appears only once a run has taken 2 s of wall time."""
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(
+        total=total,
+        unit="period",
+        desc=label or None,
+        position=position,
+        leave=False,
+        mininterval=0.5,
+        delay=2.0,
+    )

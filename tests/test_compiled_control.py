@@ -1,0 +1,206 @@
+"""The compiled control loop against the Python reference: the same logs, bit for bit."""
+
+import ctypes
+
+import mujoco
+import numpy as np
+import pytest
+
+from controllers import PID, Reference
+from huauv_mj import native, scenarios
+from huauv_mj.compiled_control import CompiledControlError
+from huauv_mj.params import ParameterError, VehicleParams
+from huauv_mj.sensing import SensorNoise
+from huauv_mj.simulation import Simulation, SimulationDiverged
+
+pytestmark = pytest.mark.skipif(
+    not native.available(), reason="compiled callbacks unavailable (no compiler or HUAUV_NATIVE=0)"
+)
+
+CONTROLLERS = ("pid", "backstepping", "robust")
+UNCERTAIN = VehicleParams().replace(uncertainty_scale=1.0)
+
+
+def _pair(scenario, controller, duration, log_rate=None, smooth=False, **kwargs):
+    """(Python log, C log, Python sim, C sim) for the same run."""
+    sc = scenarios.get(scenario)
+    out = []
+    for compiled in (False, True):
+        sim = Simulation(
+            controller=controller,
+            reference=sc.reference(smooth=smooth),
+            start=sc.start,
+            compiled_control=compiled,
+            **kwargs,
+        )
+        out.append((sim.run(duration, log_rate=log_rate), sim))
+    return out[0][0], out[1][0], out[0][1], out[1][1]
+
+
+def _assert_same(a, b):
+    assert a.arrays.keys() == b.arrays.keys()
+    for key in a.arrays:
+        np.testing.assert_array_equal(b[key], a[key], err_msg=key)
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+@pytest.mark.parametrize(
+    ("scenario", "duration"), [("water-to-air", 12.0), ("air-to-water", 12.0), ("figure8", 6.0)]
+)
+def test_the_compiled_loop_gives_the_python_loops_log_bit_for_bit(controller, scenario, duration):
+    a, b, py, c = _pair(scenario, controller, duration, params=UNCERTAIN)
+    _assert_same(a, b)
+    assert c._compiled_loop is None and py.loop.calls == c.loop.calls == 100 * duration
+    assert np.isfinite(b["wrench"]).all()
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_thinned_logs_and_smooth_references_agree(controller):
+    a, b, _, _ = _pair("surface-to-water", controller, 10.0, log_rate=20.0, smooth=True)
+    assert len(a["t"]) == 200
+    _assert_same(a, b)
+
+
+@pytest.mark.parametrize("controller", ("pid", "robust"))
+def test_faults_agree_noise_delay_weak_rotor_and_lag(controller):
+    plant = UNCERTAIN.replace(
+        mass=1.6,
+        rotor_gain=(1.0, 0.7, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0),
+        rotor_lag_air=0.03,
+        rotor_lag_water=0.05,
+    )
+    noise = SensorNoise(pos=0.005, vel=0.01, euler=0.003, omega=0.01)
+    a, b, py, c = _pair(
+        "water-to-air", controller, 10.0, params=plant, noise=noise, seed=4, delay=2
+    )
+    _assert_same(a, b)
+    assert py.loop.rng.random() == c.loop.rng.random()  # the same draws were taken
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_state_goes_back_to_python_and_a_second_run_continues_it(controller):
+    runs = []
+    for compiled in (False, True):
+        sim = Simulation(
+            controller=controller,
+            params=UNCERTAIN,
+            reference=lambda t: Reference((0.3, -0.2, 1.0 if t < 3.0 else -1.0)),
+            compiled_control=compiled,
+            delay=1,
+        )
+        first = sim.run(4.0)
+        second = sim.run(4.0)
+        runs.append((first, second, sim.loop))
+    (a1, a2, pa), (b1, b2, pb) = runs
+    _assert_same(a1, b1)
+    _assert_same(a2, b2)
+    for name in ("_int_pos", "_int_att", "lam", "e2", "_t_prev", "last_attitude_ref"):
+        assert getattr(pb.controller, name, None) == getattr(pa.controller, name, None), name
+    assert pb._pending == pa._pending and pb.last_command == pa.last_command
+    assert pb.last_wrench == pa.last_wrench and pb.last_reference == pa.last_reference
+    if controller == "robust":
+        assert any(abs(x) > 1e-3 for x in pb.controller.lam)  # the adaptive terms moved
+
+
+def test_a_diverging_run_stops_at_the_same_row_with_the_same_cause():
+    wild = VehicleParams().replace(uncertainty_scale=400.0)
+    outcomes = []
+    for compiled in (False, True):
+        sim = Simulation(
+            controller="pid",
+            params=wild,
+            reference=lambda t: Reference((0.0, 0.0, 2.0)),
+            compiled_control=compiled,
+        )
+        with pytest.raises(SimulationDiverged) as err:
+            sim.run(20.0, log_rate=20.0)
+        outcomes.append((err.value.cause, err.value.time))
+    assert outcomes[0] == outcomes[1]
+    assert 0.0 < outcomes[0][1] < 20.0
+
+
+def test_who_runs_in_c_and_who_does_not():
+    class Custom(PID):
+        pass
+
+    ref = lambda t: Reference((0.0, 0.0, 2.0))  # noqa: E731
+    sim = Simulation(controller=Custom(), reference=ref)
+    with sim.session():
+        assert sim._compiled_loop is None  # a subclass may change the law: Python runs it
+    with pytest.raises(ParameterError, match="no C port"):
+        with Simulation(controller=Custom(), reference=ref, compiled_control=True).session():
+            pass
+    with pytest.raises(ParameterError, match="fluid is evaluated in Python"):
+        with Simulation(
+            controller="pid", reference=ref, compiled=False, compiled_control=True
+        ).session():
+            pass
+    stock = Simulation(controller="pid", reference=ref)
+    with stock.session():
+        assert stock._compiled_loop is not None  # the default where C is available
+    assert stock._compiled_loop is None  # and only for the session
+
+
+def test_an_update_without_a_prepared_reference_fails_loudly():
+    sim = Simulation(controller="robust", reference=lambda t: Reference((0.0, 0.0, 2.0)))
+    with sim.session():
+        cl = sim._compiled_loop
+        mujoco.mj_step(sim.model, sim.data, nstep=5)  # nothing prepared
+        with pytest.raises(CompiledControlError, match="no reference"):
+            cl.check(sim.data.time)
+
+
+def test_another_model_steps_untouched_inside_a_compiled_session():
+    xml = '<mujoco><worldbody><body><joint name="hinge" type="hinge" axis="0 1 0"/><geom type="capsule" size="0.1" fromto="0 0 0 0 0 -1"/></body></worldbody><actuator><motor joint="hinge"/></actuator></mujoco>'  # noqa: E501
+    other = mujoco.MjModel.from_xml_string(xml)
+
+    def swing():
+        d = mujoco.MjData(other)
+        d.qpos[0], d.ctrl[0] = 0.5, 0.1
+        mujoco.mj_step(other, d, nstep=500)
+        return d.qpos.copy(), d.ctrl.copy()
+
+    alone = swing()
+    sim = Simulation(controller="pid", reference=lambda t: Reference((0.0, 0.0, 2.0)))
+    with sim.session():
+        inside = swing()
+        assert sim.loop.calls == 0
+    np.testing.assert_array_equal(inside[0], alone[0])
+    np.testing.assert_array_equal(inside[1], alone[1])
+
+
+def _clock() -> int | None:
+    lay = native.layer()
+    return ctypes.c_void_p.in_dll(lay._mujoco, "mjcb_time").value
+
+
+def test_the_profiler_clock_is_out_only_while_a_run_is_active_and_physics_is_unchanged():
+    before = _clock()
+    assert before is not None  # the bindings install it
+    with native.profiler_suspended():
+        with native.profiler_suspended():
+            assert _clock() is None
+        assert _clock() is None
+    assert _clock() == before
+    logs = []
+    for profiler in (False, True):
+        sim = Simulation(
+            controller="robust", reference=lambda t: Reference((0, 0, 1.0)), profiler=profiler
+        )
+        logs.append(sim.run(2.0))
+        assert _clock() == before
+    _assert_same(logs[0], logs[1])
+
+
+def test_sensors_are_evaluated_only_on_request_and_do_not_change_the_physics():
+    logs, data = [], []
+    for sensors in (False, True):
+        sim = Simulation(
+            controller="pid", reference=lambda t: Reference((0, 0, 1.0)), sensors=sensors
+        )
+        logs.append(sim.run(2.0))
+        data.append(sim.data.sensordata.copy())
+    _assert_same(logs[0], logs[1])
+    assert not data[0].any()
+    imu_pos = data[1][-3:]  # framepos of the imu site: the vehicle's position
+    assert abs(imu_pos[2] - logs[1]["pos"][-1][2]) < 0.05
