@@ -1,7 +1,8 @@
 """``huauv bench``: what the simulator costs, in one table (or one JSON object).
 
-Every figure is measured in this run on this machine: bare ``mj_step`` for the vehicle scene;
-with the fluid (C and Python); closed loop with each controller at 100 Hz; one 3000 s
+Every figure is measured in this run on this machine: bare ``mj_step`` for the vehicle scene
+and MuJoCo's share of our loop; with the fluid (C and Python); closed loop with each
+controller at 100 Hz (compiled, and the Python reference loop); one 3000 s
 mission per controller (one process, its wall time and real-time factor); rendering against a
 bare ``mujoco.Renderer`` at the same size; suite steps/s against dm_control's
 cartpole/swingup. Timings on a shared machine vary from run to run.
@@ -22,7 +23,14 @@ def _per_step(fn, steps: int) -> float:  # noqa: ANN001
 
 
 def step_costs(steps: int = 50000) -> dict:
-    """µs per physics step: bare, with each fluid, and closed loop with each controller."""
+    """µs per physics step: bare, MuJoCo's share of our loop, each fluid, and closed loop.
+
+    ``bare`` is ``mj_step`` as the bindings ship it (profiler clock and sensors on) from the
+    hover keyframe; ``floor`` is the same with what :class:`~huauv_mj.simulation.Simulation`
+    leaves out (the profiler clock, the MJCF sensors, contacts far from the seabed), i.e.
+    MuJoCo's own share of a closed-loop step. Closed loop is a ``Simulation`` hovering at
+    2 m with each controller at 100 Hz, compiled where available and in Python.
+    """
     import mujoco
 
     from controllers import Reference
@@ -33,22 +41,42 @@ def step_costs(steps: int = 50000) -> dict:
     model = load_model()
     data = mujoco.MjData(model)
 
+    block = min(steps, 10000)  # from the keyframe again every 10 s: it drifts without fluid
+
     def stepping() -> float:
-        mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
-        return _per_step(lambda: mujoco.mj_step(model, data, nstep=steps), steps)
+        def blocks() -> None:
+            for _ in range(max(steps // block, 1)):
+                mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+                mujoco.mj_step(model, data, nstep=block)
+
+        return _per_step(blocks, max(steps // block, 1) * block)
 
     out: dict = {"bare_us_per_step": stepping(), "fluid_c_us_per_step": None}
     kinds = ((True, "fluid_c_us_per_step"),) if native.available() else ()  # None without gcc
     for compiled, key in (*kinds, (False, "fluid_python_us_per_step")):
         with fluid.install(model, compiled=compiled):
             out[key] = stepping()
-    closed = {}
-    for name in ("pid", "backstepping", "robust"):
-        sim = Simulation(controller=name, reference=lambda t: Reference((0.0, 0.0, 2.0)))
-        closed[name] = _per_step(lambda s=sim: s.run(steps * s.params.timestep), steps)
-    out["closed_loop_us_per_step_by_controller"] = closed
-    out["closed_loop_us_per_step"] = max(closed.values())
+    flags = model.opt.disableflags
+    model.opt.disableflags |= int(
+        mujoco.mjtDisableBit.mjDSBL_SENSOR | mujoco.mjtDisableBit.mjDSBL_CONTACT
+    )
+    with native.profiler_suspended():
+        out["floor_us_per_step"] = stepping()
+    model.opt.disableflags = flags
+    for compiled, key in ((None, ""), (False, "_python")):
+        closed = {}
+        for name in ("pid", "backstepping", "robust"):
+            sim = Simulation(
+                controller=name,
+                reference=lambda t: Reference((0.0, 0.0, 2.0)),
+                compiled_control=compiled,
+            )
+            closed[name] = _per_step(lambda s=sim: s.run(steps * s.params.timestep), steps)
+        out[f"closed_loop{key}_us_per_step_by_controller"] = closed
+    out["closed_loop_compiled"] = native.available()
+    out["closed_loop_us_per_step"] = max(out["closed_loop_us_per_step_by_controller"].values())
     out["closed_loop_ratio"] = out["closed_loop_us_per_step"] / out["bare_us_per_step"]
+    out["closed_loop_floor_ratio"] = out["closed_loop_us_per_step"] / out["floor_us_per_step"]
     return out
 
 
@@ -140,9 +168,16 @@ def table(m: dict) -> str:
         ),
         ("with the Python fluid", f"{m['fluid_python_us_per_step']:.2f} µs/step"),
     ]
+    rows.append(("MuJoCo's share (no profiler clock, sensors, contacts)",
+                 f"{m['floor_us_per_step']:.2f} µs/step"))  # fmt: skip
+    kind = "compiled" if m["closed_loop_compiled"] else "Python"
     for k, v in m["closed_loop_us_per_step_by_controller"].items():
-        rows.append((f"closed loop, {k} at 100 Hz", f"{v:.2f} µs/step"))
+        py = m["closed_loop_python_us_per_step_by_controller"][k]
+        rows.append(
+            (f"closed loop, {k} at 100 Hz ({kind}; Python loop)", f"{v:.2f}; {py:.2f} µs/step")
+        )
     rows.append(("closed-loop / bare (worst controller)", f"{m['closed_loop_ratio']:.2f}x"))
+    rows.append(("closed-loop / MuJoCo's share", f"{m['closed_loop_floor_ratio']:.2f}x"))
     for k, v in m["mission_wall_s"].items():
         rtf = m["mission_real_time_factor"][k]
         rows.append((f"{m['mission_s']:g} s mission, {k}", f"{v:.1f} s wall (RTF {rtf:.0f})"))

@@ -147,20 +147,28 @@ class CompiledControl:
         """Tabulate the references (and noise draws) of the next updates, the first at ``t``.
 
         Returns how many it tabulated: ``periods``, or the table's size if that is smaller.
-        The update times are predicted as MuJoCo advances time, one ``+= timestep`` a step.
+        The update times are predicted as MuJoCo advances time, one ``+= timestep`` a step
+        (``np.add.accumulate`` adds in order, as MuJoCo does). A reference with a
+        ``constant_until(t)`` method (:class:`~huauv_mj.scenarios.StepReference`) is called
+        once per stretch of constant set point; any other is called at every update.
         """
         loop, st = self.loop, self.struct
         k = min(periods, native.REF_MAX)
-        times, rows = [], []
         dt, steps, reference = loop.timestep, loop.steps, loop.reference
-        for _ in range(k):
-            r = reference(t)
-            times.append(t)
-            rows.append((*r.pos, *r.vel, *r.acc, r.yaw))
-            for _ in range(steps):
-                t += dt
+        clock = np.full(k * steps, dt)
+        clock[0] = t
+        times = np.add.accumulate(clock)[::steps]
         self._times[:k] = times
-        self._refs[:k] = rows
+        until = getattr(reference, "constant_until", None)
+        i = 0
+        while i < k:
+            ti = float(times[i])
+            r = reference(ti)
+            end = i + 1
+            if until is not None:  # the updates before ``until`` share this set point
+                end = max(end, i + int(np.searchsorted(times[i:], until(ti))))
+            self._refs[i:end] = (*r.pos, *r.vel, *r.acc, r.yaw)
+            i = end
         if st.noise:
             self._draws[:k] = loop.rng.standard_normal(12 * k).reshape(k, 12)
         st.ref_count, st.ref_next = k, 0

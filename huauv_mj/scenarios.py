@@ -83,10 +83,26 @@ class StepReference:
         self.blend = blend
         self._from = [origin] + [s.setpoint for s in segments[:-1]]
 
-    def __call__(self, t: float) -> Reference:
+    def _segment(self, t: float) -> int:
         i = len(self.segments) - 1
         while i > 0 and t < self.segments[i].start:
             i -= 1
+        return i
+
+    def constant_until(self, t: float) -> float:
+        """A time T such that the reference is ``self(t)`` for every t' in [t, T).
+
+        T is ``t`` itself inside a transition; between transitions it is the next segment's
+        start (``inf`` after the last). The compiled loop uses it to tabulate a stretch of
+        set point at once (:meth:`huauv_mj.compiled_control.CompiledControl.prepare`).
+        """
+        i = self._segment(t)
+        if self.blend > 0.0 and t - self.segments[i].start < self.blend:
+            return t
+        return self.segments[i + 1].start if i + 1 < len(self.segments) else math.inf
+
+    def __call__(self, t: float) -> Reference:
+        i = self._segment(t)
         seg, prev = self.segments[i], self._from[i]
         tau = t - seg.start
         if self.blend <= 0.0 or tau >= self.blend:

@@ -97,7 +97,7 @@ class Simulation:
         self.world_limit = world_limit
         self.compiled = compiled
         self.compiled_control = compiled_control
-        self._compiled_loop: CompiledControl | None = None
+        self.compiled_loop: CompiledControl | None = None  # the C loop, during a session
         self.start = start or Start()
         self.loop: ControlLoop | None = None
         if controller is not None:
@@ -124,8 +124,13 @@ class Simulation:
             self.loop.reset()
 
     @contextlib.contextmanager
-    def session(self) -> Iterator[fluid.FluidModel]:
-        """Register this model's fluid (and control) callbacks for a ``with`` block."""
+    def session(self, compiled_loop: bool = False) -> Iterator[fluid.FluidModel]:
+        """Register this model's fluid (and control) callbacks for a ``with`` block.
+
+        For stepping by hand the control loop runs in Python. ``compiled_loop=True`` lets it
+        run in C (as :meth:`run` does); then every stretch of steps needs its references
+        tabulated first, ``sim.compiled_loop.prepare(sim.data.time, periods)``.
+        """
         with contextlib.ExitStack() as stack:
             if not self.profiler:
                 stack.enter_context(native.profiler_suspended())
@@ -135,7 +140,7 @@ class Simulation:
             if self.loop is not None:
                 fm = self.fluid_model
                 self.loop.on_command = None if fm.corrects_itself else fm.command_changed
-                compiled = self._compile_loop(fm)
+                compiled = self._compile_loop(fm) if compiled_loop else None
                 if compiled is not None:
                     compiled.load()
                     stack.callback(self._end_compiled, compiled)
@@ -149,7 +154,7 @@ class Simulation:
                         native_controller=None if compiled is None else compiled.struct,
                     )
                 )
-                self._compiled_loop = compiled
+                self.compiled_loop = compiled
             yield self.fluid_model
 
     def _compile_loop(self, fm: fluid.FluidModel) -> CompiledControl | None:
@@ -167,7 +172,7 @@ class Simulation:
 
     def _end_compiled(self, compiled: CompiledControl) -> None:
         compiled.save()
-        self._compiled_loop = None
+        self.compiled_loop = None
 
     def run(
         self,
@@ -216,9 +221,9 @@ class Simulation:
         rows: list = []
         bar = progress_bar(n, progress, label, position)
         try:
-            with self.session() as fm:
-                if self._compiled_loop is not None:
-                    compiled_rows(self, self._compiled_loop, periods, every, rows, bar)
+            with self.session(compiled_loop=True) as fm:
+                if self.compiled_loop is not None:
+                    compiled_rows(self, self.compiled_loop, periods, every, rows, bar)
                 else:
                     python_rows(self, fm, periods, every, command, rows, bar)
         except SimulationDiverged:

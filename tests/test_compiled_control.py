@@ -47,10 +47,10 @@ def _assert_same(a, b):
 @pytest.mark.parametrize(
     ("scenario", "duration"), [("water-to-air", 12.0), ("air-to-water", 12.0), ("figure8", 6.0)]
 )
-def test_the_compiled_loop_gives_the_python_loops_log_bit_for_bit(controller, scenario, duration):
+def test_thecompiled_loop_gives_the_python_loops_log_bit_for_bit(controller, scenario, duration):
     a, b, py, c = _pair(scenario, controller, duration, params=UNCERTAIN)
     _assert_same(a, b)
-    assert c._compiled_loop is None and py.loop.calls == c.loop.calls == 100 * duration
+    assert c.compiled_loop is None and py.loop.calls == c.loop.calls == 100 * duration
     assert np.isfinite(b["wrench"]).all()
 
 
@@ -125,26 +125,31 @@ def test_who_runs_in_c_and_who_does_not():
 
     ref = lambda t: Reference((0.0, 0.0, 2.0))  # noqa: E731
     sim = Simulation(controller=Custom(), reference=ref)
-    with sim.session():
-        assert sim._compiled_loop is None  # a subclass may change the law: Python runs it
+    with sim.session(compiled_loop=True):
+        assert sim.compiled_loop is None  # a subclass may change the law: Python runs it
     with pytest.raises(ParameterError, match="no C port"):
-        with Simulation(controller=Custom(), reference=ref, compiled_control=True).session():
+        with Simulation(controller=Custom(), reference=ref, compiled_control=True).session(
+            compiled_loop=True
+        ):
             pass
     with pytest.raises(ParameterError, match="fluid is evaluated in Python"):
         with Simulation(
             controller="pid", reference=ref, compiled=False, compiled_control=True
-        ).session():
+        ).session(compiled_loop=True):
             pass
     stock = Simulation(controller="pid", reference=ref)
-    with stock.session():
-        assert stock._compiled_loop is not None  # the default where C is available
-    assert stock._compiled_loop is None  # and only for the session
+    with stock.session(compiled_loop=True):
+        assert stock.compiled_loop is not None  # the default where C is available
+    assert stock.compiled_loop is None  # and only for the session
+    with stock.session():  # stepping by hand: the Python loop, which needs no table
+        mujoco.mj_step(stock.model, stock.data, nstep=100)
+        assert stock.compiled_loop is None and stock.loop.calls == 10
 
 
 def test_an_update_without_a_prepared_reference_fails_loudly():
     sim = Simulation(controller="robust", reference=lambda t: Reference((0.0, 0.0, 2.0)))
-    with sim.session():
-        cl = sim._compiled_loop
+    with sim.session(compiled_loop=True):
+        cl = sim.compiled_loop
         mujoco.mj_step(sim.model, sim.data, nstep=5)  # nothing prepared
         with pytest.raises(CompiledControlError, match="no reference"):
             cl.check(sim.data.time)
@@ -162,7 +167,7 @@ def test_another_model_steps_untouched_inside_a_compiled_session():
 
     alone = swing()
     sim = Simulation(controller="pid", reference=lambda t: Reference((0.0, 0.0, 2.0)))
-    with sim.session():
+    with sim.session(compiled_loop=True):
         inside = swing()
         assert sim.loop.calls == 0
     np.testing.assert_array_equal(inside[0], alone[0])
