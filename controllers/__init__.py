@@ -1,6 +1,8 @@
 """Controllers for the HUAUV: pure Python/numpy, they know nothing of MuJoCo.
 
-``make("pid" | "backstepping" | "robust", params=None)`` builds one.
+``make("pid" | "backstepping" | "robust", params=None)`` builds one. These classes are the
+reference: ``huauv_mj/native/huauv_controller.c`` ports them for speed, takes its gains
+from these objects, and is tested against them bit for bit.
 """
 
 from __future__ import annotations

@@ -148,3 +148,18 @@ def test_the_full_mission_completes(name):
     assert len(result.metrics) == 8
     assert all(m.max_tilt_deg < 90.0 for m in result.metrics)
     assert all(m.steady_state_m < 0.05 for m in result.metrics)
+
+
+@pytest.mark.parametrize("smooth", [False, True])
+def test_constant_until_promises_only_what_holds(smooth):
+    ref = scenarios.get("mission").reference(smooth=smooth)
+    rng = np.random.default_rng(2)
+    for t in rng.uniform(0.0, 3000.0, 200):
+        end = ref.constant_until(t)
+        assert end >= t
+        if end == t:  # inside a transition: nothing promised
+            continue
+        for u in np.linspace(t, min(end, 3000.0), 7, endpoint=False):
+            assert ref(u) == ref(t)
+        if math.isfinite(end):
+            assert ref(end) != ref(t) or smooth  # the next set point starts there
