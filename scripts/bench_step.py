@@ -1,4 +1,4 @@
-"""Print the cost of one physics step: bare mj_step, with the fluid, and closed loop.
+"""Print the cost of one physics step: bare mj_step, MuJoCo's share, the fluid, closed loop.
 
 Usage: .venv/bin/python scripts/bench_step.py [--steps N]
 A benchmark script, not a test: it prints figures and asserts nothing.
@@ -24,10 +24,17 @@ def main() -> None:
             print(f"{label:<24} unavailable (no compiler, or HUAUV_NATIVE=0)")
         else:
             print(f"{label:<24} {cost:7.2f} us/step  ({cost / bare:.1f}x bare)")
+    floor = m["floor_us_per_step"]
+    print(f"MuJoCo's share           {floor:7.2f} us/step  (no profiler clock, sensors, contacts)")
+    python = m["closed_loop_python_us_per_step_by_controller"]
+    kind = "compiled" if m["closed_loop_compiled"] else "Python"
     for name, closed in m["closed_loop_us_per_step_by_controller"].items():
-        print(f"closed loop {name:<12} {closed:7.2f} us/step  ({closed / bare:.1f}x bare)")
-    print("(closed loop runs with the C fluid, the C rate divider and the contact gate;")
-    print(" bare mj_step keeps the collision pass, which the gate skips far from the seabed)")
+        print(
+            f"closed loop {name:<12} {closed:7.2f} us/step  ({closed / bare:.1f}x bare, "
+            f"{closed / floor:.1f}x MuJoCo's share; {kind}); Python loop {python[name]:.2f}"
+        )
+    print("(a Simulation run takes out the bindings' profiler clock and the MJCF sensors, and")
+    print(" skips the collision pass far from the seabed: bare mj_step pays all three)")
 
 
 if __name__ == "__main__":
