@@ -8,7 +8,7 @@ import pytest
 
 from controllers import PID, Reference
 from huauv_mj import native, scenarios
-from huauv_mj.compiled_control import CompiledControlError
+from huauv_mj.compiled_control import CompiledControlError, unsupported
 from huauv_mj.params import ParameterError, VehicleParams
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.simulation import Simulation, SimulationDiverged
@@ -209,3 +209,61 @@ def test_sensors_are_evaluated_only_on_request_and_do_not_change_the_physics():
     assert not data[0].any()
     imu_pos = data[1][-3:]  # framepos of the imu site: the vehicle's position
     assert abs(imu_pos[2] - logs[1]["pos"][-1][2]) < 0.05
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_saturating_commands_agree_including_the_yaw_bisection(controller, monkeypatch):
+    from controllers import allocation
+
+    counts = {"saturated": 0, "spreads": 0}
+    fast, spread = allocation._unsaturated, allocation._spread
+
+    def counted_fast(*args):
+        out = fast(*args)
+        counts["saturated"] += out is None
+        return out
+
+    def counted_spread(v):
+        counts["spreads"] += 1
+        return spread(v)
+
+    monkeypatch.setattr(allocation, "_unsaturated", counted_fast)
+    monkeypatch.setattr(allocation, "_spread", counted_spread)
+
+    def violent(t):  # a far set point and a half-turn of yaw: every limit acts
+        return Reference((6.0, -6.0, 9.0) if t > 0.5 else (0.0, 0.0, 2.0), yaw=3.0 * (t > 1.0))
+
+    logs = []
+    for compiled in (False, True):
+        sim = Simulation(controller=controller, reference=violent, compiled_control=compiled)
+        logs.append(sim.run(4.0))
+        if not compiled:
+            assert counts["saturated"] > 50  # the priority rules ran ...
+            assert counts["spreads"] > 30 * counts["saturated"] // 4  # ... with the bisection
+    _assert_same(logs[0], logs[1])
+
+
+def test_non_default_gains_and_options_are_copied_not_assumed():
+    from controllers import Backstepping, RobustBackstepping
+    from controllers.tuning import BacksteppingGains, PIDGains, PIDSchedule, default_pid
+
+    air = default_pid().air
+    no_integral = PIDGains(**{**air.__dict__, "ki_pos": (0.0, 0.0, 0.0), "ki_att": (0.0,) * 3})
+    builds = [
+        lambda: PID(gains=PIDSchedule(no_integral, no_integral), max_tilt=0.3),
+        lambda: Backstepping(drag="measured", ref_rate_filter=0.0),
+        lambda: RobustBackstepping(gains=BacksteppingGains(boundary_pos=0.0, k3_att=3.0)),
+    ]
+    for build in builds:
+        logs = []
+        for compiled in (False, True):
+            sim = Simulation(
+                controller=build(),
+                params=UNCERTAIN,
+                reference=lambda t: Reference((1.0, 0.5, -1.0 if t < 4.0 else 1.5), yaw=0.5),
+                compiled_control=compiled,
+            )
+            assert unsupported(sim.loop) is None  # so compiled=True really runs in C
+            logs.append(sim.run(8.0))
+            assert sim.loop.calls == 800
+        _assert_same(logs[0], logs[1])
