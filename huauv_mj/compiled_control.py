@@ -22,16 +22,22 @@ import numpy as np
 from controllers import PID, Allocator, Backstepping, Reference, RobustBackstepping, Wrench
 from controllers.cascade import thrust_and_tilt
 from controllers.nominal import NominalModel
+from controllers.tuning import BacksteppingGains, PIDSchedule
 from huauv_mj import native
 from huauv_mj.contact_gate import ContactGate
 from huauv_mj.control_loop import ControlLoop
 from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_JOINT
+from huauv_mj.params import VehicleParams
 
 __all__ = ["CompiledControl", "CompiledControlError", "unsupported"]
 
 KINDS = {PID: 0, Backstepping: 1, RobustBackstepping: 2}  # huauv_controller.h's enum
 _A_MIN = inspect.signature(thrust_and_tilt).parameters["a_min"].default
-_ERRORS = {1: "no reference was prepared for the update", 2: "the update time was not predicted"}
+_ERRORS = {
+    1: "no reference was prepared for the update",
+    2: "the update time was not predicted",
+    3: "the delay queue is full",
+}
 
 
 class CompiledControlError(RuntimeError):
@@ -42,14 +48,17 @@ def unsupported(loop: ControlLoop) -> str | None:
     """Why ``loop`` cannot run in C, or None where it can."""
     if native.layer() is None:
         return "the compiled layer is unavailable"
-    if type(loop.controller) not in KINDS:
-        return f"controller {type(loop.controller).__name__} has no C port"
+    ctrl = loop.controller
+    if type(ctrl) not in KINDS:
+        return f"controller {type(ctrl).__name__} has no C port"
     if type(loop.allocator) is not Allocator or type(loop.nominal) is not NominalModel:
         return "the loop uses a custom allocator or nominal model"
-    if loop.nominal is not loop.controller.model:
-        return "the loop's nominal model is not its controller's"
-    if loop.delay > native.DELAY_MAX:
-        return f"a delay of {loop.delay} periods exceeds the C queue ({native.DELAY_MAX})"
+    if loop.nominal is not ctrl.model or type(ctrl.model.params) is not VehicleParams:
+        return "the controller's nominal model is not the stock one"
+    if type(ctrl.gains) is not (PIDSchedule if isinstance(ctrl, PID) else BacksteppingGains):
+        return f"the controller's gains are a custom {type(ctrl.gains).__name__}"
+    if loop.delay >= native.DELAY_MAX:
+        return f"a delay of {loop.delay} periods needs more than the C queue ({native.DELAY_MAX})"
     return None
 
 
@@ -63,7 +72,7 @@ class CompiledControl:
         self.loop = loop
         self.struct = st = native.ControllerStruct()
         ctrl, alloc, p = loop.controller, loop.allocator, loop.nominal.params
-        st.kind = KINDS[type(ctrl)]
+        st.kind = 0 if isinstance(ctrl, PID) else (2 if ctrl.robust else 1)  # as the law reads it
         st.qadr = int(model.joint(VEHICLE_JOINT).qposadr[0])
         st.vadr = int(model.joint(VEHICLE_JOINT).dofadr[0])
         st.ctrl_ids[:] = [int(model.actuator(n).id) for n in ROTOR_ACTUATORS]

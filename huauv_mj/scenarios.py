@@ -79,6 +79,9 @@ class StepReference:
     """Piecewise-constant set points, or minimum-jerk transitions of ``blend`` seconds."""
 
     def __init__(self, origin: Vec3, segments: tuple[Segment, ...], blend: float = 0.0) -> None:
+        starts = [s.start for s in segments]
+        if not segments or any(b <= a for a, b in zip(starts, starts[1:])):
+            raise ParameterError(f"segment starts must increase, got {starts}")
         self.segments = segments
         self.blend = blend
         self._from = [origin] + [s.setpoint for s in segments[:-1]]

@@ -21,6 +21,7 @@ from huauv_mj.model import load_model
 from huauv_mj.params import ParameterError, VehicleParams
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.stepping import (
+    ROW,
     SimulationDiverged,
     compiled_rows,
     divergence,
@@ -61,9 +62,10 @@ class Simulation:
     ``compiled_control`` the control loop's (:mod:`huauv_mj.compiled_control`: None = C
     where the fluid is in C and the loop has a C port, False = Python, True = C or a
     ParameterError saying why not). ``delay`` holds each command back that many control
-    periods (a fault). The MJCF's sensors are evaluated only with ``sensors=True`` (the
-    controllers read the state, with :mod:`huauv_mj.sensing`'s noise; sensors cost 7 % of a
-    step). MuJoCo's profiler clock is taken out while a run is active unless
+    periods (a fault). The reference must be a function of time alone: the compiled loop
+    evaluates it ahead of the steps. The MJCF's sensors are evaluated only with
+    ``sensors=True`` (the controllers read the state, with :mod:`huauv_mj.sensing`'s noise;
+    sensors cost 7 % of a step). MuJoCo's profiler clock is taken out while a run is active unless
     ``profiler=True`` (:func:`huauv_mj.native.profiler_suspended`: 20 % of a step).
     """
 
@@ -154,16 +156,38 @@ class Simulation:
                         native_controller=None if compiled is None else compiled.struct,
                     )
                 )
+                self._share_phase(stack)
                 self.compiled_loop = compiled
             yield self.fluid_model
+
+    def _share_phase(self, stack: contextlib.ExitStack) -> None:
+        """Start the C rate divider where the loop's own schedule stands (a run may begin
+        mid-period after stepping by hand) and hand its phase back after: the divider sees
+        every step, the Python loop (or none, with the C loop) only the due ones."""
+        lay, loop = native.layer(), self.loop
+        if lay is None or loop is None:
+            return
+        lay.divider_phase(self.model, (loop._next_step, loop._last_step))
+
+        def hand_back() -> None:
+            phase = lay.divider_phase(self.model)
+            if phase is not None:
+                loop._next_step, loop._last_step = phase
+
+        stack.callback(hand_back)
 
     def _compile_loop(self, fm: fluid.FluidModel) -> CompiledControl | None:
         """The C control loop for this session, or None for the Python one."""
         if self.compiled_control is False or self.loop is None:
             return None
-        reason = unsupported(self.loop)
+        loop, k = self.loop, round(self.data.time / self.model.opt.timestep)
+        reason = unsupported(loop)
         if reason is None and not fm.corrects_itself:
             reason = "the fluid is evaluated in Python"
+        if reason is None and callbacks.handlers_for(self.model, callbacks.Phase.CONTROL):
+            reason = "another control handler is registered for this model"
+        if reason is None and loop._last_step <= k < loop._next_step:
+            reason = "the run starts inside a control period (after stepping by hand)"
         if reason is None:
             return CompiledControl(self.loop, self.model)
         if self.compiled_control:
@@ -203,6 +227,10 @@ class Simulation:
                     f"log_rate must divide the control rate {self.rate:g} Hz, got {log_rate!r}"
                 )
         periods = int(round(duration * self.rate))
+        if periods < 1:
+            raise ParameterError(
+                f"duration {duration!r} s is shorter than one control period ({1 / self.rate:g} s)"
+            )
         n = -(-periods // every)
         log = Log.empty(n)
         log.meta = {
@@ -251,4 +279,4 @@ def _table(rows: list) -> np.ndarray:
     """Rows (lists, from the Python loop) or row tables (arrays, from C) as one array."""
     if rows and isinstance(rows[0], np.ndarray):
         return np.concatenate(rows)
-    return np.array(rows, dtype=float).reshape(len(rows), -1)
+    return np.array(rows, dtype=float).reshape(len(rows), sum(w for _, w in ROW))

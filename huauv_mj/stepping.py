@@ -154,7 +154,9 @@ def compiled_rows(
     """Step ``periods`` periods with the compiled loop, appending row tables to ``tables``.
 
     The state in each row is checked as :func:`python_rows` checks it after each row
-    (a row's state is the previous row's end); the last state is checked at the end.
+    (a row's state is the previous row's end), for the vehicle's joint; the last state is
+    checked at the end. A divergence gives the same cause, time and rows as the Python
+    loop, but the data has been stepped on to the end of its table of updates.
     """
     m, d, steps = sim.model, sim.data, sim.steps
     gate = sim.contact_gate
@@ -166,6 +168,8 @@ def compiled_rows(
         mujoco.mj_step(m, d, nstep=k * steps)
         j += k
         cl.check(d.time)
+        if _STOP["requested"]:
+            raise KeyboardInterrupt
         table = cl.take_rows()
         check = table[1:] if first else table  # the start state is not checked
         bad = ~np.isfinite(check[:, _STATE]).all(axis=1)
@@ -178,10 +182,6 @@ def compiled_rows(
             raise SimulationDiverged(str(cause), float(table[i, 0]))
         tables.append(table)
         first = False
-        if _STOP["requested"]:
-            raise KeyboardInterrupt
-        if j < periods:
-            sim._check()
         bar.update(len(table))
     sim._check()
 

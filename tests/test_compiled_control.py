@@ -267,3 +267,73 @@ def test_non_default_gains_and_options_are_copied_not_assumed():
             logs.append(sim.run(8.0))
             assert sim.loop.calls == 800
         _assert_same(logs[0], logs[1])
+
+
+def test_a_run_after_stepping_by_hand_keeps_the_loops_schedule():
+    ref = lambda t: Reference((0.3, -0.2, 1.5))  # noqa: E731
+    for hand, mode in ((5, None), (10, True)):  # mid-period: Python runs it; on a boundary: C
+        out = []
+        for compiled in (False, mode):
+            sim = Simulation(controller="pid", reference=ref, compiled_control=compiled)
+            with sim.session():
+                mujoco.mj_step(sim.model, sim.data, nstep=hand)
+            assert sim.loop.calls == 1 and sim.loop._next_step == 10
+            if hand == 5 and compiled is None:
+                strict = Simulation(controller="pid", reference=ref, compiled_control=True)
+                with strict.session():
+                    mujoco.mj_step(strict.model, strict.data, nstep=hand)
+                with pytest.raises(ParameterError, match="inside a control period"):
+                    strict.run(1.0)
+            out.append((sim.run(1.0), sim.run(0.5), sim.loop))
+        (a1, a2, pa), (b1, b2, pb) = out
+        _assert_same(a1, b1)
+        _assert_same(a2, b2)
+        assert pa.calls == pb.calls == 1 + 150  # every 10 steps from the first update
+        assert (pa._next_step, pa._last_step) == (pb._next_step, pb._last_step)
+
+
+def test_what_the_c_loop_cannot_honour_runs_in_python():
+    from controllers import Backstepping
+
+    ref = lambda t: Reference((0.5, 0.0, 1.0))  # noqa: E731
+    sim = Simulation(controller="pid", reference=ref, delay=native.DELAY_MAX)
+    assert "delay" in unsupported(sim.loop)
+    sim.run(1.0)  # in Python
+    short = Simulation(controller="pid", reference=ref, delay=native.DELAY_MAX - 1)
+    assert unsupported(short.loop) is None
+    flipped = Backstepping()
+    flipped.robust = True  # the law reads the flag, so C must too
+    a, b = [
+        Simulation(controller=c, reference=ref, params=UNCERTAIN, compiled_control=cc).run(3.0)
+        for c, cc in ((flipped, True), (Backstepping(), True))
+    ]
+    assert not np.array_equal(a["wrench"], b["wrench"])
+    with pytest.raises(ParameterError, match="increase"):
+        scenarios.StepReference((0, 0, 0), (scenarios.MISSION[1], scenarios.MISSION[0]))
+
+
+def test_another_control_handler_on_the_model_sends_the_loop_to_python():
+    from huauv_mj import callbacks
+
+    sim = Simulation(controller="robust", reference=lambda t: Reference((0, 0, 1.0)))
+    seen = []
+    with callbacks.registered(
+        sim.model, callbacks.Phase.CONTROL, lambda m, d: seen.append(d.time), label="spy"
+    ):
+        log = sim.run(0.5)
+    assert len(seen) == 500 and sim.loop.calls == 50 and np.isfinite(log["pos"]).all()
+
+
+def test_a_world_limit_crossing_reports_the_same_time_with_any_log_rate():
+    ref = lambda t: Reference((0.0, 0.0, 60.0))  # noqa: E731
+    z = Simulation(controller="pid", reference=ref).run(3.0)["pos"][:, 2]
+    limit = 0.5 * (z[255] + z[256])  # crossed inside a 256-update table
+    outcomes = []
+    for compiled in (False, True):
+        sim = Simulation(
+            controller="pid", reference=ref, compiled_control=compiled, world_limit=limit
+        )
+        with pytest.raises(SimulationDiverged) as err:
+            sim.run(3.0, log_rate=100 / 3)
+        outcomes.append((err.value.cause, err.value.time))
+    assert outcomes[0] == outcomes[1]

@@ -117,6 +117,13 @@ class _Layer:
         ]
         lib.huauv_set.restype = ctypes.c_int
         lib.huauv_forget.argtypes = [ctypes.c_void_p]
+        lib.huauv_divider_phase.argtypes = [
+            ctypes.c_void_p,
+            ctypes.POINTER(ctypes.c_long),
+            ctypes.POINTER(ctypes.c_long),
+            ctypes.c_int,
+        ]
+        lib.huauv_divider_phase.restype = ctypes.c_int
         lib.huauv_set_below.argtypes = [
             ctypes.c_void_p,
             ctypes.c_void_p,
@@ -167,6 +174,17 @@ class _Layer:
         )
         if status != 0:
             raise RuntimeError("too many models registered with the native callbacks")
+
+    def divider_phase(
+        self, model: mujoco.MjModel, phase: tuple[int, int] | None = None
+    ) -> tuple[int, int] | None:
+        """Read (or, with ``phase``, write) the rate divider's (next_step, last_step) for
+        ``model``; None where the model has no entry."""
+        nxt, last = ctypes.c_long(phase[0] if phase else 0), ctypes.c_long(phase[1] if phase else 0)
+        ok = self.lib.huauv_divider_phase(
+            model._address, ctypes.byref(nxt), ctypes.byref(last), int(phase is not None)
+        )
+        return None if ok != 0 else (nxt.value, last.value)
 
     def forget(self, model: mujoco.MjModel) -> None:
         self.lib.huauv_forget(model._address)

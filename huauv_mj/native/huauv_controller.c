@@ -39,7 +39,8 @@ void huauv_quat_to_euler(const double* q, double* e) {
   double w = q[0], x = q[1], y = q[2], z = q[3];
   e[0] = atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
   double s = 2.0 * (w * y - z * x);
-  s = s > 1.0 ? 1.0 : (s < -1.0 ? -1.0 : s); /* max(-1.0, min(1.0, s)) */
+  s = s < 1.0 ? s : 1.0;   /* min(1.0, s): 1.0 unless s < 1.0 (so NaN gives 1.0) */
+  s = s > -1.0 ? s : -1.0; /* max(-1.0, s) */
   e[1] = asin(s);
   e[2] = atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
@@ -381,6 +382,10 @@ int huauv_controller_update(huauv_controller* c, const mjModel* m, mjData* d) {
   layer_effectiveness(c, pos[2], eul, eff);
   allocate(c, wrench, pos[2], eff, command);
   if (c->delay > 0) { /* a fault: the command reaches the rotors delay periods late */
+    if (c->npending >= HUAUV_DELAY_MAX) { /* Python refuses delay >= HUAUV_DELAY_MAX */
+      c->error = HUAUV_QUEUE_FULL;
+      return 0;
+    }
     memcpy(c->pending[c->npending++], command, sizeof(command));
     if (c->npending <= c->delay) {
       for (int i = 0; i < 8; i++) command[i] = d->ctrl[c->ctrl_ids[i]];

@@ -25,7 +25,7 @@
 enum { HUAUV_PID = 0, HUAUV_BACKSTEPPING = 1, HUAUV_ROBUST = 2 };
 
 /* error codes left in huauv_controller.error (0: none) */
-enum { HUAUV_NO_REFERENCE = 1, HUAUV_TIME_MISMATCH = 2 };
+enum { HUAUV_NO_REFERENCE = 1, HUAUV_TIME_MISMATCH = 2, HUAUV_QUEUE_FULL = 3 };
 
 typedef struct {
   /* configuration, written once by Python */

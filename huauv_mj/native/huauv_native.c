@@ -110,6 +110,21 @@ void huauv_set_below(huauv_callback passive, huauv_callback control, int foreign
   foreign_control = foreign_c;
 }
 
+/* The divider's phase: the next step it forwards and the last step it saw (ControlLoop's
+   _next_step and _last_step). set: write them; else read them. Returns -1 for no entry. */
+int huauv_divider_phase(const mjModel* m, long* next_step, long* last_step, int set) {
+  huauv_entry* e = find(m);
+  if (!e) return -1;
+  if (set) {
+    e->next_step = *next_step;
+    e->last_step = *last_step;
+  } else {
+    *next_step = e->next_step;
+    *last_step = e->last_step;
+  }
+  return 0;
+}
+
 void huauv_reset_divider(const mjModel* m) {
   huauv_entry* e = find(m);
   if (e) {
@@ -319,7 +334,7 @@ void huauv_control(const mjModel* m, mjData* d) {
     return;
   }
   if (e->period > 0) {
-    long k = lround(d->time / m->opt.timestep);
+    long k = (long)nearbyint(d->time / m->opt.timestep); /* half to even, as Python's round */
     if (k < e->last_step) e->next_step = k; /* time went backwards: the data was reset */
     e->last_step = k;
     if (k < e->next_step) return;
