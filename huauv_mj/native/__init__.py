@@ -44,7 +44,7 @@ __all__ = [
 ]
 
 _HERE = Path(__file__).parent
-_SOURCES = (_HERE / "huauv_native.c", _HERE / "huauv_controller.c")
+_SOURCES = tuple(_HERE / f for f in ("huauv_native.c", "huauv_controller.c", "huauv_allocation.c"))
 _HEADERS = (_HERE / "huauv_controller.h",)
 _SLOT_NAMES = {"passive": "mjcb_passive", "control": "mjcb_control"}
 

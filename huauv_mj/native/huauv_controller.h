@@ -1,6 +1,6 @@
 /* The compiled control law: one fixed-rate update of huauv_mj.control_loop.ControlLoop.
 
-   huauv_controller.c ports, term for term and in the same floating-point order, the Python
+   huauv_controller.c (with huauv_allocation.c) ports, term for term and in the same floating-point order, the Python
    reference: controllers/pid.py, controllers/backstepping.py, controllers/cascade.py,
    controllers/nominal.py, controllers/allocation.py, controllers/base.py:euler_rates and
    huauv_mj/sensing.py:read_state. The gains, limits and allocation matrices are copied from
@@ -64,5 +64,9 @@ typedef struct {
 int huauv_controller_update(huauv_controller* c, const mjModel* m, mjData* d);
 
 void huauv_quat_to_euler(const double* q, double* e);
+
+/* Rotor thrusts 1-8 for wrench (T, roll, pitch, yaw) at altitude z (huauv_allocation.c). */
+void huauv_allocate(const huauv_controller* c, const double* wrench, double z,
+                    const double* eff, double* out);
 
 #endif
