@@ -24,10 +24,12 @@ simulation is a failed job with its cause and time, not a crash.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
+from controllers import CONTROLLERS, Backstepping
+from controllers.tuning import BacksteppingGains
 from huauv_mj import scenarios
 from huauv_mj.experiments import segment_metrics
 from huauv_mj.params import ParameterError, VehicleParams
@@ -120,6 +122,7 @@ class Job:
     manoeuvre: str
     duration: float | None = None
     overrides: dict = field(default_factory=dict)  # plant fields set after perturbation
+    gains: dict = field(default_factory=dict)  # BacksteppingGains fields (backstepping laws)
 
     @property
     def key(self) -> tuple[int, str, str]:
@@ -146,6 +149,20 @@ def plant(job: Job) -> VehicleParams:
     return nominal.replace(**changes)
 
 
+def controller(job: Job) -> str | Backstepping:
+    """The job's controller: its name, or a backstepping law with ``job.gains`` changed."""
+    if not job.gains:
+        return job.controller
+    cls = CONTROLLERS.get(job.controller)
+    if cls is None or not issubclass(cls, Backstepping):
+        raise ParameterError(f"gain overrides need a backstepping law, not {job.controller!r}")
+    known = {f.name for f in fields(BacksteppingGains)}
+    unknown = sorted(set(job.gains) - known)
+    if unknown:
+        raise ParameterError(f"unknown gains {unknown}; valid: {', '.join(sorted(known))}")
+    return cls(gains=BacksteppingGains(**job.gains))
+
+
 def run_job(job: Job) -> dict:
     """Run one job; return its record (a JSON-ready dict). Divergence is data, not a crash."""
     s = job.sample
@@ -168,11 +185,12 @@ def run_job(job: Job) -> dict:
             "rotor_lag_water_s": LAG_WATER * s.lag_level,
         },
         "overrides": dict(job.overrides),
+        **({"gains": dict(job.gains)} if job.gains else {}),
     }
     try:
         sim = Simulation(
             params=plant(job),
-            controller=job.controller,
+            controller=controller(job),
             reference=sc.reference(),
             start=sc.start,
             noise=noise,

@@ -7,6 +7,7 @@ import pytest
 
 from huauv_mj import campaign, sweep
 from huauv_mj.cli import main
+from huauv_mj.params import ParameterError
 
 SPREADS = campaign.DEFAULT_SPREADS
 
@@ -89,3 +90,16 @@ def test_an_unreachable_ray_address_fails_fast_and_writes_nothing(tmp_path, caps
     assert main([*argv, "--out", str(out)]) == 2
     assert "unreachable" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_a_job_can_run_a_backstepping_law_with_other_gains_and_bad_gains_fail_loudly():
+    sample = campaign.draw(0, 0, SPREADS)
+    record = campaign.run_job(
+        campaign.Job(sample, "robust", "hover-air", 2.0, gains={"lambda_max_pos": 2.0})
+    )
+    assert record["gains"] == {"lambda_max_pos": 2.0} and record["outcome"] == "completed"
+    assert "gains" not in campaign.run_job(campaign.Job(sample, "robust", "hover-air", 2.0))
+    with pytest.raises(ParameterError, match="unknown gains.*lambda_max_pos"):
+        campaign.run_job(campaign.Job(sample, "robust", "hover-air", 2.0, gains={"lam": 2.0}))
+    with pytest.raises(ParameterError, match="backstepping law"):
+        campaign.run_job(campaign.Job(sample, "pid", "hover-air", 2.0, gains={"k1_pos": 2.0}))
