@@ -71,7 +71,8 @@ def step_costs(steps: int = 50000) -> dict:
                 reference=lambda t: Reference((0.0, 0.0, 2.0)),
                 compiled_control=compiled,
             )
-            closed[name] = _per_step(lambda s=sim: s.run(steps * s.params.timestep), steps)
+            n = max(sim.steps, steps - steps % sim.steps)  # whole control periods
+            closed[name] = _per_step(lambda s=sim, n=n: s.run(n * s.params.timestep), n)
         out[f"closed_loop{key}_us_per_step_by_controller"] = closed
     out["closed_loop_compiled"] = native.available()
     out["closed_loop_us_per_step"] = max(out["closed_loop_us_per_step_by_controller"].values())

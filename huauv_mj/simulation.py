@@ -167,6 +167,8 @@ class Simulation:
         lay, loop = native.layer(), self.loop
         if lay is None or loop is None:
             return
+        if callbacks.handlers_for(self.model, callbacks.Phase.CONTROL) != ["control_loop"]:
+            return  # other handlers: the divider runs at their common period, not the loop's
         lay.divider_phase(self.model, (loop._next_step, loop._last_step))
 
         def hand_back() -> None:

@@ -337,3 +337,25 @@ def test_a_world_limit_crossing_reports_the_same_time_with_any_log_rate():
             sim.run(3.0, log_rate=100 / 3)
         outcomes.append((err.value.cause, err.value.time))
     assert outcomes[0] == outcomes[1]
+
+
+def test_another_handler_keeps_the_python_loops_own_schedule_after_hand_stepping():
+    from huauv_mj import callbacks
+
+    ref = lambda t: Reference((0.0, 0.0, 2.0))  # noqa: E731
+    sim = Simulation(controller="pid", reference=ref)
+    with sim.session():
+        mujoco.mj_step(sim.model, sim.data, nstep=3)
+    updates = []
+    inner = sim.loop.control
+
+    def spy(m, d):
+        before = sim.loop.calls
+        inner(m, d)
+        if sim.loop.calls > before:
+            updates.append(round(d.time / 0.001))
+
+    sim.loop.control = spy
+    with callbacks.registered(sim.model, callbacks.Phase.CONTROL, lambda m, d: None, label="x"):
+        sim.run(0.1)
+    assert updates == list(range(10, 110, 10))  # the loop's schedule: every 10 steps from 0

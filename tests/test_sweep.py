@@ -101,5 +101,9 @@ def test_a_job_can_run_a_backstepping_law_with_other_gains_and_bad_gains_fail_lo
     assert "gains" not in campaign.run_job(campaign.Job(sample, "robust", "hover-air", 2.0))
     with pytest.raises(ParameterError, match="unknown gains.*lambda_max_pos"):
         campaign.run_job(campaign.Job(sample, "robust", "hover-air", 2.0, gains={"lam": 2.0}))
+    with pytest.raises(ValueError, match="lambda_max_pos must be non-negative"):
+        campaign.run_job(
+            campaign.Job(sample, "robust", "hover-air", 2.0, gains={"lambda_max_pos": -1.0})
+        )
     with pytest.raises(ParameterError, match="backstepping law"):
         campaign.run_job(campaign.Job(sample, "pid", "hover-air", 2.0, gains={"k1_pos": 2.0}))
