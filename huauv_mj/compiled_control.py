@@ -31,7 +31,7 @@ from huauv_mj.params import VehicleParams
 
 __all__ = ["CompiledControl", "CompiledControlError", "unsupported"]
 
-KINDS = {PID: 0, Backstepping: 1, RobustBackstepping: 2}  # huauv_controller.h's enum
+PORTED = (PID, Backstepping, RobustBackstepping)  # the laws huauv_controller.c ports
 _A_MIN = inspect.signature(thrust_and_tilt).parameters["a_min"].default
 _ERRORS = {
     1: "no reference was prepared for the update",
@@ -49,7 +49,7 @@ def unsupported(loop: ControlLoop) -> str | None:
     if native.layer() is None:
         return "the compiled layer is unavailable"
     ctrl = loop.controller
-    if type(ctrl) not in KINDS:
+    if type(ctrl) not in PORTED:
         return f"controller {type(ctrl).__name__} has no C port"
     if type(loop.allocator) is not Allocator or type(loop.nominal) is not NominalModel:
         return "the loop uses a custom allocator or nominal model"
@@ -72,7 +72,8 @@ class CompiledControl:
         self.loop = loop
         self.struct = st = native.ControllerStruct()
         ctrl, alloc, p = loop.controller, loop.allocator, loop.nominal.params
-        st.kind = 0 if isinstance(ctrl, PID) else (2 if ctrl.robust else 1)  # as the law reads it
+        # huauv_controller.h's enum, from the flag the law itself reads
+        st.kind = 0 if isinstance(ctrl, PID) else (2 if ctrl.robust else 1)
         st.qadr = int(model.joint(VEHICLE_JOINT).qposadr[0])
         st.vadr = int(model.joint(VEHICLE_JOINT).dofadr[0])
         st.ctrl_ids[:] = [int(model.actuator(n).id) for n in ROTOR_ACTUATORS]
@@ -183,15 +184,16 @@ class CompiledControl:
         st.ref_count, st.ref_next = k, 0
         return k
 
-    def start_log(self, every: int, gate: ContactGate, horizon: float) -> None:
+    def start_log(self, every: int, gate: ContactGate) -> None:
         """Log a row every ``every`` updates from the next one; gate contacts as ``gate``
-        would, looking ``horizon`` seconds (a control period) ahead."""
+        would, looking one control period ahead."""
         st = self.struct
         st.log_every, st.log_phase, st.log_rows = every, 0, 0
         st.gate_active = int(gate.active)
         if gate.active:
             st.gate_floor, st.gate_radius = gate.floor, gate.radius
-            st.gate_margin, st.gate_horizon = gate.margin, horizon
+            st.gate_margin = gate.margin
+            st.gate_horizon = self.loop.steps * self.loop.timestep
 
     def take_rows(self) -> np.ndarray:
         """The rows logged since the last call (a copy), in ``stepping.ROW``'s columns."""

@@ -4,9 +4,10 @@ A step of the vehicle model costs about 8 µs with the collision pass and 4 µs 
 with no contact at all: a plane is never culled by the broad phase. In our scene the only
 static collider is the seabed, a horizontal plane, so contact is impossible while the
 vehicle's bounding sphere is more than a margin above it. :class:`ContactGate` switches
-``mjDSBL_CONTACT`` on there and off near the floor, once per control period; results are
-unchanged (``tests/test_contact_gate.py``). For any other scene (obstacles, tilted planes,
-a second collidable body) the gate stays open and never touches the flag.
+``mjDSBL_CONTACT`` on there and off near the floor, once per log row (the compiled loop does
+the same in C at every control update); results are unchanged
+(``tests/test_contact_gate.py``). For any other scene (obstacles, tilted planes, a second
+collidable body) the gate stays open and never touches the flag.
 """
 
 from __future__ import annotations

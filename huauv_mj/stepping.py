@@ -159,8 +159,7 @@ def compiled_rows(
     loop, but the data has been stepped on to the end of its table of updates.
     """
     m, d, steps = sim.model, sim.data, sim.steps
-    gate = sim.contact_gate
-    cl.start_log(every, gate, steps * m.opt.timestep)
+    cl.start_log(every, sim.contact_gate)
     first = True
     j = 0
     while j < periods:
