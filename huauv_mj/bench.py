@@ -1,11 +1,13 @@
 """``huauv bench``: what the simulator costs, in one table (or one JSON object).
 
 Every figure is measured in this run on this machine: bare ``mj_step`` for the vehicle scene
-and MuJoCo's share of our loop; with the fluid (C and Python); closed loop with each
-controller at 100 Hz (compiled, and the Python reference loop); one 3000 s
-mission per controller (one process, its wall time and real-time factor); rendering against a
-bare ``mujoco.Renderer`` at the same size; suite steps/s against dm_control's
-cartpole/swingup. Timings on a shared machine vary from run to run.
+and MuJoCo's share of our loop; the fluid (the plugin in paper and geometric modes, the
+Python reference) and a ``mujoco.batch`` of 64 vehicles on 1 and 2 threads
+(:mod:`huauv_mj.bench_fluid`); closed loop with each controller at 100 Hz (compiled, and the
+Python reference loop); one 3000 s mission per controller (one process, its wall time and
+real-time factor); rendering against a bare ``mujoco.Renderer`` at the same size; suite
+steps/s against dm_control's cartpole/swingup. Timings on a shared machine vary from run to
+run; each ratio is measured within one run.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ def _per_step(fn, steps: int) -> float:  # noqa: ANN001
 
 
 def step_costs(steps: int = 50000) -> dict:
-    """µs per physics step: bare, MuJoCo's share of our loop, each fluid, and closed loop.
+    """µs per physics step: bare, MuJoCo's share of our loop, and closed loop.
 
     ``bare`` is ``mj_step`` as the bindings ship it (profiler clock and sensors on) from the
     hover keyframe; ``floor`` is the same with what :class:`~huauv_mj.simulation.Simulation`
@@ -34,11 +36,11 @@ def step_costs(steps: int = 50000) -> dict:
     import mujoco
 
     from controllers import Reference
-    from huauv_mj import fluid, native
+    from huauv_mj import native
     from huauv_mj.model import load_model
     from huauv_mj.simulation import Simulation
 
-    model = load_model()
+    model = load_model(fluid="python")  # the scene without any fluid
     data = mujoco.MjData(model)
 
     block = min(steps, 10000)  # from the keyframe again every 10 s: it drifts without fluid
@@ -51,11 +53,7 @@ def step_costs(steps: int = 50000) -> dict:
 
         return _per_step(blocks, max(steps // block, 1) * block)
 
-    out: dict = {"bare_us_per_step": stepping(), "fluid_c_us_per_step": None}
-    kinds = ((True, "fluid_c_us_per_step"),) if native.available() else ()  # None without gcc
-    for compiled, key in (*kinds, (False, "fluid_python_us_per_step")):
-        with fluid.install(model, compiled=compiled):
-            out[key] = stepping()
+    out: dict = {"bare_us_per_step": stepping()}
     flags = model.opt.disableflags
     model.opt.disableflags |= int(
         mujoco.mjtDisableBit.mjDSBL_SENSOR | mujoco.mjtDisableBit.mjDSBL_CONTACT
@@ -150,7 +148,11 @@ def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> di
     """Every figure of ``huauv bench`` in one dict."""
     import mujoco
 
+    from huauv_mj import bench_fluid
+
     out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
+    out.update(bench_fluid.fluid_costs(max(steps // 5, 200)))
+    out.update(bench_fluid.batch_rates(nstep=max(steps // 250, 20)))
     out.update(step_costs(steps))
     out.update(mission_walls(mission))
     out.update(render_costs(frames))
@@ -159,16 +161,21 @@ def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> di
 
 
 def table(m: dict) -> str:
-    rows = [
-        ("bare mj_step", f"{m['bare_us_per_step']:.2f} µs/step"),
-        (
-            "with the C fluid",
-            "unavailable"
-            if m["fluid_c_us_per_step"] is None
-            else f"{m['fluid_c_us_per_step']:.2f} µs/step",
-        ),
-        ("with the Python fluid", f"{m['fluid_python_us_per_step']:.2f} µs/step"),
-    ]
+    rows = [("bare mj_step", f"{m['bare_us_per_step']:.2f} µs/step")]
+    for name, what in (
+        ("plugin_paper", "huauv.fluid, paper (blend) mode"),
+        ("plugin_geometric_waves", "huauv.fluid, geometric with a 0.5 m 4 s wave"),
+        ("python_paper", "Python reference fluid (mjcb_passive)"),
+    ):
+        for where in ("air", "surface"):
+            us, bare = m[f"{name}_{where}_us_per_step"], m[f"bare_{where}_us_per_step"]
+            rows.append((f"{what}, {where}", f"{us:.2f} vs bare {bare:.2f} µs/step "
+                         f"({m[f'{name}_{where}_ratio']:.2f}x)"))  # fmt: skip
+    rows.append((
+        f"mujoco.batch of {m['batch_nsim']} vehicles, 1 vs 2 threads",
+        f"{m['batch_1_thread_steps_per_s']:.0f} vs {m['batch_2_thread_steps_per_s']:.0f} "
+        f"steps/s ({m['batch_thread_speedup']:.2f}x)",
+    ))  # fmt: skip
     rows.append(("MuJoCo's share (no profiler clock, sensors, contacts)",
                  f"{m['floor_us_per_step']:.2f} µs/step"))  # fmt: skip
     kind = "compiled" if m["closed_loop_compiled"] else "Python"

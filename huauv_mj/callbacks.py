@@ -1,10 +1,12 @@
 """Per-model dispatch for MuJoCo's process-global callbacks.
 
-MuJoCo has one ``mjcb_passive`` and one ``mjcb_control`` for the whole process. This module
-installs a dispatcher in each slot that looks the calling model up by identity and runs only
-the handlers registered for it. Any other model (a second simulation, a dm_control cartpole)
-gets nothing from us; if a foreign callback was installed before ours, those models are
-passed on to it unchanged.
+The fluid is an engine plugin (:mod:`huauv_mj.hydro`) and needs none of this; the callbacks
+serve the Python reference fluid (:mod:`huauv_mj.fluid`), a user's own forces, and the
+control loop. MuJoCo has one ``mjcb_passive`` and one ``mjcb_control`` for the whole
+process. This module installs a dispatcher in each slot that looks the calling model up by
+identity and runs only the handlers registered for it. Any other model (a second
+simulation, a dm_control cartpole) gets nothing from us; if a foreign callback was
+installed before ours, those models are passed on to it unchanged.
 
 Registration is a context manager and nests: the dispatcher goes in with the first handler
 and the previous callback comes back with the last one. An exception inside a handler comes
@@ -57,7 +59,7 @@ class _Entry(NamedTuple):
     token: int
     label: str
     handler: Handler
-    native: Any  # a FluidStruct or ControllerStruct the compiled layer runs instead of ``handler``
+    native: Any  # a ControllerStruct the compiled layer runs instead of ``handler``
     period: int | None  # the handler acts only every ``period`` steps
 
 
@@ -96,8 +98,8 @@ class _Dispatcher:
             self._previous = None if current is self else current
             self._set(self)
             self._installed = True
-            if (lay := native.layer()) is not None:
-                lay.wrap(self.phase, foreign=self._previous is not None)
+            if self.phase == Phase.CONTROL and (lay := native.layer()) is not None:
+                lay.wrap(foreign=self._previous is not None)
         key = model._address
         self._models[key] = model
         entries = self._table.setdefault(key, [])
@@ -115,8 +117,8 @@ class _Dispatcher:
             self._models.pop(key, None)
         self._refresh(key)
         if not self._table and self._installed:
-            if (lay := native.layer()) is not None:
-                lay.unwrap(self.phase)
+            if self.phase == Phase.CONTROL and (lay := native.layer()) is not None:
+                lay.unwrap()
             if self._get() is self:
                 self._set(self._previous)
             self._previous = None
@@ -142,24 +144,20 @@ _TOKENS = itertools.count(1)
 
 
 def _sync_native(model: Any) -> None:
-    """Tell the compiled layer what it does for ``model``: its fluid, its controller and the
-    control period."""
+    """Tell the compiled layer what it does for ``model``: its controller and the control
+    period."""
     lay = native.layer()
     if lay is None:
         return
-    passive = _DISPATCHERS[Phase.PASSIVE].entries(model)
     control = _DISPATCHERS[Phase.CONTROL].entries(model)
-    if not passive and not control:
+    if not control:
         lay.forget(model)
         return
-    fluid = next((e.native for e in passive if e.native is not None), None)
-    python_passive = any(e.native is None for e in passive)
     controller = next((e.native for e in control if e.native is not None), None)
-    # with no control entry at all the Python dispatcher still decides (foreign callbacks)
-    python_control = not control or any(e.native is None for e in control)
+    python_control = any(e.native is None for e in control)
     periods = [e.period for e in control]
     period = math.gcd(*periods) if periods and None not in periods else 0  # type: ignore[arg-type]
-    lay.configure(model, fluid, python_passive, period, controller, python_control)
+    lay.configure(model, period, controller, python_control)
 
 
 @contextlib.contextmanager
@@ -171,7 +169,6 @@ def registered(
     label: str,
     order: int = 0,
     period: int | None = None,
-    native_fluid: Any = None,
     native_controller: Any = None,
 ) -> Iterator[None]:
     """Register ``handler(m, d)`` for ``model`` in ``phase`` for the ``with`` block.
@@ -180,11 +177,9 @@ def registered(
     promises that the handler acts only every ``period`` physics steps, counted from its
     first call and restarted when time goes backwards (as
     :class:`~huauv_mj.control_loop.ControlLoop` does); the compiled layer then skips the
-    Python call on the other steps. ``native_fluid`` (passive phase) is a
-    :class:`~huauv_mj.native.FluidStruct` that the compiled layer evaluates in C, before any
-    Python handler of the model, instead of ``handler``; without the compiled layer
-    ``handler`` runs. ``native_controller`` (control phase) is likewise a
-    :class:`~huauv_mj.native.ControllerStruct` run in C instead of ``handler``.
+    Python call on the other steps. ``native_controller`` (control phase) is a
+    :class:`~huauv_mj.native.ControllerStruct` that the compiled layer runs in C instead of
+    ``handler``; without the compiled layer ``handler`` runs.
     """
     if phase not in _DISPATCHERS:
         raise ValueError(f"unknown callback phase {phase!r}; known: {sorted(_DISPATCHERS)}")
@@ -196,7 +191,7 @@ def registered(
         raise ValueError(f"period must be >= 1 step, got {period}")
     dispatcher = _DISPATCHERS[phase]
     token = next(_TOKENS)
-    struct = native_fluid if phase == Phase.PASSIVE else native_controller
+    struct = native_controller if phase == Phase.CONTROL else None
     dispatcher.add(model, _Entry(order, token, label, handler, struct, period))
     _sync_native(model)
     try:
@@ -223,8 +218,8 @@ def suspended() -> Iterator[None]:
     lifted = []
     for dispatcher in _DISPATCHERS.values():
         if dispatcher._installed and dispatcher._get() is dispatcher:
-            if lay is not None:
-                lay.unwrap(dispatcher.phase)
+            if lay is not None and dispatcher.phase == Phase.CONTROL:
+                lay.unwrap()
             dispatcher._set(dispatcher._previous)
             lifted.append(dispatcher)
     try:
@@ -232,5 +227,5 @@ def suspended() -> Iterator[None]:
     finally:
         for dispatcher in lifted:
             dispatcher._set(dispatcher)
-            if lay is not None:
-                lay.wrap(dispatcher.phase, foreign=dispatcher._previous is not None)
+            if lay is not None and dispatcher.phase == Phase.CONTROL:
+                lay.wrap(foreign=dispatcher._previous is not None)

@@ -26,7 +26,7 @@ from controllers.tuning import BacksteppingGains, PIDSchedule
 from huauv_mj import native
 from huauv_mj.contact_gate import ContactGate
 from huauv_mj.control_loop import ControlLoop
-from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_JOINT
+from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_JOINT, PluginFluid
 from huauv_mj.params import VehicleParams
 
 __all__ = ["CompiledControl", "CompiledControlError", "unsupported"]
@@ -65,7 +65,7 @@ def unsupported(loop: ControlLoop) -> str | None:
 class CompiledControl:
     """``loop``'s updates in C for ``model`` (see the module docstring)."""
 
-    def __init__(self, loop: ControlLoop, model: Any) -> None:
+    def __init__(self, loop: ControlLoop, model: Any, fluid: PluginFluid) -> None:
         reason = unsupported(loop)
         if reason is not None:
             raise ValueError(f"cannot compile this control loop: {reason}")
@@ -76,7 +76,17 @@ class CompiledControl:
         st.kind = 0 if isinstance(ctrl, PID) else (2 if ctrl.robust else 1)
         st.qadr = int(model.joint(VEHICLE_JOINT).qposadr[0])
         st.vadr = int(model.joint(VEHICLE_JOINT).dofadr[0])
-        st.ctrl_ids[:] = [int(model.actuator(n).id) for n in ROTOR_ACTUATORS]
+        ids = [int(model.actuator(n).id) for n in ROTOR_ACTUATORS]
+        st.ctrl_ids[:] = ids
+        # the log's fluid columns: read from the plugin's state, with MuJoCo's actuator force
+        st.act_ids[:] = [
+            int(model.actuator_actadr[a]) if model.actuator_dyntype[a] else -1 for a in ids
+        ]
+        st.rotor_gain[:] = [float(model.actuator_gainprm[a, 0]) for a in ids]
+        st.ctrl_lo[:] = [float(model.actuator_ctrlrange[a, 0]) for a in ids]
+        st.ctrl_hi[:] = [float(model.actuator_ctrlrange[a, 1]) for a in ids]
+        st.fluid_density, st.fluid_disturbance = fluid.density_index, fluid.disturbance_index
+        st.fluid_eff[:] = fluid.effectiveness_index
         st.mass, st.volume, st.gravity, st.cob_offset = p.mass, p.volume, p.gravity, p.cob_offset
         st.inertia[:] = p.inertia
         st.r_c, st.rho_air, st.rho_water = p.r_c, p.rho_air, p.rho_water

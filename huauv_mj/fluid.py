@@ -1,4 +1,11 @@
-"""The fluid's body forces on the vehicle, supplied through MuJoCo's callbacks.
+"""The paper's fluid on the vehicle in Python: the reference for the huauv.fluid plugin.
+
+The simulator's fluid is the ``huauv.fluid`` engine plugin (:mod:`huauv_mj.hydro`), which
+the vehicle's MJCF declares; in its "blend" immersion it is this model. :class:`FluidModel`
+evaluates the same forces in plain Python inside ``mjcb_passive`` (on a model loaded with
+``fluid="python"``, which takes the plugin out); ``tests/test_native.py`` checks that the two
+agree to 1e-10. It is also a template for a user's own forces in ``mjcb_passive``.
+:class:`PluginFluid` reads the plugin's outputs with the same attributes.
 
 Terms (each one can be switched off through :class:`~huauv_mj.params.ForceTerms`):
 
@@ -38,10 +45,10 @@ from typing import Any
 
 import mujoco
 
-from huauv_mj import callbacks, native
-from huauv_mj.params import VehicleParams
+from huauv_mj import callbacks, hydro
+from huauv_mj.params import ParameterError, VehicleParams
 
-__all__ = ["FluidModel", "install"]
+__all__ = ["FluidModel", "PluginFluid", "install"]
 
 VEHICLE_BODY = "huauv"
 VEHICLE_JOINT = "root"
@@ -267,30 +274,58 @@ class FluidModel:
         q[va + 5] += tz
 
 
-@contextlib.contextmanager
-def install(
-    model: mujoco.MjModel, params: VehicleParams | None = None, compiled: bool | None = None
-) -> Iterator[FluidModel]:
-    """Apply the fluid forces to ``model`` (and no other model) inside the ``with`` block.
+class PluginFluid:
+    """The huauv.fluid plugin's outputs for the vehicle, with :class:`FluidModel`'s attributes.
 
-    ``compiled``: None uses the C evaluation where it is available (:mod:`huauv_mj.native`),
-    False forces the Python reference, True requires C (RuntimeError if unavailable).
-    A controller that writes ``ctrl`` from ``mjcb_control`` must report each change through
+    The plugin delivers a command written inside ``mjcb_control`` in the same step (its
+    actuator stage runs after the control callback), so nothing needs correcting.
+    """
+
+    corrects_itself = True
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        self.readout = hydro.Readout(model)
+        self.data = data
+        body = int(model.body(VEHICLE_BODY).id)
+        self.density_index = self.readout.index(body, "density")
+        self.disturbance_index = self.readout.index(body, "disturbance")
+        ids = [int(model.actuator(n).id) for n in ROTOR_ACTUATORS]
+        self.effectiveness_index = [self.readout.rotor_index(a, "effectiveness") for a in ids]
+        self._thrust = [self.readout.rotor_index(a, "thrust") for a in ids]
+
+    @property
+    def density(self) -> float:
+        return float(self.data.plugin_state[self.density_index])
+
+    @property
+    def disturbance(self) -> tuple[float, ...]:
+        return (float(self.data.plugin_state[self.disturbance_index]),) * 6
+
+    @property
+    def effective_thrust(self) -> list[float]:
+        s = self.data.plugin_state
+        return [float(s[i]) for i in self._thrust]
+
+    def command_changed(self, d: Any, old: list[float], new: list[float]) -> None:
+        """Nothing to do: the plugin applies the medium after the control callback."""
+
+
+@contextlib.contextmanager
+def install(model: mujoco.MjModel, params: VehicleParams | None = None) -> Iterator[FluidModel]:
+    """Apply the Python reference fluid to ``model`` (and no other model) in the block.
+
+    ``model`` must not carry the plugin on the vehicle (load it with
+    ``load_model(..., fluid="python")``), or the forces would count twice. A controller that
+    writes ``ctrl`` from ``mjcb_control`` must report each change through
     :meth:`FluidModel.command_changed` (our :class:`~huauv_mj.control_loop.ControlLoop` does),
     since the passive phase has already run by then.
     """
     params = params or VehicleParams()
-    use_c = native.available() if compiled is None else compiled
-    if use_c and not native.available():
-        raise RuntimeError("compiled fluid requested but huauv_mj.native is unavailable")
-    if use_c:
-        from huauv_mj.compiled_fluid import CompiledFluid
-
-        fluid: FluidModel = CompiledFluid(params, model)
-        struct = fluid.struct  # type: ignore[attr-defined]
-    else:
-        fluid, struct = FluidModel(params, model), None
-    with callbacks.registered(
-        model, callbacks.Phase.PASSIVE, fluid.passive, label="fluid", native_fluid=struct
-    ):
+    if model.body_plugin[model.body(VEHICLE_BODY).id] >= 0:
+        raise ParameterError(
+            "this model carries the huauv.fluid plugin on the vehicle; load it with "
+            "load_model(..., fluid='python') to use the Python reference fluid"
+        )
+    fluid = FluidModel(params, model)
+    with callbacks.registered(model, callbacks.Phase.PASSIVE, fluid.passive, label="fluid"):
         yield fluid

@@ -1,4 +1,9 @@
-"""Loading the MJCF scene and making it agree with a :class:`VehicleParams`."""
+"""Loading the MJCF scene and making it agree with a :class:`VehicleParams`.
+
+The vehicle's fluid is the ``huauv.fluid`` engine plugin, declared in ``models/huauv.xml``;
+:func:`fluid_config` is the one place where the paper's numbers (``VehicleParams``) become
+the plugin's attributes, and :func:`load_model` writes them into the spec before compiling.
+"""
 
 from __future__ import annotations
 
@@ -7,49 +12,125 @@ from pathlib import Path
 
 import mujoco
 
-from huauv_mj import callbacks
+from huauv_mj import callbacks, hydro
 from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_BODY
 from huauv_mj.params import ParameterError, VehicleParams
 
-__all__ = ["MODELS_DIR", "SCENE_XML", "VEHICLE_XML", "apply_params", "load_model"]
+__all__ = [
+    "FLUIDS",
+    "MODELS_DIR",
+    "SCENE_XML",
+    "VEHICLE_XML",
+    "apply_params",
+    "fluid_config",
+    "load_model",
+]
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 SCENE_XML = MODELS_DIR / "scene.xml"
 VEHICLE_XML = MODELS_DIR / "huauv.xml"
+FLUIDS = ("plugin", "python")  # the engine plugin, or the Python mjcb_passive reference
+
+
+def fluid_config(params: VehicleParams) -> dict[str, str]:
+    """The vehicle's ``huauv.fluid`` attributes for ``params`` (and ``params.water``).
+
+    Blend immersion is the paper's model, term for term as :mod:`huauv_mj.fluid`: eq. 5 at
+    the CoM, Table 1's volume, drag and centre of buoyancy, the rotors' media and gyroscopic
+    effect, and the matched uncertainty. Geometric immersion keeps the drag, rotors and
+    uncertainty and takes the volume, centre of buoyancy and added mass from the collision
+    geoms.
+    """
+    p, t, w = params, params.terms, params.water
+    terms = [
+        name
+        for name, on in (
+            ("buoyancy", t.buoyancy),
+            ("linear_drag", t.linear_drag),
+            ("angular_drag", t.angular_drag),
+            ("added_mass", w.immersion == "geometric"),
+            ("gyroscopic", t.gyroscopic),
+            ("medium", t.medium),
+            ("disturbance", t.uncertainty),
+        )
+        if on
+    ]
+    config = {
+        "immersion": w.immersion,
+        "terms": " ".join(terms) or "none",
+        "rho_air": p.rho_air,
+        "rho_water": p.rho_water,
+        "drag_water": p.drag_linear,
+        "drag_air": p.drag_linear,
+        "angular_drag_water": p.drag_angular,
+        "angular_drag_air": p.drag_angular,
+        "disturbance": (
+            p.uncertainty_bias,
+            p.uncertainty_amplitude,
+            p.uncertainty_frequency,
+            p.uncertainty_scale,
+        ),
+        "rotors": " ".join(ROTOR_ACTUATORS),
+        "rotor_air": (1.0,) * 4 + (0.0,) * 4,
+        "rotor_water": (0.0,) * 4 + (1.0,) * 4,
+        "rotor_blend": p.rotor_blend,
+        "rotor_inertia": (p.rotor_inertia_air,) * 4 + (p.rotor_inertia_water,) * 4,
+        "rotor_thrust_coef": (p.b_air,) * 4 + (p.b_water,) * 4,
+        "current": w.current,
+        "current_shear": w.current_shear,
+        "wind": w.wind,
+        "waves": [
+            x for wave in w.waves for x in (wave.amplitude, wave.period, wave.heading, wave.phase)
+        ],
+    }
+    if w.immersion == "blend":
+        config.update(volume=p.volume, cob=(0.0, 0.0, p.cob_offset), blend_width=p.r_c)
+    if not config["waves"]:
+        del config["waves"]
+    return {k: hydro.config_value(k, v) for k, v in config.items()}
 
 
 def load_model(
-    path: str | Path | None = None, params: VehicleParams | None = None
+    path: str | Path | None = None, params: VehicleParams | None = None, fluid: str = "plugin"
 ) -> mujoco.MjModel:
     """Compile the scene (default ``models/scene.xml``).
 
-    With ``params``, the model's mass, inertia, rotor geometry, ranges, yaw ratios, timestep
-    and gravity are overwritten from them (see :func:`apply_params`); without, the MJCF's own
-    numbers stand.
+    With ``params``, the model's mass, inertia, rotor geometry, ranges, yaw ratios, timestep,
+    gravity and fluid attributes are overwritten from them (see :func:`apply_params` and
+    :func:`fluid_config`); without, the MJCF's own numbers stand. ``fluid="python"`` takes
+    the plugin out, for the Python reference fluid (:func:`huauv_mj.fluid.install`).
     """
+    if fluid not in FLUIDS:
+        raise ParameterError(f"unknown fluid {fluid!r}; known: {', '.join(FLUIDS)}")
     path = Path(path) if path is not None else SCENE_XML
     if not path.is_file():
         raise FileNotFoundError(f"model file not found: {path}")
+    hydro.load_plugin()
     with callbacks.suspended():  # compiling with a Python callback installed fails
-        if params is not None and any(params.rotor_lags()):
-            model = _compile_with_lag(path, params)
-        else:
-            model = mujoco.MjModel.from_xml_path(str(path))
+        spec = mujoco.MjSpec.from_file(str(path))
+        if params is not None:
+            _spec_params(spec, params)
+        if fluid == "python":
+            hydro.detach(spec)
+        model = spec.compile()
         if params is not None:
             apply_params(model, params)
     return model
 
 
-def _compile_with_lag(path: Path, params: VehicleParams) -> mujoco.MjModel:
-    """Rotors with a lag become first-order filters (an activation state each): a change of
-    the model's structure, so it is made in the spec, before compiling."""
-    spec = mujoco.MjSpec.from_file(str(path))
+def _spec_params(spec: mujoco.MjSpec, params: VehicleParams) -> None:
+    """What must be set before compiling: the fluid's attributes and, for rotors with a lag,
+    first-order filter dynamics (an activation state each: a change of structure)."""
+    body = spec.body(VEHICLE_BODY)
+    if body is None or body.plugin is None or not body.plugin.name:
+        raise ParameterError(f"body {VEHICLE_BODY!r} does not declare a {hydro.PLUGIN} instance")
+    instance = next(p for p in spec.plugins if p.name == body.plugin.name)
+    instance.config = fluid_config(params)
     for name, tau in zip(ROTOR_ACTUATORS, params.rotor_lags()):
         if tau > 0:
             actuator = spec.actuator(name)
             actuator.dyntype = mujoco.mjtDyn.mjDYN_FILTER
             actuator.dynprm[0] = tau
-    return spec.compile()
 
 
 def apply_params(model: mujoco.MjModel, params: VehicleParams) -> None:

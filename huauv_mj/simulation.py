@@ -57,8 +57,9 @@ class Simulation:
     With ``controller`` (a name or an object) and ``reference`` (t -> Reference), the
     control loop runs at ``rate`` Hz inside ``mjcb_control``; without, rotor commands are
     given to :meth:`run` (open loop). Callbacks are registered for this model only, and only
-    while :meth:`run` (or :meth:`session`) is active. ``compiled`` picks the fluid's
-    evaluation (:func:`huauv_mj.fluid.install`: None = C where available);
+    while :meth:`run` (or :meth:`session`) is active. ``compiled`` picks the fluid: the
+    ``huauv.fluid`` engine plugin the model declares (None or True), or the Python reference
+    in ``mjcb_passive`` on a model without it (False; :func:`huauv_mj.fluid.install`);
     ``compiled_control`` the control loop's (:mod:`huauv_mj.compiled_control`: None = C
     where the fluid is in C and the loop has a C port, False = Python, True = C or a
     ParameterError saying why not). ``delay`` holds each command back that many control
@@ -87,7 +88,8 @@ class Simulation:
         profiler: bool = False,
     ) -> None:
         self.params = params or VehicleParams()
-        self.model = load_model(model_path, self.params)
+        fluid_kind = "python" if compiled is False else "plugin"
+        self.model = load_model(model_path, self.params, fluid=fluid_kind)
         # a blow-up must be reported where it happens, not hidden by MuJoCo's reset to qpos0
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
         if not sensors:  # nothing here reads sensordata: the controllers read the state
@@ -110,7 +112,7 @@ class Simulation:
         self._qadr = int(self.model.joint(VEHICLE_JOINT).qposadr[0])
         self._vadr = int(self.model.joint(VEHICLE_JOINT).dofadr[0])
         self._ctrl_ids = np.array([self.model.actuator(n).id for n in ROTOR_ACTUATORS])
-        self.fluid_model: fluid.FluidModel | None = None
+        self.fluid_model: fluid.FluidModel | fluid.PluginFluid | None = None
         self.contact_gate = ContactGate(self.model, fluid.VEHICLE_BODY)
         self.reset()
 
@@ -126,7 +128,9 @@ class Simulation:
             self.loop.reset()
 
     @contextlib.contextmanager
-    def session(self, compiled_loop: bool = False) -> Iterator[fluid.FluidModel]:
+    def session(
+        self, compiled_loop: bool = False
+    ) -> Iterator[fluid.FluidModel | fluid.PluginFluid]:
         """Register this model's fluid (and control) callbacks for a ``with`` block.
 
         For stepping by hand the control loop runs in Python. ``compiled_loop=True`` lets it
@@ -136,9 +140,10 @@ class Simulation:
         with contextlib.ExitStack() as stack:
             if not self.profiler:
                 stack.enter_context(native.profiler_suspended())
-            self.fluid_model = stack.enter_context(
-                fluid.install(self.model, self.params, self.compiled)
-            )
+            if self.compiled is False:
+                self.fluid_model = stack.enter_context(fluid.install(self.model, self.params))
+            else:  # the model carries its fluid: the plugin needs no callback
+                self.fluid_model = fluid.PluginFluid(self.model, self.data)
             if self.loop is not None:
                 fm = self.fluid_model
                 self.loop.on_command = None if fm.corrects_itself else fm.command_changed
@@ -178,7 +183,7 @@ class Simulation:
 
         stack.callback(hand_back)
 
-    def _compile_loop(self, fm: fluid.FluidModel) -> CompiledControl | None:
+    def _compile_loop(self, fm: fluid.FluidModel | fluid.PluginFluid) -> CompiledControl | None:
         """The C control loop for this session, or None for the Python one."""
         if self.compiled_control is False or self.loop is None:
             return None
@@ -190,8 +195,8 @@ class Simulation:
             reason = "another control handler is registered for this model"
         if reason is None and loop._last_step <= k < loop._next_step:
             reason = "the run starts inside a control period (after stepping by hand)"
-        if reason is None:
-            return CompiledControl(self.loop, self.model)
+        if reason is None and isinstance(fm, fluid.PluginFluid):
+            return CompiledControl(self.loop, self.model, fm)
         if self.compiled_control:
             raise ParameterError(f"compiled control requested, but {reason}")
         return None

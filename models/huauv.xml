@@ -18,13 +18,43 @@
   2.55e-3 * 50^2 = 6.375 N either way for the bidirectional screws.
 
   Fluid forces (buoyancy, drag, density blend, gyroscopic effect, rotor medium effectiveness,
-  the matched uncertainty) are not MuJoCo's: huauv_mj/fluid.py supplies them in mjcb_passive.
+  the matched uncertainty) are not MuJoCo's: the huauv.fluid engine plugin declared below adds
+  them (huauv_mj/native/hydro_*.c; load it first with huauv_mj.hydro.load_plugin()). Its
+  attributes are the paper's model ("blend" immersion: eq. 5 at the CoM); they equal
+  huauv_mj.model.fluid_config(VehicleParams()), which tests/test_model.py checks.
 -->
 <mujoco model="huauv">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- No built-in fluid: density and viscosity stay 0; huauv_mj.fluid adds the forces. -->
+  <!-- No built-in fluid: density and viscosity stay 0; the huauv.fluid plugin adds the forces. -->
   <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81" density="0" viscosity="0"/>
+
+  <extension>
+    <plugin plugin="huauv.fluid">
+      <instance name="huauv">
+        <!-- Table 1: V, D_P, D_zeta, d_e, rho_a, rho_w; READING.md: r_c, rotor coefficients -->
+        <config key="immersion" value="blend"/>
+        <config key="terms" value="buoyancy linear_drag angular_drag gyroscopic medium disturbance"/>
+        <config key="volume" value="0.0013427"/>
+        <config key="cob" value="0 0 0.02"/>
+        <config key="blend_width" value="0.1"/>
+        <config key="rho_air" value="1.24"/>
+        <config key="rho_water" value="1000"/>
+        <config key="drag_water" value="0.016321 0.016321 0.02568"/>
+        <config key="drag_air" value="0.016321 0.016321 0.02568"/>
+        <config key="angular_drag_water" value="0.004738 0.004738 0.009477"/>
+        <config key="angular_drag_air" value="0.004738 0.004738 0.009477"/>
+        <!-- the matched uncertainty Lambda(t) = 1 (0.02 + 0.2 sin(t)) -->
+        <config key="disturbance" value="0.02 0.2 1 1"/>
+        <config key="rotors" value="rotor1 rotor2 rotor3 rotor4 screw5 screw6 screw7 screw8"/>
+        <config key="rotor_air" value="1 1 1 1 0 0 0 0"/>
+        <config key="rotor_water" value="0 0 0 0 1 1 1 1"/>
+        <config key="rotor_blend" value="0.05"/>
+        <config key="rotor_inertia" value="4.439e-5 4.439e-5 4.439e-5 4.439e-5 1e-5 1e-5 1e-5 1e-5"/>
+        <config key="rotor_thrust_coef" value="3.13e-5 3.13e-5 3.13e-5 3.13e-5 2.55e-3 2.55e-3 2.55e-3 2.55e-3"/>
+      </instance>
+    </plugin>
+  </extension>
 
   <default>
     <default class="huauv">
@@ -55,6 +85,7 @@
   <worldbody>
     <body name="huauv" pos="0 0 2" childclass="huauv">
       <freejoint name="root"/>
+      <plugin instance="huauv"/>
       <!--
         Table 1: m = 1.5 kg, I = diag[144648.98, 144648.61, 154104.84] x 1e-7 kg m^2.
         The inertial frame is the body frame (CoM at the origin, principal axes = body axes).

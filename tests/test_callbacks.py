@@ -1,4 +1,6 @@
-"""Per-model callbacks: isolation, nesting, and errors that say what failed."""
+"""Per-model callbacks (the Python reference fluid, control loops, users' own forces):
+isolation, nesting, and errors that say what failed. The plugin fluid's isolation is in
+tests/test_hydro_mechanics.py."""
 
 import mujoco
 import numpy as np
@@ -27,7 +29,7 @@ def test_cartpole_is_untouched_by_a_registered_vehicle():
     alone = _cartpole_trajectory(env)
     env.close()
     env = suite.load("cartpole", "swingup", task_kwargs={"random": 3})
-    m = load_model(params=VehicleParams())
+    m = load_model(params=VehicleParams(), fluid="python")
     d = mujoco.MjData(m)
     d.qpos[2] = -2.0
     try:
@@ -72,8 +74,8 @@ def test_two_simulations_with_different_parameters_stay_independent():
 
 
 def test_unregistered_model_gets_no_fluid_forces():
-    registered_model = load_model(params=VehicleParams())
-    other = load_model(params=VehicleParams())
+    registered_model = load_model(params=VehicleParams(), fluid="python")
+    other = load_model(params=VehicleParams(), fluid="python")
     d = mujoco.MjData(other)
     d.qpos[2] = -2.0
     with fluid.install(registered_model):
@@ -87,7 +89,7 @@ def test_install_nests_and_restores_the_previous_callback():
     def foreign(m, d):
         seen.append(m)
 
-    m1, m2 = load_model(), load_model()
+    m1, m2 = load_model(fluid="python"), load_model(fluid="python")
     other = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
     mujoco.set_mjcb_passive(foreign)
     try:
@@ -116,6 +118,12 @@ def test_exception_in_a_callback_comes_out_of_mj_step_with_context():
             mujoco.mj_step(m, d)
     assert mujoco.get_mjcb_control() is None
     mujoco.mj_step(m, d)  # and the slot is clean again
+
+
+def test_the_python_reference_refuses_a_model_that_carries_the_plugin():
+    with pytest.raises(ValueError, match="fluid='python'"):
+        with fluid.install(load_model()):
+            pass
 
 
 def test_registering_a_non_model_is_a_type_error():

@@ -105,7 +105,9 @@ def test_bench_json_has_the_documented_keys(capsys):
     assert main(["bench", "--json", "--steps", "200", "--mission", "2"]) == 0
     figures = json.loads(capsys.readouterr().out)
     for key in ("bare_us_per_step", "closed_loop_us_per_step", "closed_loop_ratio",
-                "mission_wall_s", "render_ratio", "suite_ratio"):  # fmt: skip
+                "mission_wall_s", "render_ratio", "suite_ratio", "plugin_paper_surface_ratio",
+                "plugin_geometric_waves_surface_ratio", "batch_thread_speedup"):  # fmt: skip
         assert key in figures
+    assert figures["batch_nsim"] == 64 and figures["batch_thread_speedup"] > 0
     assert set(figures["mission_wall_s"]) == {"pid", "backstepping", "robust"}
     assert all(v > 0 for v in figures["mission_wall_s"].values())

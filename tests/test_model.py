@@ -6,8 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from huauv_mj import hydro
 from huauv_mj.fluid import ROTOR_ACTUATORS
-from huauv_mj.model import SCENE_XML, VEHICLE_XML, load_model
+from huauv_mj.model import SCENE_XML, VEHICLE_XML, fluid_config, load_model
 from huauv_mj.params import VehicleParams
 from huauv_mj.simulation import Simulation, Start
 
@@ -72,6 +73,7 @@ def test_rotors_sites_ranges_and_yaw_ratios_equal_the_parameters(raw):
 
 def test_spin_directions_follow_eq4(raw):
     """Unit thrust on each rotor gives the moment sign pattern of eqs. 4-A/4-B."""
+    raw = load_model(fluid="python")  # the actuators alone, without the rotors' media
     d = mujoco.MjData(raw)
     roll, pitch, yaw = [], [], []
     for i in range(8):
@@ -85,6 +87,26 @@ def test_spin_directions_follow_eq4(raw):
     assert roll == [1, 1, -1, -1] * 2
     assert pitch == [-1, 1, 1, -1] * 2
     assert yaw == [1, -1, 1, -1, -1, 1, -1, 1]
+
+
+def test_the_mjcf_declares_the_paper_fluid_with_the_parameters_numbers():
+    """models/huauv.xml's huauv.fluid attributes are fluid_config(VehicleParams()): the same
+    numbers, compared as numbers."""
+    hydro.load_plugin()
+    spec = mujoco.MjSpec.from_file(str(VEHICLE_XML))
+    body = spec.body("huauv")
+    assert body.plugin.name == "huauv" and body.plugin.active
+    declared = next(p for p in spec.plugins if p.name == "huauv").config
+    expected = fluid_config(P)
+    assert set(declared) == set(expected) - {"current", "current_shear", "wind"}  # zero: default
+    for key in declared:
+        mine, theirs = declared[key], expected[key]
+        try:
+            np.testing.assert_allclose(
+                [float(x) for x in mine.split()], [float(x) for x in theirs.split()], rtol=1e-12
+            )
+        except ValueError:
+            assert mine == theirs, key
 
 
 def test_hover_keyframes_match_their_derivation(raw):

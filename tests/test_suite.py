@@ -136,13 +136,26 @@ def test_physics_renders_offscreen():
     env.physics.free()
 
 
-def test_the_fluid_is_attached_for_the_physics_lifetime_only():
+def test_the_physics_carries_its_fluid_through_copies_with_no_callback():
+    """The fluid is the model's engine plugin: a copied physics (dm_control's Physics.copy,
+    its own MjData) steps exactly as the original, and no callback is installed."""
     env = _env("hover_water")
+    env.reset()
     model = env.physics.model.ptr
-    assert callbacks.handlers_for(model, callbacks.Phase.PASSIVE) == ["fluid"]
-    assert callbacks.handlers_for(model, callbacks.Phase.CONTROL) == []
-    env.physics.free()
     assert callbacks.handlers_for(model, callbacks.Phase.PASSIVE) == []
+    assert not callbacks.is_installed(callbacks.Phase.PASSIVE)
+    assert model.nplugin == 1 and model.body_plugin[model.body("huauv").id] == 0
+    twin = env.physics.copy(share_model=False)
+    action = np.full(8, 0.2)
+    for physics in (env.physics, twin):
+        physics.set_control(action)
+        for _ in range(200):
+            physics.step()
+    np.testing.assert_array_equal(twin.data.qpos, env.physics.data.qpos)
+    assert env.physics.altitude() < -1.0  # still under water, where the plugin reports water
+    assert twin.data.plugin_state[1] == env.physics.data.plugin_state[1] == 1000.0
+    twin.free()
+    env.physics.free()
 
 
 def test_a_cartpole_in_the_same_process_is_untouched():

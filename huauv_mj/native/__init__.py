@@ -1,16 +1,20 @@
-"""The compiled fast path: build, load and drive ``huauv_native.c`` and ``huauv_controller.c``.
+"""The project's shared library: the huauv.fluid engine plugin and the compiled control loop.
 
-The C files hold a per-model copy of the fluid forces, a control-rate divider (see
-``huauv_native.c``'s header comment) and the control laws with their log rows
-(``huauv_controller.h``). They are compiled on first use with the system C compiler against
-the headers that ship in the MuJoCo wheel, and cached under ``$HUAUV_NATIVE_CACHE`` (default
-``~/.cache/huauv-mj``), keyed by the sources and the MuJoCo version. Set ``HUAUV_NATIVE=0``
-to use the pure-Python callbacks; when no compiler is found the Python callbacks are used
-and a warning says so. Results agree either way (``tests/test_native.py``,
-``tests/test_compiled_control.py``).
+The C files are compiled on first use with the system C compiler against the headers that
+ship in the MuJoCo wheel, linked to the wheel's ``libmujoco``, and cached under
+``$HUAUV_NATIVE_CACHE`` (default ``~/.cache/huauv-mj``), keyed by the sources and the MuJoCo
+version. One library holds both:
 
-The layer sits *on top of* :mod:`huauv_mj.callbacks`' Python dispatchers in the process-global
-slots: whatever it does not handle natively it passes down to them, unchanged.
+* ``hydro_*.c``: the ``huauv.fluid`` engine plugin, registered with MuJoCo when the library
+  is loaded (:func:`huauv_mj.hydro.load_plugin`); models that declare it need it to compile;
+* ``huauv_native.c``, ``huauv_controller.c``, ``huauv_allocation.c``: the control-rate
+  divider and the compiled control laws in ``mjcb_control`` (:mod:`huauv_mj.compiled_control`).
+  ``HUAUV_NATIVE=0`` keeps the control loop in Python; results agree either way
+  (``tests/test_compiled_control.py``).
+
+The control layer sits *on top of* :mod:`huauv_mj.callbacks`' Python dispatcher in the
+process-global ``mjcb_control`` slot: whatever it does not handle natively it passes down to
+it, unchanged.
 """
 
 from __future__ import annotations
@@ -30,23 +34,42 @@ from pathlib import Path
 import mujoco
 
 from huauv_mj.log import umask
-from huauv_mj.native.structs import DELAY_MAX, LOG_WIDTH, REF_MAX, ControllerStruct, FluidStruct
+from huauv_mj.native.structs import DELAY_MAX, LOG_WIDTH, REF_MAX, ControllerStruct
 
 __all__ = [
     "DELAY_MAX",
     "LOG_WIDTH",
     "REF_MAX",
+    "BuildError",
     "ControllerStruct",
-    "FluidStruct",
     "available",
     "layer",
+    "library",
+    "library_path",
     "profiler_suspended",
 ]
 
 _HERE = Path(__file__).parent
-_SOURCES = tuple(_HERE / f for f in ("huauv_native.c", "huauv_controller.c", "huauv_allocation.c"))
-_HEADERS = (_HERE / "huauv_controller.h",)
-_SLOT_NAMES = {"passive": "mjcb_passive", "control": "mjcb_control"}
+_SOURCES = tuple(sorted(_HERE.glob("hydro_*.c"))) + tuple(
+    _HERE / f for f in ("huauv_native.c", "huauv_controller.c", "huauv_allocation.c")
+)
+_HEADERS = (_HERE / "huauv_controller.h", _HERE / "hydro.h")
+_HOW = (
+    "huauv-mj builds its library (the huauv.fluid plugin and the compiled control loop) with "
+    "a C compiler on first use: install one (Debian: sudo apt-get install gcc) or point $CC "
+    "at one, then call huauv_mj.hydro.load_plugin() again"
+)
+
+
+class BuildError(OSError):
+    """The shared library could not be built; the message says how to build it."""
+
+
+def _libmujoco() -> Path:
+    found = sorted(glob.glob(str(Path(mujoco.__file__).parent / "libmujoco.so*")))
+    if not found:
+        raise BuildError("libmujoco shared library not found beside the mujoco bindings")
+    return Path(found[0])
 
 
 def _cache_dir() -> Path:
@@ -54,31 +77,42 @@ def _cache_dir() -> Path:
     return Path(root) if root else Path.home() / ".cache" / "huauv-mj"
 
 
-def _build() -> Path:
-    """Compile the library if the cache lacks it; return its path. Raises OSError."""
+def library_path() -> Path:
+    """The library's path, compiled into the cache first if it is not there yet.
+
+    Raises :class:`BuildError` (an OSError) whose message says how to build it.
+    """
     include = Path(mujoco.__file__).parent / "include"
     text = b"".join(f.read_bytes() for f in (*_SOURCES, *_HEADERS))
     key = hashlib.sha256(text + mujoco.__version__.encode()).hexdigest()[:16]
-    target = _cache_dir() / f"huauv_native_{key}.so"
+    target = _cache_dir() / f"huauv_{key}.so"
     if target.exists():
         return target
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
-        raise OSError("no C compiler found (looked for $CC, cc, gcc)")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".so", dir=target.parent)
+        raise BuildError(f"no C compiler found (looked for $CC, cc, gcc). {_HOW}")
+    libmujoco = _libmujoco()
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(suffix=".so", dir=target.parent)
+    except OSError as exc:
+        raise BuildError(
+            f"cannot write the library cache {target.parent} ({exc}); set "
+            "$HUAUV_NATIVE_CACHE to a writable folder"
+        ) from exc
     os.close(fd)
     # -ffp-contract=off: no fused multiply-adds, so C rounds as Python does
     cmd = [compiler, "-O2", "-shared", "-fPIC", "-ffp-contract=off", f"-I{include}"]
+    link = [f"-L{libmujoco.parent}", f"-l:{libmujoco.name}", f"-Wl,-rpath,{libmujoco.parent}"]
     try:
         out = subprocess.run(
-            [*cmd, *map(str, _SOURCES), "-o", tmp, "-lm"],
+            [*cmd, *map(str, _SOURCES), "-o", tmp, *link, "-lm"],
             capture_output=True,
             text=True,
             check=False,
         )
         if out.returncode != 0:
-            raise OSError(f"compiling the native callbacks failed:\n{out.stderr.strip()}")
+            raise BuildError(f"compiling the library failed:\n{out.stderr.strip()}\n{_HOW}")
         os.chmod(tmp, 0o755 & ~umask())
         os.replace(tmp, target)  # atomic: a half-written library is never loaded
     finally:
@@ -87,34 +121,30 @@ def _build() -> Path:
     return target
 
 
+_LIBRARY: ctypes.CDLL | None = None
+
+
+def library() -> ctypes.CDLL:
+    """The loaded library (built first if needed); loading it registers huauv.fluid."""
+    global _LIBRARY
+    if _LIBRARY is None:
+        _LIBRARY = ctypes.CDLL(str(library_path()))
+    return _LIBRARY
+
+
 class _Layer:
-    """The loaded library and its place on top of the Python dispatchers."""
+    """The control dispatch in the loaded library, on top of the Python dispatcher."""
 
     def __init__(self, lib: ctypes.CDLL) -> None:
         self.lib = lib
-        if lib.huauv_abi() != ctypes.sizeof(FluidStruct):
-            raise OSError("huauv_native.c and FluidStruct disagree on the struct layout")
         if lib.huauv_controller_abi() != ctypes.sizeof(ControllerStruct):
             raise OSError("huauv_controller.h and ControllerStruct disagree on the layout")
-        mj = glob.glob(str(Path(mujoco.__file__).parent / "libmujoco.so*"))
-        if not mj:
-            raise OSError("libmujoco shared library not found beside the bindings")
-        self._mujoco = ctypes.CDLL(mj[0])  # the same, already loaded library
-        self._slots = {p: ctypes.c_void_p.in_dll(self._mujoco, s) for p, s in _SLOT_NAMES.items()}
-        self._own = {
-            "passive": ctypes.cast(lib.huauv_passive, ctypes.c_void_p).value,
-            "control": ctypes.cast(lib.huauv_control, ctypes.c_void_p).value,
-        }
-        self._below: dict[str, int | None] = {"passive": None, "control": None}
-        self._foreign = {"passive": False, "control": False}
-        lib.huauv_set.argtypes = [
-            ctypes.c_void_p,
-            ctypes.c_void_p,
-            ctypes.c_int,
-            ctypes.c_long,
-            ctypes.c_void_p,
-            ctypes.c_int,
-        ]
+        self._mujoco = ctypes.CDLL(str(_libmujoco()))  # the same, already loaded library
+        self._slot = ctypes.c_void_p.in_dll(self._mujoco, "mjcb_control")
+        self._own = ctypes.cast(lib.huauv_control, ctypes.c_void_p).value
+        self._below: int | None = None
+        self._foreign = False
+        lib.huauv_set.argtypes = [ctypes.c_void_p, ctypes.c_long, ctypes.c_void_p, ctypes.c_int]
         lib.huauv_set.restype = ctypes.c_int
         lib.huauv_forget.argtypes = [ctypes.c_void_p]
         lib.huauv_divider_phase.argtypes = [
@@ -124,54 +154,37 @@ class _Layer:
             ctypes.c_int,
         ]
         lib.huauv_divider_phase.restype = ctypes.c_int
-        lib.huauv_set_below.argtypes = [
-            ctypes.c_void_p,
-            ctypes.c_void_p,
-            ctypes.c_int,
-            ctypes.c_int,
-        ]
+        lib.huauv_set_below.argtypes = [ctypes.c_void_p, ctypes.c_int]
 
-    def _push(self) -> None:
-        b, f = self._below, self._foreign
-        self.lib.huauv_set_below(b["passive"], b["control"], int(f["passive"]), int(f["control"]))
-
-    def wrap(self, phase: str, foreign: bool) -> None:
-        """Put the native callback on top of whatever holds ``phase``'s slot now.
+    def wrap(self, foreign: bool) -> None:
+        """Put the native control callback on top of whatever holds the slot now.
 
         ``foreign``: a callback that is not ours sits below the Python dispatcher, so models
         we do not know must still be passed down to it.
         """
-        slot = self._slots[phase]
-        self._foreign[phase] = foreign
-        if slot.value != self._own[phase]:
-            self._below[phase] = slot.value
-            slot.value = self._own[phase]
-        self._push()
+        self._foreign = foreign
+        if self._slot.value != self._own:
+            self._below = self._slot.value
+            self._slot.value = self._own
+        self.lib.huauv_set_below(self._below, int(self._foreign))
 
-    def unwrap(self, phase: str) -> None:
-        """Give ``phase``'s slot back to what was below the native callback."""
-        slot = self._slots[phase]
-        if slot.value == self._own[phase]:
-            slot.value = self._below[phase]
-        self._below[phase] = None
-        self._foreign[phase] = False
-        self._push()
+    def unwrap(self) -> None:
+        """Give the slot back to what was below the native callback."""
+        if self._slot.value == self._own:
+            self._slot.value = self._below
+        self._below, self._foreign = None, False
+        self.lib.huauv_set_below(None, 0)
 
     def configure(
         self,
         model: mujoco.MjModel,
-        fluid: FluidStruct | None,
-        python_passive: bool,
         period: int,
         controller: ControllerStruct | None = None,
         python_control: bool = True,
     ) -> None:
-        """Set what the native callbacks do for ``model``."""
-        ptr = ctypes.addressof(fluid) if fluid is not None else None
+        """Set what the native control callback does for ``model``."""
         cptr = ctypes.addressof(controller) if controller is not None else None
-        status = self.lib.huauv_set(
-            model._address, ptr, int(python_passive), period, cptr, int(python_control)
-        )
+        status = self.lib.huauv_set(model._address, period, cptr, int(python_control))
         if status != 0:
             raise RuntimeError("too many models registered with the native callbacks")
 
@@ -195,16 +208,17 @@ _TRIED = False
 
 
 def layer() -> _Layer | None:
-    """The native layer, built and loaded on first call; None where it is unavailable."""
+    """The compiled control layer, loaded on first call; None where it is unavailable or
+    ``HUAUV_NATIVE=0``."""
     global _LAYER, _TRIED
     if not _TRIED:
         _TRIED = True
         if os.environ.get("HUAUV_NATIVE", "1") != "0":
             try:
-                _LAYER = _Layer(ctypes.CDLL(str(_build())))
+                _LAYER = _Layer(library())
             except OSError as exc:
                 warnings.warn(
-                    f"huauv-mj: compiled callbacks unavailable, using Python ones ({exc})",
+                    f"huauv-mj: compiled control unavailable, using the Python loop ({exc})",
                     RuntimeWarning,
                     stacklevel=2,
                 )
@@ -212,7 +226,7 @@ def layer() -> _Layer | None:
 
 
 def available() -> bool:
-    """Whether the compiled callbacks are in use."""
+    """Whether the compiled control layer is in use."""
     return layer() is not None
 
 

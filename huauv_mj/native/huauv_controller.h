@@ -11,7 +11,8 @@
    for the control updates of the next stretch of steps, each row tagged with the simulated
    time of the update it is for. Each update also runs the contact gate
    (huauv_mj/contact_gate.py) and, every log_every updates, huauv_native.c writes a log row
-   with Simulation.run's columns (huauv_mj/stepping.py: ROW). */
+   with Simulation.run's columns (huauv_mj/stepping.py: ROW), the fluid's columns read from
+   the huauv.fluid plugin's state. */
 
 #ifndef HUAUV_CONTROLLER_H
 #define HUAUV_CONTROLLER_H
@@ -32,6 +33,11 @@ typedef struct {
   int kind, drag_measured, noise, delay;
   int qadr, vadr;
   int ctrl_ids[8];
+  int act_ids[8];           /* >= 0: a lagged rotor, which thrusts with d->act[act_ids[i]] */
+  /* where huauv.fluid keeps its outputs for the vehicle (indices into d->plugin_state) */
+  int fluid_density, fluid_disturbance, fluid_eff[8];
+  double rotor_gain[8];     /* thrust per unit command (actuator gain) */
+  double ctrl_lo[8], ctrl_hi[8]; /* the plant's ctrlrange, which MuJoCo clamps ctrl to */
   double mass, inertia[3], volume, gravity, cob_offset, r_c, rho_air, rho_water;
   double drag_linear[3], drag_angular[3];
   double rotors[8][3], reach, rotor_blend;

@@ -1,57 +1,18 @@
-"""ctypes mirrors of the C structs in ``huauv_native.c`` and ``huauv_controller.h``.
+"""The ctypes mirror of the C struct in ``huauv_controller.h``.
 
-Their sizes are checked against the library's on load (``huauv_abi``,
-``huauv_controller_abi``), so a field added on one side only fails loudly.
+Its size is checked against the library's on load (``huauv_controller_abi``), so a field
+added on one side only fails loudly.
 """
 
 from __future__ import annotations
 
 import ctypes
 
-__all__ = ["DELAY_MAX", "LOG_WIDTH", "REF_MAX", "ControllerStruct", "FluidStruct"]
+__all__ = ["DELAY_MAX", "LOG_WIDTH", "REF_MAX", "ControllerStruct"]
 
 REF_MAX = 256  # HUAUV_REF_MAX: control updates one table holds
 DELAY_MAX = 16  # HUAUV_DELAY_MAX: the longest control delay in periods
 LOG_WIDTH = 50  # HUAUV_LOG_WIDTH: the columns of a log row
-
-
-class FluidStruct(ctypes.Structure):
-    """Mirror of ``huauv_fluid`` in ``huauv_native.c`` (checked against its size on load)."""
-
-    _fields_ = [
-        ("qadr", ctypes.c_int),
-        ("vadr", ctypes.c_int),
-        ("ctrl_ids", ctypes.c_int * 8),
-        ("act_ids", ctypes.c_int * 8),
-        ("buoyancy", ctypes.c_int),
-        ("linear_drag", ctypes.c_int),
-        ("angular_drag", ctypes.c_int),
-        ("gyroscopic", ctypes.c_int),
-        ("medium", ctypes.c_int),
-        ("uncertainty", ctypes.c_int),
-        *[
-            (name, ctypes.c_double)
-            for name in ("dt mass ix iy iz volume gravity cob_offset r_c rho_air rho_water".split())
-        ],
-        ("drag_linear", ctypes.c_double * 3),
-        ("drag_angular", ctypes.c_double * 3),
-        ("rotors", (ctypes.c_double * 3) * 8),
-        ("yaw", ctypes.c_double * 8),
-        ("lo", ctypes.c_double * 8),
-        ("hi", ctypes.c_double * 8),
-        ("gyro", ctypes.c_double * 8),
-        ("gain", ctypes.c_double * 8),
-        *[
-            (name, ctypes.c_double)
-            for name in (
-                "reach blend air_max water_max unc_scale unc_bias unc_amplitude "
-                "unc_frequency density disturbance".split()
-            )
-        ],
-        ("rot", ctypes.c_double * 9),
-        ("eff", ctypes.c_double * 8),
-        ("effective_thrust", ctypes.c_double * 8),
-    ]
 
 
 def _doubles(names: str) -> list[tuple[str, type]]:
@@ -64,6 +25,13 @@ class ControllerStruct(ctypes.Structure):
     _fields_ = [
         *[(name, ctypes.c_int) for name in "kind drag_measured noise delay qadr vadr".split()],
         ("ctrl_ids", ctypes.c_int * 8),
+        ("act_ids", ctypes.c_int * 8),
+        ("fluid_density", ctypes.c_int),
+        ("fluid_disturbance", ctypes.c_int),
+        ("fluid_eff", ctypes.c_int * 8),
+        ("rotor_gain", ctypes.c_double * 8),
+        ("ctrl_lo", ctypes.c_double * 8),
+        ("ctrl_hi", ctypes.c_double * 8),
         ("mass", ctypes.c_double),
         ("inertia", ctypes.c_double * 3),
         *_doubles("volume gravity cob_offset r_c rho_air rho_water"),

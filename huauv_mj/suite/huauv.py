@@ -1,9 +1,9 @@
 """The huauv domain: hover, figure 8, dive, takeoff and cross-media tasks for dm_control.
 
-The model is ``models/scene.xml`` with :class:`~huauv_mj.params.VehicleParams` applied, and
-the fluid callback is registered for this physics' model for as long as the physics lives
-(until :meth:`Physics.free` or garbage collection). No control callback is installed: the
-agent writes ``ctrl`` through the action, between steps.
+The model is ``models/scene.xml`` with :class:`~huauv_mj.params.VehicleParams` applied; it
+carries its fluid (the ``huauv.fluid`` engine plugin), so copies and reloads of the physics
+keep it and no callback is installed: the agent writes ``ctrl`` through the action, between
+steps.
 
 Actions are eight rotor commands in [-1, 1], mapped linearly onto each rotor's thrust range
 (aerial rotors 0..7.825 N, screws -6.375..+6.375 N). The control timestep is 0.01 s (ten 1 ms
@@ -17,9 +17,7 @@ upright vehicle earns up to a quarter more than one on its side.
 from __future__ import annotations
 
 import collections
-import contextlib
 import math
-import weakref
 
 import numpy as np
 from dm_control import mujoco
@@ -54,7 +52,7 @@ SUITE = containers.TaggedTasks()
 
 
 class Physics(mujoco.Physics):
-    """The vehicle scene with the fluid callback attached; named readers only."""
+    """The vehicle scene (its fluid is the model's engine plugin); named readers only."""
 
     params: VehicleParams = VehicleParams()
     _thrust_range: tuple[np.ndarray, np.ndarray] | None = None
@@ -64,21 +62,7 @@ class Physics(mujoco.Physics):
         params = params or VehicleParams()
         physics = cls.from_model(core.MjModel(load_model(params=params)))
         physics.params = params
-        physics._attach_fluid()
         return physics
-
-    def _attach_fluid(self) -> None:
-        stack = contextlib.ExitStack()
-        stack.enter_context(fluid.install(self.model.ptr, self.params))
-        self._fluid_stack = stack
-        weakref.finalize(self, stack.close)  # also when the physics is garbage collected
-
-    def free(self) -> None:
-        """Detach the fluid callback, then free the native data."""
-        stack = getattr(self, "_fluid_stack", None)
-        if stack is not None:
-            stack.close()
-        super().free()
 
     # --- named readers -------------------------------------------------------------------
     def position(self) -> np.ndarray:

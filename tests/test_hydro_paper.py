@@ -1,5 +1,7 @@
-"""The compiled callbacks against the Python reference, and the contact gate."""
+"""The huauv.fluid plugin in the paper's mode against the Python reference, and the contact
+gate."""
 
+import contextlib
 import math
 
 import mujoco
@@ -7,25 +9,22 @@ import numpy as np
 import pytest
 
 from controllers import Reference
-from huauv_mj import callbacks, fluid, native
+from huauv_mj import callbacks, fluid
 from huauv_mj.model import load_model
 from huauv_mj.params import ForceTerms, VehicleParams
 from huauv_mj.simulation import Simulation, Start
 
-pytestmark = pytest.mark.skipif(
-    not native.available(), reason="compiled callbacks unavailable (no compiler or HUAUV_NATIVE=0)"
-)
 
-
-def _open_loop(compiled: bool, params: VehicleParams) -> np.ndarray:
+def _open_loop(plugin: bool, params: VehicleParams) -> np.ndarray:
     """Random rotor commands while tumbling through the surface: every term is exercised."""
-    model = load_model(params=params)
+    model = load_model(params=params, fluid="plugin" if plugin else "python")
     data = mujoco.MjData(model)
     data.qpos[:7] = (0.0, 0.0, 0.3, 0.9, 0.3, -0.2, 0.1)
     data.qvel[:6] = (0.5, -0.3, -2.0, 3.0, -2.0, 1.0)
     rng = np.random.default_rng(7)
     out = []
-    with fluid.install(model, params, compiled=compiled) as fm:
+    ctx = contextlib.nullcontext(fluid.PluginFluid(model, data)) if plugin else None
+    with ctx or fluid.install(model, params) as fm:
         for k in range(3000):
             if k % 10 == 0:
                 data.ctrl[:4] = rng.uniform(0.0, 7.8, 4)
@@ -38,16 +37,19 @@ def _open_loop(compiled: bool, params: VehicleParams) -> np.ndarray:
 @pytest.mark.parametrize(
     "terms", [ForceTerms(), ForceTerms(medium=False, gyroscopic=False), ForceTerms(buoyancy=False)]
 )
-def test_compiled_fluid_matches_the_python_reference(terms):
+def test_the_plugin_matches_the_python_reference(terms):
     params = VehicleParams(terms=terms)
     reference = _open_loop(False, params)
     compiled = _open_loop(True, params)
     assert reference[:, 2].min() < -0.1  # through the density band, from 0.3 m above it
-    np.testing.assert_allclose(compiled, reference, rtol=0, atol=1e-10)
+    np.testing.assert_array_equal(compiled, reference)  # hydro_paper.c: the same arithmetic
 
 
-@pytest.mark.parametrize("name", ["pid", "robust"])
-def test_closed_loop_dive_and_takeoff_agree(name):
+@pytest.mark.parametrize("name", ["pid", "backstepping", "robust"])
+def test_closed_loop_dive_and_takeoff_agree_bit_for_bit(name):
+    """The plugin evaluates the paper's body in the reference's arithmetic (hydro_paper.c), so
+    even robust backstepping, whose saturated allocation amplifies any rounding difference by
+    about 10x a control period, gives the same logs."""
     logs = []
     for compiled in (False, True):
         sim = Simulation(
@@ -56,8 +58,48 @@ def test_closed_loop_dive_and_takeoff_agree(name):
             reference=lambda t: Reference((0.0, 0.0, -1.0 if t < 6.0 else 1.0)),
         )
         logs.append(sim.run(12.0))
-    for key in ("pos", "euler", "ctrl", "rotor_thrust", "density"):
-        np.testing.assert_allclose(logs[1][key], logs[0][key], rtol=0, atol=1e-10, err_msg=key)
+    for key in ("pos", "euler", "ctrl", "rotor_thrust", "density", "disturbance", "wrench"):
+        np.testing.assert_array_equal(logs[1][key], logs[0][key], err_msg=key)
+
+
+def _generic(params: VehicleParams) -> mujoco.MjModel:
+    """The same vehicle with its inertial frame turned by 180 degrees about z: physically
+    identical (the axes flip sign), but no longer the paper's kind of body, so the plugin
+    takes its general path (mj_applyFT-style wrenches, the medium in the actuator stage)."""
+    from huauv_mj import hydro
+    from huauv_mj import model as model_mod
+
+    hydro.load_plugin()
+    spec = mujoco.MjSpec.from_file(str(model_mod.SCENE_XML))
+    model_mod._spec_params(spec, params)
+    body = spec.body("huauv")
+    body.explicitinertial = True
+    body.iquat = [0.0, 0.0, 0.0, 1.0]
+    m = spec.compile()
+    model_mod.apply_params(m, params)
+    return m
+
+
+def test_the_general_path_agrees_with_the_paper_path():
+    # without Lambda: its torque I_j Lambda acts about the inertial axes, which the turn flips
+    params = VehicleParams(terms=ForceTerms(uncertainty=False))
+    models = (load_model(params=params), _generic(params))
+    assert not np.array_equal(models[1].body_iquat[1], models[0].body_iquat[1])
+    out = []
+    for model in models:
+        data = mujoco.MjData(model)
+        data.qpos[:7] = (0.0, 0.0, 0.3, 0.9, 0.3, -0.2, 0.1)
+        data.qvel[:6] = (0.5, -0.3, -2.0, 3.0, -2.0, 1.0)
+        fm, rng, rows = fluid.PluginFluid(model, data), np.random.default_rng(7), []
+        for k in range(3000):
+            if k % 10 == 0:
+                data.ctrl[:4] = rng.uniform(0.0, 7.8, 4)
+                data.ctrl[4:] = rng.uniform(-6.3, 6.3, 4)
+            mujoco.mj_step(model, data)
+            rows.append([*data.qpos, *data.qvel, *fm.effective_thrust, fm.density])
+        out.append(np.array(rows))
+    assert out[0][:, 2].min() < -0.1
+    np.testing.assert_allclose(out[1], out[0], rtol=0, atol=1e-10)
 
 
 def test_the_divider_calls_the_loop_only_on_its_steps():
@@ -74,15 +116,12 @@ def test_the_divider_calls_the_loop_only_on_its_steps():
     assert calls == list(range(0, 1000, 20))
 
 
-def test_a_python_handler_beside_the_compiled_fluid_still_runs():
+def test_a_python_handler_beside_the_plugin_still_runs():
     model = load_model()
     data = mujoco.MjData(model)
     seen = []
-    with (
-        fluid.install(model, compiled=True),
-        callbacks.registered(
-            model, callbacks.Phase.PASSIVE, lambda m, d: seen.append(d.time), label="probe"
-        ),
+    with callbacks.registered(
+        model, callbacks.Phase.PASSIVE, lambda m, d: seen.append(d.time), label="probe"
     ):
         mujoco.mj_step(model, data, nstep=5)
     assert len(seen) == 5
@@ -122,26 +161,41 @@ def test_contact_gate_stays_open_for_other_scenes():
     assert math.isfinite(gate.radius)
 
 
-def test_without_a_compiler_the_python_callbacks_take_over(tmp_path):
+def test_without_a_compiler_the_error_says_how_to_build_the_library(tmp_path):
     import os
     import subprocess
     import sys
 
     code = (
-        "import warnings; warnings.simplefilter('always')\n"
-        "from huauv_mj import native; from huauv_mj.simulation import Simulation\n"
-        "print(native.available())\n"
-        "print(Simulation().run(0.1, thrusts=[3.67]*4+[0]*4)['pos'][-1, 2] > 1.9)\n"
+        "from huauv_mj import hydro\n"
+        "try:\n    hydro.load_plugin()\n"
+        "except OSError as exc:\n    print(type(exc).__name__, exc)\n"
     )
     env = dict(os.environ, HUAUV_NATIVE_CACHE=str(tmp_path), CC="/bin/false")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["False", "True"]
-    assert "compiled callbacks unavailable" in out.stderr
+    assert out.stdout.startswith("BuildError")
+    assert "apt-get install gcc" in out.stdout and "load_plugin()" in out.stdout
     assert not list(tmp_path.glob("*.so"))  # nothing half-built left behind
 
 
-def test_a_weakened_rotor_agrees_between_c_and_python_and_delivers_k_times_u():
+def test_with_huauv_native_0_the_control_loop_runs_in_python():
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "from huauv_mj import native; from huauv_mj.simulation import Simulation\n"
+        "print(native.available())\n"
+        "print(Simulation().run(0.1, thrusts=[3.67]*4+[0]*4)['pos'][-1, 2] > 1.9)\n"
+    )
+    env = dict(os.environ, HUAUV_NATIVE="0")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "True"]
+
+
+def test_a_weakened_rotor_agrees_between_the_fluids_and_delivers_k_times_u():
     params = VehicleParams(rotor_gain=(0.5, 1, 1, 1, 1, 1, 0.7, 1))
     np.testing.assert_allclose(
         _open_loop(True, params), _open_loop(False, params), rtol=0, atol=1e-10
@@ -150,8 +204,8 @@ def test_a_weakened_rotor_agrees_between_c_and_python_and_delivers_k_times_u():
     data = mujoco.MjData(model)
     data.qpos[2] = 3.0
     data.ctrl[:] = 2.0
-    with fluid.install(model, params) as fm:
-        mujoco.mj_step(model, data)
+    fm = fluid.PluginFluid(model, data)
+    mujoco.mj_step(model, data)
     assert data.actuator_force[0] == pytest.approx(1.0) and data.actuator_force[1] == 2.0
     assert fm.effective_thrust[0] == pytest.approx(1.0)
 
@@ -166,16 +220,16 @@ def test_rotor_lag_is_a_first_order_filter_and_both_fluids_agree():
     data = mujoco.MjData(model)
     data.qpos[2] = 3.0
     data.ctrl[:4] = 4.0
-    with fluid.install(model, params) as fm:
-        for k in range(1, 21):
-            mujoco.mj_step(model, data)
-            # Euler-integrated filter: act_k = U (1 - (1 - dt/tau)^k); force uses act_{k-1}
-            expected = 4.0 * (1.0 - (1.0 - 0.001 / 0.0125) ** (k - 1))
-            assert data.actuator_force[0] == pytest.approx(expected, rel=1e-9, abs=1e-12)
-            assert fm.effective_thrust[0] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    fm = fluid.PluginFluid(model, data)
+    for k in range(1, 21):
+        mujoco.mj_step(model, data)
+        # Euler-integrated filter: act_k = U (1 - (1 - dt/tau)^k); force uses act_{k-1}
+        expected = 4.0 * (1.0 - (1.0 - 0.001 / 0.0125) ** (k - 1))
+        assert data.actuator_force[0] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        assert fm.effective_thrust[0] == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
 
-def test_a_lagged_closed_loop_agrees_between_c_and_python():
+def test_a_lagged_closed_loop_agrees_between_the_fluids():
     params = VehicleParams(rotor_lag_air=0.025, rotor_lag_water=0.1)
     logs = []
     for compiled in (False, True):

@@ -1,0 +1,57 @@
+/* The water's surface and motion (huauv.fluid).
+
+   Linear (Airy) deep-water waves: component i has amplitude a_i, period T_i, heading theta_i
+   and phase phi_i; omega_i = 2 pi / T_i and k_i = omega_i^2 / g (the deep-water dispersion
+   relation), and with psi_i = k_i (x cos theta_i + y sin theta_i) - omega_i t + phi_i:
+
+     eta(x, y, t) = surface + sum_i a_i cos psi_i
+     u_h = sum_i a_i omega_i e^{k_i z'} cos psi_i (cos theta_i, sin theta_i)
+     u_z = sum_i a_i omega_i e^{k_i z'} sin psi_i
+
+   with z' = min(z - surface, 0): the orbital motion decays with depth below the still-water
+   level and is held at its surface value above it. The current is uniform plus a linear shear
+   with depth, u_c(z) = current + shear min(z - surface, 0); the wind is uniform. */
+
+#include <math.h>
+
+#include "hydro.h"
+
+double hydro_smoothstep(double x) {
+  return x <= 0.0 ? 0.0 : (x >= 1.0 ? 1.0 : x * x * (3.0 - 2.0 * x));
+}
+
+double hydro_surface(const hydro_env* e, double x, double y, double t, double grad[2]) {
+  double eta = e->surface;
+  grad[0] = grad[1] = 0.0;
+  for (int i = 0; i < e->nwave; i++) {
+    const hydro_wave* w = e->wave + i;
+    double psi = w->k * (x * w->dx + y * w->dy) - w->omega * t + w->phase;
+    eta += w->amp * cos(psi);
+    double s = -w->amp * w->k * sin(psi);
+    grad[0] += s * w->dx;
+    grad[1] += s * w->dy;
+  }
+  return eta;
+}
+
+/* the water's velocity v and its local acceleration a = dv/dt at p (a may be NULL) */
+void hydro_water_motion(const hydro_env* e, const double p[3], double t, double v[3],
+                        double* a) {
+  double depth = fmin(p[2] - e->surface, 0.0);
+  for (int i = 0; i < 3; i++) v[i] = e->current[i] + e->shear[i] * depth;
+  if (a) a[0] = a[1] = a[2] = 0.0;
+  for (int i = 0; i < e->nwave; i++) {
+    const hydro_wave* w = e->wave + i;
+    double psi = w->k * (p[0] * w->dx + p[1] * w->dy) - w->omega * t + w->phase;
+    double speed = w->amp * w->omega * exp(w->k * depth), c = cos(psi), s = sin(psi);
+    v[0] += speed * c * w->dx;
+    v[1] += speed * c * w->dy;
+    v[2] += speed * s;
+    if (a) {
+      double acc = speed * w->omega;
+      a[0] += acc * s * w->dx;
+      a[1] += acc * s * w->dy;
+      a[2] -= acc * c;
+    }
+  }
+}

@@ -1,0 +1,272 @@
+/* huauv.fluid's passive stage: buoyancy, drag by medium, the matched disturbance and the
+   rotors' gyroscopic torque, added to qfrc_passive (README: "The fluid plugin" has every
+   equation).
+
+   Frames: a body's "inertial frame" is MuJoCo's, centred on its CoM (xipos) along its
+   principal axes (ximat); drag coefficients and added mass are given per inertial axis.
+
+   * immersion. blend (eq. 5 of Khatri et al. 2023): s = clip((w - (z - eta)) / 2w, 0, 1) at
+     the CoM, rho = rho_a + s (rho_w - rho_a); the buoyancy -rho V g acts at the configured
+     centre of buoyancy. geometric: each geom is cut by the water plane tangent to the
+     surface above its centre; the water's share -rho_w V_sub g acts at the submerged
+     centroid and the air's -rho_a (V - V_sub) g at the dry part's.
+   * drag: per inertial axis j, with f the submerged fraction (s in blend mode) and v_w, v_a the
+     velocities relative to the water (current, shear, wave orbits) and to the wind,
+     k_w = rho_w f D_w,j |v_w| / 2, k_a = rho_a (1 - f) D_a,j |v_a| / 2 and
+     F_j = -(k_w v_w,j + k_a v_a,j) / (1 + (k_w + k_a) dt / m_j): the exact decay over one
+     step with the drag frozen, which never reverses a velocity (m_j includes added mass).
+     The angular drag is the same with D_zeta, omega and the moments of inertia.
+   * disturbance: Lambda(t) = b + a sin(f t) on all six channels, as m Lambda along world x,
+     y, z and I_j Lambda about the inertial axes (the paper's matched uncertainty).
+   * gyroscopic: each rotor's spin momentum h_i = gyro_i sign(u_i) sqrt(|u_i|) along its
+     site's z axis gives -omega x h on the rotor's body (u_i: its clamped command, or its
+     activation where the rotor lags). */
+
+#include <math.h>
+#include <string.h>
+
+#include "hydro.h"
+
+/* what drives a rotor: its activation where it lags, else its command clamped to ctrlrange */
+static double rotor_input(const mjData* d, const hydro_rotor* r) {
+  if (r->act >= 0) return d->act[r->act];
+  double u = d->ctrl[r->ctrl];
+  return u < r->lo ? r->lo : (u > r->hi ? r->hi : u);
+}
+
+/* submerged volume and its centroid (world) of body b's geoms */
+static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
+                      const hydro_body* b, double cb[3]) {
+  const hydro_env* e = &h->env;
+  double vol = 0.0, mom[3] = {0.0, 0.0, 0.0};
+  for (int k = 0; k < b->ngeom; k++) {
+    int g = h->geoms[b->geomadr + k];
+    const mjtNum* gp = d->geom_xpos + 3 * g;
+    const mjtNum* gr = d->geom_xmat + 9 * g;
+    const double* full = h->full + 4 * (b->geomadr + k);
+    double rb = m->geom_rbound[g], v, cl[3], cw[3];
+    if (gp[2] - rb > e->surface + e->reach) continue; /* wholly above any crest */
+    if (gp[2] + rb < e->surface - e->reach) {         /* wholly below any trough */
+      v = full[0];
+      for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
+    } else {
+      double grad[2], eta = hydro_surface(e, gp[0], gp[1], d->time, grad);
+      double n[3] = {-grad[0], -grad[1], 1.0}, nl[3];
+      mju_normalize3(n);
+      double delta = n[2] * (eta - gp[2]);
+      if (delta <= -rb) continue;
+      if (delta >= rb) {
+        v = full[0];
+        for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
+      } else {
+        hv_mult(nl, gr, n);
+        v = hydro_clip_geom(m, g, nl, delta, cl);
+      }
+    }
+    hv_mul(cw, gr, cl);
+    vol += v;
+    for (int i = 0; i < 3; i++) mom[i] += v * (gp[i] + cw[i]);
+  }
+  for (int i = 0; i < 3; i++) cb[i] = vol > 0.0 ? mom[i] / vol : 0.0;
+  return vol;
+}
+
+void hydro_velocity(const mjModel* m, const mjData* d, const hydro_body* b, double vel[6]) {
+  if (b->dof < 0) {
+    mj_objectVelocity(m, d, mjOBJ_BODY, b->id, vel, 0);
+    return;
+  }
+  /* free joint: linear velocity of the body origin (world), angular in the body frame */
+  const mjtNum* q = d->qvel + b->dof;
+  const mjtNum* com = d->xipos + 3 * b->id;
+  const mjtNum* org = d->xpos + 3 * b->id;
+  double r[3] = {com[0] - org[0], com[1] - org[1], com[2] - org[2]}, wr[3];
+  hv_mul(vel, d->xmat + 9 * b->id, q + 3);
+  hv_cross(wr, vel, r);
+  for (int i = 0; i < 3; i++) vel[3 + i] = q[i] + wr[i];
+}
+
+void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double f[3],
+                 const double t[3], const double* point, mjtNum* qfrc) {
+  if (b->dof < 0) {
+    mj_applyFT(m, d, f, t, point, b->id, qfrc);
+    return;
+  }
+  /* free joint: the force on the translational dofs, the torque about the body origin on
+     the rotational ones, in the body frame */
+  const mjtNum* org = d->xpos + 3 * b->id;
+  double r[3] = {point[0] - org[0], point[1] - org[1], point[2] - org[2]}, rf[3], tw[3], tl[3];
+  hv_cross(rf, r, f);
+  for (int i = 0; i < 3; i++) tw[i] = t[i] + rf[i];
+  hv_mult(tl, d->xmat + 9 * b->id, tw);
+  mjtNum* q = qfrc + b->dof;
+  for (int i = 0; i < 3; i++) {
+    q[i] += f[i];
+    q[3 + i] += tl[i];
+  }
+}
+
+/* a rotor whose disc (its site) is z above the local surface is a fraction
+   a = smoothstep((z + w) / 2w) in air and delivers a g_air + (1 - a) g_water of its force */
+static void medium(const mjData* d, const hydro_instance* h, mjtNum* state) {
+  double w = h->rotor_blend;
+  for (int r = 0; r < h->nrotor; r++) {
+    const hydro_rotor* ro = h->rotor + r;
+    double eff = 1.0;
+    if (h->terms & HYDRO_MEDIUM) {
+      const mjtNum* p = d->site_xpos + 3 * ro->site;
+      double up = p[2] - h->env.surface, margin = h->env.reach + w, air;
+      if (up > margin) {
+        air = 1.0;
+      } else if (up < -margin) {
+        air = 0.0;
+      } else {
+        double grad[2], eta = hydro_surface(&h->env, p[0], p[1], d->time, grad);
+        air = hydro_smoothstep((p[2] - eta + w) / (2.0 * w));
+      }
+      eff = air * ro->gain[1] + (1.0 - air) * ro->gain[0];
+    }
+    mjtNum* row = state + h->nbody * OUT_BODY_WIDTH + r * OUT_ROTOR_WIDTH;
+    row[OUT_ACTUATOR] = ro->actuator;
+    row[OUT_EFFECTIVENESS] = eff;
+  }
+}
+
+void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
+  if (h->paper) {
+    hydro_paper_passive(m, d, h, state);
+    return;
+  }
+  const hydro_env* env = &h->env;
+  const mjtNum* g = m->opt.gravity; /* read live: a model edited after its data was made */
+  double t = d->time, dt = m->opt.timestep;
+  for (int i = 0; i < h->nbody; i++) {
+    const hydro_body* b = h->body + i;
+    int id = b->id;
+    const mjtNum* com = d->xipos + 3 * id;
+    const mjtNum* rot = d->ximat + 9 * id;
+    double grad[2], eta = hydro_surface(env, com[0], com[1], t, grad);
+    double force[3] = {0.0, 0.0, 0.0}, torque[3] = {0.0, 0.0, 0.0}, arm[3], fb[3], tq[3];
+    double frac, rho, vsub, cb[3];
+    if (h->mode == HYDRO_BLEND) {
+      double s = (h->blend_width - (com[2] - eta)) / (2.0 * h->blend_width);
+      s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+      rho = env->rho_air + s * (env->rho_water - env->rho_air);
+      frac = s;
+      vsub = s * b->volume;
+      hv_mul(arm, rot, b->cob);
+      for (int j = 0; j < 3; j++) cb[j] = com[j] + arm[j];
+      if (h->terms & HYDRO_BUOYANCY) {
+        double w = rho * b->volume;
+        for (int j = 0; j < 3; j++) force[j] -= w * g[j];
+        for (int j = 0; j < 3; j++) fb[j] = -w * g[j];
+        hv_cross(tq, arm, fb);
+        for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
+      }
+    } else {
+      vsub = immerse(m, d, h, b, cb);
+      frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
+      rho = env->rho_air + frac * (env->rho_water - env->rho_air);
+      if (h->terms & HYDRO_BUOYANCY) {
+        double cv[3], dry[3], vdry = b->volume - vsub;
+        hv_mul(cv, rot, b->cvol);
+        for (int j = 0; j < 3; j++) {
+          fb[j] = -env->rho_water * vsub * g[j];
+          arm[j] = cb[j] - com[j];
+        }
+        if (vsub > 0.0) {
+          hv_cross(tq, arm, fb);
+          for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
+          for (int q_ = 0; q_ < 3; q_++) force[q_] += fb[q_];
+        }
+        if (vdry > 1e-12 * b->volume) {
+          for (int j = 0; j < 3; j++) {
+            dry[j] = (b->volume * cv[j] - vsub * arm[j]) / vdry;
+            fb[j] = -env->rho_air * vdry * g[j];
+          }
+          hv_cross(tq, dry, fb);
+          for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
+          for (int q_ = 0; q_ < 3; q_++) force[q_] += fb[q_];
+        }
+      }
+    }
+    double vel[6], rel[2][3], loc[2][3], wl[3];
+    double* uw = h->flow + 6 * i; /* kept for the actuator stage of this step */
+    hydro_velocity(m, d, b, vel); /* [omega, v] at the CoM, world */
+    int moving = h->nadded || frac > 0.0;
+    if (moving) hydro_water_motion(env, com, t, uw, h->nadded ? uw + 3 : NULL);
+    else uw[0] = uw[1] = uw[2] = uw[3] = uw[4] = uw[5] = 0.0;
+    double blendm = frac + (1.0 - frac) * env->rho_air / env->rho_water;
+    int am = (h->terms & HYDRO_ADDED_MASS) != 0;
+    const double rhos[2] = {env->rho_water * frac, env->rho_air * (1.0 - frac)};
+    if (h->terms & HYDRO_LINEAR_DRAG) {
+      double speed[2], fl[3], fw[3];
+      for (int j = 0; j < 3; j++) {
+        rel[0][j] = vel[3 + j] - uw[j];
+        rel[1][j] = vel[3 + j] - env->wind[j];
+      }
+      for (int md = 0; md < 2; md++) { /* a medium the body is not in costs nothing */
+        if (rhos[md] == 0.0) {
+          speed[md] = loc[md][0] = loc[md][1] = loc[md][2] = 0.0;
+          continue;
+        }
+        speed[md] = hv_norm(rel[md]);
+        hv_mult(loc[md], rot, rel[md]);
+      }
+      for (int j = 0; j < 3; j++) {
+        double kw = 0.5 * rhos[0] * b->drag[0][j] * speed[0];
+        double ka = 0.5 * rhos[1] * b->drag[1][j] * speed[1];
+        double mass = m->body_mass[id] + (am ? blendm * b->added[j] : 0.0);
+        fl[j] = -(kw * loc[0][j] + ka * loc[1][j]) / (1.0 + (kw + ka) * dt / mass);
+      }
+      hv_mul(fw, rot, fl);
+      for (int q_ = 0; q_ < 3; q_++) force[q_] += fw[q_];
+    }
+    if (h->terms & HYDRO_ANGULAR_DRAG) {
+      double tl[3], tw[3], spin = hv_norm(vel);
+      hv_mult(wl, rot, vel);
+      for (int j = 0; j < 3; j++) {
+        double c = 0.5 * (rhos[0] * b->adrag[0][j] + rhos[1] * b->adrag[1][j]) * spin;
+        double inertia = m->body_inertia[3 * id + j] + (am ? blendm * b->added[3 + j] : 0.0);
+        tl[j] = -c * wl[j] / (1.0 + c * dt / inertia);
+      }
+      hv_mul(tw, rot, tl);
+      for (int q_ = 0; q_ < 3; q_++) torque[q_] += tw[q_];
+    }
+    double lam = 0.0;
+    if (h->terms & HYDRO_DISTURBANCE) lam = h->dist[3] * (h->dist[0] + h->dist[1] * sin(h->dist[2] * t));
+    if (lam != 0.0) {
+      double tl[3], tw[3];
+      for (int j = 0; j < 3; j++) {
+        force[j] += m->body_mass[id] * lam;
+        tl[j] = m->body_inertia[3 * id + j] * lam;
+      }
+      hv_mul(tw, rot, tl);
+      for (int q_ = 0; q_ < 3; q_++) torque[q_] += tw[q_];
+    }
+    if (h->terms & HYDRO_GYROSCOPIC) { /* the spin momenta of the body's rotors, summed */
+      double hv[3] = {0.0, 0.0, 0.0};
+      for (int r = 0; r < h->nrotor; r++) {
+        const hydro_rotor* ro = h->rotor + r;
+        if (m->site_bodyid[ro->site] != id || ro->gyro == 0.0) continue;
+        double u = rotor_input(d, ro);
+        if (u == 0.0) continue;
+        const mjtNum* sm = d->site_xmat + 9 * ro->site;
+        double mag = ro->gyro * copysign(sqrt(fabs(u)), u);
+        for (int j = 0; j < 3; j++) hv[j] += mag * sm[3 * j + 2];
+      }
+      hv_cross(tq, vel, hv);
+      for (int q_ = 0; q_ < 3; q_++) torque[q_] -= tq[q_];
+    }
+    hydro_apply(m, d, b, force, torque, com, d->qfrc_passive);
+    mjtNum* row = state + i * OUT_BODY_WIDTH;
+    row[OUT_BODY] = id;
+    row[OUT_DENSITY] = rho;
+    row[OUT_FRACTION] = frac;
+    row[OUT_VOLUME] = vsub;
+    for (int j = 0; j < 3; j++) row[OUT_CB + j] = cb[j];
+    row[OUT_DISTURBANCE] = lam;
+    row[OUT_SURFACE] = eta - com[2];
+  }
+  medium(d, h, state);
+}

@@ -1,0 +1,93 @@
+/* Registration and lifecycle of the huauv.fluid engine plugin (see hydro.h).
+
+   Following MuJoCo's own plugins (plugin/actuator/pid.cc, plugin/elasticity): the
+   configuration is parsed and checked in init, which MuJoCo also runs when it compiles the
+   model, so a bad attribute fails the compile; each mjData owns its parsed instance in
+   plugin_data (no globals, so several mjData, mujoco.rollout and mujoco.batch threads are
+   independent); the outputs of the last evaluation are in plugin_state. */
+
+#include <string.h>
+
+#include "hydro.h"
+
+static int nstate(const mjModel* m, int instance) {
+  return hydro_count_bodies(m, instance) * OUT_BODY_WIDTH +
+         hydro_count_rotors(m, instance) * OUT_ROTOR_WIDTH;
+}
+
+static int init(const mjModel* m, mjData* d, int instance) {
+  hydro_instance* h = hydro_create(m, instance); /* mju_error on a bad attribute */
+  if (!h) return -1;
+  d->plugin_data[instance] = (uintptr_t)h;
+  return 0;
+}
+
+static void destroy(mjData* d, int instance) {
+  hydro_free((hydro_instance*)d->plugin_data[instance]);
+  d->plugin_data[instance] = 0;
+}
+
+static void reset(const mjModel* m, mjtNum* state, void* data, int instance) {
+  hydro_instance* h = (hydro_instance*)data;
+  memset(state, 0, sizeof(mjtNum) * m->plugin_statenum[instance]);
+  if (!h) return;
+  for (int i = 0; i < h->nbody; i++) {
+    state[i * OUT_BODY_WIDTH + OUT_BODY] = h->body[i].id;
+    state[i * OUT_BODY_WIDTH + OUT_DENSITY] = h->env.rho_air;
+  }
+  for (int r = 0; r < h->nrotor; r++) {
+    mjtNum* row = state + h->nbody * OUT_BODY_WIDTH + r * OUT_ROTOR_WIDTH;
+    row[OUT_ACTUATOR] = h->rotor[r].actuator;
+    row[OUT_EFFECTIVENESS] = 1.0;
+  }
+}
+
+static void compute(const mjModel* m, mjData* d, int instance, int capability) {
+  hydro_instance* h = (hydro_instance*)d->plugin_data[instance];
+  mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
+  if (capability == mjPLUGIN_PASSIVE) hydro_passive(m, d, h, state);
+  else if (capability == mjPLUGIN_ACTUATOR) hydro_actuate(m, d, h, state);
+}
+
+mjPLUGIN_LIB_INIT(huauv_fluid) {
+  mjpPlugin p;
+  mjp_defaultPlugin(&p);
+  p.name = HYDRO_NAME;
+  p.capabilityflags = mjPLUGIN_PASSIVE | mjPLUGIN_ACTUATOR;
+  p.nattribute = hydro_nattribute;
+  p.attributes = hydro_attributes;
+  p.nstate = nstate;
+  p.init = init;
+  p.destroy = destroy;
+  p.reset = reset;
+  p.compute = compute;
+  mjp_registerPlugin(&p);
+}
+
+/* ---- read by huauv_mj.hydro (ctypes): the state layout and the attribute names -------- */
+
+static const struct {
+  const char* name;
+  int value;
+} layout[] = {{"body_width", OUT_BODY_WIDTH}, {"rotor_width", OUT_ROTOR_WIDTH},
+              {"body", OUT_BODY},             {"density", OUT_DENSITY},
+              {"fraction", OUT_FRACTION},     {"volume", OUT_VOLUME},
+              {"buoyancy_centre", OUT_CB},    {"disturbance", OUT_DISTURBANCE},
+              {"surface", OUT_SURFACE},       {"actuator", OUT_ACTUATOR},
+              {"effectiveness", OUT_EFFECTIVENESS}, {"thrust", OUT_THRUST}};
+
+const char* huauv_hydro_layout(int i, int* value) {
+  if (i < 0 || i >= (int)(sizeof(layout) / sizeof(layout[0]))) return NULL;
+  *value = layout[i].value;
+  return layout[i].name;
+}
+
+const char* huauv_hydro_attribute(int i) {
+  return i >= 0 && i < hydro_nattribute ? hydro_attributes[i] : NULL;
+}
+
+/* the registry slot of huauv.fluid: model instances with m->plugin[i] == slot are ours */
+int huauv_hydro_slot(void) {
+  int slot = -1;
+  return mjp_getPlugin(HYDRO_NAME, &slot) ? slot : -1;
+}

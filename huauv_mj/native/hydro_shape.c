@@ -1,0 +1,204 @@
+/* What a body's geoms displace, present to the flow and add as mass (huauv.fluid defaults).
+
+   Computed once, when an mjData is made, in the body's inertial frame (centred on its CoM,
+   along its principal axes):
+
+   * volume and its centroid: exact for every immersible type (hydro_clip_geom on the whole
+     geom); overlapping geoms count twice;
+   * linear drag area C_d A per axis: the exact projected area of each primitive along the axis
+     (a mesh: of its bounding box), summed over the geoms;
+   * angular drag coefficient per axis: a flat-plate strip estimate on the box, centred on the
+     CoM, that encloses the geoms: D_x = C_d E_x (E_y^4 + E_z^4), and so on, with E the box's
+     half extents (tau_x = -rho D_x |w| w_x / 2);
+   * added mass and inertia: Lamb's coefficients for each geom's equivalent ellipsoid (the
+     geom itself for spheres and ellipsoids; for other shapes the ellipsoid with the same
+     half extents, scaled to the same volume), rotated into the inertial frame with the
+     off-diagonal terms dropped, plus a parallel-axis term for geoms away from the CoM.
+     Sphere: m_a = rho V / 2, no added inertia. Lamb, Hydrodynamics (1932), sections 373-374. */
+
+#include <math.h>
+
+#include "hydro.h"
+
+int hydro_immersible(int type) {
+  return type == mjGEOM_SPHERE || type == mjGEOM_CAPSULE || type == mjGEOM_ELLIPSOID ||
+         type == mjGEOM_CYLINDER || type == mjGEOM_BOX || type == mjGEOM_MESH;
+}
+
+/* half extents of a mesh's vertices in its geom frame, and their centre */
+static void mesh_box(const mjModel* m, int g, double half[3], double centre[3]) {
+  int id = m->geom_dataid[g];
+  const float* v = m->mesh_vert + 3 * m->mesh_vertadr[id];
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int i = 0; i < m->mesh_vertnum[id]; i++) {
+    for (int j = 0; j < 3; j++) {
+      lo[j] = fmin(lo[j], v[3 * i + j]);
+      hi[j] = fmax(hi[j], v[3 * i + j]);
+    }
+  }
+  for (int j = 0; j < 3; j++) {
+    half[j] = (hi[j] - lo[j]) / 2.0;
+    centre[j] = (hi[j] + lo[j]) / 2.0;
+  }
+}
+
+double hydro_geom_volume(const mjModel* m, int g, double c[3]) {
+  double up[3] = {0.0, 0.0, 1.0}, top = m->geom_rbound[g] + 1.0;
+  if (m->geom_type[g] == mjGEOM_MESH) {
+    double half[3], centre[3];
+    mesh_box(m, g, half, centre);
+    top = centre[2] + half[2] + 1.0;
+  }
+  return hydro_clip_geom(m, g, up, top, c);
+}
+
+/* Carlson's symmetric elliptic integral R_D(x, y, z) (duplication; Numerical Recipes 6.11) */
+static double carlson_rd(double x, double y, double z) {
+  double sum = 0.0, fac = 1.0;
+  for (int it = 0; it < 200; it++) {
+    double sx = sqrt(x), sy = sqrt(y), sz = sqrt(z);
+    double lam = sx * (sy + sz) + sy * sz;
+    sum += fac / (sz * (z + lam));
+    fac *= 0.25;
+    x = 0.25 * (x + lam);
+    y = 0.25 * (y + lam);
+    z = 0.25 * (z + lam);
+    double mu = (x + y + 3.0 * z) / 5.0;
+    double dx = (mu - x) / mu, dy = (mu - y) / mu, dz = (mu - z) / mu;
+    if (fmax(fabs(dx), fmax(fabs(dy), fabs(dz))) < 1e-4) {
+      double ea = dx * dy, eb = dz * dz, ec = ea - eb, ed = ea - 6.0 * eb, ef = ed + ec + ec;
+      double s = 1.0 + ed * (-3.0 / 14.0 + 9.0 / 88.0 * ed - 4.5 / 26.0 * dz * ef) +
+                 dz * (ef / 6.0 + dz * (-9.0 / 22.0 * ec + 3.0 / 26.0 * dz * ea));
+      return 3.0 * sum + fac * s / (mu * sqrt(mu));
+    }
+  }
+  return NAN;
+}
+
+/* Lamb's added mass (3) and inertia (3) of an ellipsoid with semi-axes s, density rho */
+static void lamb(const double s[3], double rho, double out[6]) {
+  double a2 = s[0] * s[0], b2 = s[1] * s[1], c2 = s[2] * s[2], abc = s[0] * s[1] * s[2];
+  double vol = 4.0 / 3.0 * M_PI * abc;
+  double k[3] = {2.0 / 3.0 * abc * carlson_rd(b2, c2, a2), 2.0 / 3.0 * abc * carlson_rd(a2, c2, b2),
+                 2.0 / 3.0 * abc * carlson_rd(a2, b2, c2)};
+  double sq[3] = {a2, b2, c2};
+  for (int i = 0; i < 3; i++) {
+    out[i] = rho * vol * k[i] / (2.0 - k[i]);
+    int j = (i + 1) % 3, l = (i + 2) % 3; /* rotation about i moves along j and l */
+    double diff = sq[j] - sq[l];
+    double den = 2.0 * diff + (sq[j] + sq[l]) * (k[j] - k[l]);
+    out[3 + i] = fabs(diff) < 1e-12 * (sq[j] + sq[l]) || den == 0.0
+                     ? 0.0
+                     : rho * vol / 5.0 * diff * diff * (k[l] - k[j]) / den;
+  }
+}
+
+/* the equivalent ellipsoid's semi-axes in the geom frame, and the geom's volume */
+static double equivalent_ellipsoid(const mjModel* m, int g, double s[3]) {
+  const mjtNum* size = m->geom_size + 3 * g;
+  double c[3], vol = hydro_geom_volume(m, g, c), half[3] = {size[0], size[0], size[0]};
+  switch (m->geom_type[g]) {
+    case mjGEOM_ELLIPSOID:
+    case mjGEOM_BOX:
+      half[0] = size[0], half[1] = size[1], half[2] = size[2];
+      break;
+    case mjGEOM_CYLINDER:
+      half[2] = size[1];
+      break;
+    case mjGEOM_CAPSULE:
+      half[2] = size[1] + size[0];
+      break;
+    case mjGEOM_MESH: {
+      double centre[3];
+      mesh_box(m, g, half, centre);
+      break;
+    }
+    default:
+      break;
+  }
+  double scale = cbrt(vol / (4.0 / 3.0 * M_PI * half[0] * half[1] * half[2]));
+  for (int i = 0; i < 3; i++) s[i] = half[i] * scale;
+  return vol;
+}
+
+/* the geom's half extent along unit direction u (geom frame) and its projected area */
+static void extent_and_area(const mjModel* m, int g, const double u[3], double* ext,
+                            double* area) {
+  const mjtNum* size = m->geom_size + 3 * g;
+  double e[3] = {size[0], size[1], size[2]}, ax = fabs(u[2]), side = sqrt(fmax(0.0, 1.0 - ax * ax));
+  switch (m->geom_type[g]) {
+    case mjGEOM_SPHERE:
+      *ext = e[0];
+      *area = M_PI * e[0] * e[0];
+      return;
+    case mjGEOM_ELLIPSOID: {
+      double q = 0.0, r = 0.0;
+      for (int i = 0; i < 3; i++) {
+        q += u[i] * u[i] * e[i] * e[i];
+        r += u[i] * u[i] / (e[i] * e[i]);
+      }
+      *ext = sqrt(q);
+      *area = M_PI * e[0] * e[1] * e[2] * sqrt(r);
+      return;
+    }
+    case mjGEOM_CYLINDER:
+      *ext = ax * e[1] + side * e[0];
+      *area = M_PI * e[0] * e[0] * ax + 4.0 * e[0] * e[1] * side;
+      return;
+    case mjGEOM_CAPSULE:
+      *ext = ax * e[1] + e[0];
+      *area = M_PI * e[0] * e[0] + 4.0 * e[0] * e[1] * side;
+      return;
+    default: /* a box, or a mesh's bounding box */
+      if (m->geom_type[g] == mjGEOM_MESH) {
+        double centre[3];
+        mesh_box(m, g, e, centre);
+      }
+      *ext = fabs(u[0]) * e[0] + fabs(u[1]) * e[1] + fabs(u[2]) * e[2];
+      *area = 4.0 * (e[1] * e[2] * fabs(u[0]) + e[0] * e[2] * fabs(u[1]) + e[0] * e[1] * fabs(u[2]));
+  }
+}
+
+void hydro_body_shape(const mjModel* m, hydro_body* b, const int* geoms, double cd,
+                      double rho_water, double area[3], double adrag[3], double added[6]) {
+  double ri[9], big[3] = {0.0, 0.0, 0.0}, mom[3] = {0.0, 0.0, 0.0};
+  mju_quat2Mat(ri, m->body_iquat + 4 * b->id);
+  const mjtNum* ipos = m->body_ipos + 3 * b->id;
+  b->volume = 0.0;
+  for (int i = 0; i < 3; i++) area[i] = adrag[i] = added[i] = added[3 + i] = 0.0;
+  for (int k = 0; k < b->ngeom; k++) {
+    int g = geoms[b->geomadr + k];
+    double rg[9], r[9], rel[3], off[3], cl[3], cw[3], s[3], lm[6];
+    mju_quat2Mat(rg, m->geom_quat + 4 * g);
+    mju_mulMatTMat(r, ri, rg, 3, 3, 3); /* geom axes in the inertial frame */
+    for (int i = 0; i < 3; i++) rel[i] = m->geom_pos[3 * g + i] - ipos[i];
+    hv_mult(off, ri, rel);
+    double vol = equivalent_ellipsoid(m, g, s);
+    hydro_geom_volume(m, g, cl);
+    hv_mul(cw, r, cl);
+    b->volume += vol;
+    lamb(s, rho_water, lm);
+    double dm[3] = {0.0, 0.0, 0.0}, dj[3] = {0.0, 0.0, 0.0};
+    for (int j = 0; j < 3; j++) {
+      double u[3] = {r[3 * j], r[3 * j + 1], r[3 * j + 2]}, ext, a;
+      extent_and_area(m, g, u, &ext, &a);
+      area[j] += cd * a;
+      mom[j] += vol * (off[j] + cw[j]);
+      big[j] = fmax(big[j], fabs(off[j]) + ext);
+      for (int l = 0; l < 3; l++) {
+        dm[j] += u[l] * u[l] * lm[l];
+        dj[j] += u[l] * u[l] * lm[3 + l];
+      }
+    }
+    for (int j = 0; j < 3; j++) {
+      int p = (j + 1) % 3, q = (j + 2) % 3;
+      added[j] += dm[j];
+      added[3 + j] += dj[j] + dm[p] * off[q] * off[q] + dm[q] * off[p] * off[p];
+    }
+  }
+  for (int j = 0; j < 3; j++) {
+    int p = (j + 1) % 3, q = (j + 2) % 3;
+    b->cvol[j] = b->volume > 0.0 ? mom[j] / b->volume : 0.0;
+    adrag[j] = cd * big[j] * (pow(big[p], 4) + pow(big[q], 4));
+  }
+}
