@@ -157,6 +157,10 @@ void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
 /* hydro_forces.c, hydro_actuate.c: the two stages */
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+int hydro_actuator_stage_runs(const mjModel* m);
+void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtNum* state,
+                      int early);
+void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 
 /* hydro_geometry.c, hydro_round.c: one primitive in its own frame, water {n.x < delta} */
 double hydro_clip_sphere(double r, const double n[3], double delta, double c[3]);

@@ -45,8 +45,12 @@ static void reset(const mjModel* m, mjtNum* state, void* data, int instance) {
 static void compute(const mjModel* m, mjData* d, int instance, int capability) {
   hydro_instance* h = (hydro_instance*)d->plugin_data[instance];
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
-  if (capability == mjPLUGIN_PASSIVE) hydro_passive(m, d, h, state);
-  else if (capability == mjPLUGIN_ACTUATOR) hydro_actuate(m, d, h, state);
+  if (capability == mjPLUGIN_PASSIVE) {
+    hydro_passive(m, d, h, state);
+    if (!hydro_actuator_stage_runs(m)) hydro_actuate_early(m, d, h, state);
+  } else if (capability == mjPLUGIN_ACTUATOR) {
+    hydro_actuate(m, d, h, state);
+  }
 }
 
 mjPLUGIN_LIB_INIT(huauv_fluid) {

@@ -1,0 +1,288 @@
+"""The huauv.fluid plugin's geometric immersion, drag, added mass, currents and waves against
+closed forms (issue 12's "Closed-form tests", each with its tolerance)."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from huauv_mj import hydro
+
+RHO, G = 1000.0, 9.81
+
+
+def model_of(geom: str, density: float, pos=(0.0, 0.0, 0.0), timestep=0.001, **config):
+    """One free body with ``geom`` (MJCF attributes) of ``density``, attached to the water."""
+    hydro.load_plugin()
+    xml = f"""<mujoco><option timestep="{timestep}"/><worldbody>
+      <body name="b" pos="{pos[0]} {pos[1]} {pos[2]}"><freejoint/>
+        <geom name="g" {geom} density="{density}"/></body></worldbody></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    hydro.attach(spec, "b", **config)
+    return spec.compile()
+
+
+def heights(model, seconds, z0=None, qvel=None):
+    data = mujoco.MjData(model)
+    if z0 is not None:
+        data.qpos[2] = z0
+    if qvel is not None:
+        data.qvel[:] = qvel
+    steps = round(seconds / model.opt.timestep)
+    out = np.empty((steps, 3))
+    for k in range(steps):
+        mujoco.mj_step(model, data)
+        out[k] = data.qpos[:3]
+    return out, data
+
+
+def test_a_box_of_density_500_floats_at_half_its_height():
+    """0.4 x 0.4 x 0.1 m, 500 kg/m^3: the static draft (where the plugin's forces balance the
+    weight) is 5 cm less the air's buoyancy (0.06 mm), to 1e-5 m; dropped from 3 cm too high,
+    it settles within 1 mm of it (quadratic drag is all that damps its heave: no radiation)."""
+    model = model_of('type="box" size="0.2 0.2 0.05"', 500.0, pos=(0, 0, 0.03), timestep=0.002)
+    data = mujoco.MjData(model)
+
+    def lift(zc):
+        data.qpos[:] = (0.0, 0.0, zc, 1.0, 0.0, 0.0, 0.0)
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(model, data)
+        return data.qacc[2]
+
+    lo, hi = -0.05, 0.05
+    for _ in range(60):
+        lo, hi = ((lo + hi) / 2, hi) if lift((lo + hi) / 2) > 0 else (lo, (lo + hi) / 2)
+    static = 0.05 - lo
+    rho_air = 1.225
+    exact = 0.1 * (500.0 - rho_air) / (RHO - rho_air)
+    assert static == pytest.approx(exact, abs=1e-5)
+    assert abs(static - 0.05) < 1e-3
+    z, data = heights(model, 60.0, z0=0.03)
+    settled = 0.05 - z[-2500:, 2].mean()  # the last 5 s
+    assert abs(settled - 0.05) < 1e-3 and abs(settled - exact) < 2e-4
+    out = hydro.Readout(model).body(data, "b")
+    assert out.fraction == pytest.approx(exact / 0.1, abs=0.1)
+
+
+def test_heave_period_matches_the_closed_form():
+    """T = 2 pi sqrt((m + m_a) / (rho g A_wp)), within 5 %, with m_a the plugin's heave added
+    mass at the waterline (the configured water value, blended by the half immersion)."""
+    added = 4.0
+    model = model_of(
+        'type="box" size="0.2 0.2 0.05"',
+        500.0,
+        terms="buoyancy added_mass",
+        added_mass=(0.0, 0.0, added),
+        added_inertia=(0.0, 0.0, 0.0),
+        rho_air=0.0,
+    )
+    mass = float(model.body_mass[1])
+    z, _ = heights(model, 6.0, z0=0.05 - 0.05 + 0.002)  # 2 mm above equilibrium
+    zc = z[:, 2] - z[:, 2].mean()
+    ups = np.nonzero((zc[:-1] < 0) & (zc[1:] >= 0))[0]
+    period = np.diff(ups).mean() * model.opt.timestep
+    m_a = 0.5 * added  # half immersed, no air
+    expected = 2 * math.pi * math.sqrt((mass + m_a) / (RHO * G * 0.4 * 0.4))
+    assert period == pytest.approx(expected, rel=0.05)
+    assert len(ups) > 8
+
+
+@pytest.mark.parametrize("heel_deg", [2.0, 5.0])
+def test_a_heeled_box_rights_itself_with_rho_g_v_gm_sin_phi(heel_deg):
+    """Wall-sided box at its waterline, heeled about its CoM (on the waterline):
+    M = rho g V GM sin(phi), GM = I_wp / V - BG, within 5 %."""
+    model = model_of('type="box" size="0.2 0.2 0.05"', 500.0, terms="buoyancy", rho_air=0.0)
+    data = mujoco.MjData(model)
+    phi = math.radians(heel_deg)
+    data.qpos[:7] = (0.0, 0.0, 0.0, math.cos(phi / 2), math.sin(phi / 2), 0.0, 0.0)
+    mujoco.mj_forward(model, data)
+    L = B = 0.4
+    draft = 0.05
+    vol = L * B * draft
+    bm = (L * B**3 / 12) / vol
+    bg = draft / 2  # B at half the draft below the waterline, G on it
+    expected = -RHO * G * vol * (bm - bg) * math.sin(phi)
+    torque = data.qfrc_passive[3]  # about body x, which is world x tilted by phi
+    assert torque == pytest.approx(expected, rel=0.05)
+
+
+def test_a_sphere_sinks_at_its_terminal_velocity():
+    """sqrt(2 (m - rho V) g / (rho C_d A)), within 2 %."""
+    r, cd = 0.05, 0.47
+    model = model_of(f'type="sphere" size="{r}"', 2000.0, pos=(0, 0, -1), drag_coefficient=cd)
+    z, data = heights(model, 4.0)
+    mass, vol, area = float(model.body_mass[1]), 4 / 3 * math.pi * r**3, math.pi * r**2
+    terminal = math.sqrt(2 * (mass - RHO * vol) * G / (RHO * cd * area))
+    assert -data.qvel[2] == pytest.approx(terminal, rel=0.02)
+
+
+def test_a_neutral_sphere_pushed_underwater_accelerates_at_f_over_m_plus_half_rho_v():
+    r, force = 0.1, 2.0
+    model = model_of(f'type="sphere" size="{r}"', RHO, pos=(0, 0, -1), terms="buoyancy added_mass")
+    data = mujoco.MjData(model)
+    data.xfrc_applied[1, 0] = force
+    mujoco.mj_step(model, data, nstep=500)
+    vol = 4 / 3 * math.pi * r**3
+    expected = force / (RHO * vol + 0.5 * RHO * vol)
+    assert data.qvel[0] / data.time == pytest.approx(expected, rel=0.02)
+    assert abs(data.qpos[2] + 1.0) < 1e-6  # neutral: it does not rise or sink
+
+
+def test_added_mass_far_heavier_than_the_body_stays_stable():
+    """A hollow sphere 20x lighter than the water it displaces (m_a = 10 m) rises at
+    (rho V - m) g / (m + rho V / 2): the last step's acceleration would blow up here."""
+    r = 0.1
+    model = model_of(f'type="sphere" size="{r}"', 50.0, pos=(0, 0, -5), terms="buoyancy added_mass")
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, nstep=200)
+    vol, mass = 4 / 3 * math.pi * r**3, float(model.body_mass[1])
+    expected = (RHO * vol - mass) * G / (mass + 0.5 * RHO * vol)
+    assert data.qvel[2] / data.time == pytest.approx(expected, rel=0.02)
+    assert 0.5 * RHO * vol / mass >= 10  # where a force from the last step's acceleration diverges
+    mujoco.mj_step(model, data, nstep=800)  # 1 s: a steady, finite climb
+    assert np.all(np.isfinite(data.qvel)) and data.qvel[2] > 0
+
+
+def test_kirchhoff_motion_of_an_ellipsoid_conserves_its_kinetic_energy():
+    """Neutral ellipsoid, no drag, tumbling: the added-mass forces (with their Coriolis and
+    Munk terms) do no work, so 1/2 nu'(M + M_A) nu stays constant (m_a/m up to 1.7, with
+    Lamb's coefficients from a second implementation). Within 0.2 % over 5 s: MuJoCo's own
+    Euler step keeps a bare tumbling body's energy to 0.1 %."""
+    model = model_of(
+        'type="ellipsoid" size="0.3 0.1 0.05"', RHO, pos=(0, 0, -3), terms="buoyancy added_mass"
+    )
+    data = mujoco.MjData(model)
+    data.qvel[:] = (0.4, -0.2, 0.1, 0.5, 1.0, -0.7)
+    mujoco.mj_forward(model, data)
+    mass, inertia = float(model.body_mass[1]), model.body_inertia[1]
+    assert hydro.Readout(model).bodies() == [1]
+
+    def velocities():  # in the ellipsoid's axes (its inertial frame)
+        rot = data.ximat[1].reshape(3, 3)
+        return rot.T @ data.qvel[:3], rot.T @ (data.xmat[1].reshape(3, 3) @ data.qvel[3:])
+
+    v0, w0 = velocities()
+    e = []
+    for _ in range(20):
+        mujoco.mj_step(model, data, nstep=250)
+        e.append(velocities())
+    lamb = _lamb_ellipsoid((0.3, 0.1, 0.05), RHO)
+    m_eff = mass + lamb[:3]
+    i_eff = np.asarray(inertia) + lamb[3:]
+    ke0 = 0.5 * (m_eff @ v0**2 + i_eff @ w0**2)
+    kes = [0.5 * (m_eff @ v**2 + i_eff @ w**2) for v, w in e]
+    assert max(abs(k / ke0 - 1) for k in kes) < 2e-3
+    assert np.ptp([w[0] for _, w in e]) > 0.1  # it really tumbles
+
+
+def _lamb_ellipsoid(s, rho):
+    """Lamb's added mass and inertia of an ellipsoid, by direct quadrature of his integrals
+    (a second implementation of the plugin's Carlson R_D route)."""
+    a, b, c = s
+    lam = np.concatenate([np.linspace(0, 1, 20001)[:-1], np.geomspace(1, 1e8, 200001)])
+    delta = np.sqrt((a * a + lam) * (b * b + lam) * (c * c + lam))
+    ints = [np.trapezoid(1 / ((x * x + lam) * delta), lam) * a * b * c for x in (a, b, c)]
+    al, be, ga = ints
+    vol = 4 / 3 * math.pi * a * b * c
+    out = [rho * vol * k / (2 - k) for k in (al, be, ga)]
+    sq = (a * a, b * b, c * c)
+    k = (al, be, ga)
+    for i in range(3):
+        j, m = (i + 1) % 3, (i + 2) % 3
+        diff = sq[j] - sq[m]
+        out.append(
+            rho * vol / 5 * diff**2 * (k[m] - k[j]) / (2 * diff + (sq[j] + sq[m]) * (k[j] - k[m]))
+        )
+    return np.array(out)
+
+
+def test_the_articulated_solve_agrees_with_the_lone_body_closed_form():
+    """A child body (welded, 1e-9 kg) makes the ellipsoid articulated: the added mass is then
+    solved through the mass matrix (hydro_added.c's general path), and must move it as the
+    closed form moves the lone body."""
+    runs = []
+    for child in (
+        "",
+        '<body name="c" pos="0.1 0 0">'
+        '<geom size="0.01" mass="1e-9" contype="0" conaffinity="0"/></body>',
+    ):
+        hydro.load_plugin()
+        xml = f"""<mujoco><worldbody><body name="b" pos="0 0 -3"><freejoint/>
+          <geom type="ellipsoid" size="0.3 0.1 0.05" density="{RHO}"/>{child}</body>
+          </worldbody></mujoco>"""
+        spec = mujoco.MjSpec.from_string(xml)
+        hydro.attach(spec, "b", terms="buoyancy added_mass linear_drag")
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        data.qvel[:] = (0.4, -0.2, 0.1, 0.5, 1.0, -0.7)
+        mujoco.mj_step(model, data, nstep=2000)
+        runs.append(np.concatenate([data.qpos, data.qvel]))
+    np.testing.assert_allclose(runs[1], runs[0], rtol=0, atol=1e-7)
+
+
+@pytest.mark.parametrize("depth", [0.0, 2.0])
+def test_a_body_left_in_a_current_drifts_at_the_current_s_velocity(depth):
+    """Current 0.5 m/s along x at the surface, 0.1 m/s less per metre of depth: a neutral
+    sphere at rest is carried up to the current's speed at its depth. Quadratic drag closes
+    the gap as u / (1 + k u t), k = rho C_d A / (2 (m + m_a)): within 2 % of that along the
+    way, within 1 % of the current after 4 minutes."""
+    r = 0.1
+    model = model_of(
+        f'type="sphere" size="{r}"',
+        RHO,
+        pos=(0, 0, -0.5 - depth),
+        timestep=0.005,
+        current=(0.5, 0.0, 0.0),
+        current_shear=(0.1, 0.0, 0.0),
+    )
+    data = mujoco.MjData(model)
+    u = 0.5 - 0.1 * (0.5 + depth)
+    vol = 4 / 3 * math.pi * r**3
+    k = RHO * math.pi * r * r / (2 * (RHO * vol + 0.5 * RHO * vol))
+    for t in (2.0, 10.0, 240.0):
+        mujoco.mj_step(model, data, nstep=round((t - data.time) / model.opt.timestep))
+        assert u - data.qvel[0] == pytest.approx(u / (1 + k * u * t), rel=0.02, abs=1e-4)
+    assert data.qvel[0] == pytest.approx(u, rel=0.01)
+    assert abs(data.qvel[1]) < 1e-9
+
+
+def test_a_small_sphere_floating_on_a_long_wave_heaves_with_its_amplitude():
+    """a = 0.1 m, T = 8 s (wavelength 100 m) on a 5 cm floating sphere: heave amplitude a
+    within 10 %."""
+    model = model_of('type="sphere" size="0.05"', 500.0, timestep=0.002, waves=(0.1, 8.0, 0.0, 0.0))
+    z, _ = heights(model, 40.0)
+    last = z[-8000:, 2]  # the last 16 s: two periods
+    amplitude = (last.max() - last.min()) / 2
+    assert amplitude == pytest.approx(0.1, rel=0.1)
+
+
+def _centroid_half_cylinder(r, h, theta):
+    """Centroid, in the cylinder's frame, of the half of a cylinder below a plane through its
+    centre whose upward normal makes angle theta with the axis, when the plane cuts only the
+    side wall (r tan theta <= h): from z from -h to -x tan theta over the disc,
+    x = -tan(theta) r^2 / (4 h), z = (tan^2(theta) r^2 / 4 - h^2) / (2 h)."""
+    t = math.tan(theta)
+    assert r * t <= h
+    return np.array([-t * r * r / (4 * h), 0.0, (t * t * r * r / 4 - h * h) / (2 * h)])
+
+
+@pytest.mark.parametrize("deg", [30.0, 60.0, 90.0])
+def test_the_centre_of_buoyancy_of_a_rotated_half_submerged_cylinder(deg):
+    """gz-sim #3892 gets this wrong for rotated shapes; here it matches the analytic centroid."""
+    r, h = 0.1, 0.3
+    model = model_of(f'type="cylinder" size="{r} {h}"', 500.0)
+    data = mujoco.MjData(model)
+    th = math.radians(deg)
+    data.qpos[:7] = (0.0, 0.0, 0.0, math.cos(-th / 2), 0.0, math.sin(-th / 2), 0.0)
+    mujoco.mj_forward(model, data)
+    out = hydro.Readout(model).body(data, "b")
+    rot = data.xmat[1].reshape(3, 3)
+    up = rot.T @ np.array([0.0, 0.0, 1.0])
+    assert up == pytest.approx([math.sin(th), 0.0, math.cos(th)], abs=1e-12)
+    if deg == 90.0:
+        local = np.array([-4 * r / (3 * math.pi), 0.0, 0.0])
+    else:
+        local = _centroid_half_cylinder(r, h, th)
+    np.testing.assert_allclose(out.buoyancy_centre, rot @ local, atol=1e-9)
+    assert out.volume == pytest.approx(math.pi * r * r * h, rel=1e-12)
