@@ -37,9 +37,9 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
 
     Blend immersion is the paper's model, term for term as :mod:`huauv_mj.fluid`: eq. 5 at
     the CoM, Table 1's volume, drag and centre of buoyancy, the rotors' media and gyroscopic
-    effect, and the matched uncertainty. Geometric immersion keeps the drag, rotors and
-    uncertainty and takes the volume, centre of buoyancy and added mass from the collision
-    geoms.
+    effect, and the matched uncertainty. Geometric immersion keeps the rotors and the
+    uncertainty and takes everything else from the collision geoms: volume, centre of
+    buoyancy, drag (C_d = 1 on their projected areas) and added mass.
     """
     p, t, w = params, params.terms, params.water
     terms = [
@@ -60,10 +60,6 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
         "terms": " ".join(terms) or "none",
         "rho_air": p.rho_air,
         "rho_water": p.rho_water,
-        "drag_water": p.drag_linear,
-        "drag_air": p.drag_linear,
-        "angular_drag_water": p.drag_angular,
-        "angular_drag_air": p.drag_angular,
         "disturbance": (
             p.uncertainty_bias,
             p.uncertainty_amplitude,
@@ -84,7 +80,15 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
         ],
     }
     if w.immersion == "blend":
-        config.update(volume=p.volume, cob=(0.0, 0.0, p.cob_offset), blend_width=p.r_c)
+        config.update(
+            volume=p.volume,
+            cob=(0.0, 0.0, p.cob_offset),
+            blend_width=p.r_c,
+            drag_water=p.drag_linear,
+            drag_air=p.drag_linear,
+            angular_drag_water=p.drag_angular,
+            angular_drag_air=p.drag_angular,
+        )
     if not config["waves"]:
         del config["waves"]
     return {k: hydro.config_value(k, v) for k, v in config.items()}

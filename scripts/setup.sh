@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Install everything huauv-mj needs on a fresh Debian machine: libosmesa6 (offscreen
-# rendering), a virtual environment in .venv, and the package with its test extras.
+# rendering), gcc (the huauv.fluid plugin and the compiled control loop are built with it on
+# first use), xvfb (a virtual display for the viewer test), a virtual environment in .venv,
+# and the package with its test extras.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,12 +12,17 @@ if ! "$PYTHON" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
     exit 1
 fi
 
-if ! ldconfig -p 2>/dev/null | grep -q 'libOSMesa\.so'; then
+MISSING=""
+ldconfig -p 2>/dev/null | grep -q 'libOSMesa\.so' || MISSING="$MISSING libosmesa6"
+command -v gcc >/dev/null || command -v cc >/dev/null || MISSING="$MISSING gcc"
+command -v Xvfb >/dev/null || MISSING="$MISSING xvfb"
+if [ -n "$MISSING" ]; then
     SUDO=""
     if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
-    echo "setup: installing libosmesa6 (Debian) for offscreen rendering" >&2
+    echo "setup: installing$MISSING (Debian)" >&2
     $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libosmesa6 >/dev/null
+    # shellcheck disable=SC2086
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $MISSING >/dev/null
 fi
 
 if [ ! -x .venv/bin/python ]; then

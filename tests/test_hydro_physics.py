@@ -191,6 +191,9 @@ def _lamb_ellipsoid(s, rho):
     for i in range(3):
         j, m = (i + 1) % 3, (i + 2) % 3
         diff = sq[j] - sq[m]
+        if abs(diff) < 1e-12 * (sq[j] + sq[m]):  # axisymmetric about i: no added inertia
+            out.append(0.0)
+            continue
         out.append(
             rho * vol / 5 * diff**2 * (k[m] - k[j]) / (2 * diff + (sq[j] + sq[m]) * (k[j] - k[m]))
         )
@@ -286,3 +289,57 @@ def test_the_centre_of_buoyancy_of_a_rotated_half_submerged_cylinder(deg):
         local = _centroid_half_cylinder(r, h, th)
     np.testing.assert_allclose(out.buoyancy_centre, rot @ local, atol=1e-9)
     assert out.volume == pytest.approx(math.pi * r * r * h, rel=1e-12)
+
+
+def test_the_octorotor_floats_at_its_geometric_waterline():
+    """In geometric immersion the vehicle's collision boxes (hull, two rotor layers: 18 L,
+    twelve times its volume in the paper) are what displaces water: it floats, with the
+    bottom layer 5 mm deep. The static waterline matches the boxes' exact volumes; dropped
+    from 3 cm above it, rotors off, it settles there within 1 mm (in a minute: the plates'
+    added mass, 260 kg in heave when submerged, makes its heave slow)."""
+    from huauv_mj.model import load_model
+    from huauv_mj.params import VehicleParams, Water
+
+    params = VehicleParams(water=Water(immersion="geometric"))
+    params = params.replace(terms=params.terms.without("uncertainty"))
+    model = load_model(params=params)
+    data = mujoco.MjData(model)
+    boxes = [model.geom(n) for n in ("hull_collision", "top_collision", "bottom_collision")]
+    footprint = [
+        (4 * b.size[0] * b.size[1], b.pos[2] - b.size[2], b.pos[2] + b.size[2]) for b in boxes
+    ]
+    volume = sum(a * (top - bottom) for a, bottom, top in footprint)
+    rho_air = params.rho_air
+
+    def wet(zc):  # submerged volume with the CoM zc above still water, level
+        return sum(a * min(max(-(zc + bottom), 0.0), top - bottom) for a, bottom, top in footprint)
+
+    lo, hi = 0.0, 0.2  # analytic: rho_w V_wet + rho_a (V - V_wet) = m
+    for _ in range(80):
+        mid = (lo + hi) / 2
+        lift = RHO * wet(mid) + rho_air * (volume - wet(mid)) - params.mass
+        lo, hi = (mid, hi) if lift > 0 else (lo, mid)
+    analytic = lo
+
+    def accel(zc):
+        data.qpos[:7] = (0.0, 0.0, zc, 1.0, 0.0, 0.0, 0.0)
+        data.qvel[:] = 0.0
+        data.ctrl[:] = 0.0
+        mujoco.mj_forward(model, data)
+        return data.qacc[2]
+
+    lo, hi = 0.0, 0.2
+    for _ in range(60):
+        lo, hi = ((lo + hi) / 2, hi) if accel((lo + hi) / 2) > 0 else (lo, (lo + hi) / 2)
+    assert lo == pytest.approx(analytic, abs=1e-6)
+    bottom = footprint[2][1]
+    assert 0.004 < -(analytic + bottom) < 0.006  # 5 mm of the bottom layer in the water
+    data.qpos[:7] = (0.0, 0.0, analytic + 0.03, 1.0, 0.0, 0.0, 0.0)
+    data.qvel[:] = 0.0
+    z = []
+    for _ in range(60000):
+        mujoco.mj_step(model, data)
+        z.append(data.qpos[2])
+    assert np.mean(z[-10000:]) == pytest.approx(analytic, abs=1e-3)
+    assert np.ptp(z[-10000:]) < 0.01
+    assert abs(data.qpos[3] - 1.0) < 1e-6  # level

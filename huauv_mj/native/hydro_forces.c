@@ -138,7 +138,9 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     return;
   }
   const hydro_env* env = &h->env;
-  const mjtNum* g = m->opt.gravity; /* read live: a model edited after its data was made */
+  /* read live (a model edited after its data was made), and off with the gravity flag */
+  static const mjtNum nog[3] = {0.0, 0.0, 0.0};
+  const mjtNum* g = m->opt.disableflags & mjDSBL_GRAVITY ? nog : m->opt.gravity;
   double t = d->time, dt = m->opt.timestep;
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;

@@ -30,6 +30,7 @@ int hydro_paper_eligible(const mjModel* m, const hydro_instance* h) {
   const mjtNum* iquat = m->body_iquat + 4 * b->id;
   if (!zero3(ipos) || iquat[0] != 1.0 || iquat[1] || iquat[2] || iquat[3]) return 0;
   if (b->cob[0] != 0.0 || b->cob[1] != 0.0) return 0;
+  if (m->opt.gravity[0] != 0.0 || m->opt.gravity[1] != 0.0) return 0;
   for (int j = 0; j < 3; j++) {
     if (b->drag[0][j] != b->drag[1][j] || b->adrag[0][j] != b->adrag[1][j]) return 0;
   }
@@ -88,7 +89,8 @@ void hydro_paper_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
   double tx = 0.0, ty = 0.0, tz = 0.0, dt = m->opt.timestep, mass = m->body_mass[b->id];
   const mjtNum* inertia = m->body_inertia + 3 * b->id;
   if (h->terms & HYDRO_BUOYANCY) {
-    double buoy = rho * b->volume * -m->opt.gravity[2], de = b->cob[2];
+    double g = m->opt.disableflags & mjDSBL_GRAVITY ? 0.0 : -m->opt.gravity[2];
+    double buoy = rho * b->volume * g, de = b->cob[2];
     fz += buoy;
     tx -= de * buoy * r21;
     ty += de * buoy * r20;
