@@ -16,6 +16,11 @@ Faults drawn per sample:
 * first-order rotor lag, with probability 1/2: READING.md's realistic time constants (0.0125 s
   aerial, 0.05 s screws) times U(0.5, 2), for every rotor.
 
+The sea (off by default, absolute rather than relative, from a stream of its own so that
+switching it on changes none of the other draws): ``wave_height=H`` draws a linear wave of
+height U(0, H) m, period ``WAVE_PERIOD`` and a heading U(0, 2 pi); ``current=C`` a surface
+current of speed U(0, C) m/s and a heading U(0, 2 pi).
+
 A job *succeeds* when the simulation completes (no NaN, stays in the world), never tilts past
 90 deg, settles into the 2 % band and ends within 0.1 m of the set point. A diverging
 simulation is a failed job with its cause and time, not a crash.
@@ -32,11 +37,11 @@ from controllers import CONTROLLERS, Backstepping
 from controllers.tuning import BacksteppingGains
 from huauv_mj import scenarios
 from huauv_mj.experiments import segment_metrics
-from huauv_mj.params import ParameterError, VehicleParams
+from huauv_mj.params import ParameterError, VehicleParams, Water, Wave
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.simulation import Simulation, SimulationDiverged
 
-__all__ = ["DEFAULT_SPREADS", "Job", "Sample", "draw", "parse_spreads", "run_job"]
+__all__ = ["DEFAULT_SPREADS", "SEA_SPREADS", "Job", "Sample", "draw", "parse_spreads", "run_job"]
 
 DEFAULT_SPREADS = {
     "mass": 0.1,
@@ -49,6 +54,8 @@ DEFAULT_SPREADS = {
     "uncertainty_amplitude": 0.5,
     "uncertainty_frequency": 0.5,
 }
+SEA_SPREADS = {"wave_height": 0.0, "current": 0.0}  # m, m/s: the largest drawn; 0 is off
+WAVE_PERIOD = 4.0  # s
 NOISE = SensorNoise(pos=0.005, vel=0.01, euler=math.radians(0.2), omega=0.01)
 LAG_AIR, LAG_WATER = 0.0125, 0.05  # s: READING.md's rotor time constants (RotorS, UUV Sim.)
 FINAL_TOLERANCE = 0.1  # m
@@ -60,20 +67,19 @@ def parse_spreads(text: str | None) -> dict[str, float]:
     spreads = dict(DEFAULT_SPREADS)
     if not text:
         return spreads
+    known = {**DEFAULT_SPREADS, **SEA_SPREADS}
     for item in text.split(","):
         name, sep, value = item.partition("=")
         name = name.strip()
-        if name not in DEFAULT_SPREADS:
-            raise ParameterError(
-                f"unknown perturbation {name!r}; valid names: {', '.join(DEFAULT_SPREADS)}"
-            )
+        if name not in known:
+            raise ParameterError(f"unknown perturbation {name!r}; valid names: {', '.join(known)}")
         try:
             x = float(value) if sep else math.nan
         except ValueError:
             x = math.nan
         if not math.isfinite(x) or x < 0:
             raise ParameterError(f"spread {name}={value!r} must be a number >= 0")
-        if x >= 1 and name not in ("uncertainty_amplitude", "uncertainty_frequency"):
+        if x >= 1 and name in DEFAULT_SPREADS and not name.startswith("uncertainty"):
             raise ParameterError(f"spread {name}={x} must be < 1 (a physical value stays > 0)")
         spreads[name] = x
     return spreads
@@ -89,13 +95,17 @@ class Sample:
     weak_rotor: int | None  # 0-3 aerial or 4-7 screw, counted within the end medium's layer
     weak_gain: float
     lag_level: float  # 0: no lag; else a multiple of READING.md's rotor time constants
+    sea: dict = field(default_factory=dict)  # wave_height, wave_heading, current, current_heading
 
 
 def draw(index: int, seed: int, spreads: dict[str, float]) -> Sample:
     """Sample ``index`` of the campaign seeded ``seed`` (independent of every other)."""
     sample_seed = int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
     rng = np.random.default_rng(sample_seed)
-    factors = {name: float(1.0 + s * rng.uniform(-1.0, 1.0)) for name, s in sorted(spreads.items())}
+    relative = {k: v for k, v in spreads.items() if k not in SEA_SPREADS}
+    factors = {
+        name: float(1.0 + s * rng.uniform(-1.0, 1.0)) for name, s in sorted(relative.items())
+    }
     noise_level = float(rng.uniform())
     delay = int(rng.uniform() < 0.5)
     weak = rng.uniform() < 0.5
@@ -103,6 +113,16 @@ def draw(index: int, seed: int, spreads: dict[str, float]) -> Sample:
     gain = float(rng.uniform(0.6, 0.9))
     lagged = rng.uniform() < 0.5
     lag = float(rng.uniform(0.5, 2.0))
+    sea = {}
+    if any(spreads.get(k, 0.0) > 0 for k in SEA_SPREADS):
+        sea_rng = np.random.default_rng(np.random.SeedSequence([seed, index, 1]))
+        height, wave_heading, speed, heading = sea_rng.uniform(size=4)
+        sea = {
+            "wave_height": float(height * spreads.get("wave_height", 0.0)),
+            "wave_heading": float(wave_heading * 2 * math.pi),
+            "current": float(speed * spreads.get("current", 0.0)),
+            "current_heading": float(heading * 2 * math.pi),
+        }
     return Sample(
         index,
         sample_seed,
@@ -112,6 +132,7 @@ def draw(index: int, seed: int, spreads: dict[str, float]) -> Sample:
         rotor if weak else None,
         gain,
         lag if lagged else 0.0,
+        sea,
     )
 
 
@@ -145,6 +166,13 @@ def plant(job: Job) -> VehicleParams:
     if job.sample.lag_level > 0:
         changes["rotor_lag_air"] = LAG_AIR * job.sample.lag_level
         changes["rotor_lag_water"] = LAG_WATER * job.sample.lag_level
+    sea = job.sample.sea
+    if sea.get("wave_height", 0.0) > 0 or sea.get("current", 0.0) > 0:
+        waves = ()
+        if sea["wave_height"] > 0:
+            waves = (Wave(sea["wave_height"] / 2, WAVE_PERIOD, sea["wave_heading"]),)
+        c, h = sea["current"], sea["current_heading"]
+        changes["water"] = Water(waves=waves, current=(c * math.cos(h), c * math.sin(h), 0.0))
     changes.update(job.overrides)
     return nominal.replace(**changes)
 
@@ -184,6 +212,7 @@ def run_job(job: Job) -> dict:
             "rotor_lag_air_s": LAG_AIR * s.lag_level,
             "rotor_lag_water_s": LAG_WATER * s.lag_level,
         },
+        **({"sea": dict(s.sea)} if s.sea else {}),
         "overrides": dict(job.overrides),
         **({"gains": dict(job.gains)} if job.gains else {}),
     }

@@ -19,7 +19,31 @@ from huauv_mj.params import ParameterError
 __all__ = ["main"]
 
 
+def _water(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--fluid",
+        choices=("paper", "geometric"),
+        default="paper",
+        help="paper: eq. 5's blend at the CoM (default); geometric: the collision geoms",
+    )
+    p.add_argument(
+        "--waves",
+        type=argtypes.waves,
+        default=None,
+        metavar="HEIGHT,PERIOD[,DIRECTION]",
+        help="a linear deep-water wave: height m, period s, direction deg",
+    )
+    p.add_argument(
+        "--current",
+        type=argtypes.current,
+        default=None,
+        metavar="VX,VY[,SHEAR]",
+        help="surface current m/s, less SHEAR m/s per metre of depth",
+    )
+
+
 def _common(p: argparse.ArgumentParser) -> None:
+    _water(p)
     p.add_argument("--seed", type=int, default=0, help="sensor-noise seed (default 0)")
     p.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
     p.add_argument("--smooth", action="store_true", help="minimum-jerk instead of step references")
@@ -68,7 +92,11 @@ def build_parser() -> argparse.ArgumentParser:
     p_sweep.add_argument(
         "--manoeuvres", type=argtypes.manoeuvre_list, default=["water-to-air", "surface-to-air"]
     )
-    p_sweep.add_argument("--spread", default=None, help="e.g. mass=0.2,r_c=0.5 (relative)")
+    p_sweep.add_argument(
+        "--spread",
+        default=None,
+        help="e.g. mass=0.2,r_c=0.5 (relative); wave_height=0.5,current=0.3 (up to m, m/s)",
+    )
     p_sweep.add_argument("--seed", type=int, default=0)
     p_sweep.add_argument("--backend", choices=("local", "ray"), default="local")
     p_sweep.add_argument("--address", default=None, help="Ray cluster host:port")
@@ -109,6 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     p_render.add_argument("--speed", type=argtypes.positive, default=1.0, help="x real time")
     p_render.add_argument("--gl", choices=("osmesa", "egl"), default=None, help="default osmesa")
     p_render.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
+    _water(p_render)
     p_render.add_argument("--out", required=True, help="FILE.mp4")
     p_render.set_defaults(func=commands.cmd_render)
     return parser

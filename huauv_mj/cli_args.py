@@ -6,8 +6,8 @@ import argparse
 
 from controllers import CONTROLLERS
 
-__all__ = ["controller", "controller_list", "count", "manoeuvre_list", "positive", "scenario",
-           "task_list"]  # fmt: skip
+__all__ = ["controller", "controller_list", "count", "current", "manoeuvre_list", "positive",
+           "scenario", "task_list", "water", "waves"]  # fmt: skip
 
 CONTROLLER_NAMES = tuple(CONTROLLERS)  # the registry in controllers/ is the one list
 
@@ -74,3 +74,55 @@ def count(value: str) -> int:
     if n < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value!r}")
     return n
+
+
+def _numbers(value: str, lo: int, hi: int, what: str) -> list[float]:
+    parts = [v.strip() for v in value.split(",")]
+    try:
+        numbers = [float(v) for v in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{what}: not numbers: {value!r}") from None
+    if not lo <= len(numbers) <= hi or not all(x == x and abs(x) != float("inf") for x in numbers):
+        raise argparse.ArgumentTypeError(
+            f"{what}: expected {lo} to {hi} finite numbers, got {value!r}"
+        )
+    return numbers
+
+
+def waves(value: str) -> tuple[float, float, float]:
+    """``HEIGHT,PERIOD[,DIRECTION]``: crest-to-trough height [m], period [s], direction of
+    travel [deg from +x towards +y]."""
+    numbers = _numbers(value, 2, 3, "--waves HEIGHT,PERIOD[,DIRECTION]")
+    height, period, direction = (*numbers, 0.0)[:3]
+    if height < 0 or period <= 0:
+        raise argparse.ArgumentTypeError(
+            f"--waves: height must be >= 0 and period > 0, got {value!r}"
+        )
+    return height, period, direction
+
+
+def current(value: str) -> tuple[float, float, float]:
+    """``VX,VY[,SHEAR]``: the surface current [m/s] and how much it weakens per metre of
+    depth [1/s, along its own direction]."""
+    numbers = _numbers(value, 2, 3, "--current VX,VY[,SHEAR]")
+    return tuple((*numbers, 0.0)[:3])  # type: ignore[return-value]
+
+
+def water(fluid: str, wave: tuple | None, flow: tuple | None):  # noqa: ANN201
+    """The :class:`~huauv_mj.params.Water` of the ``--fluid``, ``--waves`` and ``--current``
+    options (``fluid``: "paper" is the paper's blend immersion, "geometric" the geoms')."""
+    import math
+
+    from huauv_mj.params import Water, Wave
+
+    immersion = {"paper": "blend", "geometric": "geometric"}[fluid]
+    waves_ = ()
+    if wave is not None and wave[0] > 0:
+        waves_ = (Wave(wave[0] / 2, wave[1], math.radians(wave[2])),)
+    vel = shear = (0.0, 0.0, 0.0)
+    if flow is not None:
+        vx, vy, rate = flow
+        speed = math.hypot(vx, vy)
+        vel = (vx, vy, 0.0)
+        shear = (rate * vx / speed, rate * vy / speed, 0.0) if speed > 0 else (0.0, 0.0, 0.0)
+    return Water(immersion=immersion, waves=waves_, current=vel, current_shear=shear)

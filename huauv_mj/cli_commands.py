@@ -6,7 +6,7 @@ import argparse
 import signal
 from pathlib import Path
 
-from huauv_mj.cli_args import CONTROLLER_NAMES
+from huauv_mj.cli_args import CONTROLLER_NAMES, water
 
 __all__ = ["cmd_bench", "cmd_list", "cmd_mission", "cmd_render", "cmd_run", "cmd_suite_bench",
            "cmd_suite_list", "cmd_sweep"]  # fmt: skip
@@ -41,6 +41,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         uncertainty=not args.no_uncertainty,
         smooth=args.smooth,
         progress=not args.quiet,
+        water=water(args.fluid, args.waves, args.current),
     )
     print(metrics.to_markdown(result.metrics), end="")
     if result.path is not None:
@@ -60,6 +61,7 @@ def cmd_mission(args: argparse.Namespace) -> int:
         smooth=args.smooth,
         progress=not args.quiet,
         jobs=args.jobs,
+        water=water(args.fluid, args.waves, args.current),
     )
     print(metrics.to_markdown(table), end="")
     print(f"results: {args.out}/ (mission_*.npz, figure8_*.npz, metrics.csv, metrics.md, *.png)")
@@ -83,6 +85,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         settings=settings,
         backend=args.gl,
         uncertainty=not args.no_uncertainty,
+        water=water(args.fluid, args.waves, args.current),
     )
     print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
     return 0

@@ -20,7 +20,7 @@ import controllers
 from huauv_mj import metrics as mx
 from huauv_mj import scenarios
 from huauv_mj.log import Log, atomic_write
-from huauv_mj.params import ParameterError, VehicleParams
+from huauv_mj.params import ParameterError, VehicleParams, Water
 from huauv_mj.simulation import Simulation, request_stop
 
 __all__ = ["RunResult", "mission", "run", "segment_metrics"]
@@ -37,8 +37,8 @@ class RunResult:
     path: Path | None
 
 
-def _params(uncertainty: bool) -> VehicleParams:
-    params = VehicleParams()
+def _params(uncertainty: bool, water: Water | None = None) -> VehicleParams:
+    params = VehicleParams(water=water or Water())
     return params if uncertainty else params.replace(terms=params.terms.without("uncertainty"))
 
 
@@ -93,18 +93,21 @@ def run(
     progress: bool = False,
     position: int = 0,
     log_rate: float | None = None,
+    water: Water | None = None,
 ) -> RunResult:
     """Run ``scenario`` with ``controller``; save ``out/SCENARIO_CONTROLLER.npz`` if ``out``.
 
     ``position`` places the progress bar (one line per parallel worker); ``log_rate``
-    [Hz] thins the log (default: a row per control period).
+    [Hz] thins the log (default: a row per control period); ``water`` the immersion, waves
+    and current (default: the paper's still water).
     """
     sc = scenarios.get(scenario)
     controllers.make(controller)  # an unknown name fails here, before anything runs
     if duration is not None:
         sc = sc.truncated(duration)
+    water = water or Water()
     sim = Simulation(
-        params=_params(uncertainty),
+        params=_params(uncertainty, water),
         controller=controller,
         reference=sc.reference(smooth=smooth),
         seed=seed,
@@ -123,6 +126,9 @@ def run(
         smooth=str(smooth),
         seed=str(seed),
         log_rate=str(log_rate or sim.rate),
+        fluid="paper" if water.immersion == "blend" else water.immersion,
+        waves=repr([tuple(w.__dict__.values()) for w in water.waves]),
+        current=repr((water.current, water.current_shear)),
     )
     path = log.save(Path(out) / f"{sc.name}_{controller}.npz") if out is not None else None
     return RunResult(log, segment_metrics(sc, log, controller), path)
@@ -137,6 +143,7 @@ def _mission_job(
     smooth: bool,
     position: int,
     progress: bool,
+    water: Water | None = None,
 ) -> list[dict]:
     """One controller's figure 8 and mission (a worker process)."""
     common = dict(
@@ -147,6 +154,7 @@ def _mission_job(
         smooth=smooth,
         progress=progress,
         position=position,
+        water=water,
     )
     fig8_duration = min(duration, scenarios.SCENARIOS["figure8"].duration)
     rows = run("figure8", duration=fig8_duration, **common).metrics  # type: ignore[arg-type]
@@ -179,6 +187,7 @@ def mission(
     smooth: bool = False,
     progress: bool = True,
     jobs: int | None = None,
+    water: Water | None = None,
 ) -> list[mx.Metrics]:
     """The main job: figure 8 + mission per controller in parallel, then tables and plots."""
     names = list(dict.fromkeys(controllers_))
@@ -196,7 +205,16 @@ def mission(
     ) as pool:
         futures = {
             pool.submit(
-                _mission_job, name, duration, str(path), seed, uncertainty, smooth, i, progress
+                _mission_job,
+                name,
+                duration,
+                str(path),
+                seed,
+                uncertainty,
+                smooth,
+                i,
+                progress,
+                water,
             ): name
             for i, name in enumerate(names)
         }

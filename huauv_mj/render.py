@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from huauv_mj.params import ParameterError
+from huauv_mj.params import ParameterError, Water
 
 __all__ = ["RenderError", "RenderSettings", "render", "select_backend"]
 
@@ -185,8 +185,12 @@ def render(
     settings: RenderSettings | None = None,
     backend: str | None = None,
     uncertainty: bool = True,
+    water: Water | None = None,
 ) -> Path:
-    """Run ``scenario`` for each controller and write one MP4 (side by side if several)."""
+    """Run ``scenario`` for each controller and write one MP4 (side by side if several).
+
+    ``water``: the immersion, waves and current the scenario runs in (the picture still
+    shows the still surface)."""
     settings = settings or RenderSettings()
     select_backend(backend)
     from huauv_mj import experiments
@@ -196,7 +200,7 @@ def render(
     if out.suffix.lower() != ".mp4":
         raise ParameterError(f"--out must be an .mp4 file, got {str(out)!r}")
     logs = [
-        experiments.run(scenario, c, duration=duration, uncertainty=uncertainty).log
+        experiments.run(scenario, c, duration=duration, uncertainty=uncertainty, water=water).log
         for c in controllers
     ]
     model = load_model()

@@ -111,3 +111,32 @@ def test_bench_json_has_the_documented_keys(capsys):
     assert figures["batch_nsim"] == 64 and figures["batch_thread_speedup"] > 0
     assert set(figures["mission_wall_s"]) == {"pid", "backstepping", "robust"}
     assert all(v > 0 for v in figures["mission_wall_s"].values())
+
+
+def test_run_in_geometric_water_with_waves_and_a_current(tmp_path, capsys):
+    argv = ["run", "hover-water", "--duration", "2", "--quiet", "--out", str(tmp_path),
+            "--fluid", "geometric", "--waves", "0.5,4,30", "--current", "0.3,0.1,0.05"]  # fmt: skip
+    assert main(argv) == 0
+    log = Log.load(tmp_path / "hover-water_robust.npz")
+    assert log.meta["fluid"] == "geometric"
+    assert "0.25" in log.meta["waves"] and "0.3" in log.meta["current"]
+    assert np.all(np.isfinite(log["pos"]))
+
+
+@pytest.mark.parametrize(
+    "option, value, words",
+    [
+        ("--waves", "0.5", "HEIGHT,PERIOD"),
+        ("--waves", "0.5,-4", "period"),
+        ("--waves", "a,b", "not numbers"),
+        ("--current", "0.3", "VX,VY"),
+        ("--current", "nan,0", "finite"),
+        ("--fluid", "soup", "invalid choice"),
+    ],
+)
+def test_bad_water_options_exit_2_naming_the_value(option, value, words, capsys):
+    assert_exit = pytest.raises(SystemExit)
+    with assert_exit as err:
+        main(["run", "hover-water", option, value])
+    assert err.value.code == 2
+    assert words in capsys.readouterr().err

@@ -107,3 +107,23 @@ def test_a_job_can_run_a_backstepping_law_with_other_gains_and_bad_gains_fail_lo
         )
     with pytest.raises(ParameterError, match="backstepping law"):
         campaign.run_job(campaign.Job(sample, "pid", "hover-air", 2.0, gains={"k1_pos": 2.0}))
+
+
+def test_the_sea_spreads_draw_waves_and_currents_without_changing_the_other_draws():
+    spreads = campaign.parse_spreads("wave_height=0.6,current=0.3")
+    for i in range(5):
+        calm, rough = campaign.draw(i, 7, SPREADS), campaign.draw(i, 7, spreads)
+        assert rough.factors == calm.factors and rough.weak_rotor == calm.weak_rotor
+        assert calm.sea == {} and 0 <= rough.sea["wave_height"] <= 0.6
+        assert 0 <= rough.sea["current"] <= 0.3
+        water = campaign.plant(campaign.Job(rough, "pid", "hover-water")).water
+        (wave,) = water.waves
+        assert wave.amplitude == pytest.approx(rough.sea["wave_height"] / 2)
+        assert wave.period == campaign.WAVE_PERIOD
+        speed = (water.current[0] ** 2 + water.current[1] ** 2) ** 0.5
+        assert speed == pytest.approx(rough.sea["current"])
+    job = campaign.Job(campaign.draw(2, 7, spreads), "pid", "hover-water", 2.0)
+    record = campaign.run_job(job)
+    assert record["sea"] == job.sample.sea and record["outcome"] == "completed"
+    with pytest.raises(ParameterError, match="wave_height"):
+        campaign.parse_spreads("wave_height=-1")
