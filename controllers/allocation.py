@@ -68,7 +68,9 @@ def _unsaturated(
 
 
 class Allocator:
-    """Wrench to rotor thrusts for the two-layer octorotor."""
+    """Wrench to rotor commands: the two-layer octorotor's, or a quadrotor's single layer
+    (its four propellers take the whole wrench in both media; their effectiveness, the
+    thrust per unit of throttle, is the medium's)."""
 
     def __init__(
         self, params: VehicleParams | None = None, min_effectiveness: float = 0.25
@@ -77,8 +79,10 @@ class Allocator:
         pos = np.array(p.rotor_positions())
         yaw = np.array(p.yaw_ratios())
         # rows: thrust, roll, pitch, yaw; columns: rotors 1-8
-        self.mix_matrix = np.vstack([np.ones(8), pos[:, 1], -pos[:, 0], yaw])
-        self._inv = [np.linalg.inv(self.mix_matrix[:, s]) for s in (slice(0, 4), slice(4, 8))]
+        self.mix_matrix = np.vstack([np.ones(len(pos)), pos[:, 1], -pos[:, 0], yaw])
+        self._slices = (slice(0, 4),) if p.layout == "quadrotor" else (slice(0, 4), slice(4, 8))
+        self._n = p.n_rotors
+        self._inv = [np.linalg.inv(self.mix_matrix[:, s]) for s in self._slices]
         ranges = p.thrust_ranges()
         self.low = np.array([r[0] for r in ranges])
         self.high = np.array([r[1] for r in ranges])
@@ -87,8 +91,7 @@ class Allocator:
         # per newton of collective thrust, for a layer at full effectiveness (the usual case)
         self._unit = [[row[0] for row in inv] for inv in self._inv_rows]
         self._room = [
-            min(h - lw for h, lw in zip(self._high[s], self._low[s]))
-            for s in (slice(0, 4), slice(4, 8))
+            min(h - lw for h, lw in zip(self._high[s], self._low[s])) for s in self._slices
         ]
         self.handover = max(p.layer_height - p.rotor_blend, 0.01)
         self.min_effectiveness = min_effectiveness
@@ -109,20 +112,24 @@ class Allocator:
     def allocate(
         self, wrench: Wrench, z: float, effectiveness: list[float] | None = None
     ) -> np.ndarray:
-        """Rotor thrusts 1-8 [N] for ``wrench`` at altitude ``z``."""
+        """Rotor commands (octorotor: thrusts 1-8 [N]) for ``wrench`` at altitude ``z``."""
         return np.array(self.allocate_list(wrench, z, effectiveness))
 
     def allocate_list(
         self, wrench: Wrench, z: float, effectiveness: list[float] | None = None
     ) -> list[float]:
         """:meth:`allocate` as a plain list (the control loop's hot path)."""
-        w = self.air_share(z)
         floor = self.min_effectiveness
-        eff = [1.0] * 8 if effectiveness is None else effectiveness
+        eff = [1.0] * self._n if effectiveness is None else effectiveness
         scale = [1.0 / (e if e > floor else floor) for e in eff]
-        out = [0.0] * 8
+        out = [0.0] * self._n
         moments = wrench.moments
-        for layer, share in ((0, w), (1, 1.0 - w)):
+        if self._n == 4:  # one layer, in every medium
+            layers: tuple[tuple[int, float], ...] = ((0, 1.0),)
+        else:
+            w = self.air_share(z)
+            layers = ((0, w), (1, 1.0 - w))
+        for layer, share in layers:
             if share <= 0.0:
                 continue
             s = slice(4 * layer, 4 * layer + 4)

@@ -22,6 +22,9 @@ class NominalModel:
         self.params = params or VehicleParams()
         self._rotors = self.params.rotor_positions()
         self._reach = self.params.medium_reach
+        self._media = self.params.rotor_media()  # (in air, in water) per unit of command
+        self._air = [a for a, _ in self._media]
+        self._water = [w for _, w in self._media]
 
     def density(self, z: float) -> float:
         """rho(z) of eq. 5 at the measured altitude."""
@@ -84,17 +87,19 @@ class NominalModel:
         return (f_a, f_b, f_g)
 
     def layer_effectiveness(self, z: float, euler: tuple[float, float, float]) -> list[float]:
-        """Expected medium effectiveness of rotors 1-8 at the measured pose."""
+        """Expected thrust per unit of command of each rotor at the measured pose: a rotor a
+        fraction ``air`` in air delivers ``air g_air + (1 - air) g_water`` (octorotor: its
+        aerial rotors (1, 0), its screws (0, 1); quadrotor: each medium's largest thrust)."""
         p = self.params
         if z > self._reach:
-            return [1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+            return list(self._air)
         if z < -self._reach:
-            return [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]
+            return list(self._water)
         a, b, _ = euler
         # third row of R (body to world) for Z-Y-X angles: (-sin b, sin a cos b, cos a cos b)
         r20, r21, r22 = -math.sin(b), math.sin(a) * math.cos(b), math.cos(a) * math.cos(b)
         out = []
-        for i, (x, y, zb) in enumerate(self._rotors):
+        for (x, y, zb), (ga, gw) in zip(self._rotors, self._media):
             air = medium_blend(z + r20 * x + r21 * y + r22 * zb, p.rotor_blend)
-            out.append(air if i < 4 else 1.0 - air)
+            out.append(air * ga + (1.0 - air) * gw)
         return out

@@ -21,10 +21,17 @@ __all__ = ["main"]
 
 def _water(p: argparse.ArgumentParser) -> None:
     p.add_argument(
+        "--vehicle",
+        choices=("octorotor", "quadrotor"),
+        default="octorotor",
+        help="the paper's octorotor (default) or the quadrotor of models/quadrotor",
+    )
+    p.add_argument(
         "--fluid",
         choices=("paper", "geometric"),
-        default="paper",
-        help="paper: eq. 5's blend at the CoM (default); geometric: the collision geoms",
+        default=None,
+        help="paper: eq. 5's blend at the CoM; geometric: the collision geoms "
+        "(default: the vehicle's own, paper for the octorotor, geometric for the quadrotor)",
     )
     p.add_argument(
         "--waves",

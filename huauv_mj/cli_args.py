@@ -108,14 +108,19 @@ def current(value: str) -> tuple[float, float, float]:
     return tuple((*numbers, 0.0)[:3])  # type: ignore[return-value]
 
 
-def water(fluid: str, wave: tuple | None, flow: tuple | None):  # noqa: ANN201
+def water(fluid: str | None, wave: tuple | None, flow: tuple | None, vehicle: str = "octorotor"):  # noqa: ANN201
     """The :class:`~huauv_mj.params.Water` of the ``--fluid``, ``--waves`` and ``--current``
-    options (``fluid``: "paper" is the paper's blend immersion, "geometric" the geoms')."""
+    options (``fluid``: "paper" is the paper's blend immersion, "geometric" the geoms';
+    None: the vehicle's own). None where none is given: the vehicle's own still water."""
     import math
 
     from huauv_mj.params import Water, Wave
+    from huauv_mj.vehicles import params_for
 
-    immersion = {"paper": "blend", "geometric": "geometric"}[fluid]
+    if fluid is None and wave is None and flow is None:
+        return None
+    own = params_for(vehicle).water.immersion
+    immersion = own if fluid is None else {"paper": "blend", "geometric": "geometric"}[fluid]
     waves_ = ()
     if wave is not None and wave[0] > 0:
         waves_ = (Wave(wave[0] / 2, wave[1], math.radians(wave[2])),)

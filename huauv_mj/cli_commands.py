@@ -41,7 +41,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         uncertainty=not args.no_uncertainty,
         smooth=args.smooth,
         progress=not args.quiet,
-        water=water(args.fluid, args.waves, args.current),
+        water=water(args.fluid, args.waves, args.current, args.vehicle),
+        vehicle=args.vehicle,
     )
     print(metrics.to_markdown(result.metrics), end="")
     if result.path is not None:
@@ -61,7 +62,8 @@ def cmd_mission(args: argparse.Namespace) -> int:
         smooth=args.smooth,
         progress=not args.quiet,
         jobs=args.jobs,
-        water=water(args.fluid, args.waves, args.current),
+        water=water(args.fluid, args.waves, args.current, args.vehicle),
+        vehicle=args.vehicle,
     )
     print(metrics.to_markdown(table), end="")
     print(f"results: {args.out}/ (mission_*.npz, figure8_*.npz, metrics.csv, metrics.md, *.png)")
@@ -85,7 +87,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         settings=settings,
         backend=args.gl,
         uncertainty=not args.no_uncertainty,
-        water=water(args.fluid, args.waves, args.current),
+        water=water(args.fluid, args.waves, args.current, args.vehicle),
+        vehicle=args.vehicle,
     )
     print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
     return 0

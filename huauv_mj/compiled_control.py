@@ -49,6 +49,8 @@ def unsupported(loop: ControlLoop) -> str | None:
     if native.layer() is None:
         return "the compiled layer is unavailable"
     ctrl = loop.controller
+    if loop.nominal.params.layout != "octorotor":
+        return f"the {loop.nominal.params.layout} has no C port"
     if type(ctrl) not in PORTED:
         return f"controller {type(ctrl).__name__} has no C port"
     if type(loop.allocator) is not Allocator or type(loop.nominal) is not NominalModel:

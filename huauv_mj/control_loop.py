@@ -16,8 +16,8 @@ import numpy as np
 
 from controllers import Allocator, Controller, ControllerError, Reference, Wrench
 from controllers.nominal import NominalModel
-from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_JOINT
 from huauv_mj.sensing import SensorNoise, read_state
+from huauv_mj.vehicles import VEHICLES, VehicleInfo
 
 __all__ = ["ControlLoop", "steps_per_period"]
 
@@ -56,6 +56,7 @@ class ControlLoop:
         seed: int | None = None,
         allocator: Allocator | None = None,
         delay: int = 0,
+        vehicle: VehicleInfo | None = None,
     ) -> None:
         self.controller = controller
         self.reference = reference
@@ -67,10 +68,11 @@ class ControlLoop:
         nominal = getattr(controller, "model", None)
         self.nominal = nominal if isinstance(nominal, NominalModel) else NominalModel()
         self.allocator = allocator or Allocator(self.nominal.params)
-        joint = model.joint(VEHICLE_JOINT)
+        vehicle = vehicle or VEHICLES[self.nominal.params.layout]
+        joint = model.joint(vehicle.joint)
         self._qadr = int(joint.qposadr[0])
         self._vadr = int(joint.dofadr[0])
-        ids = [int(model.actuator(n).id) for n in ROTOR_ACTUATORS]
+        ids = [int(model.actuator(n).id) for n in vehicle.rotors]
         self._ctrl_ids = np.array(ids)
         # rotors 1-8 usually sit in ctrl[i0 : i0 + 8]: a slice is cheaper than fancy indexing
         contiguous = ids == list(range(ids[0], ids[0] + 8))
@@ -84,7 +86,7 @@ class ControlLoop:
         self._last_step = -1
         self.last_wrench = Wrench(0.0, (0.0, 0.0, 0.0))
         self.last_reference: Reference | None = None
-        self.last_command: list[float] = [0.0] * 8
+        self.last_command: list[float] = [0.0] * len(ids)
         self.on_command: Callable[[Any, list[float], list[float]], None] | None = None
 
     def reset(self) -> None:

@@ -22,6 +22,7 @@ from huauv_mj import scenarios
 from huauv_mj.log import Log, atomic_write
 from huauv_mj.params import ParameterError, VehicleParams, Water
 from huauv_mj.simulation import Simulation, request_stop
+from huauv_mj.vehicles import params_for
 
 __all__ = ["RunResult", "mission", "run", "segment_metrics"]
 
@@ -37,14 +38,21 @@ class RunResult:
     path: Path | None
 
 
-def _params(uncertainty: bool, water: Water | None = None) -> VehicleParams:
-    params = VehicleParams(water=water or Water())
+def _params(uncertainty: bool, water: Water | None, vehicle: str) -> VehicleParams:
+    params = params_for(vehicle)
+    if water is not None:
+        params = params.replace(water=water)
     return params if uncertainty else params.replace(terms=params.terms.without("uncertainty"))
 
 
 def segment_metrics(scenario: scenarios.Scenario, log: Log, controller: str) -> list[mx.Metrics]:
     """One row per set-point step of ``scenario`` (or one tracking row for the figure 8)."""
     t = log["t"]
+    # effort is in newton-seconds: the octorotor's commands are thrusts, the quadrotor's
+    # throttles (its delivered thrust is logged)
+    effort = (
+        log["ctrl"] if log.meta.get("vehicle", "octorotor") == "octorotor" else log["rotor_thrust"]
+    )
     if not scenario.segments:
         return [
             mx.tracking_metrics(
@@ -52,7 +60,7 @@ def segment_metrics(scenario: scenarios.Scenario, log: Log, controller: str) -> 
                 log["pos"],
                 log["ref_pos"],
                 euler=log["euler"],
-                ctrl=log["ctrl"],
+                ctrl=effort,
                 manoeuvre=scenario.name,
                 controller=controller,
             )
@@ -74,7 +82,7 @@ def segment_metrics(scenario: scenarios.Scenario, log: Log, controller: str) -> 
                 seg.setpoint[2],
                 y_ref=log["ref_pos"][mask, 2],
                 euler=log["euler"][mask],
-                ctrl=log["ctrl"][mask],
+                ctrl=effort[mask],
                 manoeuvre=seg.label,
                 controller=controller,
             )
@@ -94,21 +102,25 @@ def run(
     position: int = 0,
     log_rate: float | None = None,
     water: Water | None = None,
+    vehicle: str = "octorotor",
 ) -> RunResult:
     """Run ``scenario`` with ``controller``; save ``out/SCENARIO_CONTROLLER.npz`` if ``out``.
 
     ``position`` places the progress bar (one line per parallel worker); ``log_rate``
     [Hz] thins the log (default: a row per control period); ``water`` the immersion, waves
-    and current (default: the paper's still water).
+    and current (default: the vehicle's own, in still water); ``vehicle`` "octorotor" (the
+    paper's) or "quadrotor" (:mod:`huauv_mj.vehicles`).
     """
     sc = scenarios.get(scenario)
-    controllers.make(controller)  # an unknown name fails here, before anything runs
+    params = _params(uncertainty, water, vehicle)
+    # the law's nominal model is the vehicle's own (Table 1 for the octorotor), whatever the water
+    law = controllers.make(controller, params_for(vehicle))  # an unknown name fails here
     if duration is not None:
         sc = sc.truncated(duration)
-    water = water or Water()
+    water = params.water
     sim = Simulation(
-        params=_params(uncertainty, water),
-        controller=controller,
+        params=params,
+        controller=law,
         reference=sc.reference(smooth=smooth),
         seed=seed,
         start=sc.start,
@@ -120,17 +132,20 @@ def run(
         position=position,
         log_rate=log_rate,
     )
+    log.meta["vehicle"] = vehicle
     log.meta.update(
         scenario=sc.name,
         uncertainty=str(uncertainty),
         smooth=str(smooth),
         seed=str(seed),
         log_rate=str(log_rate or sim.rate),
+        vehicle=vehicle,
         fluid="paper" if water.immersion == "blend" else water.immersion,
         waves=repr([tuple(w.__dict__.values()) for w in water.waves]),
         current=repr((water.current, water.current_shear)),
     )
-    path = log.save(Path(out) / f"{sc.name}_{controller}.npz") if out is not None else None
+    stem = f"{sc.name}_{controller}" + ("" if vehicle == "octorotor" else f"_{vehicle}")
+    path = log.save(Path(out) / f"{stem}.npz") if out is not None else None
     return RunResult(log, segment_metrics(sc, log, controller), path)
 
 
@@ -144,6 +159,7 @@ def _mission_job(
     position: int,
     progress: bool,
     water: Water | None = None,
+    vehicle: str = "octorotor",
 ) -> list[dict]:
     """One controller's figure 8 and mission (a worker process)."""
     common = dict(
@@ -155,6 +171,7 @@ def _mission_job(
         progress=progress,
         position=position,
         water=water,
+        vehicle=vehicle,
     )
     fig8_duration = min(duration, scenarios.SCENARIOS["figure8"].duration)
     rows = run("figure8", duration=fig8_duration, **common).metrics  # type: ignore[arg-type]
@@ -188,6 +205,7 @@ def mission(
     progress: bool = True,
     jobs: int | None = None,
     water: Water | None = None,
+    vehicle: str = "octorotor",
 ) -> list[mx.Metrics]:
     """The main job: figure 8 + mission per controller in parallel, then tables and plots."""
     names = list(dict.fromkeys(controllers_))
@@ -215,6 +233,7 @@ def mission(
                 i,
                 progress,
                 water,
+                vehicle,
             ): name
             for i, name in enumerate(names)
         }
@@ -232,7 +251,8 @@ def mission(
     atomic_write(path / "metrics.md", lambda f: f.write(mx.to_markdown(table).encode()))
     from huauv_mj import plots
 
-    logs = {name: Log.load(path / f"mission_{name}.npz") for name in names}
-    fig8 = {name: Log.load(path / f"figure8_{name}.npz") for name in names}
+    tail = "" if vehicle == "octorotor" else f"_{vehicle}"
+    logs = {name: Log.load(path / f"mission_{name}{tail}.npz") for name in names}
+    fig8 = {name: Log.load(path / f"figure8_{name}{tail}.npz") for name in names}
     plots.write_all(path, logs, fig8, scenarios.SCENARIOS["mission"].truncated(duration))
     return table

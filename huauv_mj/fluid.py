@@ -47,12 +47,14 @@ import mujoco
 
 from huauv_mj import callbacks, hydro
 from huauv_mj.params import ParameterError, VehicleParams
+from huauv_mj.vehicles import VEHICLES
 
 __all__ = ["FluidModel", "PluginFluid", "install"]
 
-VEHICLE_BODY = "huauv"
-VEHICLE_JOINT = "root"
-ROTOR_ACTUATORS = ("rotor1", "rotor2", "rotor3", "rotor4", "screw5", "screw6", "screw7", "screw8")
+_OCTOROTOR = VEHICLES["octorotor"]
+VEHICLE_BODY = _OCTOROTOR.body
+VEHICLE_JOINT = _OCTOROTOR.joint
+ROTOR_ACTUATORS = _OCTOROTOR.rotors
 _ALL_ON = (1.0,) * 8
 _AIR = (1.0,) * 4 + (0.0,) * 4
 _WATER = (0.0,) * 4 + (1.0,) * 4
@@ -70,6 +72,10 @@ class FluidModel:
     corrects_itself = False  # True where the control phase's correction happens natively
 
     def __init__(self, params: VehicleParams, model: mujoco.MjModel) -> None:
+        if params.layout != "octorotor":
+            raise ParameterError(
+                f"the Python reference fluid is the paper's octorotor's, not the {params.layout}'s"
+            )
         self.params = params
         joint = model.joint(VEHICLE_JOINT)
         if joint.type[0] != mujoco.mjtJoint.mjJNT_FREE:
@@ -283,13 +289,19 @@ class PluginFluid:
 
     corrects_itself = True
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        body: str = VEHICLE_BODY,
+        rotors: tuple[str, ...] = ROTOR_ACTUATORS,
+    ) -> None:
         self.readout = hydro.Readout(model)
         self.data = data
-        body = int(model.body(VEHICLE_BODY).id)
-        self.density_index = self.readout.index(body, "density")
-        self.disturbance_index = self.readout.index(body, "disturbance")
-        ids = [int(model.actuator(n).id) for n in ROTOR_ACTUATORS]
+        body_id = int(model.body(body).id)
+        self.density_index = self.readout.index(body_id, "density")
+        self.disturbance_index = self.readout.index(body_id, "disturbance")
+        ids = [int(model.actuator(n).id) for n in rotors]
         self.effectiveness_index = [self.readout.rotor_index(a, "effectiveness") for a in ids]
         self._thrust = [self.readout.rotor_index(a, "thrust") for a in ids]
 

@@ -45,6 +45,7 @@ __all__ = [
     "Readout",
     "attach",
     "attributes",
+    "coefficients",
     "config_value",
     "detach",
     "layout",
@@ -170,6 +171,36 @@ def detach(spec: mujoco.MjSpec) -> int:
     for p in [p for p in spec.plugins if p.plugin_name == PLUGIN]:
         spec.delete(p)
     return count
+
+
+def coefficients(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> dict[str, Any]:
+    """The coefficients ``body`` is simulated with, its defaults filled in from its geoms:
+    ``volume`` [m^3], ``centre_of_buoyancy`` (blend) or the volume's centroid (geometric) in
+    the inertial frame [m], ``drag_water``/``drag_air`` [m^2], ``angular_drag_water``/
+    ``angular_drag_air`` [m^5], ``added_mass`` [kg] and ``added_inertia`` [kg m^2] (in water)."""
+    lib = _lib()
+    lib.huauv_hydro_coefficients.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.POINTER(ctypes.c_double),
+    ]
+    b = int(model.body(body).id)
+    instance = int(model.body_plugin[b])
+    out = (ctypes.c_double * 22)()
+    if instance < 0 or lib.huauv_hydro_coefficients(data._address, instance, b, out) != 0:
+        raise ParameterError(f"body {body!r} is not in the fluid")
+    v = list(out)
+    return {
+        "volume": v[0],
+        "centre_of_buoyancy": tuple(v[1:4]),
+        "drag_water": tuple(v[4:7]),
+        "drag_air": tuple(v[7:10]),
+        "angular_drag_water": tuple(v[10:13]),
+        "angular_drag_air": tuple(v[13:16]),
+        "added_mass": tuple(v[16:19]),
+        "added_inertia": tuple(v[19:22]),
+    }
 
 
 @dataclass(frozen=True)

@@ -60,9 +60,11 @@ class Log:
     meta: dict[str, str] = field(default_factory=dict)
 
     @classmethod
-    def empty(cls, n: int) -> Log:
+    def empty(cls, n: int, rotors: int = 8) -> Log:
+        """``n`` rows of NaN; the per-rotor keys get ``rotors`` columns (4 for a quadrotor)."""
         arrays = {}
         for key, (cols, _) in LOG_KEYS.items():
+            cols = rotors if cols == 8 else cols
             shape = (n,) if cols is None else (n, cols)
             arrays[key] = np.full(shape, np.nan)
         return cls(arrays)

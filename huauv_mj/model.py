@@ -13,8 +13,8 @@ from pathlib import Path
 import mujoco
 
 from huauv_mj import callbacks, hydro
-from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_BODY
 from huauv_mj.params import ParameterError, VehicleParams
+from huauv_mj.vehicles import info
 
 __all__ = [
     "FLUIDS",
@@ -66,12 +66,10 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
             p.uncertainty_frequency,
             p.uncertainty_scale,
         ),
-        "rotors": " ".join(ROTOR_ACTUATORS),
-        "rotor_air": (1.0,) * 4 + (0.0,) * 4,
-        "rotor_water": (0.0,) * 4 + (1.0,) * 4,
+        "rotors": " ".join(info(p).rotors),
+        "rotor_air": [air for air, _ in p.rotor_media()],
+        "rotor_water": [water for _, water in p.rotor_media()],
         "rotor_blend": p.rotor_blend,
-        "rotor_inertia": (p.rotor_inertia_air,) * 4 + (p.rotor_inertia_water,) * 4,
-        "rotor_thrust_coef": (p.b_air,) * 4 + (p.b_water,) * 4,
         "current": w.current,
         "current_shear": w.current_shear,
         "wind": w.wind,
@@ -79,6 +77,10 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
             x for wave in w.waves for x in (wave.amplitude, wave.period, wave.heading, wave.phase)
         ],
     }
+    if p.layout == "octorotor":  # the quadrotor's propeller gyroscopic torque is left out
+        n = p.n_rotors // 2
+        config["rotor_inertia"] = (p.rotor_inertia_air,) * n + (p.rotor_inertia_water,) * n
+        config["rotor_thrust_coef"] = (p.b_air,) * n + (p.b_water,) * n
     if w.immersion == "blend":
         config.update(
             volume=p.volume,
@@ -97,7 +99,7 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
 def load_model(
     path: str | Path | None = None, params: VehicleParams | None = None, fluid: str = "plugin"
 ) -> mujoco.MjModel:
-    """Compile the scene (default ``models/scene.xml``).
+    """Compile the scene (default: the vehicle's, ``models/scene.xml`` for the octorotor).
 
     With ``params``, the model's mass, inertia, rotor geometry, ranges, yaw ratios, timestep,
     gravity and fluid attributes are overwritten from them (see :func:`apply_params` and
@@ -106,7 +108,9 @@ def load_model(
     """
     if fluid not in FLUIDS:
         raise ParameterError(f"unknown fluid {fluid!r}; known: {', '.join(FLUIDS)}")
-    path = Path(path) if path is not None else SCENE_XML
+    if path is None:
+        path = info(params).scene if params is not None else SCENE_XML
+    path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"model file not found: {path}")
     hydro.load_plugin()
@@ -125,12 +129,13 @@ def load_model(
 def _spec_params(spec: mujoco.MjSpec, params: VehicleParams) -> None:
     """What must be set before compiling: the fluid's attributes and, for rotors with a lag,
     first-order filter dynamics (an activation state each: a change of structure)."""
-    body = spec.body(VEHICLE_BODY)
+    vehicle = info(params)
+    body = spec.body(vehicle.body)
     if body is None or body.plugin is None or not body.plugin.name:
-        raise ParameterError(f"body {VEHICLE_BODY!r} does not declare a {hydro.PLUGIN} instance")
+        raise ParameterError(f"body {vehicle.body!r} does not declare a {hydro.PLUGIN} instance")
     instance = next(p for p in spec.plugins if p.name == body.plugin.name)
     instance.config = fluid_config(params)
-    for name, tau in zip(ROTOR_ACTUATORS, params.rotor_lags()):
+    for name, tau in zip(vehicle.rotors, params.rotor_lags()):
         if tau > 0:
             actuator = spec.actuator(name)
             actuator.dyntype = mujoco.mjtDyn.mjDYN_FILTER
@@ -139,19 +144,21 @@ def _spec_params(spec: mujoco.MjSpec, params: VehicleParams) -> None:
 
 def apply_params(model: mujoco.MjModel, params: VehicleParams) -> None:
     """Write ``params`` into a compiled model in place."""
+    vehicle = info(params)
     try:
-        body = model.body(VEHICLE_BODY)
+        body = model.body(vehicle.body)
     except KeyError as exc:
-        raise ParameterError(f"model has no body named {VEHICLE_BODY!r}") from exc
+        raise ParameterError(f"model has no body named {vehicle.body!r}") from exc
     body.mass[0] = params.mass
     body.inertia[:] = params.inertia
     model.opt.timestep = params.timestep
     model.opt.gravity[:] = (0.0, 0.0, -params.gravity)
-    model.site("cob").pos[:] = (0.0, 0.0, params.cob_offset)
+    if params.layout == "octorotor":
+        model.site("cob").pos[:] = (0.0, 0.0, params.cob_offset)
     positions = params.rotor_positions()
     ranges = params.thrust_ranges()
     yaw = params.yaw_ratios()
-    for i, name in enumerate(ROTOR_ACTUATORS):
+    for i, name in enumerate(vehicle.rotors):
         actuator = model.actuator(name)
         model.site(name).pos[:] = positions[i]
         actuator.ctrlrange[:] = ranges[i]

@@ -14,9 +14,13 @@ import dataclasses
 import math
 from dataclasses import dataclass, field, fields
 
+from huauv_mj.errors import ParameterError
+from huauv_mj.water import IMMERSION, Water, Wave
+
 __all__ = [
     "ForceTerms",
     "IMMERSION",
+    "LAYOUTS",
     "ParameterError",
     "VehicleParams",
     "Water",
@@ -24,10 +28,6 @@ __all__ = [
     "density",
     "medium_blend",
 ]
-
-
-class ParameterError(ValueError):
-    """A parameter is out of its domain. The message names the field and the value."""
 
 
 @dataclass(frozen=True)
@@ -50,64 +50,7 @@ class ForceTerms:
         return dataclasses.replace(self, **{n: False for n in names})
 
 
-IMMERSION = ("blend", "geometric")  # the fluid plugin's immersion modes (huauv_mj.hydro)
-
-
-def _triple(name: str, value: object) -> tuple[float, float, float]:
-    if not isinstance(value, tuple) or len(value) != 3:
-        raise ParameterError(f"{name} must be 3 numbers, got {value!r}")
-    for v in value:
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise ParameterError(f"{name} must be 3 finite numbers, got {value!r}")
-    return value  # type: ignore[return-value]
-
-
-@dataclass(frozen=True)
-class Wave:
-    """One linear (Airy) deep-water wave component: eta = a cos(k x' - omega t + phase)."""
-
-    amplitude: float  # a [m]
-    period: float  # T [s]; omega = 2 pi / T, k = omega^2 / g
-    heading: float = 0.0  # direction of travel, from +x towards +y [rad]
-    phase: float = 0.0  # [rad]
-
-    def __post_init__(self) -> None:
-        for name in ("amplitude", "period", "heading", "phase"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-                raise ParameterError(f"wave {name} must be a finite number, got {v!r}")
-        if self.amplitude < 0 or self.period <= 0:
-            raise ParameterError(
-                f"a wave needs amplitude >= 0 and period > 0, got {self.amplitude}, {self.period}"
-            )
-
-
-@dataclass(frozen=True)
-class Water:
-    """The water the vehicle is in: how it is immersed, the waves, the current and the wind.
-
-    ``immersion`` "blend" is the paper's (eq. 5's density blend at the CoM, buoyancy from the
-    vehicle's volume at its centre of buoyancy); "geometric" immerses the collision geoms
-    against the local surface and adds their added mass. The current at depth d below the
-    surface is ``current - d * current_shear`` (world frame, m/s and 1/s).
-    """
-
-    immersion: str = "blend"
-    waves: tuple[Wave, ...] = ()
-    current: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    current_shear: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    wind: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def __post_init__(self) -> None:
-        if self.immersion not in IMMERSION:
-            raise ParameterError(
-                f"unknown immersion mode {self.immersion!r}; known: {', '.join(IMMERSION)}"
-            )
-        if not isinstance(self.waves, tuple) or not all(isinstance(w, Wave) for w in self.waves):
-            raise ParameterError(f"waves must be a tuple of Wave, got {self.waves!r}")
-        for name in ("current", "current_shear", "wind"):
-            _triple(name, getattr(self, name))
-
+LAYOUTS = ("octorotor", "quadrotor")  # rotor arrangements: huauv_mj/vehicles.py names each
 
 _POSITIVE = (
     "mass",
@@ -177,19 +120,27 @@ class VehicleParams:
     rotor_lag_water: float = 0.0
     terms: ForceTerms = field(default_factory=ForceTerms)
     water: Water = field(default_factory=Water)
+    # the rotor arrangement: "octorotor" (the paper's two layers, aerial rotors and screws)
+    # or "quadrotor" (four propellers that work in both media; huauv_mj/vehicles.py)
+    layout: str = "octorotor"
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name == "layout":
+                if value not in LAYOUTS:
+                    raise ParameterError(f"unknown layout {value!r}; known: {', '.join(LAYOUTS)}")
+                continue
             if f.name in ("terms", "water"):
                 kind = ForceTerms if f.name == "terms" else Water
                 if not isinstance(value, kind):
                     raise ParameterError(f"{f.name} must be a {kind.__name__}, got {value!r}")
                 continue
             if f.name == "rotor_gain":
-                ok = isinstance(value, tuple) and len(value) == 8
+                n = 8 if self.layout == "octorotor" else 4
+                ok = isinstance(value, tuple) and len(value) == n
                 if not ok or not all(isinstance(g, float | int) and 0 < g <= 2 for g in value):
-                    raise ParameterError(f"rotor_gain must be 8 numbers in (0, 2], got {value!r}")
+                    raise ParameterError(f"rotor_gain must be {n} numbers in (0, 2], got {value!r}")
                 continue
             values = value if isinstance(value, tuple) else (value,)
             if isinstance(value, tuple) and len(value) != 3:
@@ -241,8 +192,13 @@ class VehicleParams:
         """Beyond this |z| of the CoM every rotor disc is wholly in one medium [m]."""
         return math.sqrt(2.0 * self.half_arm**2 + self.layer_height**2) + self.rotor_blend
 
+    @property
+    def n_rotors(self) -> int:
+        return 8 if self.layout == "octorotor" else 4
+
     def rotor_positions(self) -> tuple[tuple[float, float, float], ...]:
-        """Body-frame disc centres of rotors 1-8 (1-4 aerial, 5-8 screw).
+        """Body-frame disc centres of the rotors: octorotor 1-8 (1-4 aerial, 5-8 screw),
+        quadrotor 1-4, layer_height above the CoM.
 
         Rotor 1 is front-left (+x, +y), then 2 rear-left, 3 rear-right, 4 front-right, so
         that roll = a(T1 + T2 - T3 - T4) and pitch = a(-T1 + T2 + T3 - T4), the sign
@@ -250,20 +206,36 @@ class VehicleParams:
         """
         a, h = self.half_arm, self.layer_height
         xy = ((a, a), (-a, a), (-a, -a), (a, -a))
-        return tuple((x, y, h) for x, y in xy) + tuple((x, y, -h) for x, y in xy)
+        top = tuple((x, y, h) for x, y in xy)
+        return top if self.layout == "quadrotor" else top + tuple((x, y, -h) for x, y in xy)
 
     def yaw_ratios(self) -> tuple[float, ...]:
-        """Reaction yaw torque per newton of thrust for rotors 1-8 [m].
+        """Reaction yaw torque per newton of thrust for each rotor [m].
 
         Eq. 4-A: yaw = d(w1^2 - w2^2 + w3^2 - w4^2); eq. 4-B: d_w(-w5^2 + w6^2 - w7^2 + w8^2).
+        The quadrotor's propellers turn as the aerial layer's, with d/b of air in both media
+        (the paper's water ratio d_w/b_w differs from it by 0.2 %).
         """
         ka, kw = self.d_air / self.b_air, self.d_water / self.b_water
-        return (ka, -ka, ka, -ka, -kw, kw, -kw, kw)
+        air = (ka, -ka, ka, -ka)
+        return air if self.layout == "quadrotor" else air + (-kw, kw, -kw, kw)
 
     def thrust_ranges(self) -> tuple[tuple[float, float], ...]:
-        """(low, high) thrust of rotors 1-8 [N]."""
+        """(low, high) of each rotor's command: octorotor thrust [N] (aerial rotors only
+        push, screws both ways); quadrotor a throttle in [-1, 1] (reversible speed
+        controllers), whose thrust is :meth:`rotor_media`'s."""
+        if self.layout == "quadrotor":
+            return ((-1.0, 1.0),) * 4
         air, water = self.thrust_max_air, self.thrust_max_water
         return ((0.0, air),) * 4 + ((-water, water),) * 4
+
+    def rotor_media(self) -> tuple[tuple[float, float], ...]:
+        """What each rotor delivers per unit of command, (in air, in water): the octorotor's
+        aerial rotors (1, 0) and screws (0, 1); the quadrotor's propellers their largest
+        thrust in each medium, b omega_max^2 with that medium's coefficients [N]."""
+        if self.layout == "quadrotor":
+            return ((self.thrust_max_air, self.thrust_max_water),) * 4
+        return ((1.0, 0.0),) * 4 + ((0.0, 1.0),) * 4
 
     def density(self, z: float) -> float:
         """Fluid density at altitude ``z`` (eq. 5, read as READING.md corrects it)."""
@@ -279,7 +251,9 @@ class VehicleParams:
         )
 
     def rotor_lags(self) -> tuple[float, ...]:
-        """First-order time constant of rotors 1-8 [s] (0: the thrust follows the command)."""
+        """First-order time constant of each rotor [s] (0: the thrust follows the command)."""
+        if self.layout == "quadrotor":
+            return (self.rotor_lag_air,) * 4
         return (self.rotor_lag_air,) * 4 + (self.rotor_lag_water,) * 4
 
     def hover_thrust(self, z: float) -> float:

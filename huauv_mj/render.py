@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from huauv_mj.params import ParameterError, Water
+from huauv_mj.vehicles import params_for
 
 __all__ = ["RenderError", "RenderSettings", "render", "select_backend"]
 
@@ -186,6 +187,7 @@ def render(
     backend: str | None = None,
     uncertainty: bool = True,
     water: Water | None = None,
+    vehicle: str = "octorotor",
 ) -> Path:
     """Run ``scenario`` for each controller and write one MP4 (side by side if several).
 
@@ -200,10 +202,12 @@ def render(
     if out.suffix.lower() != ".mp4":
         raise ParameterError(f"--out must be an .mp4 file, got {str(out)!r}")
     logs = [
-        experiments.run(scenario, c, duration=duration, uncertainty=uncertainty, water=water).log
+        experiments.run(
+            scenario, c, duration=duration, uncertainty=uncertainty, water=water, vehicle=vehicle
+        ).log
         for c in controllers
     ]
-    model = load_model()
+    model = load_model(params=params_for(vehicle))
     with _renderer(model, settings) as renderer:
         streams = [
             frames(log, model, settings, f"{scenario} | {name}", renderer)

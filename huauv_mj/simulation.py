@@ -15,13 +15,11 @@ from huauv_mj import callbacks, fluid, native
 from huauv_mj.compiled_control import CompiledControl, unsupported
 from huauv_mj.contact_gate import ContactGate
 from huauv_mj.control_loop import ControlLoop, steps_per_period
-from huauv_mj.fluid import ROTOR_ACTUATORS, VEHICLE_JOINT
 from huauv_mj.log import Log
 from huauv_mj.model import load_model
 from huauv_mj.params import ParameterError, VehicleParams
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.stepping import (
-    ROW,
     SimulationDiverged,
     compiled_rows,
     divergence,
@@ -29,7 +27,9 @@ from huauv_mj.stepping import (
     progress_bar,
     python_rows,
     request_stop,
+    row_layout,
 )
+from huauv_mj.vehicles import info
 
 __all__ = ["SimulationDiverged", "Simulation", "Start", "request_stop"]
 
@@ -88,8 +88,9 @@ class Simulation:
         profiler: bool = False,
     ) -> None:
         self.params = params or VehicleParams()
+        self.vehicle = info(self.params)
         fluid_kind = "python" if compiled is False else "plugin"
-        self.model = load_model(model_path, self.params, fluid=fluid_kind)
+        self.model = load_model(model_path or self.vehicle.scene, self.params, fluid=fluid_kind)
         # a blow-up must be reported where it happens, not hidden by MuJoCo's reset to qpos0
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
         if not sensors:  # nothing here reads sensordata: the controllers read the state
@@ -108,12 +109,15 @@ class Simulation:
             ctrl = make(controller) if isinstance(controller, str) else controller
             if reference is None:
                 raise ParameterError("a controller needs a reference (t -> Reference)")
-            self.loop = ControlLoop(self.model, ctrl, reference, rate, noise, seed, delay=delay)
-        self._qadr = int(self.model.joint(VEHICLE_JOINT).qposadr[0])
-        self._vadr = int(self.model.joint(VEHICLE_JOINT).dofadr[0])
-        self._ctrl_ids = np.array([self.model.actuator(n).id for n in ROTOR_ACTUATORS])
+            self.loop = ControlLoop(
+                self.model, ctrl, reference, rate, noise, seed, delay=delay, vehicle=self.vehicle
+            )
+        joint = self.model.joint(self.vehicle.joint)
+        self._qadr = int(joint.qposadr[0])
+        self._vadr = int(joint.dofadr[0])
+        self._ctrl_ids = np.array([self.model.actuator(n).id for n in self.vehicle.rotors])
         self.fluid_model: fluid.FluidModel | fluid.PluginFluid | None = None
-        self.contact_gate = ContactGate(self.model, fluid.VEHICLE_BODY)
+        self.contact_gate = ContactGate(self.model, self.vehicle.body)
         self.reset()
 
     def reset(self, start: Start | None = None) -> None:
@@ -143,7 +147,9 @@ class Simulation:
             if self.compiled is False:
                 self.fluid_model = stack.enter_context(fluid.install(self.model, self.params))
             else:  # the model carries its fluid: the plugin needs no callback
-                self.fluid_model = fluid.PluginFluid(self.model, self.data)
+                self.fluid_model = fluid.PluginFluid(
+                    self.model, self.data, self.vehicle.body, self.vehicle.rotors
+                )
             if self.loop is not None:
                 fm = self.fluid_model
                 self.loop.on_command = None if fm.corrects_itself else fm.command_changed
@@ -189,6 +195,8 @@ class Simulation:
             return None
         loop, k = self.loop, round(self.data.time / self.model.opt.timestep)
         reason = unsupported(loop)
+        if reason is None and self.params.layout != "octorotor":
+            reason = f"the {self.params.layout} has no C port"
         if reason is None and not fm.corrects_itself:
             reason = "the fluid is evaluated in Python"
         if reason is None and callbacks.handlers_for(self.model, callbacks.Phase.CONTROL):
@@ -239,7 +247,7 @@ class Simulation:
                 f"duration {duration!r} s is shorter than one control period ({1 / self.rate:g} s)"
             )
         n = -(-periods // every)
-        log = Log.empty(n)
+        log = Log.empty(n, len(self.vehicle.rotors))
         log.meta = {
             "controller": self.loop.controller.name if self.loop else "open-loop",
             "rate": str(self.rate),
@@ -248,8 +256,9 @@ class Simulation:
         command = None
         if thrusts is not None and not callable(thrusts):
             fixed = np.asarray(thrusts, float)
-            if fixed.shape != (8,):
-                raise ParameterError(f"thrusts must have 8 values, got shape {fixed.shape}")
+            nrotor = len(self.vehicle.rotors)
+            if fixed.shape != (nrotor,):
+                raise ParameterError(f"thrusts must have {nrotor} values, got shape {fixed.shape}")
             command = lambda t: fixed  # noqa: E731
         elif thrusts is not None:
             command = lambda t: np.asarray(thrusts(t), float)  # type: ignore[operator]  # noqa: E731
@@ -262,14 +271,14 @@ class Simulation:
                 else:
                     python_rows(self, fm, periods, every, command, rows, bar)
         except SimulationDiverged:
-            table = _table(rows)
+            table = _table(rows, len(self.vehicle.rotors))
             fill(log, table)
             log.truncate(len(table))
             raise
         finally:
             self.contact_gate.restore()
             bar.close()
-        fill(log, _table(rows))
+        fill(log, _table(rows, len(self.vehicle.rotors)))
         return log
 
     def _check(self) -> None:
@@ -282,8 +291,8 @@ class Simulation:
             raise SimulationDiverged(cause, d.time)
 
 
-def _table(rows: list) -> np.ndarray:
+def _table(rows: list, rotors: int) -> np.ndarray:
     """Rows (lists, from the Python loop) or row tables (arrays, from C) as one array."""
     if rows and isinstance(rows[0], np.ndarray):
         return np.concatenate(rows)
-    return np.array(rows, dtype=float).reshape(len(rows), sum(w for _, w in ROW))
+    return np.array(rows, dtype=float).reshape(len(rows), sum(w for _, w in row_layout(rotors)))

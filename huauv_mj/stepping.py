@@ -37,9 +37,10 @@ __all__ = [
     "progress_bar",
     "python_rows",
     "request_stop",
+    "row_layout",
 ]
 
-# the order of a row's columns
+# the order of a row's columns (for the octorotor; :func:`row_layout` for other rotor counts)
 ROW = (
     ("t", 1),
     ("pos", 3),
@@ -56,6 +57,13 @@ ROW = (
     ("wrench", 4),
 )
 _STATE = slice(1, 17)  # pos, quat, euler, vel, omega
+
+
+def row_layout(rotors: int) -> tuple[tuple[str, int], ...]:
+    """:data:`ROW` with ``rotors`` command and thrust columns."""
+    return tuple((k, rotors if k in ("ctrl", "rotor_thrust") else w) for k, w in ROW)
+
+
 _POS = slice(1, 4)
 
 _STOP = {"requested": False}
@@ -186,11 +194,11 @@ def compiled_rows(
 
 
 def fill(log: Log, table: np.ndarray) -> None:
-    """Write a table of rows (``ROW``'s columns) into ``log``'s arrays."""
+    """Write a table of rows (``ROW``'s columns, for the log's rotor count) into ``log``."""
     if not len(table):
         return
     col = 0
-    for key, width in ROW:
+    for key, width in row_layout(log["ctrl"].shape[1]):
         block = table[:, col : col + width]
         log.arrays[key][: len(table)] = block[:, 0] if width == 1 else block
         col += width

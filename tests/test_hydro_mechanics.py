@@ -289,3 +289,21 @@ def test_a_body_with_no_geoms_to_immerse_is_an_error():
     assert "hull" in message and "geoms" in message and "no geoms to immerse" in message
     message = _compile_error({"geoms": "nothing_here"})
     assert "hull" in message and "none of the named geoms" in message
+
+
+def test_coefficients_report_the_defaults_the_geometry_gave():
+    """A sphere's defaults: its volume, C_d pi r^2, and Lamb's rho V / 2 on every axis."""
+    r = 0.1
+    hydro.load_plugin()
+    spec = mujoco.MjSpec.from_string(
+        f'<mujoco><worldbody><body name="s"><freejoint/><geom size="{r}"/></body></worldbody></mujoco>'
+    )
+    hydro.attach(spec, "s", drag_coefficient=0.47, drag_air=(1.0, 2.0, 3.0))
+    model = spec.compile()
+    c = hydro.coefficients(model, mujoco.MjData(model), "s")
+    vol = 4 / 3 * math.pi * r**3
+    assert c["volume"] == pytest.approx(vol, rel=1e-12)
+    assert c["drag_water"] == pytest.approx((0.47 * math.pi * r * r,) * 3, rel=1e-12)
+    assert c["drag_air"] == (1.0, 2.0, 3.0)
+    assert c["added_mass"] == pytest.approx((500.0 * vol,) * 3, rel=1e-9)
+    assert c["added_inertia"] == (0.0, 0.0, 0.0)

@@ -180,7 +180,7 @@ def _lamb_ellipsoid(s, rho):
     """Lamb's added mass and inertia of an ellipsoid, by direct quadrature of his integrals
     (a second implementation of the plugin's Carlson R_D route)."""
     a, b, c = s
-    lam = np.concatenate([np.linspace(0, 1, 20001)[:-1], np.geomspace(1, 1e8, 200001)])
+    lam = np.concatenate([[0.0], np.geomspace(1e-12, 1e10, 400001)])
     delta = np.sqrt((a * a + lam) * (b * b + lam) * (c * c + lam))
     ints = [np.trapezoid(1 / ((x * x + lam) * delta), lam) * a * b * c for x in (a, b, c)]
     al, be, ga = ints
@@ -296,7 +296,7 @@ def test_the_octorotor_floats_at_its_geometric_waterline():
     twelve times its volume in the paper) are what displaces water: it floats, with the
     bottom layer 5 mm deep. The static waterline matches the boxes' exact volumes; dropped
     from 3 cm above it, rotors off, it settles there within 1 mm (in a minute: the plates'
-    added mass, 260 kg in heave when submerged, makes its heave slow)."""
+    added mass, 236 kg in heave when submerged, makes its heave slow)."""
     from huauv_mj.model import load_model
     from huauv_mj.params import VehicleParams, Water
 

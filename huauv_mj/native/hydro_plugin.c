@@ -95,3 +95,27 @@ int huauv_hydro_slot(void) {
   int slot = -1;
   return mjp_getPlugin(HYDRO_NAME, &slot) ? slot : -1;
 }
+
+/* a body's coefficients as the instance uses them (defaults filled in from the geometry):
+   volume, cob[3], drag[water, air][3], angular drag[water, air][3], added mass and inertia
+   [6]: 22 numbers. Returns 0, or -1 for no such instance or body. */
+int huauv_hydro_coefficients(const mjData* d, int instance, int body, double* out) {
+  if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
+  const hydro_instance* h = (const hydro_instance*)d->plugin_data[instance];
+  for (int i = 0; i < h->nbody; i++) {
+    const hydro_body* b = h->body + i;
+    if (b->id != body) continue;
+    int k = 0;
+    out[k++] = b->volume;
+    for (int j = 0; j < 3; j++) out[k++] = h->mode == HYDRO_BLEND ? b->cob[j] : b->cvol[j];
+    for (int md = 0; md < 2; md++) {
+      for (int j = 0; j < 3; j++) out[k++] = b->drag[md][j];
+    }
+    for (int md = 0; md < 2; md++) {
+      for (int j = 0; j < 3; j++) out[k++] = b->adrag[md][j];
+    }
+    for (int j = 0; j < 6; j++) out[k++] = b->added[j];
+    return 0;
+  }
+  return -1;
+}
