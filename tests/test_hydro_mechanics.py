@@ -295,9 +295,8 @@ def test_coefficients_report_the_defaults_the_geometry_gave():
     """A sphere's defaults: its volume, C_d pi r^2, and Lamb's rho V / 2 on every axis."""
     r = 0.1
     hydro.load_plugin()
-    spec = mujoco.MjSpec.from_string(
-        f'<mujoco><worldbody><body name="s"><freejoint/><geom size="{r}"/></body></worldbody></mujoco>'
-    )
+    body = f'<body name="s"><freejoint/><geom size="{r}"/></body>'
+    spec = mujoco.MjSpec.from_string(f"<mujoco><worldbody>{body}</worldbody></mujoco>")
     hydro.attach(spec, "s", drag_coefficient=0.47, drag_air=(1.0, 2.0, 3.0))
     model = spec.compile()
     c = hydro.coefficients(model, mujoco.MjData(model), "s")
