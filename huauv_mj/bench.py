@@ -152,7 +152,7 @@ def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> di
 
     out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
     out.update(bench_fluid.fluid_costs(max(steps // 5, 200)))
-    out.update(bench_fluid.batch_rates(nstep=max(steps // 250, 20)))
+    out.update(bench_fluid.batch_rates(nstep=max(steps // 50, 20)))
     out.update(step_costs(steps))
     out.update(mission_walls(mission))
     out.update(render_costs(frames))

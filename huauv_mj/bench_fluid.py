@@ -87,28 +87,27 @@ def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
     return out
 
 
-def batch_rates(nsim: int = 64, nstep: int = 200, repeats: int = 3) -> dict:
-    """Steps per second of ``nsim`` vehicles in a ``mujoco.batch`` on 1 and 2 threads."""
-    import mujoco
+def batch_rates(nsim: int = 64, nstep: int = 1000, repeats: int = 5) -> dict:
+    """Steps per second of ``nsim`` vehicles in a ``mujoco.batch`` on 1 and 2 threads: each
+    repeat times both, one after the other, and the best of each is kept."""
     from mujoco import batch as mjbatch
 
     model = _models()["plugin_paper"]
     out: dict = {"batch_nsim": nsim}
-    for threads in (1, 2):
-        b = mjbatch.Batch(model, nsim, nthread=threads)
-        best = float("inf")
-        for _ in range(repeats):
+    batches = {threads: mjbatch.Batch(model, nsim, nthread=threads) for threads in (1, 2)}
+    best = dict.fromkeys(batches, float("inf"))
+    for _ in range(repeats):
+        for threads, b in batches.items():
             b.reset(keyframe=model.key("hover").id)
             b.qpos = SURFACE_POSE
             b.qvel = START_VEL
             b.ctrl = (0.5,) * 4 + (0.3,) * 4
             t = time.perf_counter()
             b.step(nstep=nstep)
-            best = min(best, time.perf_counter() - t)
-        out[f"batch_{threads}_thread_steps_per_s"] = nsim * nstep / best
-        del b
+            best[threads] = min(best[threads], time.perf_counter() - t)
+    for threads in batches:
+        out[f"batch_{threads}_thread_steps_per_s"] = nsim * nstep / best[threads]
     out["batch_thread_speedup"] = (
         out["batch_2_thread_steps_per_s"] / out["batch_1_thread_steps_per_s"]
     )
-    del mujoco
     return out

@@ -20,7 +20,7 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=3000.0)
     parser.add_argument("--jobs", type=int, default=None)
     args = parser.parse_args()
-    print(f"cores: {os.cpu_count()}, compiled callbacks: {native.available()}")
+    print(f"cores: {os.cpu_count()}, compiled control loop: {native.available()}")
     with tempfile.TemporaryDirectory() as out:
         t = time.perf_counter()
         experiments.run("mission", "robust", duration=args.duration, log_rate=20.0)

@@ -9,21 +9,22 @@ from __future__ import annotations
 import argparse
 
 from huauv_mj.bench import step_costs
+from huauv_mj.bench_fluid import fluid_costs
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=50000)
-    m = step_costs(parser.parse_args().steps)
+    steps = parser.parse_args().steps
+    m = step_costs(steps)
     bare = m["bare_us_per_step"]
     print(f"bare mj_step             {bare:7.2f} us/step")
-    for key, label in (("fluid_python_us_per_step", "with Python fluid"),
-                       ("fluid_c_us_per_step", "with C fluid")):  # fmt: skip
-        cost = m[key]
-        if cost is None:
-            print(f"{label:<24} unavailable (no compiler, or HUAUV_NATIVE=0)")
-        else:
-            print(f"{label:<24} {cost:7.2f} us/step  ({cost / bare:.1f}x bare)")
+    f = fluid_costs(max(steps // 5, 200))
+    for name, label in (("plugin_paper", "huauv.fluid, paper"),
+                        ("plugin_geometric_waves", "geometric + waves"),
+                        ("python_paper", "Python fluid")):  # fmt: skip
+        cost, ratio = f[f"{name}_surface_us_per_step"], f[f"{name}_surface_ratio"]
+        print(f"{label:<24} {cost:7.2f} us/step  ({ratio:.2f}x bare, at the surface)")
     floor = m["floor_us_per_step"]
     print(f"MuJoCo's share           {floor:7.2f} us/step  (no profiler clock, sensors, contacts)")
     python = m["closed_loop_python_us_per_step_by_controller"]

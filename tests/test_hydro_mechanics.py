@@ -306,3 +306,16 @@ def test_coefficients_report_the_defaults_the_geometry_gave():
     assert c["drag_air"] == (1.0, 2.0, 3.0)
     assert c["added_mass"] == pytest.approx((500.0 * vol,) * 3, rel=1e-9)
     assert c["added_inertia"] == (0.0, 0.0, 0.0)
+
+
+def test_the_readme_documents_every_attribute_the_plugin_has():
+    """The plugin's own attribute list (from the library) is the one source; the README's
+    table must have a row for each, and no row for a key that does not exist."""
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    table = readme.split("### Attributes", 1)[1].split("###", 1)[0]
+    rows = {
+        line.split("|")[1].strip().strip("`")
+        for line in table.splitlines()
+        if line.startswith("| `")
+    }
+    assert rows == set(hydro.attributes())

@@ -64,6 +64,7 @@ typedef struct {
   double current[3], shear[3], wind[3];
   int nwave;
   double reach;            /* sum of the wave amplitudes: the surface stays within it */
+  double slope;            /* sum of a_i k_i: no part of the surface is steeper */
   hydro_wave wave[HYDRO_MAX_WAVES];
 } hydro_env;
 
@@ -81,6 +82,7 @@ typedef struct {
 
 typedef struct {
   int actuator, site, out;  /* out: index in actuator_force */
+  int row;                  /* the instance's body row of the site's body, or -1 */
   int ctrl, act;            /* its control, and its activation (-1: none) */
   double lo, hi;            /* the range its control is clamped to (+-inf: unlimited) */
   double gain[2];           /* force delivered per unit, in [water, air] */
@@ -135,6 +137,7 @@ extern const int hydro_nattribute;
 /* hydro_shape.c: what a geom displaces, projects and adds as mass */
 int hydro_immersible(int type);
 double hydro_geom_volume(const mjModel* m, int g, double c[3]);
+double hydro_geom_extent(const mjModel* m, int g, const double n[3]);
 void hydro_body_shape(const mjModel* m, hydro_body* b, const int* geoms, double cd,
                       double rho_water, double area[3], double adrag[3], double added[6]);
 

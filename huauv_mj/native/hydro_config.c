@@ -176,7 +176,7 @@ static void parse_env(ctx* c, hydro_env* e) {
   if (n % 4) fail(c, "waves", "expected groups of 4 (amplitude period heading phase), got %d", n);
   if (n && g <= 0.0) fail(c, "waves", "waves need gravity (the dispersion relation)");
   e->nwave = n / 4;
-  e->reach = 0.0;
+  e->reach = e->slope = 0.0;
   for (int i = 0; i < e->nwave; i++) {
     double a = w[4 * i], period = w[4 * i + 1];
     e->reach += a;
@@ -186,6 +186,7 @@ static void parse_env(ctx* c, hydro_env* e) {
     wv->amp = a;
     wv->omega = 2.0 * M_PI / period;
     wv->k = wv->omega * wv->omega / g;
+    e->slope += a * wv->k;
     wv->dx = cos(w[4 * i + 2]);
     wv->dy = sin(w[4 * i + 2]);
     wv->phase = w[4 * i + 3];
@@ -329,6 +330,12 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   }
   parse_rotors(&c, h);
   parse_bodies(&c, h);
+  for (int r = 0; r < h->nrotor; r++) {
+    h->rotor[r].row = -1;
+    for (int i = 0; i < h->nbody; i++) {
+      if (h->body[i].id == m->site_bodyid[h->rotor[r].site]) h->rotor[r].row = i;
+    }
+  }
   h->paper_u = calloc(h->nrotor ? h->nrotor : 1, sizeof(double));
   if (!h->paper_u) fail(&c, "instance", "out of memory");
   h->paper = hydro_paper_eligible(m, h);

@@ -36,8 +36,9 @@ static double rotor_input(const mjData* d, const hydro_rotor* r) {
 
 /* submerged volume and its centroid (world) of body b's geoms */
 static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
-                      const hydro_body* b, double cb[3]) {
+                      const hydro_body* b, double eta_c, double cb[3]) {
   const hydro_env* e = &h->env;
+  const mjtNum* com = d->xipos + 3 * b->id;
   double vol = 0.0, mom[3] = {0.0, 0.0, 0.0};
   for (int k = 0; k < b->ngeom; k++) {
     int g = h->geoms[b->geomadr + k];
@@ -45,8 +46,11 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
     const mjtNum* gr = d->geom_xmat + 9 * g;
     const double* full = h->full + 4 * (b->geomadr + k);
     double rb = m->geom_rbound[g], v, cl[3], cw[3];
-    if (gp[2] - rb > e->surface + e->reach) continue; /* wholly above any crest */
-    if (gp[2] + rb < e->surface - e->reach) {         /* wholly below any trough */
+    /* under the geom the surface is within slope * (its distance + rb) of eta at the CoM */
+    double up[3] = {gr[6], gr[7], gr[8]}, dx = gp[0] - com[0], dy = gp[1] - com[1];
+    double ez = hydro_geom_extent(m, g, up), near = e->slope * (sqrt(dx * dx + dy * dy) + rb);
+    if (gp[2] - ez > eta_c + near + 1e-12) continue; /* wholly above the water */
+    if (gp[2] + ez < eta_c - near - 1e-12) {         /* wholly below it */
       v = full[0];
       for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
     } else {
@@ -55,11 +59,13 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
       mju_normalize3(n);
       double delta = n[2] * (eta - gp[2]);
       if (delta <= -rb) continue;
-      if (delta >= rb) {
+      hv_mult(nl, gr, n);
+      double ext = delta >= rb ? rb : hydro_geom_extent(m, g, nl); /* the support along n */
+      if (delta <= -ext) continue;
+      if (delta >= ext) {
         v = full[0];
         for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
       } else {
-        hv_mult(nl, gr, n);
         v = hydro_clip_geom(m, g, nl, delta, cl);
       }
     }
@@ -116,6 +122,13 @@ static void medium(const mjData* d, const hydro_instance* h, mjtNum* state) {
     if (h->terms & HYDRO_MEDIUM) {
       const mjtNum* p = d->site_xpos + 3 * ro->site;
       double up = p[2] - h->env.surface, margin = h->env.reach + w, air;
+      if (ro->row >= 0 && h->env.nwave) { /* the surface found at the body's CoM, and no */
+        const mjtNum* com = d->xipos + 3 * h->body[ro->row].id; /* slope steeper than this */
+        double eta = state[ro->row * OUT_BODY_WIDTH + OUT_SURFACE] + com[2];
+        double dxy = sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]));
+        up = p[2] - eta;
+        margin = w + h->env.slope * dxy + 1e-9;
+      }
       if (up > margin) {
         air = 1.0;
       } else if (up < -margin) {
@@ -166,7 +179,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
         for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
       }
     } else {
-      vsub = immerse(m, d, h, b, cb);
+      vsub = immerse(m, d, h, b, eta, cb);
       frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
       if (h->terms & HYDRO_BUOYANCY) {

@@ -6,9 +6,9 @@
    * sphere, ellipsoid: the spherical cap, exactly (an ellipsoid is an affine image of the
      unit ball: volumes scale by abc, centroids map linearly);
    * box and mesh: each face is clipped against the plane and the divergence theorem is summed
-     over the clipped faces, with the apex of every tetrahedron on the plane itself, so the
-     cap the plane cuts contributes nothing and needs no construction. Exact for any closed,
-     outward-oriented mesh;
+     over the clipped faces, with the apex of every pyramid on the plane itself, so the cap
+     the plane cuts contributes nothing and needs no construction. Exact for any closed,
+     outward-oriented mesh (a box's faces are clipped in their own 2-D coordinates);
    * cylinder and capsule: in hydro_round.c. */
 
 #include <math.h>
@@ -90,46 +90,58 @@ static double polyacc_result(const polyacc* a, double c[3]) {
   return a->vol > 0.0 ? a->vol : 0.0;
 }
 
-/* the pyramid from p0 over a whole, planar, outward face (k corners, area-weighted normal) */
-static void pyramid(polyacc* a, const double (*p)[3], int k, const double area_normal[3]) {
-  double centre[3] = {0.0, 0.0, 0.0};
-  for (int i = 0; i < k; i++) {
-    for (int j = 0; j < 3; j++) centre[j] += p[i][j] / k;
-  }
-  double h = 0.0;
-  for (int j = 0; j < 3; j++) h += area_normal[j] * (centre[j] - a->p0[j]);
-  double vol = h / 3.0;
-  a->vol += vol;
-  for (int j = 0; j < 3; j++) a->mom[j] += vol * (a->p0[j] + 0.75 * (centre[j] - a->p0[j]));
-}
-
+/* A box face by face, in each face's own 2-D coordinates: the face (a rectangle) is clipped
+   by the water's line on it, its area A and centroid c come from the shoelace formula, and
+   it adds the pyramid from p0 over it: volume A (c - p0).n_face / 3, centroid
+   p0 + 3/4 (c - p0). Exact, as the 3-D clip, and a few times cheaper. */
 double hydro_clip_box(const double e[3], const double n[3], double delta, double c[3]) {
-  polyacc a;
-  polyacc_init(&a, n, delta);
+  double p0[3] = {delta * n[0], delta * n[1], delta * n[2]}, vol = 0.0, mom[3] = {0, 0, 0};
   static const double corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
   for (int ax = 0; ax < 3; ax++) {
     int b = (ax + 1) % 3, cc = (ax + 2) % 3;
     for (int sign = -1; sign <= 1; sign += 2) {
-      double face[4][3];
+      /* on this face x_ax = sign e_ax; water where n_b u + n_c w <= dl */
+      double dl = delta - n[ax] * sign * e[ax], pu[4], pw[4], dist[4];
       int below = 0;
       for (int i = 0; i < 4; i++) {
-        int j = sign > 0 ? i : 3 - i; /* reversed on the negative face: outward normals */
-        face[i][ax] = sign * e[ax];
-        face[i][b] = corner[j][0] * e[b];
-        face[i][cc] = corner[j][1] * e[cc];
-        below += n[0] * face[i][0] + n[1] * face[i][1] + n[2] * face[i][2] <= delta;
+        pu[i] = corner[i][0] * e[b];
+        pw[i] = corner[i][1] * e[cc];
+        dist[i] = n[b] * pu[i] + n[cc] * pw[i] - dl;
+        below += dist[i] <= 0.0;
       }
       if (below == 0) continue;
-      if (below == 4) { /* a whole face: one pyramid, no clipping */
-        double an[3] = {0.0, 0.0, 0.0};
-        an[ax] = sign * 4.0 * e[b] * e[cc];
-        pyramid(&a, (const double(*)[3])face, 4, an);
-      } else {
-        polygon(&a, (const double(*)[3])face, 4);
+      double qu[8], qw[8];
+      int k = 0;
+      for (int i = 0; i < 4; i++) {
+        int j = (i + 1) % 4;
+        if (dist[i] <= 0.0) qu[k] = pu[i], qw[k++] = pw[i];
+        if ((dist[i] < 0.0 && dist[j] > 0.0) || (dist[i] > 0.0 && dist[j] < 0.0)) {
+          double t = dist[i] / (dist[i] - dist[j]);
+          qu[k] = pu[i] + t * (pu[j] - pu[i]);
+          qw[k++] = pw[i] + t * (pw[j] - pw[i]);
+        }
       }
+      double area = 0.0, cu = 0.0, cw = 0.0; /* shoelace, counter-clockwise in (u, w) */
+      for (int i = 0; i < k; i++) {
+        int j = (i + 1) % k;
+        double cross = qu[i] * qw[j] - qu[j] * qw[i];
+        area += cross;
+        cu += (qu[i] + qu[j]) * cross;
+        cw += (qw[i] + qw[j]) * cross;
+      }
+      area *= 0.5;
+      if (area <= 0.0) continue;
+      double cf[3];
+      cf[ax] = sign * e[ax];
+      cf[b] = cu / (6.0 * area);
+      cf[cc] = cw / (6.0 * area);
+      double pyramid = area * sign * (cf[ax] - p0[ax]) / 3.0;
+      vol += pyramid;
+      for (int i = 0; i < 3; i++) mom[i] += pyramid * (p0[i] + 0.75 * (cf[i] - p0[i]));
     }
   }
-  return polyacc_result(&a, c);
+  for (int i = 0; i < 3; i++) c[i] = vol > 0.0 ? mom[i] / vol : 0.0;
+  return vol > 0.0 ? vol : 0.0;
 }
 
 double hydro_clip_mesh(const float* vert, const int* face, int nface, const double n[3],

@@ -42,6 +42,25 @@ static void mesh_box(const mjModel* m, int g, double half[3], double centre[3]) 
   }
 }
 
+/* the geom's half-width along unit direction n (geom frame): its support distance */
+double hydro_geom_extent(const mjModel* m, int g, const double n[3]) {
+  const mjtNum* s = m->geom_size + 3 * g;
+  switch (m->geom_type[g]) {
+    case mjGEOM_SPHERE:
+      return s[0];
+    case mjGEOM_ELLIPSOID:
+      return sqrt(n[0] * n[0] * s[0] * s[0] + n[1] * n[1] * s[1] * s[1] + n[2] * n[2] * s[2] * s[2]);
+    case mjGEOM_BOX:
+      return fabs(n[0]) * s[0] + fabs(n[1]) * s[1] + fabs(n[2]) * s[2];
+    case mjGEOM_CYLINDER:
+      return fabs(n[2]) * s[1] + sqrt(fmax(0.0, 1.0 - n[2] * n[2])) * s[0];
+    case mjGEOM_CAPSULE:
+      return fabs(n[2]) * s[1] + s[0];
+    default:
+      return m->geom_rbound[g];
+  }
+}
+
 double hydro_geom_volume(const mjModel* m, int g, double c[3]) {
   double up[3] = {0.0, 0.0, 1.0}, top = m->geom_rbound[g] + 1.0;
   if (m->geom_type[g] == mjGEOM_MESH) {
