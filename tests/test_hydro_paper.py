@@ -15,9 +15,9 @@ from huauv_mj.params import ForceTerms, VehicleParams
 from huauv_mj.simulation import Simulation, Start
 
 
-def _open_loop(plugin: bool, params: VehicleParams) -> np.ndarray:
+def _open_loop(plugin: bool, params: VehicleParams, model=None) -> np.ndarray:
     """Random rotor commands while tumbling through the surface: every term is exercised."""
-    model = load_model(params=params, fluid="plugin" if plugin else "python")
+    model = model or load_model(params=params, fluid="plugin" if plugin else "python")
     data = mujoco.MjData(model)
     data.qpos[:7] = (0.0, 0.0, 0.3, 0.9, 0.3, -0.2, 0.1)
     data.qvel[:6] = (0.5, -0.3, -2.0, 3.0, -2.0, 1.0)
@@ -85,19 +85,7 @@ def test_the_general_path_agrees_with_the_paper_path():
     params = VehicleParams(terms=ForceTerms(uncertainty=False))
     models = (load_model(params=params), _generic(params))
     assert not np.array_equal(models[1].body_iquat[1], models[0].body_iquat[1])
-    out = []
-    for model in models:
-        data = mujoco.MjData(model)
-        data.qpos[:7] = (0.0, 0.0, 0.3, 0.9, 0.3, -0.2, 0.1)
-        data.qvel[:6] = (0.5, -0.3, -2.0, 3.0, -2.0, 1.0)
-        fm, rng, rows = fluid.PluginFluid(model, data), np.random.default_rng(7), []
-        for k in range(3000):
-            if k % 10 == 0:
-                data.ctrl[:4] = rng.uniform(0.0, 7.8, 4)
-                data.ctrl[4:] = rng.uniform(-6.3, 6.3, 4)
-            mujoco.mj_step(model, data)
-            rows.append([*data.qpos, *data.qvel, *fm.effective_thrust, fm.density])
-        out.append(np.array(rows))
+    out = [_open_loop(True, params, model) for model in models]
     assert out[0][:, 2].min() < -0.1
     np.testing.assert_allclose(out[1], out[0], rtol=0, atol=1e-10)
 

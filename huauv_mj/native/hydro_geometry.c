@@ -158,35 +158,9 @@ double hydro_clip_mesh(const float* vert, const int* face, int nface, const doub
   return polyacc_result(&a, c);
 }
 
-/* One geom of the model: its frame, its type and size (a mesh: its faces). */
-double hydro_clip_geom(const mjModel* m, int g, const double n[3], double delta, double c[3]) {
-  const mjtNum* size = m->geom_size + 3 * g;
-  switch (m->geom_type[g]) {
-    case mjGEOM_SPHERE:
-      return hydro_clip_sphere(size[0], n, delta, c);
-    case mjGEOM_ELLIPSOID:
-      return hydro_clip_ellipsoid(size, n, delta, c);
-    case mjGEOM_BOX:
-      return hydro_clip_box(size, n, delta, c);
-    case mjGEOM_CYLINDER:
-      return hydro_clip_cylinder(size[0], size[1], n, delta, c);
-    case mjGEOM_CAPSULE:
-      return hydro_clip_capsule(size[0], size[1], n, delta, c);
-    case mjGEOM_MESH: {
-      int id = m->geom_dataid[g];
-      return hydro_clip_mesh(m->mesh_vert + 3 * m->mesh_vertadr[id],
-                             m->mesh_face + 3 * m->mesh_faceadr[id], m->mesh_facenum[id], n,
-                             delta, c);
-    }
-    default:
-      c[0] = c[1] = c[2] = 0.0;
-      return 0.0;
-  }
-}
-
-/* The exported entry for tests: one primitive (mjtGeom type) in its own frame. */
-double huauv_hydro_clip(int type, const double size[3], const double n[3], double delta,
-                        double c[3]) {
+/* One primitive (mjtGeom type) in its own frame; -1 for a type that is not one. */
+static double clip_primitive(int type, const double size[3], const double n[3], double delta,
+                             double c[3]) {
   switch (type) {
     case mjGEOM_SPHERE:
       return hydro_clip_sphere(size[0], n, delta, c);
@@ -202,4 +176,22 @@ double huauv_hydro_clip(int type, const double size[3], const double n[3], doubl
       c[0] = c[1] = c[2] = 0.0;
       return -1.0;
   }
+}
+
+/* One geom of the model: its frame, its type and size (a mesh: its faces). */
+double hydro_clip_geom(const mjModel* m, int g, const double n[3], double delta, double c[3]) {
+  if (m->geom_type[g] == mjGEOM_MESH) {
+    int id = m->geom_dataid[g];
+    return hydro_clip_mesh(m->mesh_vert + 3 * m->mesh_vertadr[id],
+                           m->mesh_face + 3 * m->mesh_faceadr[id], m->mesh_facenum[id], n,
+                           delta, c);
+  }
+  double v = clip_primitive(m->geom_type[g], m->geom_size + 3 * g, n, delta, c);
+  return v < 0.0 ? 0.0 : v;
+}
+
+/* The exported entry for tests: one primitive (mjtGeom type) in its own frame. */
+double huauv_hydro_clip(int type, const double size[3], const double n[3], double delta,
+                        double c[3]) {
+  return clip_primitive(type, size, n, delta, c);
 }
