@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from controllers import Reference
-from huauv_mj import callbacks, fluid
+from huauv_mj import callbacks, fluid, native
 from huauv_mj.model import load_model
 from huauv_mj.params import ForceTerms, VehicleParams
 from huauv_mj.simulation import Simulation, Start
@@ -90,6 +90,7 @@ def test_the_general_path_agrees_with_the_paper_path():
     np.testing.assert_allclose(out[1], out[0], rtol=0, atol=1e-10)
 
 
+@pytest.mark.skipif(not native.available(), reason="the compiled control layer is off")
 def test_the_divider_calls_the_loop_only_on_its_steps():
     sim = Simulation(
         controller="pid",
