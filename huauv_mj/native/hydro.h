@@ -103,6 +103,11 @@ typedef struct {
   double* full;            /* per selected geom: its whole volume and local centroid (4) */
   double* flow;            /* per body, this step: the water's velocity and acceleration (6) */
   int nadded;              /* bodies with added mass */
+  int passive_ran;         /* the passive stage ran since the last actuator stage */
+  int contributed;         /* contrib holds what the last actuator stage added */
+  double* contrib;         /* nv, then nv of scratch: that addition to qfrc_passive, to take
+                              back if the passive stage is skipped (mj_forwardSkip, finite
+                              differences) */
   int all_lone;            /* every one of them a lone free body: the closed-form solve */
   double* work;            /* scratch for the added-mass solve */
 } hydro_instance;
@@ -155,14 +160,17 @@ void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double 
 /* hydro_paper.c: blend immersion in the arithmetic of huauv_mj/fluid.py */
 int hydro_paper_eligible(const mjModel* m, const hydro_instance* h);
 void hydro_paper_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
-void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state,
+                         mjtNum* target);
 
 /* hydro_forces.c, hydro_actuate.c: the two stages */
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target);
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 int hydro_actuator_stage_runs(const mjModel* m);
+int hydro_fluid_on(const mjModel* m);
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtNum* state,
-                      int early);
+                      int early, mjtNum* target);
 void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 
 /* hydro_geometry.c, hydro_round.c: one primitive in its own frame, water {n.x < delta} */

@@ -6,7 +6,12 @@
    the step is delivered in that step, with no correction needed.
 
    * medium: each rotor delivers its effectiveness (hydro_forces.c) times its actuator force;
-   * added mass: hydro_added.c. */
+   * gyroscopic: the rotors' spin momenta, from this stage's commands (hydro_gyroscopic);
+   * added mass: hydro_added.c.
+   What it adds to qfrc_passive is kept in contrib and taken back when the passive stage was
+   skipped (mj_forwardSkip, mjd_transitionFD), so repeated passes do not pile up. In the
+   paper's mode (hydro_paper.c) the gyroscopic torque stays in the passive stage, from the
+   command seen there, as the Python reference computes it. */
 
 #include <math.h>
 #include <string.h>
@@ -23,22 +28,48 @@ static void rotors(mjData* d, hydro_instance* h, mjtNum* state) {
   }
 }
 
+/* MuJoCo skips passive plugins when springs and dampers are both disabled: the fluid is off */
+int hydro_fluid_on(const mjModel* m) {
+  return !((m->opt.disableflags & mjDSBL_SPRING) && (m->opt.disableflags & mjDSBL_DAMPER));
+}
+
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
-  if (h->paper) {
-    hydro_paper_actuate(m, d, h, state);
+  if (!hydro_fluid_on(m)) {
+    h->contributed = h->passive_ran = 0;
     return;
   }
-  rotors(d, h, state);
-  if (h->nadded) hydro_added_mass(m, d, h, state, 0);
+  if (!h->passive_ran && h->contributed) { /* the passive stage was skipped: qfrc_passive */
+    for (int i = 0; i < m->nv; i++) d->qfrc_passive[i] -= h->contrib[i]; /* still holds it */
+  }
+  h->passive_ran = 0;
+  mju_zero(h->contrib, m->nv);
+  if (h->paper) {
+    hydro_paper_actuate(m, d, h, state, h->contrib);
+    for (int i = 0; i < m->nv; i++) d->qfrc_passive[i] += h->contrib[i];
+  } else {
+    rotors(d, h, state);
+    hydro_gyroscopic(m, d, h, h->contrib);
+    for (int i = 0; i < m->nv; i++) d->qfrc_passive[i] += h->contrib[i]; /* the solve sees it */
+    if (h->nadded) {
+      double* added = h->contrib + m->nv;
+      mju_zero(added, m->nv);
+      hydro_added_mass(m, d, h, state, 0, added);
+      for (int i = 0; i < m->nv; i++) {
+        d->qfrc_passive[i] += added[i];
+        h->contrib[i] += added[i];
+      }
+    }
+  }
+  h->contributed = 1;
 }
 
 /* MuJoCo skips the actuator stage of a model without actuators, or with actuation disabled:
    then the added mass is solved at the end of the passive stage, which has every smooth
    force but the bias, computed here */
 int hydro_actuator_stage_runs(const mjModel* m) {
-  return m->nu > 0 && !(m->opt.disableflags & mjDSBL_ACTUATION);
+  return m->nactuator > 0 && !(m->opt.disableflags & mjDSBL_ACTUATION);
 }
 
 void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
-  if (h->nadded && !h->paper) hydro_added_mass(m, d, h, state, 1);
+  if (h->nadded && !h->paper) hydro_added_mass(m, d, h, state, 1, d->qfrc_passive);
 }

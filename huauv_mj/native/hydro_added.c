@@ -23,11 +23,17 @@
 
 #include "hydro.h"
 
+/* half a step for Euler-type integrators; RK4 evaluates its own substeps, and a predictor
+   there would make it first order */
+static double midpoint_step(const mjModel* m) {
+  return m->opt.integrator == mjINT_RK4 ? 0.0 : 0.5 * m->opt.timestep;
+}
+
 /* every smooth force but the added mass's, in joint space (bias: qfrc_bias) */
 static void smooth_force(const mjModel* m, mjData* d, const mjtNum* bias, double* f) {
   int nv = m->nv;
   for (int i = 0; i < nv; i++) f[i] = d->qfrc_passive[i] + d->qfrc_applied[i] - bias[i];
-  for (int a = 0; a < m->nu; a++) {
+  for (int a = 0; a < m->nactuator; a++) {
     for (int o = m->actuator_outadr[a]; o < m->actuator_outadr[a] + m->actuator_outnum[a]; o++) {
       double force = d->actuator_force[o];
       if (m->actuator_forcelimited[a]) {
@@ -52,7 +58,7 @@ static void smooth_force(const mjModel* m, mjData* d, const mjtNum* bias, double
    axes, so G is diagonal and the solve is closed-form per axis:
    F_i = -(M_A,i nudot0_i + C_i) / (1 + M_A,i / M_i), nudot0 the acceleration without it. */
 static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
-                            const mjtNum* state, const double* f) {
+                            const mjtNum* state, const double* f, mjtNum* target) {
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
     int any = 0;
@@ -75,7 +81,10 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
     hv_cross(t2, r, fj);
     for (int a = 0; a < 3; a++) t1[a] -= t2[a];
     hv_mult(ti, ri, t1);
-    for (int a = 0; a < 3; a++) ti[a] /= m->body_inertia[3 * id + a];
+    for (int a = 0; a < 3; a++) {
+      double inertia = m->body_inertia[3 * id + a];
+      ti[a] = inertia > 0.0 ? ti[a] / inertia : 0.0;
+    }
     hv_mul(alpha, ri, ti);
     hv_cross(t2, w, r);
     hv_cross(t3, w, t2);
@@ -121,19 +130,21 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
       hv_cross(c3, mid, mv);
       for (int a = 0; a < 3; a++) {
         fl[a] = -(add[a] * nudot[a] + c1[a]) / (1.0 + add[a] / mass[a]);
-        tl[a] = -(add[3 + a] * nudot[3 + a] + c2[a] + c3[a]) / (1.0 + add[3 + a] / mass[3 + a]);
+        tl[a] = mass[3 + a] > 0.0 ? -(add[3 + a] * nudot[3 + a] + c2[a] + c3[a]) /
+                                        (1.0 + add[3 + a] / mass[3 + a])
+                                  : 0.0;
       }
       if (pass) break;
-      double dt2 = 0.5 * m->opt.timestep;
+      double dt2 = midpoint_step(m);
       for (int a = 0; a < 3; a++) {
         mid[a] = nu[a] + dt2 * (nudot[a] + fl[a] / mass[a]);
-        mid[3 + a] = nu[3 + a] + dt2 * (nudot[3 + a] + tl[a] / mass[3 + a]);
+        mid[3 + a] = nu[3 + a] + dt2 * (nudot[3 + a] + (mass[3 + a] > 0.0 ? tl[a] / mass[3 + a] : 0.0));
       }
     }
     double fw[3], tw[3];
     hv_mul(fw, ri, fl);
     hv_mul(tw, ri, tl);
-    hydro_apply(m, d, b, fw, tw, com, d->qfrc_passive);
+    hydro_apply(m, d, b, fw, tw, com, target);
   }
 }
 
@@ -167,7 +178,7 @@ static void solve(int n6, const double* G, const double* Q, const double* s, con
 
 /* the general case: bodies coupled through the mass matrix (articulated, or with armature) */
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtNum* state,
-                      int early) {
+                      int early, mjtNum* target) {
   int nv = m->nv, n6 = 6 * h->nadded;
   double* A = h->work;     /* n6 x nv: nudot = A qacc + beta */
   double* Y = A + n6 * nv; /* n6 x nv: M^-1 A' */
@@ -194,7 +205,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     smooth_force(m, d, d->qfrc_bias, f);
   }
   if (h->all_lone) {
-    added_mass_lone(m, d, h, state, f);
+    added_mass_lone(m, d, h, state, f, target);
     return;
   }
   mj_solveM(m, d, a0, f, 1);
@@ -265,7 +276,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
   /* as for a lone body: C_A at the midpoint velocity, from one predictor pass */
   for (int kk = 0; kk < h->nadded; kk++) coriolis(add + 6 * kk, nu + 6 * kk, c + 6 * kk);
   solve(n6, G, Q, s, add, acc0, c, r, rhs, y, force);
-  double dt2 = 0.5 * m->opt.timestep;
+  double dt2 = midpoint_step(m);
   for (int a = 0; a < n6; a++) {
     double gf = 0.0;
     for (int b = 0; b < n6; b++) gf += G[a * n6 + b] * force[b];
@@ -283,7 +294,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     double fw[3], tw[3];
     hv_mul(fw, rot, force + 6 * k);
     hv_mul(tw, rot, force + 6 * k + 3);
-    hydro_apply(m, d, b, fw, tw, d->xipos + 3 * b->id, d->qfrc_passive);
+    hydro_apply(m, d, b, fw, tw, d->xipos + 3 * b->id, target);
     k++;
   }
 }

@@ -1,5 +1,5 @@
-/* huauv.fluid's passive stage: buoyancy, drag by medium, the matched disturbance and the
-   rotors' gyroscopic torque, added to qfrc_passive (README: "The fluid plugin" has every
+/* huauv.fluid's passive stage: buoyancy, drag by medium and the matched disturbance, added
+   to qfrc_passive; and the rotors' gyroscopic torque, added in the actuator stage (README: "The fluid plugin" has every
    equation).
 
    Frames: a body's "inertial frame" is MuJoCo's, centred on its CoM (xipos) along its
@@ -20,7 +20,8 @@
      y, z and I_j Lambda about the inertial axes (the paper's matched uncertainty).
    * gyroscopic: each rotor's spin momentum h_i = gyro_i sign(u_i) sqrt(|u_i|) along its
      site's z axis gives -omega x h on the rotor's body (u_i: its clamped command, or its
-     activation where the rotor lags). */
+     activation where the rotor lags). It depends on the commands, so it is computed in the
+     actuator stage, where MuJoCo's finite differences in the controls recompute it. */
 
 #include <math.h>
 #include <string.h>
@@ -146,6 +147,7 @@ static void medium(const mjData* d, const hydro_instance* h, mjtNum* state) {
 }
 
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
+  h->passive_ran = 1;
   if (h->paper) {
     hydro_paper_passive(m, d, h, state);
     return;
@@ -243,7 +245,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       for (int j = 0; j < 3; j++) {
         double c = 0.5 * (rhos[0] * b->adrag[0][j] + rhos[1] * b->adrag[1][j]) * spin;
         double inertia = m->body_inertia[3 * id + j] + (am ? blendm * b->added[3 + j] : 0.0);
-        tl[j] = -c * wl[j] / (1.0 + c * dt / inertia);
+        tl[j] = inertia > 0.0 ? -c * wl[j] / (1.0 + c * dt / inertia) : 0.0;
       }
       hv_mul(tw, rot, tl);
       for (int q_ = 0; q_ < 3; q_++) torque[q_] += tw[q_];
@@ -259,20 +261,6 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       hv_mul(tw, rot, tl);
       for (int q_ = 0; q_ < 3; q_++) torque[q_] += tw[q_];
     }
-    if (h->terms & HYDRO_GYROSCOPIC) { /* the spin momenta of the body's rotors, summed */
-      double hv[3] = {0.0, 0.0, 0.0};
-      for (int r = 0; r < h->nrotor; r++) {
-        const hydro_rotor* ro = h->rotor + r;
-        if (m->site_bodyid[ro->site] != id || ro->gyro == 0.0) continue;
-        double u = rotor_input(d, ro);
-        if (u == 0.0) continue;
-        const mjtNum* sm = d->site_xmat + 9 * ro->site;
-        double mag = ro->gyro * copysign(sqrt(fabs(u)), u);
-        for (int j = 0; j < 3; j++) hv[j] += mag * sm[3 * j + 2];
-      }
-      hv_cross(tq, vel, hv);
-      for (int q_ = 0; q_ < 3; q_++) torque[q_] -= tq[q_];
-    }
     hydro_apply(m, d, b, force, torque, com, d->qfrc_passive);
     mjtNum* row = state + i * OUT_BODY_WIDTH;
     row[OUT_BODY] = id;
@@ -284,4 +272,33 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     row[OUT_SURFACE] = eta - com[2];
   }
   medium(d, h, state);
+}
+
+/* the rotors' gyroscopic torque on each body, -omega x sum_i h_i, from the rotors' inputs of
+   this actuator stage (a command is the actuator stage's input, so finite differences in the
+   controls see it) */
+void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target) {
+  if (!(h->terms & HYDRO_GYROSCOPIC)) return;
+  for (int i = 0; i < h->nbody; i++) {
+    const hydro_body* b = h->body + i;
+    int id = b->id;
+    double hv[3] = {0.0, 0.0, 0.0};
+    int any = 0;
+    for (int r = 0; r < h->nrotor; r++) {
+      const hydro_rotor* ro = h->rotor + r;
+      if (m->site_bodyid[ro->site] != id || ro->gyro == 0.0) continue;
+      double u = rotor_input(d, ro);
+      if (u == 0.0) continue;
+      const mjtNum* sm = d->site_xmat + 9 * ro->site;
+      double mag = ro->gyro * copysign(sqrt(fabs(u)), u);
+      for (int j = 0; j < 3; j++) hv[j] += mag * sm[3 * j + 2];
+      any = 1;
+    }
+    if (!any) continue;
+    double vel[6], tq[3], zero[3] = {0.0, 0.0, 0.0};
+    hydro_velocity(m, d, b, vel);
+    hv_cross(tq, vel, hv);
+    for (int j = 0; j < 3; j++) tq[j] = -tq[j];
+    hydro_apply(m, d, b, zero, tq, d->xipos + 3 * id, target);
+  }
 }

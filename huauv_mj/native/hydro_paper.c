@@ -45,6 +45,7 @@ int hydro_paper_eligible(const mjModel* m, const hydro_instance* h) {
     if (gear[0] || gear[1] || gear[2] != 1.0 || gear[3] || gear[4]) return 0;
     if (m->actuator_gaintype[ro->actuator] != mjGAIN_FIXED) return 0;
     if (m->actuator_biastype[ro->actuator] != mjBIAS_NONE) return 0;
+    if (m->actuator_forcelimited[ro->actuator]) return 0;
   }
   return 1;
 }
@@ -114,9 +115,11 @@ void hydro_paper_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
     tz -= cz * wz / (1.0 + cz * dt / inertia[2]);
   }
   double hspin = 0.0, w = h->rotor_blend;
+  int actuated = hydro_actuator_stage_runs(m); /* else the rotors deliver nothing to lose */
   for (int r = 0; r < h->nrotor; r++) {
     const hydro_rotor* ro = h->rotor + r;
     double spin, u = thrust(m, d, ro, &spin);
+    if (!actuated) u = spin = 0.0;
     if ((h->terms & HYDRO_GYROSCOPIC) && spin != 0.0) {
       hspin += ro->gyro * copysign(sqrt(fabs(spin)), spin);
     }
@@ -179,7 +182,8 @@ void hydro_paper_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
 }
 
 /* a command written since the passive stage: (e - 1)(u_now - u_then) for each rotor */
-void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
+void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state,
+                         mjtNum* target) {
   double bz = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
   int changed = 0;
   for (int r = 0; r < h->nrotor; r++) {
@@ -202,7 +206,7 @@ void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
   }
   if (!changed) return;
   const double* rot = h->paper_rot;
-  mjtNum* q = d->qfrc_passive + h->body->dof;
+  mjtNum* q = target + h->body->dof;
   q[0] += rot[2] * bz;
   q[1] += rot[5] * bz;
   q[2] += rot[8] * bz;

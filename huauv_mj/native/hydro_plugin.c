@@ -27,10 +27,25 @@ static void destroy(mjData* d, int instance) {
   d->plugin_data[instance] = 0;
 }
 
+/* mj_copyData: what one step carries from its passive to its actuator stage, and what the
+   last actuator stage added to qfrc_passive, so the copy continues exactly as the source */
+static void copy(mjData* dest, const mjModel* m, const mjData* src, int instance) {
+  hydro_instance* to = (hydro_instance*)dest->plugin_data[instance];
+  const hydro_instance* from = (const hydro_instance*)src->plugin_data[instance];
+  if (!to || !from) return;
+  memcpy(to->paper_rot, from->paper_rot, sizeof(to->paper_rot));
+  memcpy(to->paper_u, from->paper_u, sizeof(double) * (from->nrotor ? from->nrotor : 1));
+  memcpy(to->flow, from->flow, sizeof(double) * 6 * from->nbody);
+  memcpy(to->contrib, from->contrib, sizeof(double) * (m->nv ? m->nv : 1));
+  to->passive_ran = from->passive_ran;
+  to->contributed = from->contributed;
+}
+
 static void reset(const mjModel* m, mjtNum* state, void* data, int instance) {
   hydro_instance* h = (hydro_instance*)data;
   memset(state, 0, sizeof(mjtNum) * m->plugin_statenum[instance]);
   if (!h) return;
+  h->passive_ran = h->contributed = 0; /* mj_resetData zeroes qfrc_passive */
   for (int i = 0; i < h->nbody; i++) {
     state[i * OUT_BODY_WIDTH + OUT_BODY] = h->body[i].id;
     state[i * OUT_BODY_WIDTH + OUT_DENSITY] = h->env.rho_air;
@@ -48,6 +63,7 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability) {
   if (capability == mjPLUGIN_PASSIVE) {
     hydro_passive(m, d, h, state);
     if (!hydro_actuator_stage_runs(m)) hydro_actuate_early(m, d, h, state);
+    /* (MuJoCo calls this stage only when springs or dampers are enabled: hydro_fluid_on) */
   } else if (capability == mjPLUGIN_ACTUATOR) {
     hydro_actuate(m, d, h, state);
   }
@@ -63,6 +79,7 @@ mjPLUGIN_LIB_INIT(huauv_fluid) {
   p.nstate = nstate;
   p.init = init;
   p.destroy = destroy;
+  p.copy = copy;
   p.reset = reset;
   p.compute = compute;
   mjp_registerPlugin(&p);
@@ -100,7 +117,9 @@ int huauv_hydro_slot(void) {
    volume, cob[3], drag[water, air][3], angular drag[water, air][3], added mass and inertia
    [6]: 22 numbers. Returns 0, or -1 for no such instance or body. */
 int huauv_hydro_coefficients(const mjData* d, int instance, int body, double* out) {
+  int slot = -1;
   if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
+  if (!mjp_getPlugin(HYDRO_NAME, &slot) || d->plugin[instance] != slot) return -1;
   const hydro_instance* h = (const hydro_instance*)d->plugin_data[instance];
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;

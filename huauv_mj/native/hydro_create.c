@@ -1,0 +1,180 @@
+/* Making a huauv.fluid instance: its bodies (geoms, defaults from the geometry, explicit
+   coefficients), its rotors and its scratch memory. Any error returns through hydro_fail's
+   longjmp to hydro_create, which frees what was taken and returns NULL: init then fails with
+   the warning as the compile's message. */
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hydro_config.h"
+
+static int selected(const mjModel* m, int g, const char* mode, const char* names) {
+  if (!hydro_immersible(m->geom_type[g])) return 0;
+  if (!names) return !strcmp(mode, "all") || m->geom_contype[g] || m->geom_conaffinity[g];
+  const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+  if (!name) return 0;
+  size_t len = strlen(name);
+  for (const char* p = strstr(names, name); p; p = strstr(p + 1, name)) {
+    int start = p == names || strchr(" \t,\n", p[-1]);
+    if (start && (p[len] == 0 || strchr(" \t,\n", p[len]))) return 1;
+  }
+  return 0;
+}
+
+
+static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
+  const mjModel* m = c->m;
+  const char* sel = hydro_raw(c, "geoms");
+  const char* mode = sel ? sel : "collision";
+  const char* names = sel && strcmp(sel, "collision") && strcmp(sel, "all") ? sel : NULL;
+  double cd = hydro_scalar(c, "drag_coefficient", 1.0, 0.0, 0), given[3];
+  int ng = 0, k = 0;
+  for (int b = 0; b < m->nbody; b++) {
+    if (m->body_plugin[b] != h->instance) continue;
+    hydro_body* body = h->body + k++;
+    body->id = b;
+    body->geomadr = ng;
+    int j = m->body_jntadr[b];
+    int free = m->body_jntnum[b] == 1 && m->jnt_type[j] == mjJNT_FREE;
+    body->dof = free ? m->jnt_dofadr[j] : -1;
+    int children = 0, armature = 0;
+    for (int c = b + 1; c < m->nbody; c++) children += m->body_parentid[c] == b;
+    for (int v = 0; free && v < 6; v++) armature |= m->dof_armature[body->dof + v] != 0.0;
+    body->lone = free && !children && !armature;
+    for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; g++) {
+      if (selected(m, g, mode, names)) h->geoms[ng++] = g;
+    }
+    body->ngeom = ng - body->geomadr;
+    for (int k2 = body->geomadr; k2 < ng; k2++) {
+      h->full[4 * k2] = hydro_geom_volume(m, h->geoms[k2], h->full + 4 * k2 + 1);
+    }
+    char nb[32];
+    snprintf(c->who, sizeof(c->who), "body '%s'", hydro_body_name(m, b, nb, sizeof(nb)));
+    if (m->body_mass[b] <= 0.0) {
+      hydro_fail(c, "instance", "a body in the fluid needs a mass (its inertial or its geoms)");
+    }
+    for (int k2 = body->geomadr; k2 < ng; k2++) {
+      if (h->full[4 * k2] <= 0.0) {
+        const char* gname = mj_id2name(m, mjOBJ_GEOM, h->geoms[k2]);
+        hydro_fail(c, "geoms", "geom '%s' encloses no volume (a mesh turned inside out, or "
+                               "not closed?)", gname ? gname : "(unnamed)");
+      }
+    }
+    double area[3], adrag[3], added[6];
+    hydro_body_shape(m, body, h->geoms, cd, h->env.rho_water, area, adrag, added);
+    int blend = h->mode == HYDRO_BLEND, has_volume = hydro_raw(c, "volume") != NULL;
+    if (!body->ngeom && (!blend || !has_volume)) {
+      hydro_fail(c, "geoms", "no geoms to immerse (%s; immersible: sphere capsule ellipsoid "
+                       "cylinder box mesh)", names ? "none of the named geoms is on it" :
+                       !strcmp(mode, "all") ? "it has no immersible geom" :
+                       "none has contype or conaffinity set");
+    }
+    if (!blend && (has_volume || hydro_raw(c, "cob"))) {
+      hydro_fail(c, has_volume ? "volume" : "cob", "applies to immersion=\"blend\" only (geometric "
+                                             "immersion takes both from the geoms)");
+    }
+    if (blend && hydro_vec(c, "volume", given, 1, NULL, 0.0, 1)) body->volume = given[0];
+    hydro_vec(c, "cob", body->cob, 3, body->cvol, -INFINITY, 0);
+    hydro_vec(c, "drag_water", body->drag[0], 3, area, 0.0, 0);
+    hydro_vec(c, "drag_air", body->drag[1], 3, body->drag[0], 0.0, 0);
+    hydro_vec(c, "angular_drag_water", body->adrag[0], 3, adrag, 0.0, 0);
+    hydro_vec(c, "angular_drag_air", body->adrag[1], 3, body->adrag[0], 0.0, 0);
+    if (blend) memset(added, 0, sizeof(added));
+    hydro_vec(c, "added_mass", body->added, 3, added, 0.0, 0);
+    hydro_vec(c, "added_inertia", body->added + 3, 3, added + 3, 0.0, 0);
+    int any = 0;
+    for (int i = 0; i < 6; i++) any |= body->added[i] > 0.0;
+    h->nadded += any && (h->terms & HYDRO_ADDED_MASS);
+    if (any && !body->lone) h->all_lone = 0;
+  }
+}
+
+static void check_geom_names(hydro_ctx* c, const hydro_instance* h, const char* names) {
+  char tok[256];
+  for (const char* p = hydro_token(c, "geoms", names, tok, sizeof(tok)); p;
+       p = hydro_token(c, "geoms", p, tok, sizeof(tok))) {
+    int g = mj_name2id(c->m, mjOBJ_GEOM, tok), found = 0;
+    for (int i = 0; g >= 0 && i < h->nbody; i++) found |= c->m->geom_bodyid[g] == h->body[i].id;
+    if (g < 0 || !found) hydro_fail(c, "geoms", "no geom '%s' on the bodies of this instance", tok);
+    if (!hydro_immersible(c->m->geom_type[g])) {
+      hydro_fail(c, "geoms", "geom '%s' cannot be immersed (immersible: sphere capsule "
+                             "ellipsoid cylinder box mesh)", tok);
+    }
+  }
+}
+
+hydro_instance* hydro_create(const mjModel* m, int instance) {
+  hydro_ctx c;
+  memset(&c, 0, sizeof(c));
+  c.m = m;
+  c.instance = instance;
+  if (setjmp(c.fail)) { /* hydro_fail has issued the warning */
+    hydro_free(c.h);
+    return NULL;
+  }
+  int nbody = hydro_count_bodies(m, instance);
+  const char* iname = m->names + m->name_pluginadr[instance];
+  snprintf(c.who, sizeof(c.who), "instance '%s'", iname);
+  for (int b = 0; b < m->nbody; b++) {
+    if (m->body_plugin[b] == instance) {
+      char nb[32];
+      snprintf(c.who, sizeof(c.who), "body '%s'", hydro_body_name(m, b, nb, sizeof(nb)));
+      break;
+    }
+  }
+  if (!nbody) hydro_fail(&c, "instance", "no body uses it (add <plugin instance=\"%s\"/>)", iname);
+  if (m->opt.enableflags & mjENBL_SLEEP) {
+    hydro_fail(&c, "instance", "sleeping bodies are not supported: turn the sleep flag off");
+  }
+  hydro_instance* h = c.h = calloc(1, sizeof(hydro_instance));
+  if (!h) hydro_fail(&c, "instance", "out of memory");
+  h->instance = instance;
+  h->nbody = nbody;
+  h->all_lone = 1;
+  h->nrotor = hydro_count_rotors(m, instance);
+  h->body = calloc(nbody, sizeof(hydro_body));
+  h->rotor = calloc(h->nrotor ? h->nrotor : 1, sizeof(hydro_rotor));
+  h->geoms = calloc(m->ngeom ? m->ngeom : 1, sizeof(int));
+  h->full = calloc(4 * (m->ngeom ? m->ngeom : 1), sizeof(double));
+  h->flow = calloc(6 * (size_t)nbody, sizeof(double));
+  if (!h->body || !h->rotor || !h->geoms || !h->full || !h->flow) {
+    hydro_fail(&c, "instance", "out of memory");
+  }
+  const char* mode = hydro_raw(&c, "immersion");
+  if (!mode || !strcmp(mode, "geometric")) h->mode = HYDRO_GEOMETRIC;
+  else if (!strcmp(mode, "blend")) h->mode = HYDRO_BLEND;
+  else hydro_fail(&c, "immersion", "unknown immersion mode '%s' (known: geometric, blend)", mode);
+  h->terms = hydro_parse_terms(&c);
+  hydro_parse_env(&c, &h->env);
+  h->blend_width = hydro_scalar(&c, "blend_width", 0.1, 0.0, 1);
+  h->rotor_blend = hydro_scalar(&c, "rotor_blend", 0.05, 0.0, 1);
+  int nd;
+  h->dist[3] = 1.0;
+  if (hydro_numbers(&c, "disturbance", h->dist, 4, &nd) && nd != 3 && nd != 4) {
+    hydro_fail(&c, "disturbance", "expected 3 or 4 numbers (bias amplitude frequency [scale]), got %d",
+         nd);
+  }
+  hydro_parse_rotors(&c, h);
+  parse_bodies(&c, h);
+  const char* sel = hydro_raw(&c, "geoms");
+  if (sel && strcmp(sel, "collision") && strcmp(sel, "all")) check_geom_names(&c, h, sel);
+  for (int r = 0; r < h->nrotor; r++) {
+    h->rotor[r].row = -1;
+    for (int i = 0; i < h->nbody; i++) {
+      if (h->body[i].id == m->site_bodyid[h->rotor[r].site]) h->rotor[r].row = i;
+    }
+  }
+  h->paper_u = calloc(h->nrotor ? h->nrotor : 1, sizeof(double));
+  h->contrib = calloc(m->nv ? 2 * (size_t)m->nv : 1, sizeof(double)); /* + scratch */
+  if (!h->paper_u || !h->contrib) hydro_fail(&c, "instance", "out of memory");
+  h->paper = hydro_paper_eligible(m, h);
+  if (h->nadded) {
+    int n6 = 6 * h->nadded, nv = m->nv;
+    size_t n = (size_t)2 * n6 * nv + (size_t)2 * n6 * n6 + 9 * (size_t)n6 + 9 * (size_t)nv;
+    h->work = calloc(n, sizeof(double));
+    if (!h->work) hydro_fail(&c, "added_mass", "out of memory");
+  }
+  return h;
+}
