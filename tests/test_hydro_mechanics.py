@@ -241,15 +241,9 @@ def test_dm_control_s_fish_is_buoyed_by_the_sum_of_its_geoms_volumes():
     assert all(readout.body(data, b).fraction == 1.0 for b in fish)
 
 
-def _compile_error(config, geom='type="box" size="0.1 0.1 0.1"'):
-    hydro.load_plugin()
+def _hull(geom='type="box" size="0.1 0.1 0.1"'):
     body = f'<body name="hull"><freejoint/><geom {geom}/></body>'
-    spec = mujoco.MjSpec.from_string(f"<mujoco><worldbody>{body}</worldbody></mujoco>")
-    hydro.attach(spec, "hull")
-    spec.plugins[0].config = config
-    with pytest.raises(ValueError) as err:
-        spec.compile()
-    return str(err.value)
+    return f"<mujoco><worldbody>{body}</worldbody></mujoco>"
 
 
 @pytest.mark.parametrize(
@@ -266,8 +260,10 @@ def _compile_error(config, geom='type="box" size="0.1 0.1 0.1"'):
         ({"drag_air": "1 2"}, ["hull", "drag_air", "3 numbers"]),
     ],
 )
-def test_a_bad_value_fails_the_compile_naming_the_body_and_the_attribute(config, words):
-    message = _compile_error(config)
+def test_a_bad_value_fails_the_compile_naming_the_body_and_the_attribute(
+    config, words, compile_error
+):
+    message = compile_error(_hull(), config)
     for word in words:
         assert word in message, message
 
@@ -284,10 +280,10 @@ def test_an_unknown_key_fails_naming_the_body_and_the_attribute():
         spec.compile()
 
 
-def test_a_body_with_no_geoms_to_immerse_is_an_error():
-    message = _compile_error({}, geom='size="0.1" contype="0" conaffinity="0"')
+def test_a_body_with_no_geoms_to_immerse_is_an_error(compile_error):
+    message = compile_error(_hull('size="0.1" contype="0" conaffinity="0"'), {})
     assert "hull" in message and "geoms" in message and "no geoms to immerse" in message
-    message = _compile_error({"geoms": "nothing_here"})
+    message = compile_error(_hull(), {"geoms": "nothing_here"})
     assert "hull" in message and "none of the named geoms" in message
 
 

@@ -181,16 +181,6 @@ ROTOR_BODY = """<mujoco><worldbody><body name="hull"><freejoint/>
   <motor name="up2" site="disc" gear="0 0 1 0 0 0"/></actuator></mujoco>"""
 
 
-def _compile_error(config):
-    hydro.load_plugin()
-    spec = mujoco.MjSpec.from_string(ROTOR_BODY)
-    hydro.attach(spec, "hull")
-    spec.plugins[0].config = config
-    with pytest.raises(ValueError) as err:
-        spec.compile()
-    return str(err.value)
-
-
 @pytest.mark.parametrize(
     "config, words",
     [
@@ -202,8 +192,8 @@ def _compile_error(config):
         ({"waves": "1 1 0 0"}, ["hull", "waves", "steeper", "0.44"]),
     ],
 )
-def test_a_bad_rotor_geom_or_wave_fails_the_compile_naming_it(config, words):
-    message = _compile_error(config)
+def test_a_bad_rotor_geom_or_wave_fails_the_compile_naming_it(config, words, compile_error):
+    message = compile_error(ROTOR_BODY, config)
     for word in words:
         assert word in message, message
 
