@@ -1,8 +1,8 @@
 """Controllers for the HUAUV: pure Python/numpy, they know nothing of MuJoCo.
 
-``make("pid" | "backstepping" | "robust", params=None)`` builds one. These classes are the
-reference: ``huauv_mj/native/huauv_controller.c`` ports them for speed, takes its gains
-from these objects, and is tested against them bit for bit.
+``make("pid" | "backstepping" | "robust", params=None)`` builds one. Each law is written
+once, as a function over records (:mod:`controllers.law`); the control loop runs that same
+function in Python or compiled by numba (:mod:`huauv_mj.jit`, :mod:`huauv_mj.loop_kernel`).
 """
 
 from __future__ import annotations

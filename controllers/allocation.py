@@ -23,54 +23,150 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.base import Wrench
+from controllers.base import Wrench, py_max, py_min, records
+from controllers.nominal import MAX_ROTORS
+from huauv_mj.jit import jitable
 from huauv_mj.params import VehicleParams
 
-__all__ = ["Allocator"]
+__all__ = ["ALLOCATOR", "Allocator", "allocate"]
+
+ALLOCATOR = np.dtype(
+    [
+        ("layers", "i8"),  # 2: the octorotor's aerial and screw layers; 1: one layer
+        ("inv", "f8", (2, 4, 4)),  # per layer: the inverse of its 4x4 mixing matrix
+        ("room", "f8", 2),  # per layer: the narrowest rotor range
+        ("lo", "f8", MAX_ROTORS),
+        ("hi", "f8", MAX_ROTORS),  # each rotor's command range
+        ("handover", "f8"),  # w(z)'s half-width [m]
+        ("min_effectiveness", "f8"),
+    ],
+    align=True,
+)
 
 
-def _spread(v: list[float]) -> float:
-    return max(v) - min(v)
+@jitable
+def air_share(a, z):  # noqa: ANN001, ANN201
+    """w(z): the aerial layer's share of the wrench."""
+    x = (z + a.handover) / (2.0 * a.handover)
+    x = py_min(py_max(x, 0.0), 1.0)
+    return x * x * (3.0 - 2.0 * x)
 
 
-def _unsaturated(
-    req: tuple[float, float, float, float],
-    inv: tuple[tuple[float, float, float, float], ...],
-    unit: list[float],
-    lo: list[float],
-    hi: list[float],
-    room: float,
-) -> list[float] | None:
-    """The common case, unrolled: nothing saturates, so no priority rule changes anything.
+@jitable
+def _spread(v, n):  # noqa: ANN001, ANN202
+    """max - min of v[:n], as Python's max and min find them (the first of equals)."""
+    hi, lo = v[0], v[0]
+    for i in range(1, n):
+        if v[i] > hi:
+            hi = v[i]
+        if v[i] < lo:
+            lo = v[i]
+    return hi - lo
 
-    Computes the same expressions in the same order as :meth:`Allocator._saturate` (so the
-    bits agree) and returns None whenever any of its limits would act.
-    """
-    r0, r1, r2, r3 = req
-    a, b, c, d = inv
-    p0, p1, p2, p3 = (
-        a[1] * r1 + a[2] * r2,
-        b[1] * r1 + b[2] * r2,
-        c[1] * r1 + c[2] * r2,
-        d[1] * r1 + d[2] * r2,
-    )
-    if max(p0, p1, p2, p3) - min(p0, p1, p2, p3) > room:
-        return None
-    q0, q1, q2, q3 = p0 + a[3] * r3, p1 + b[3] * r3, p2 + c[3] * r3, p3 + d[3] * r3
-    if max(q0, q1, q2, q3) - min(q0, q1, q2, q3) > room:
-        return None
-    u0, u1, u2, u3 = unit
-    out = [q0 + r0 * u0, q1 + r0 * u1, q2 + r0 * u2, q3 + r0 * u3]
-    for f, lw, h in zip(out, lo, hi):
-        if f < lw or f > h:
-            return None
-    return out
+
+@jitable
+def _layer(a, layer, r0, r1, r2, r3, scale, out):  # noqa: ANN001, ANN202
+    """One layer's four thrusts into out[4 layer : 4 layer + 4] for the request (r0..r3),
+    each rotor's command divided by its effectiveness (``scale`` its inverse)."""
+    inv, base = a.inv[layer], 4 * layer
+    full = True
+    for i in range(4):
+        full = full and scale[base + i] == 1.0
+    if full and _unsaturated(a, layer, r0, r1, r2, r3, out):
+        return
+    f_thrust = np.empty(4)
+    f_rp = np.empty(4)
+    f_yaw = np.empty(4)
+    f_att = np.empty(4)
+    for i in range(4):
+        k = scale[base + i]
+        f_thrust[i] = inv[i, 0] * k
+        f_rp[i] = (inv[i, 1] * r1 + inv[i, 2] * r2) * k
+        f_yaw[i] = inv[i, 3] * r3 * k
+    room = a.room[layer]
+    spread = _spread(f_rp, 4)
+    if spread > room:
+        for i in range(4):
+            f_rp[i] = room / spread * f_rp[i]
+    for i in range(4):
+        f_att[i] = f_rp[i] + f_yaw[i]
+    if _spread(f_att, 4) > room:
+        lo_s, hi_s = 0.0, 1.0  # bisection on the yaw scale; spread is convex in it
+        for _ in range(30):
+            mid = 0.5 * (lo_s + hi_s)
+            for i in range(4):
+                f_att[i] = f_rp[i] + mid * f_yaw[i]
+            if _spread(f_att, 4) <= room:
+                lo_s = mid
+            else:
+                hi_s = mid
+        for i in range(4):
+            f_att[i] = f_rp[i] + lo_s * f_yaw[i]
+    t_lo = (a.lo[base] - f_att[0]) / f_thrust[0]
+    t_hi = (a.hi[base] - f_att[0]) / f_thrust[0]
+    for i in range(1, 4):
+        low = (a.lo[base + i] - f_att[i]) / f_thrust[i]
+        high = (a.hi[base + i] - f_att[i]) / f_thrust[i]
+        t_lo = low if low > t_lo else t_lo
+        t_hi = high if high < t_hi else t_hi
+    thrust = py_min(py_max(r0, t_lo), t_hi) if t_lo <= t_hi else 0.5 * (t_lo + t_hi)
+    for i in range(4):
+        out[base + i] = py_min(
+            py_max(f_att[i] + thrust * f_thrust[i], a.lo[base + i]), a.hi[base + i]
+        )
+
+
+@jitable
+def _unsaturated(a, layer, r0, r1, r2, r3, out):  # noqa: ANN001, ANN202
+    """The common case, at full effectiveness: where no limit acts, each thrust is the
+    mixing inverse's f_rp + f_yaw + r0 f_thrust, written directly (True); False where any
+    limit would act, for :func:`_layer`'s priority rules to decide."""
+    inv, base, room = a.inv[layer], 4 * layer, a.room[layer]
+    f = np.empty(4)
+    for i in range(4):
+        f[i] = inv[i, 1] * r1 + inv[i, 2] * r2
+    if _spread(f, 4) > room:
+        return False
+    for i in range(4):
+        f[i] = f[i] + inv[i, 3] * r3
+    if _spread(f, 4) > room:
+        return False
+    for i in range(4):
+        f[i] = f[i] + r0 * inv[i, 0]
+        if f[i] < a.lo[base + i] or f[i] > a.hi[base + i]:
+            return False
+    for i in range(4):
+        out[base + i] = f[i]
+    return True
+
+
+@jitable
+def allocate(a, thrust, m0, m1, m2, z, eff, out):  # noqa: ANN001, ANN201
+    """Rotor commands into out[:4 layers] for the wrench (thrust, m0, m1, m2) at altitude
+    ``z``, with each rotor's expected effectiveness ``eff`` (floored at
+    ``min_effectiveness``); see the module docstring for the layers and the saturation."""
+    n = 4 * a.layers
+    floor = a.min_effectiveness
+    scale = np.empty(MAX_ROTORS)
+    for i in range(n):
+        e = eff[i]
+        scale[i] = 1.0 / (e if e > floor else floor)
+        out[i] = 0.0
+    if a.layers == 1:  # one layer, in every medium
+        _layer(a, 0, thrust, m0, m1, m2, scale, out)
+        return
+    w = air_share(a, z)
+    for layer in range(2):
+        share = w if layer == 0 else 1.0 - w
+        if share > 0.0:
+            _layer(a, layer, share * thrust, share * m0, share * m1, share * m2, scale, out)
 
 
 class Allocator:
     """Wrench to rotor commands: the two-layer octorotor's, or a quadrotor's single layer
     (its four propellers take the whole wrench in both media; their effectiveness, the
-    thrust per unit of throttle, is the medium's)."""
+    thrust per unit of throttle, is the medium's). Its numbers are one :data:`ALLOCATOR`
+    record (``record``); :func:`allocate` does the work, in Python or compiled."""
 
     def __init__(
         self, params: VehicleParams | None = None, min_effectiveness: float = 0.25
@@ -78,29 +174,27 @@ class Allocator:
         self.params = p = params or VehicleParams()
         pos = np.array(p.rotor_positions())
         yaw = np.array(p.yaw_ratios())
-        # rows: thrust, roll, pitch, yaw; columns: rotors 1-8
+        # rows: thrust, roll, pitch, yaw; columns: the rotors
         self.mix_matrix = np.vstack([np.ones(len(pos)), pos[:, 1], -pos[:, 0], yaw])
-        self._slices = (slice(0, 4),) if p.layout == "quadrotor" else (slice(0, 4), slice(4, 8))
         self._n = p.n_rotors
-        self._inv = [np.linalg.inv(self.mix_matrix[:, s]) for s in self._slices]
+        layers = 1 if p.layout == "quadrotor" else 2
         ranges = p.thrust_ranges()
         self.low = np.array([r[0] for r in ranges])
         self.high = np.array([r[1] for r in ranges])
-        self._inv_rows = [tuple(tuple(map(float, row)) for row in inv) for inv in self._inv]
-        self._low, self._high = self.low.tolist(), self.high.tolist()
-        # per newton of collective thrust, for a layer at full effectiveness (the usual case)
-        self._unit = [[row[0] for row in inv] for inv in self._inv_rows]
-        self._room = [
-            min(h - lw for h, lw in zip(self._high[s], self._low[s])) for s in self._slices
-        ]
         self.handover = max(p.layer_height - p.rotor_blend, 0.01)
         self.min_effectiveness = min_effectiveness
+        self.records = records(ALLOCATOR)
+        r = self.record = self.records[0]
+        r.layers, r.handover, r.min_effectiveness = layers, self.handover, min_effectiveness
+        r.lo[: self._n], r.hi[: self._n] = self.low, self.high
+        for layer in range(layers):
+            s = slice(4 * layer, 4 * layer + 4)
+            r.inv[layer] = np.linalg.inv(self.mix_matrix[:, s])
+            r.room[layer] = min(h - lw for h, lw in zip(self.high[s], self.low[s]))
 
     def air_share(self, z: float) -> float:
         """w(z): the aerial layer's share of the wrench."""
-        x = (z + self.handover) / (2.0 * self.handover)
-        x = min(max(x, 0.0), 1.0)
-        return x * x * (3.0 - 2.0 * x)
+        return float(air_share(self.record, z))
 
     def mix(self, thrusts: np.ndarray, effectiveness: np.ndarray | None = None) -> np.ndarray:
         """The wrench (T, roll, pitch, yaw) that rotor thrusts deliver."""
@@ -113,84 +207,16 @@ class Allocator:
         self, wrench: Wrench, z: float, effectiveness: list[float] | None = None
     ) -> np.ndarray:
         """Rotor commands (octorotor: thrusts 1-8 [N]) for ``wrench`` at altitude ``z``."""
-        return np.array(self.allocate_list(wrench, z, effectiveness))
+        eff = np.ones(MAX_ROTORS)
+        if effectiveness is not None:
+            eff[: self._n] = effectiveness
+        out = np.zeros(MAX_ROTORS)
+        m = wrench.moments
+        allocate(self.record, wrench.thrust, m[0], m[1], m[2], z, eff, out)
+        return out[: self._n]
 
     def allocate_list(
         self, wrench: Wrench, z: float, effectiveness: list[float] | None = None
     ) -> list[float]:
-        """:meth:`allocate` as a plain list (the control loop's hot path)."""
-        floor = self.min_effectiveness
-        eff = [1.0] * self._n if effectiveness is None else effectiveness
-        scale = [1.0 / (e if e > floor else floor) for e in eff]
-        out = [0.0] * self._n
-        moments = wrench.moments
-        if self._n == 4:  # one layer, in every medium
-            layers: tuple[tuple[int, float], ...] = ((0, 1.0),)
-        else:
-            w = self.air_share(z)
-            layers = ((0, w), (1, 1.0 - w))
-        for layer, share in layers:
-            if share <= 0.0:
-                continue
-            s = slice(4 * layer, 4 * layer + 4)
-            request = (
-                share * wrench.thrust,
-                share * moments[0],
-                share * moments[1],
-                share * moments[2],
-            )
-            k = scale[s]
-            unit = self._unit[layer] if k == [1.0, 1.0, 1.0, 1.0] else None
-            out[s] = self._saturate(
-                request,
-                self._inv_rows[layer],
-                k,
-                self._low[s],
-                self._high[s],
-                unit,
-                self._room[layer],
-            )
-        return out
-
-    @staticmethod
-    def _saturate(
-        req: tuple[float, float, float, float],
-        inv: tuple[tuple[float, float, float, float], ...],
-        scale: list[float],
-        lo: list[float],
-        hi: list[float],
-        unit: list[float] | None = None,
-        room: float | None = None,
-    ) -> list[float]:
-        """One layer's four thrusts; plain floats, since it runs at every control update."""
-        r0, r1, r2, r3 = req
-        if unit is not None and room is not None:
-            fast = _unsaturated(req, inv, unit, lo, hi, room)
-            if fast is not None:
-                return fast
-        if unit is None:  # per newton of collective thrust
-            f_thrust = [row[0] * k for row, k in zip(inv, scale)]
-            f_rp = [(row[1] * r1 + row[2] * r2) * k for row, k in zip(inv, scale)]
-            f_yaw = [row[3] * r3 * k for row, k in zip(inv, scale)]
-        else:  # all four at full effectiveness: scale is 1
-            f_thrust = unit
-            f_rp = [row[1] * r1 + row[2] * r2 for row in inv]
-            f_yaw = [row[3] * r3 for row in inv]
-        if room is None:
-            room = min([h - lw for h, lw in zip(hi, lo)])
-        spread = _spread(f_rp)
-        if spread > room:
-            f_rp = [room / spread * f for f in f_rp]
-        if _spread([a + b for a, b in zip(f_rp, f_yaw)]) > room:
-            a, b = 0.0, 1.0  # bisection on the yaw scale; spread is convex in it
-            for _ in range(30):
-                mid = 0.5 * (a + b)
-                fits = _spread([x + mid * y for x, y in zip(f_rp, f_yaw)]) <= room
-                a, b = (mid, b) if fits else (a, mid)
-            f_att = [x + a * y for x, y in zip(f_rp, f_yaw)]
-        else:
-            f_att = [x + y for x, y in zip(f_rp, f_yaw)]
-        t_lo = max([(lw - f) / ft for lw, f, ft in zip(lo, f_att, f_thrust)])
-        t_hi = min([(h - f) / ft for h, f, ft in zip(hi, f_att, f_thrust)])
-        thrust = min(max(r0, t_lo), t_hi) if t_lo <= t_hi else 0.5 * (t_lo + t_hi)
-        return [min(max(f + thrust * ft, lw), h) for f, ft, lw, h in zip(f_att, f_thrust, lo, hi)]
+        """:meth:`allocate` as a plain list."""
+        return self.allocate(wrench, z, effectiveness).tolist()

@@ -4,21 +4,73 @@ from __future__ import annotations
 
 import math
 
-from controllers.base import ControllerError, Reference, State, Wrench, euler_rates
-from controllers.cascade import thrust_and_tilt
-from controllers.nominal import NominalModel
+import numpy as np
+
+from controllers.base import ControllerError, euler_rates, wrap
+from controllers.cascade import A_MIN, thrust_and_tilt
+from controllers.law import LawController
+from controllers.nominal import rotational, translational
 from controllers.tuning import BacksteppingGains
+from huauv_mj.jit import jitable
 from huauv_mj.params import VehicleParams
 
-__all__ = ["Backstepping", "RobustBackstepping"]
+__all__ = [
+    "BACKSTEPPING_MEMORY",
+    "BACKSTEPPING_PARAMS",
+    "Backstepping",
+    "RobustBackstepping",
+    "backstepping_law",
+]
+
+BACKSTEPPING_PARAMS = np.dtype(
+    [
+        ("chan", "f8", (6, 5)),  # per channel x y z alpha beta gamma: k1 k2 k3 |lambda| phi
+        ("robust", "i8"),  # the adaptive term of eq. 23 on (robust backstepping)
+        ("drag_measured", "i8"),  # F(.)'s drag at the measured rates, not the reference's
+        ("ref_rate_filter", "f8"),  # s
+        ("max_tilt", "f8", 2),  # [air, water] rad
+        ("a_min", "f8"),
+    ],
+    align=True,
+)
+BACKSTEPPING_MEMORY = np.dtype(
+    [
+        ("lam", "f8", 6),  # the adaptive terms lambda (robust law only)
+        ("e2", "f8", 6),
+        ("t_prev", "f8"),
+        ("started", "i8"),
+        ("att_ref_prev", "f8", 3),
+        ("has_att_prev", "i8"),
+        ("att_rate_ref", "f8", 3),
+    ],
+    align=True,
+)
 
 
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+@jitable
+def _channel(p, mem, i, e1, de1, f, acc_d, dt):  # noqa: ANN001, ANN202
+    """One channel's input u (eq. 13, plus lambda of eq. 23 for the robust law)."""
+    k1, k2, k3, bound, phi = p.chan[i, 0], p.chan[i, 1], p.chan[i, 2], p.chan[i, 3], p.chan[i, 4]
+    e2 = de1 + k1 * e1
+    mem.e2[i] = e2
+    u = -f + acc_d - k2 * e2 - k1 * de1
+    if p.robust:
+        if phi <= 0.0:
+            drive = 1.0 if e2 > 0.0 else (-1.0 if e2 < 0.0 else 0.0)
+        else:  # sat(e2 / phi)
+            drive = e2 / phi
+            drive = 1.0 if drive > 1.0 else (-1.0 if drive < -1.0 else drive)
+        lam = mem.lam[i] - k3 * drive * dt
+        lam = bound if lam > bound else (-bound if lam < -bound else lam)  # projection
+        mem.lam[i] = lam
+        u += lam
+    return u
 
 
-class Backstepping:
-    r"""Backstepping on x, y, z (eqs. 7-16) and alpha, beta, gamma (same construction).
+@jitable
+def backstepping_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
+    r"""Backstepping on x, y, z (eqs. 7-16) and alpha, beta, gamma (same construction), and
+    with ``p.robust`` the robust law (:class:`RobustBackstepping`).
 
     For each channel ``x1' = x2``, ``x2' = F(x) + u`` with the nominal drift F of eqs. 34A-F:
 
@@ -46,8 +98,57 @@ class Backstepping:
     = 20 ms); its second derivative is taken as 0.
     """
 
+    dt = 0.0
+    if mem.started:
+        dt = t - mem.t_prev
+        dt = 0.0 if 0.0 > dt else dt
+    mem.t_prev = t
+    mem.started = 1
+    z = s.pos[2]
+    measured = p.drag_measured != 0
+    vx, vy, vz = (
+        (s.vel[0], s.vel[1], s.vel[2]) if measured else (ref.vel[0], ref.vel[1], ref.vel[2])
+    )
+    fx, fy, fz = translational(nm, z, vx, vy, vz)
+    ax = _channel(p, mem, 0, s.pos[0] - ref.pos[0], s.vel[0] - ref.vel[0], fx, ref.acc[0], dt)
+    ay = _channel(p, mem, 1, s.pos[1] - ref.pos[1], s.vel[1] - ref.vel[1], fy, ref.acc[1], dt)
+    az = _channel(p, mem, 2, s.pos[2] - ref.pos[2], s.vel[2] - ref.vel[2], fz, ref.acc[2], dt)
+    alpha, beta = s.euler[0], s.euler[1]
+    thrust, a_ref, b_ref = thrust_and_tilt(
+        ax, ay, az, ref.yaw, alpha, beta, nm.mass, p.max_tilt[0 if z >= 0.0 else 1], p.a_min
+    )
+    att = out.attitude_ref
+    att[0], att[1], att[2] = a_ref, b_ref, ref.yaw
+    rate_ref, prev = mem.att_rate_ref, mem.att_ref_prev
+    if mem.has_att_prev and dt > 0.0 and p.ref_rate_filter > 0.0:
+        # alpha_1d' by a filtered finite difference of the cascade's reference
+        blend = dt / (dt + p.ref_rate_filter)
+        for j in range(3):
+            raw = wrap(att[j] - prev[j]) / dt
+            rate_ref[j] += blend * (raw - rate_ref[j])
+    prev[0], prev[1], prev[2] = att[0], att[1], att[2]
+    mem.has_att_prev = 1
+    ad, bd, gd = euler_rates(alpha, beta, s.omega[0], s.omega[1], s.omega[2])
+    wa, wb, wg = (ad, bd, gd) if measured else (rate_ref[0], rate_ref[1], rate_ref[2])
+    f_att = rotational(nm, z, alpha, beta, ad, bd, gd, 0.0, wa, wb, wg)
+    rates = (ad, bd, gd)
+    out.thrust = thrust
+    for j in range(3):
+        e1 = s.euler[j] - att[j]
+        if j == 2:
+            e1 = wrap(e1)
+        u = _channel(p, mem, 3 + j, e1, rates[j] - rate_ref[j], f_att[j], 0.0, dt)
+        out.moments[j] = nm.inertia[j] * u
+
+
+class Backstepping(LawController):
+    """Backstepping (:func:`backstepping_law`), gains from
+    :class:`~controllers.tuning.BacksteppingGains`."""
+
     name = "backstepping"
     robust = False
+    law = staticmethod(backstepping_law)
+    PARAMS, MEMORY = BACKSTEPPING_PARAMS, BACKSTEPPING_MEMORY
 
     def __init__(
         self,
@@ -60,88 +161,35 @@ class Backstepping:
     ) -> None:
         if drag not in ("reference", "measured"):
             raise ControllerError(f"drag must be 'reference' or 'measured', got {drag!r}")
-        self.model = NominalModel(params)
+        super().__init__(params)
         self.gains = gains or BacksteppingGains()
         self.max_tilt = max_tilt
         self.max_tilt_water = max_tilt_water
         self.drag = drag
         self.ref_rate_filter = ref_rate_filter
+        self.configure()
+        self.reset()
+
+    def fill(self, p) -> None:  # noqa: ANN001
         g = self.gains
         pos = (g.k1_pos, g.k2_pos, g.k3_pos, g.lambda_max_pos, g.boundary_pos)
         att = (g.k1_att, g.k2_att, g.k3_att, g.lambda_max_att, g.boundary_att)
-        self._chan = (pos,) * 3 + (att,) * 3  # per channel: k1, k2, k3, |lambda| bound, phi
-        self.reset()
+        p.chan[:] = (pos,) * 3 + (att,) * 3
+        p.robust = int(self.robust)
+        p.drag_measured = int(self.drag == "measured")
+        p.ref_rate_filter = self.ref_rate_filter
+        p.max_tilt[:] = (self.max_tilt, self.max_tilt_water)
+        p.a_min = A_MIN
 
-    def reset(self) -> None:
-        self.lam = [0.0] * 6  # adaptive terms lambda (robust law only)
-        self.e2 = [0.0] * 6
-        self._t_prev: float | None = None
-        self.last_attitude_ref = (0.0, 0.0, 0.0)
-        self._att_ref_prev: tuple[float, float, float] | None = None
-        self._att_rate_ref = [0.0, 0.0, 0.0]
+    @property
+    def lam(self) -> np.ndarray:
+        """The adaptive terms lambda, per channel x y z alpha beta gamma."""
+        return self.memory[0].lam
 
-    def _channel(self, i: int, e1: float, de1: float, f: float, acc_d: float, dt: float) -> float:
-        k1, k2, k3, bound, phi = self._chan[i]
-        e2 = de1 + k1 * e1
-        self.e2[i] = e2
-        u = -f + acc_d - k2 * e2 - k1 * de1
-        if self.robust:
-            if phi <= 0.0:
-                drive = 1.0 if e2 > 0.0 else (-1.0 if e2 < 0.0 else 0.0)
-            else:  # sat(e2 / phi)
-                drive = e2 / phi
-                drive = 1.0 if drive > 1.0 else (-1.0 if drive < -1.0 else drive)
-            lam = self.lam[i] - k3 * drive * dt
-            lam = bound if lam > bound else (-bound if lam < -bound else lam)  # projection
-            self.lam[i] = lam
-            u += lam
-        return u
-
-    def update(self, state: State, ref: Reference, t: float) -> Wrench:
-        p = self.model.params
-        dt = 0.0 if self._t_prev is None else max(t - self._t_prev, 0.0)
-        self._t_prev = t
-        measured = self.drag == "measured"
-        f_pos = self.model.translational(state, None if measured else ref.vel)
-        acc = [
-            self._channel(
-                i,
-                state.pos[i] - ref.pos[i],
-                state.vel[i] - ref.vel[i],
-                f_pos[i],
-                ref.acc[i],
-                dt,
-            )
-            for i in range(3)
-        ]
-        thrust, a_ref, b_ref = thrust_and_tilt(
-            (acc[0], acc[1], acc[2]),
-            ref.yaw,
-            state.euler,
-            p.mass,
-            self.max_tilt if state.pos[2] >= 0.0 else self.max_tilt_water,
-        )
-        self.last_attitude_ref = att_ref = (a_ref, b_ref, ref.yaw)
-        if self._att_ref_prev is not None and dt > 0.0 and self.ref_rate_filter > 0.0:
-            # alpha_1d' by a filtered finite difference of the cascade's reference
-            blend = dt / (dt + self.ref_rate_filter)
-            for j in range(3):
-                raw = _wrap(att_ref[j] - self._att_ref_prev[j]) / dt
-                self._att_rate_ref[j] += blend * (raw - self._att_rate_ref[j])
-        self._att_ref_prev = att_ref
-        rates = euler_rates(state.euler, state.omega)
-        f_att = self.model.rotational(
-            state, rates, drag_rates=None if measured else tuple(self._att_rate_ref)
-        )
-        moments = []
-        for j in range(3):
-            e1 = state.euler[j] - self.last_attitude_ref[j]
-            if j == 2:
-                e1 = _wrap(e1)
-            de1 = rates[j] - self._att_rate_ref[j]
-            u = self._channel(3 + j, e1, de1, f_att[j], 0.0, dt)
-            moments.append(p.inertia[j] * u)
-        return Wrench(thrust, (moments[0], moments[1], moments[2]))
+    @property
+    def e2(self) -> np.ndarray:
+        """The second error e2 of each channel at the last update (eq. 11)."""
+        return self.memory[0].e2
 
 
 class RobustBackstepping(Backstepping):

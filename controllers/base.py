@@ -5,7 +5,14 @@ from __future__ import annotations
 import math
 from typing import NamedTuple, Protocol
 
+import numpy as np
+
+from huauv_mj.jit import jitable
+
 __all__ = [
+    "OUTPUT",
+    "REFERENCE",
+    "STATE",
     "ControllerError",
     "Controller",
     "Reference",
@@ -13,6 +20,10 @@ __all__ = [
     "Wrench",
     "check_gain",
     "euler_rates",
+    "py_max",
+    "py_min",
+    "records",
+    "wrap",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -52,6 +63,22 @@ class Wrench(NamedTuple):
     moments: Vec3
 
 
+# The records a law reads and writes (see controllers.law): the measured state, the
+# reference, and its output (the wrench, and the attitude reference the cascade chose).
+STATE = np.dtype(
+    [("pos", "f8", 3), ("vel", "f8", 3), ("euler", "f8", 3), ("omega", "f8", 3)], align=True
+)
+REFERENCE = np.dtype(
+    [("pos", "f8", 3), ("vel", "f8", 3), ("acc", "f8", 3), ("yaw", "f8")], align=True
+)
+OUTPUT = np.dtype([("thrust", "f8"), ("moments", "f8", 3), ("attitude_ref", "f8", 3)], align=True)
+
+
+def records(dtype: np.dtype, n: int = 1) -> np.recarray:
+    """``n`` zeroed records of ``dtype`` (a recarray, so fields read as attributes)."""
+    return np.zeros(n, dtype).view(np.recarray)
+
+
 class Controller(Protocol):
     """What the fixed-rate loop drives."""
 
@@ -73,16 +100,34 @@ def check_gain(name: str, value: float) -> float:
     return float(value)
 
 
-def euler_rates(euler: Vec3, omega: Vec3) -> Vec3:
-    """Z-Y-X Euler angle rates from the body rates (the matrix in eq. 1, corrected).
+@jitable
+def euler_rates(a: float, b: float, p: float, q: float, r: float) -> Vec3:
+    """Z-Y-X Euler angle rates from roll a, pitch b and the body rates (p, q, r) (the matrix
+    in eq. 1, corrected).
 
     alpha' = p + sin(a) tan(b) q + cos(a) tan(b) r; beta' = cos(a) q - sin(a) r;
     gamma' = (sin(a) q + cos(a) r) / cos(b).
     """
-    a, b, _ = euler
-    p, q, r = omega
     sa, ca = math.sin(a), math.cos(a)
     cb = math.cos(b)
     cb = cb if abs(cb) > 1e-6 else math.copysign(1e-6, cb)
     tb = math.sin(b) / cb
     return (p + sa * tb * q + ca * tb * r, ca * q - sa * r, (sa * q + ca * r) / cb)
+
+
+@jitable
+def py_max(a: float, b: float) -> float:
+    """Python's max(a, b): ``a`` unless ``b`` is greater (so ties and NaN keep ``a``)."""
+    return b if b > a else a
+
+
+@jitable
+def py_min(a: float, b: float) -> float:
+    """Python's min(a, b): ``a`` unless ``b`` is smaller."""
+    return b if b < a else a
+
+
+@jitable
+def wrap(angle: float) -> float:
+    """``angle`` wrapped into [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi

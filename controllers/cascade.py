@@ -21,19 +21,28 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["thrust_and_tilt"]
+from huauv_mj.jit import jitable
+
+__all__ = ["A_MIN", "thrust_and_tilt"]
 
 
+A_MIN = 0.5  # m/s^2: the vertical demand below which the tilt fades out
+
+
+@jitable
 def thrust_and_tilt(
-    acc: tuple[float, float, float],
+    ax: float,
+    ay: float,
+    az: float,
     yaw: float,
-    euler: tuple[float, float, float],
+    alpha: float,
+    beta: float,
     mass: float,
     max_tilt: float,
-    a_min: float = 0.5,
+    a_min: float = A_MIN,
 ) -> tuple[float, float, float]:
-    """Return (thrust [N], alpha_ref, beta_ref) for desired accelerations ``acc``."""
-    ax, ay, az = acc
+    """Return (thrust [N], alpha_ref, beta_ref) for desired accelerations (ax, ay, az) at
+    the measured roll ``alpha`` and pitch ``beta``."""
     fade = az / a_min
     fade = 0.0 if fade < 0.0 else (1.0 if fade > 1.0 else fade)
     az_up = az if az > a_min else a_min
@@ -42,11 +51,10 @@ def thrust_and_tilt(
     else:
         cg, sg = math.cos(yaw), math.sin(yaw)
         fwd, side = ax * cg + ay * sg, ax * sg - ay * cg
-    beta = math.atan(fwd / az_up)
+    b_ref = math.atan(fwd / az_up)
     # |side| < norm always, so asin's argument is in range
-    alpha = math.asin(side / math.sqrt(fwd * fwd + side * side + az_up * az_up))
-    beta = fade * (max_tilt if beta > max_tilt else (-max_tilt if beta < -max_tilt else beta))
-    alpha = fade * (max_tilt if alpha > max_tilt else (-max_tilt if alpha < -max_tilt else alpha))
-    a, b, _ = euler
-    tilt = math.cos(a) * math.cos(b)
-    return mass * az / (tilt if tilt > 0.5 else 0.5), alpha, beta
+    a_ref = math.asin(side / math.sqrt(fwd * fwd + side * side + az_up * az_up))
+    b_ref = fade * (max_tilt if b_ref > max_tilt else (-max_tilt if b_ref < -max_tilt else b_ref))
+    a_ref = fade * (max_tilt if a_ref > max_tilt else (-max_tilt if a_ref < -max_tilt else a_ref))
+    tilt = math.cos(alpha) * math.cos(beta)
+    return mass * az / (tilt if tilt > 0.5 else 0.5), a_ref, b_ref

@@ -4,20 +4,85 @@ from __future__ import annotations
 
 import math
 
-from controllers.base import Reference, State, Wrench, euler_rates
-from controllers.cascade import thrust_and_tilt
-from controllers.nominal import NominalModel
+import numpy as np
+
+from controllers.base import euler_rates, wrap
+from controllers.cascade import A_MIN, thrust_and_tilt
+from controllers.law import LawController
+from controllers.nominal import density
 from controllers.tuning import PIDSchedule, default_pid
+from huauv_mj.jit import jitable
 from huauv_mj.params import VehicleParams
 
-__all__ = ["PID"]
+__all__ = ["PID", "PID_MEMORY", "PID_PARAMS", "pid_law"]
+
+# per medium, [0] air (z >= 0) and [1] water (z < 0) (eq. 6B)
+PID_PARAMS = np.dtype(
+    [
+        ("kp_pos", "f8", (2, 3)),
+        ("ki_pos", "f8", (2, 3)),
+        ("kd_pos", "f8", (2, 3)),
+        ("kp_att", "f8", (2, 3)),
+        ("ki_att", "f8", (2, 3)),
+        ("kd_att", "f8", (2, 3)),
+        ("i_limit_pos", "f8", 2),
+        ("i_limit_att", "f8", 2),
+        ("max_tilt", "f8", 2),  # [air, water] rad
+        ("a_min", "f8"),
+    ],
+    align=True,
+)
+PID_MEMORY = np.dtype(
+    [("int_pos", "f8", 3), ("int_att", "f8", 3), ("t_prev", "f8"), ("started", "i8")],
+    align=True,
+)
 
 
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+@jitable
+def _integrate(store, i, e, dt, ki, limit):  # noqa: ANN001, ANN202
+    """Clamping anti-windup: store[i] += e dt, within +-limit / ki; returns ki store[i]."""
+    if ki <= 0.0:
+        store[i] = 0.0
+        return 0.0
+    bound = limit / ki
+    x = store[i] + e * dt
+    x = bound if x > bound else (-bound if x < -bound else x)
+    store[i] = x
+    return ki * x
 
 
-class PID:
+@jitable
+def _step(mem, t):  # noqa: ANN001, ANN202
+    """The time since the last update (0 at the first), never negative."""
+    dt = 0.0
+    if mem.started:
+        dt = t - mem.t_prev
+        dt = 0.0 if 0.0 > dt else dt
+    mem.t_prev = t
+    mem.started = 1
+    return dt
+
+
+@jitable
+def _position(p, mem, s, ref, w, i, dt):  # noqa: ANN001, ANN202
+    e = s.pos[i] - ref.pos[i]
+    de = s.vel[i] - ref.vel[i]
+    kp, limit = p.kp_pos[w, i], p.i_limit_pos[w]
+    e_int = e if abs(e) < 10.0 * limit / (1e-9 if 1e-9 > kp else kp) else 0.0
+    integ = _integrate(mem.int_pos, i, e_int, dt, p.ki_pos[w, i], limit)
+    return ref.acc[i] - kp * e - p.kd_pos[w, i] * de - integ
+
+
+@jitable
+def _attitude(p, mem, e, rate, w, j, dt):  # noqa: ANN001, ANN202
+    kp, limit = p.kp_att[w, j], p.i_limit_att[w]
+    e_int = e if abs(e) < 10.0 * limit / (1e-9 if 1e-9 > kp else kp) else 0.0
+    integ = _integrate(mem.int_att, j, e_int, dt, p.ki_att[w, j], limit)
+    return -kp * e - p.kd_att[w, j] * rate - integ
+
+
+@jitable
+def pid_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
     r"""Cascade PID, eq. 6A with the gain schedule of eq. 6B.
 
     Outer loop, per position axis i (x, y, z), with e = measured - reference:
@@ -35,8 +100,34 @@ class PID:
     integrates only while its error is inside a band (10x the limit over Kp), so large steps
     do not charge it.
     """
+    dt = _step(mem, t)
+    z = s.pos[2]
+    w = 0 if z >= 0.0 else 1
+    ax = _position(p, mem, s, ref, w, 0, dt)
+    ay = _position(p, mem, s, ref, w, 1, dt)
+    az = _position(p, mem, s, ref, w, 2, dt)
+    az += (nm.mass - density(nm, z) * nm.volume) * nm.gravity / nm.mass
+    alpha, beta = s.euler[0], s.euler[1]
+    thrust, a_ref, b_ref = thrust_and_tilt(
+        ax, ay, az, ref.yaw, alpha, beta, nm.mass, p.max_tilt[w], p.a_min
+    )
+    out.attitude_ref[0], out.attitude_ref[1], out.attitude_ref[2] = a_ref, b_ref, ref.yaw
+    rates = euler_rates(alpha, beta, s.omega[0], s.omega[1], s.omega[2])
+    out.thrust = thrust
+    for j in range(3):
+        e = s.euler[j] - out.attitude_ref[j]
+        if j == 2:
+            e = wrap(e)
+        out.moments[j] = nm.inertia[j] * _attitude(p, mem, e, rates[j], w, j, dt)
+
+
+class PID(LawController):
+    """Cascade PID (:func:`pid_law`), with the matched-pole gains of
+    :func:`~controllers.tuning.default_pid` unless ``gains`` are given."""
 
     name = "pid"
+    law = staticmethod(pid_law)
+    PARAMS, MEMORY = PID_PARAMS, PID_MEMORY
 
     def __init__(
         self,
@@ -45,62 +136,17 @@ class PID:
         max_tilt: float = math.radians(35.0),
         max_tilt_water: float = math.radians(20.0),
     ) -> None:
-        self.model = NominalModel(params)
+        super().__init__(params)
         self.gains = gains or default_pid(self.model.params)
         self.max_tilt = max_tilt
         self.max_tilt_water = max_tilt_water
+        self.configure()
         self.reset()
 
-    def reset(self) -> None:
-        self._int_pos = [0.0, 0.0, 0.0]
-        self._int_att = [0.0, 0.0, 0.0]
-        self._t_prev: float | None = None
-        self.last_attitude_ref = (0.0, 0.0, 0.0)
-
-    @staticmethod
-    def _integrate(
-        store: list[float], i: int, e: float, dt: float, ki: float, limit: float
-    ) -> float:
-        if ki <= 0.0:
-            store[i] = 0.0
-            return 0.0
-        bound = limit / ki
-        x = store[i] + e * dt
-        store[i] = x = bound if x > bound else (-bound if x < -bound else x)
-        return ki * x
-
-    def update(self, state: State, ref: Reference, t: float) -> Wrench:
-        p = self.model.params
-        dt = 0.0 if self._t_prev is None else max(t - self._t_prev, 0.0)
-        self._t_prev = t
-        z = state.pos[2]
-        g = self.gains.select(z)
-
-        acc = [0.0, 0.0, 0.0]
-        for i in range(3):
-            e = state.pos[i] - ref.pos[i]
-            de = state.vel[i] - ref.vel[i]
-            e_int = e if abs(e) < 10.0 * g.i_limit_pos / max(g.kp_pos[i], 1e-9) else 0.0
-            integ = self._integrate(self._int_pos, i, e_int, dt, g.ki_pos[i], g.i_limit_pos)
-            acc[i] = ref.acc[i] - g.kp_pos[i] * e - g.kd_pos[i] * de - integ
-        acc[2] += p.hover_thrust(z) / p.mass
-        thrust, a_ref, b_ref = thrust_and_tilt(
-            (acc[0], acc[1], acc[2]),
-            ref.yaw,
-            state.euler,
-            p.mass,
-            self.max_tilt if z >= 0.0 else self.max_tilt_water,
-        )
-        self.last_attitude_ref = (a_ref, b_ref, ref.yaw)
-
-        rates = euler_rates(state.euler, state.omega)
-        moments = [0.0, 0.0, 0.0]
-        for j in range(3):
-            e = state.euler[j] - self.last_attitude_ref[j]
-            if j == 2:
-                e = _wrap(e)
-            e_int = e if abs(e) < 10.0 * g.i_limit_att / max(g.kp_att[j], 1e-9) else 0.0
-            integ = self._integrate(self._int_att, j, e_int, dt, g.ki_att[j], g.i_limit_att)
-            u = -g.kp_att[j] * e - g.kd_att[j] * rates[j] - integ
-            moments[j] = p.inertia[j] * u
-        return Wrench(thrust, (moments[0], moments[1], moments[2]))
+    def fill(self, p) -> None:  # noqa: ANN001
+        for w, g in enumerate((self.gains.air, self.gains.water)):
+            p.kp_pos[w], p.ki_pos[w], p.kd_pos[w] = g.kp_pos, g.ki_pos, g.kd_pos
+            p.kp_att[w], p.ki_att[w], p.kd_att[w] = g.kp_att, g.ki_att, g.kd_att
+            p.i_limit_pos[w], p.i_limit_att[w] = g.i_limit_pos, g.i_limit_att
+        p.max_tilt[:] = (self.max_tilt, self.max_tilt_water)
+        p.a_min = A_MIN

@@ -31,12 +31,12 @@ def step_costs(steps: int = 50000) -> dict:
     hover keyframe; ``floor`` is the same with what :class:`~huauv_mj.simulation.Simulation`
     leaves out (the profiler clock, the MJCF sensors, contacts far from the seabed), i.e.
     MuJoCo's own share of a closed-loop step. Closed loop is a ``Simulation`` hovering at
-    2 m with each controller at 100 Hz, compiled where available and in Python.
+    2 m with each controller at 100 Hz, its loop compiled (numba) and in Python.
     """
     import mujoco
 
     from controllers import Reference
-    from huauv_mj import native
+    from huauv_mj import jit, native
     from huauv_mj.model import load_model
     from huauv_mj.simulation import Simulation
 
@@ -61,18 +61,19 @@ def step_costs(steps: int = 50000) -> dict:
     with native.profiler_suspended():
         out["floor_us_per_step"] = stepping()
     model.opt.disableflags = flags
-    for compiled, key in ((None, ""), (False, "_python")):
+    for fast, key in ((None, ""), (False, "_python")):
         closed = {}
         for name in ("pid", "backstepping", "robust"):
             sim = Simulation(
                 controller=name,
                 reference=lambda t: Reference((0.0, 0.0, 2.0)),
-                compiled_control=compiled,
+                fast=fast,
             )
+            sim.run(sim.params.timestep * sim.steps)  # compiled (or loaded) before timing
             n = max(sim.steps, steps - steps % sim.steps)  # whole control periods
             closed[name] = _per_step(lambda s=sim, n=n: s.run(n * s.params.timestep), n)
         out[f"closed_loop{key}_us_per_step_by_controller"] = closed
-    out["closed_loop_compiled"] = native.available()
+    out["closed_loop_compiled"] = jit.enabled()
     out["closed_loop_us_per_step"] = max(out["closed_loop_us_per_step_by_controller"].values())
     out["closed_loop_ratio"] = out["closed_loop_us_per_step"] / out["bare_us_per_step"]
     out["closed_loop_floor_ratio"] = out["closed_loop_us_per_step"] / out["floor_us_per_step"]

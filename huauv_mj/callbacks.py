@@ -59,8 +59,8 @@ class _Entry(NamedTuple):
     token: int
     label: str
     handler: Handler
-    native: Any  # a ControllerStruct the compiled layer runs instead of ``handler``
     period: int | None  # the handler acts only every ``period`` steps
+    update: tuple[int, int] | None  # a compiled update the divider calls before ``handler``
 
 
 class _Dispatcher:
@@ -125,10 +125,8 @@ class _Dispatcher:
             self._installed = False
 
     def _refresh(self, key: int) -> None:
-        compiled = native.layer() is not None
-        python = [e for e in self._table.get(key, []) if not (compiled and e.native is not None)]
         if key in self._table:
-            self._fast[key] = tuple((e.label, e.handler) for e in python)
+            self._fast[key] = tuple((e.label, e.handler) for e in self._table[key])
         else:
             self._fast.pop(key, None)
 
@@ -144,8 +142,7 @@ _TOKENS = itertools.count(1)
 
 
 def _sync_native(model: Any) -> None:
-    """Tell the compiled layer what it does for ``model``: its controller and the control
-    period."""
+    """Tell the compiled rate divider the control period of ``model``'s handlers."""
     lay = native.layer()
     if lay is None:
         return
@@ -153,11 +150,10 @@ def _sync_native(model: Any) -> None:
     if not control:
         lay.forget(model)
         return
-    controller = next((e.native for e in control if e.native is not None), None)
-    python_control = any(e.native is None for e in control)
     periods = [e.period for e in control]
     period = math.gcd(*periods) if periods and None not in periods else 0  # type: ignore[arg-type]
-    lay.configure(model, period, controller, python_control)
+    update = control[0].update if len(control) == 1 else None
+    lay.configure(model, period, update)
 
 
 @contextlib.contextmanager
@@ -169,17 +165,18 @@ def registered(
     label: str,
     order: int = 0,
     period: int | None = None,
-    native_controller: Any = None,
+    update: tuple[int, int] | None = None,
 ) -> Iterator[None]:
     """Register ``handler(m, d)`` for ``model`` in ``phase`` for the ``with`` block.
 
     Handlers of one model and phase run in ascending ``order``. ``period`` (control phase)
     promises that the handler acts only every ``period`` physics steps, counted from its
     first call and restarted when time goes backwards (as
-    :class:`~huauv_mj.control_loop.ControlLoop` does); the compiled layer then skips the
-    Python call on the other steps. ``native_controller`` (control phase) is a
-    :class:`~huauv_mj.native.ControllerStruct` that the compiled layer runs in C instead of
-    ``handler``; without the compiled layer ``handler`` runs.
+    :class:`~huauv_mj.control_loop.ControlLoop` does); the compiled rate divider then
+    skips the Python call on the other steps. ``update`` (control phase; the addresses of a
+    compiled update and its context, :meth:`ControlLoop.native_entry`) is what the divider
+    calls instead of ``handler`` while it is the model's only control handler; ``handler``
+    runs where the update reports it could not, or without the divider.
     """
     if phase not in _DISPATCHERS:
         raise ValueError(f"unknown callback phase {phase!r}; known: {sorted(_DISPATCHERS)}")
@@ -191,8 +188,7 @@ def registered(
         raise ValueError(f"period must be >= 1 step, got {period}")
     dispatcher = _DISPATCHERS[phase]
     token = next(_TOKENS)
-    struct = native_controller if phase == Phase.CONTROL else None
-    dispatcher.add(model, _Entry(order, token, label, handler, struct, period))
+    dispatcher.add(model, _Entry(order, token, label, handler, period, update))
     _sync_native(model)
     try:
         yield

@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 from huauv_mj.errors import ParameterError
+from huauv_mj.jit import jitable
 from huauv_mj.water import IMMERSION, Water, Wave
 
 __all__ = [
@@ -261,6 +262,7 @@ class VehicleParams:
         return (self.mass - self.density(z) * self.volume) * self.gravity
 
 
+@jitable
 def density(z: float, rho_air: float, rho_water: float, r_c: float) -> float:
     """Eq. 5: rho_a above r_c, rho_w below -r_c, linear in between.
 
@@ -271,6 +273,7 @@ def density(z: float, rho_air: float, rho_water: float, r_c: float) -> float:
     return rho_air + s * (rho_water - rho_air)
 
 
+@jitable
 def medium_blend(height: float, half_width: float) -> float:
     """Fraction of a rotor disc in air at ``height`` above the surface, smooth (C1).
 

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.base import State
+from controllers.base import State, py_max, py_min
+from huauv_mj.jit import jitable
 from huauv_mj.params import ParameterError
 
 __all__ = ["SensorNoise", "quat_to_euler", "read_state"]
@@ -32,10 +33,11 @@ class SensorNoise:
         return any(v > 0 for v in self.__dict__.values())
 
 
+@jitable
 def quat_to_euler(w: float, x: float, y: float, z: float) -> tuple[float, float, float]:
     """Z-Y-X Euler angles (roll alpha, pitch beta, yaw gamma) of a unit quaternion."""
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    s = max(-1.0, min(1.0, 2.0 * (w * y - z * x)))
+    s = py_max(-1.0, py_min(1.0, 2.0 * (w * y - z * x)))
     pitch = math.asin(s)
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return roll, pitch, yaw

@@ -12,7 +12,6 @@ import numpy as np
 
 from controllers import Controller, Reference, make
 from huauv_mj import callbacks, fluid, native
-from huauv_mj.compiled_control import CompiledControl, unsupported
 from huauv_mj.contact_gate import ContactGate
 from huauv_mj.control_loop import ControlLoop, steps_per_period
 from huauv_mj.log import Log
@@ -21,9 +20,9 @@ from huauv_mj.params import ParameterError, VehicleParams
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.stepping import (
     SimulationDiverged,
-    compiled_rows,
     divergence,
     fill,
+    loop_rows,
     progress_bar,
     python_rows,
     request_stop,
@@ -60,11 +59,11 @@ class Simulation:
     while :meth:`run` (or :meth:`session`) is active. ``compiled`` picks the fluid: the
     ``huauv.fluid`` engine plugin the model declares (None or True), or the Python reference
     in ``mjcb_passive`` on a model without it (False; :func:`huauv_mj.fluid.install`);
-    ``compiled_control`` the control loop's (:mod:`huauv_mj.compiled_control`: None = C
-    where the fluid is in C and the loop has a C port, False = Python, True = C or a
-    ParameterError saying why not). ``delay`` holds each command back that many control
-    periods (a fault). The reference must be a function of time alone: the compiled loop
-    evaluates it ahead of the steps. The MJCF's sensors are evaluated only with
+    ``fast`` the control loop's update (:class:`~huauv_mj.control_loop.ControlLoop`: None =
+    compiled with its law where it can be, False = the same update in Python, True =
+    compiled or a ParameterError saying why not). ``delay`` holds each command back that
+    many control periods (a fault). The reference must be a function of time alone: the
+    loop evaluates it ahead of the steps. The MJCF's sensors are evaluated only with
     ``sensors=True`` (the controllers read the state, with :mod:`huauv_mj.sensing`'s noise;
     sensors cost 7 % of a step). MuJoCo's profiler clock is taken out while a run is active unless
     ``profiler=True`` (:func:`huauv_mj.native.profiler_suspended`: 20 % of a step).
@@ -83,7 +82,7 @@ class Simulation:
         world_limit: float = 100.0,
         compiled: bool | None = None,
         delay: int = 0,
-        compiled_control: bool | None = None,
+        fast: bool | None = None,
         sensors: bool = False,
         profiler: bool = False,
     ) -> None:
@@ -101,16 +100,28 @@ class Simulation:
         self.steps = steps_per_period(rate, self.params.timestep)
         self.world_limit = world_limit
         self.compiled = compiled
-        self.compiled_control = compiled_control
-        self.compiled_loop: CompiledControl | None = None  # the C loop, during a session
         self.start = start or Start()
         self.loop: ControlLoop | None = None
         if controller is not None:
             ctrl = make(controller) if isinstance(controller, str) else controller
             if reference is None:
                 raise ParameterError("a controller needs a reference (t -> Reference)")
+            plugin = None
+            if compiled is not False:
+                plugin = fluid.PluginFluid(
+                    self.model, self.data, self.vehicle.body, self.vehicle.rotors
+                )
             self.loop = ControlLoop(
-                self.model, ctrl, reference, rate, noise, seed, delay=delay, vehicle=self.vehicle
+                self.model,
+                ctrl,
+                reference,
+                rate,
+                noise,
+                seed,
+                delay=delay,
+                vehicle=self.vehicle,
+                fluid=plugin,
+                fast=fast,
             )
         joint = self.model.joint(self.vehicle.joint)
         self._qadr = int(joint.qposadr[0])
@@ -132,15 +143,9 @@ class Simulation:
             self.loop.reset()
 
     @contextlib.contextmanager
-    def session(
-        self, compiled_loop: bool = False
-    ) -> Iterator[fluid.FluidModel | fluid.PluginFluid]:
-        """Register this model's fluid (and control) callbacks for a ``with`` block.
-
-        For stepping by hand the control loop runs in Python. ``compiled_loop=True`` lets it
-        run in C (as :meth:`run` does); then every stretch of steps needs its references
-        tabulated first, ``sim.compiled_loop.prepare(sim.data.time, periods)``.
-        """
+    def session(self) -> Iterator[fluid.FluidModel | fluid.PluginFluid]:
+        """Register this model's fluid (and control) callbacks for a ``with`` block; inside
+        it, ``mujoco.mj_step`` steps the vehicle with its control loop."""
         with contextlib.ExitStack() as stack:
             if not self.profiler:
                 stack.enter_context(native.profiler_suspended())
@@ -153,10 +158,7 @@ class Simulation:
             if self.loop is not None:
                 fm = self.fluid_model
                 self.loop.on_command = None if fm.corrects_itself else fm.command_changed
-                compiled = self._compile_loop(fm) if compiled_loop else None
-                if compiled is not None:
-                    compiled.load()
-                    stack.callback(self._end_compiled, compiled)
+                self.loop.patch_row = None if fm.corrects_itself else _fluid_columns(fm)
                 stack.enter_context(
                     callbacks.registered(
                         self.model,
@@ -164,11 +166,10 @@ class Simulation:
                         self.loop.control,
                         label="control_loop",
                         period=self.loop.steps,
-                        native_controller=None if compiled is None else compiled.struct,
+                        update=self.loop.native_entry(self.data),
                     )
                 )
                 self._share_phase(stack)
-                self.compiled_loop = compiled
             yield self.fluid_model
 
     def _share_phase(self, stack: contextlib.ExitStack) -> None:
@@ -188,30 +189,6 @@ class Simulation:
                 loop._next_step, loop._last_step = phase
 
         stack.callback(hand_back)
-
-    def _compile_loop(self, fm: fluid.FluidModel | fluid.PluginFluid) -> CompiledControl | None:
-        """The C control loop for this session, or None for the Python one."""
-        if self.compiled_control is False or self.loop is None:
-            return None
-        loop, k = self.loop, round(self.data.time / self.model.opt.timestep)
-        reason = unsupported(loop)
-        if reason is None and self.params.layout != "octorotor":
-            reason = f"the {self.params.layout} has no C port"
-        if reason is None and not fm.corrects_itself:
-            reason = "the fluid is evaluated in Python"
-        if reason is None and callbacks.handlers_for(self.model, callbacks.Phase.CONTROL):
-            reason = "another control handler is registered for this model"
-        if reason is None and loop._last_step <= k < loop._next_step:
-            reason = "the run starts inside a control period (after stepping by hand)"
-        if reason is None and isinstance(fm, fluid.PluginFluid):
-            return CompiledControl(self.loop, self.model, fm)
-        if self.compiled_control:
-            raise ParameterError(f"compiled control requested, but {reason}")
-        return None
-
-    def _end_compiled(self, compiled: CompiledControl) -> None:
-        compiled.save()
-        self.compiled_loop = None
 
     def run(
         self,
@@ -265,9 +242,9 @@ class Simulation:
         rows: list = []
         bar = progress_bar(n, progress, label, position)
         try:
-            with self.session(compiled_loop=True) as fm:
-                if self.compiled_loop is not None:
-                    compiled_rows(self, self.compiled_loop, periods, every, rows, bar)
+            with self.session() as fm:
+                if command is None:
+                    loop_rows(self, periods, every, rows, bar)
                 else:
                     python_rows(self, fm, periods, every, command, rows, bar)
         except SimulationDiverged:
@@ -289,6 +266,22 @@ class Simulation:
         cause = divergence(finite, d.qpos[qa : qa + 3].tolist(), self.world_limit)
         if cause is not None:
             raise SimulationDiverged(cause, d.time)
+
+
+def _fluid_columns(fm: fluid.FluidModel) -> Callable[[np.ndarray], None]:
+    """Fill a log row's fluid columns from the Python reference fluid's outputs."""
+    n, start = len(fm.effective_thrust), 0
+    for key, width in row_layout(n):
+        if key == "rotor_thrust":
+            break
+        start += width
+
+    def patch(row: np.ndarray) -> None:
+        row[start : start + n] = fm.effective_thrust
+        row[start + n] = fm.density
+        row[start + n + 1 : start + n + 7] = fm.disturbance
+
+    return patch
 
 
 def _table(rows: list, rotors: int) -> np.ndarray:

@@ -1,12 +1,12 @@
 """The stepping loops behind :meth:`huauv_mj.simulation.Simulation.run`, and its log rows.
 
-Two loops give the same rows (``tests/test_compiled_control.py``):
+Two loops:
 
-* :func:`python_rows` steps one log row at a time and builds each row in Python. It serves
-  open-loop runs and the Python control loop, and is the reference.
-* :func:`compiled_rows` serves the compiled control loop (:mod:`huauv_mj.compiled_control`):
-  C writes the rows and gates contacts at every update, so Python steps whole tables of
-  updates at once and checks the rows afterwards.
+* :func:`python_rows` steps an open-loop run one log row at a time and builds each row in
+  Python.
+* :func:`loop_rows` steps a closed-loop run: the control loop's update
+  (:mod:`huauv_mj.loop_kernel`, inside ``mjcb_control``) writes the rows, so Python steps
+  whole tables of updates at once, gates contacts for each, and checks the rows afterwards.
 
 A row (``ROW``) is the state at the start of a logged period, and the commands and forces
 applied during its first physics step.
@@ -25,13 +25,12 @@ from huauv_mj.log import Log
 from huauv_mj.sensing import quat_to_euler
 
 if TYPE_CHECKING:
-    from huauv_mj.compiled_control import CompiledControl
     from huauv_mj.simulation import Simulation
 
 __all__ = [
     "ROW",
     "SimulationDiverged",
-    "compiled_rows",
+    "loop_rows",
     "divergence",
     "fill",
     "progress_bar",
@@ -101,23 +100,21 @@ def python_rows(
     fm: Any,
     periods: int,
     every: int,
-    command: Callable[[float], Any] | None,
+    command: Callable[[float], Any],
     rows: list,
     bar: Any,
 ) -> None:
-    """Step ``periods`` control periods, appending a row every ``every`` to ``rows``.
-
-    ``command`` (t -> 8 thrusts) drives an open-loop run; without it ``sim.loop`` runs.
-    """
-    m, d, loop = sim.model, sim.data, sim.loop
+    """Step ``periods`` open-loop periods (``command``: t -> thrusts), appending a row every
+    ``every`` to ``rows``."""
+    m, d = sim.model, sim.data
     qa, va, ids, steps = sim._qadr, sim._vadr, sim._ctrl_ids, sim.steps
     id_list = ids.tolist()
     gate, horizon = sim.contact_gate, every / sim.rate
     nan3, nan4 = [math.nan] * 3, [math.nan] * 4
     j = 0
     while j < periods:
-        if j % every:  # an open-loop period between log rows
-            d.ctrl[ids] = command(d.time)  # type: ignore[misc]
+        if j % every:  # a period between log rows
+            d.ctrl[ids] = command(d.time)
             mujoco.mj_step(m, d, nstep=steps)
             j += 1
             continue
@@ -125,8 +122,7 @@ def python_rows(
         qpos = d.qpos[qa : qa + 7].tolist()
         qvel = d.qvel[va : va + 6].tolist()
         gate.update(qpos[2], math.hypot(*qvel[:3]), horizon)
-        if command is not None:
-            d.ctrl[ids] = command(t)
+        d.ctrl[ids] = command(t)
         mujoco.mj_step(m, d)  # the period's first step: what it applied is logged
         ctrl = d.ctrl.tolist()
         row = [t, *qpos, *quat_to_euler(*qpos[3:]), *qvel]
@@ -134,21 +130,10 @@ def python_rows(
         row += fm.effective_thrust
         row.append(fm.density)
         row += fm.disturbance
+        row += nan3 + nan3 + nan4
         if steps > 1:
             mujoco.mj_step(m, d, nstep=steps - 1)
         j += 1
-        if loop is not None and loop.last_reference is not None:
-            w = loop.last_wrench
-            row += loop.last_reference.pos
-            row += getattr(loop.controller, "last_attitude_ref", nan3)
-            row += (w.thrust, *w.moments)
-        else:
-            row += nan3 + nan3 + nan4
-        if loop is not None:  # closed loop: the periods up to the next row at once
-            more = min(every - 1, periods - j)
-            if more:
-                mujoco.mj_step(m, d, nstep=more * steps)
-                j += more
         rows.append(row)
         if _STOP["requested"]:
             raise KeyboardInterrupt
@@ -156,28 +141,30 @@ def python_rows(
         bar.update(1)
 
 
-def compiled_rows(
-    sim: Simulation, cl: CompiledControl, periods: int, every: int, tables: list, bar: Any
-) -> None:
-    """Step ``periods`` periods with the compiled loop, appending row tables to ``tables``.
+def loop_rows(sim: Simulation, periods: int, every: int, tables: list, bar: Any) -> None:
+    """Step ``periods`` closed-loop periods, appending row tables to ``tables``.
 
-    The state in each row is checked as :func:`python_rows` checks it after each row
-    (a row's state is the previous row's end), for the vehicle's joint; the last state is
-    checked at the end. A divergence gives the same cause, time and rows as the Python
-    loop, but the data has been stepped on to the end of its table of updates.
+    The state in each row is checked (a row's state is the previous row's end), for the
+    vehicle's joint; the last state is checked at the end. A divergence gives the cause and
+    time of the first bad row and the rows before it; the data has been stepped on to the
+    end of its table of updates.
     """
-    m, d, steps = sim.model, sim.data, sim.steps
-    cl.start_log(every, sim.contact_gate)
+    m, d, steps, loop = sim.model, sim.data, sim.steps, sim.loop
+    assert loop is not None
+    loop.start_log(every)
+    qa, va, gate = sim._qadr, sim._vadr, sim.contact_gate
     first = True
+    offset = loop.first_offset(d.time)  # whole periods keep it for every table
     j = 0
     while j < periods:
-        k = cl.prepare(d.time, periods - j)
+        k = loop.prepare(d.time, periods - j, offset)
+        v = d.qvel[va : va + 3]
+        gate.update(float(d.qpos[qa + 2]), math.sqrt(float(v @ v)), k / sim.rate)
         mujoco.mj_step(m, d, nstep=k * steps)
         j += k
-        cl.check(d.time)
         if _STOP["requested"]:
             raise KeyboardInterrupt
-        table = cl.take_rows()
+        table = loop.take_rows()
         check = table[1:] if first else table  # the start state is not checked
         bad = ~np.isfinite(check[:, _STATE]).all(axis=1)
         bad |= (np.abs(check[:, _POS]) > sim.world_limit).any(axis=1)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Install everything huauv-mj needs on a fresh Debian machine: libosmesa6 (offscreen
-# rendering), gcc (the huauv.fluid plugin and the compiled control loop are built with it on
+# rendering), gcc (the huauv.fluid plugin and the control-rate divider are built with it on
 # first use), xvfb (a virtual display for the viewer test), a virtual environment in .venv,
 # and the package with its test extras.
 set -euo pipefail

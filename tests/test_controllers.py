@@ -178,6 +178,7 @@ def test_sensor_noise_is_seeded():
     assert not np.array_equal(run(4), run(5))
 
 
+@pytest.mark.filterwarnings("ignore:the control loop runs in Python")
 def test_a_one_period_delay_applies_the_previous_command():
     class Ramp:
         name = "ramp"

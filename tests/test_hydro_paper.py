@@ -96,7 +96,7 @@ def test_the_divider_calls_the_loop_only_on_its_steps():
         controller="pid",
         reference=lambda t: Reference((0.0, 0.0, 2.0)),
         rate=50,
-        compiled_control=False,  # the Python loop behind the C divider
+        fast=False,  # the Python loop behind the C divider
     )
     calls = []
     inner = sim.loop.control

@@ -1,4 +1,4 @@
-"""The project's shared library: the huauv.fluid engine plugin and the compiled control loop.
+"""The project's shared library: the huauv.fluid engine plugin and the control-rate divider.
 
 The C files are compiled on first use with the system C compiler against the headers that
 ship in the MuJoCo wheel, linked to the wheel's ``libmujoco``, and cached under
@@ -7,10 +7,10 @@ version. One library holds both:
 
 * ``hydro_*.c``: the ``huauv.fluid`` engine plugin, registered with MuJoCo when the library
   is loaded (:func:`huauv_mj.hydro.load_plugin`); models that declare it need it to compile;
-* ``huauv_native.c``, ``huauv_controller.c``, ``huauv_allocation.c``: the control-rate
-  divider and the compiled control laws in ``mjcb_control`` (:mod:`huauv_mj.compiled_control`).
-  ``HUAUV_NATIVE=0`` keeps the control loop in Python; results agree either way
-  (``tests/test_compiled_control.py``).
+* ``huauv_native.c``: the control-rate divider in ``mjcb_control``, which calls a model's
+  Python control handler only on the steps where its fixed-rate loop runs (the laws are
+  Python, compiled by numba: :mod:`huauv_mj.jit`). ``HUAUV_NATIVE=0`` leaves the divider
+  out (the handler is then entered at every step, and returns at once on most).
 
 The control layer sits *on top of* :mod:`huauv_mj.callbacks`' Python dispatcher in the
 process-global ``mjcb_control`` slot: whatever it does not handle natively it passes down to
@@ -34,14 +34,9 @@ from pathlib import Path
 import mujoco
 
 from huauv_mj.log import umask
-from huauv_mj.native.structs import DELAY_MAX, LOG_WIDTH, REF_MAX, ControllerStruct
 
 __all__ = [
-    "DELAY_MAX",
-    "LOG_WIDTH",
-    "REF_MAX",
     "BuildError",
-    "ControllerStruct",
     "available",
     "layer",
     "library",
@@ -50,12 +45,10 @@ __all__ = [
 ]
 
 _HERE = Path(__file__).parent
-_SOURCES = tuple(sorted(_HERE.glob("hydro_*.c"))) + tuple(
-    _HERE / f for f in ("huauv_native.c", "huauv_controller.c", "huauv_allocation.c")
-)
-_HEADERS = (_HERE / "huauv_controller.h", _HERE / "hydro.h")
+_SOURCES = (*sorted(_HERE.glob("hydro_*.c")), _HERE / "huauv_native.c")
+_HEADERS = tuple(sorted(_HERE.glob("*.h")))
 _HOW = (
-    "huauv-mj builds its library (the huauv.fluid plugin and the compiled control loop) with "
+    "huauv-mj builds its library (the huauv.fluid plugin and the control-rate divider) with "
     "a C compiler on first use: install one (Debian: sudo apt-get install gcc) or point $CC "
     "at one, then call huauv_mj.hydro.load_plugin() again"
 )
@@ -101,7 +94,7 @@ def library_path() -> Path:
             "$HUAUV_NATIVE_CACHE to a writable folder"
         ) from exc
     os.close(fd)
-    # -ffp-contract=off: no fused multiply-adds, so C rounds as Python does
+    # -ffp-contract=off: no fused multiply-adds, so the paper's mode rounds as Python does
     cmd = [compiler, "-O2", "-shared", "-fPIC", "-ffp-contract=off", f"-I{include}"]
     link = [f"-L{libmujoco.parent}", f"-l:{libmujoco.name}", f"-Wl,-rpath,{libmujoco.parent}"]
     try:
@@ -137,14 +130,12 @@ class _Layer:
 
     def __init__(self, lib: ctypes.CDLL) -> None:
         self.lib = lib
-        if lib.huauv_controller_abi() != ctypes.sizeof(ControllerStruct):
-            raise OSError("huauv_controller.h and ControllerStruct disagree on the layout")
         self._mujoco = ctypes.CDLL(str(_libmujoco()))  # the same, already loaded library
         self._slot = ctypes.c_void_p.in_dll(self._mujoco, "mjcb_control")
         self._own = ctypes.cast(lib.huauv_control, ctypes.c_void_p).value
         self._below: int | None = None
         self._foreign = False
-        lib.huauv_set.argtypes = [ctypes.c_void_p, ctypes.c_long, ctypes.c_void_p, ctypes.c_int]
+        lib.huauv_set.argtypes = [ctypes.c_void_p, ctypes.c_long, ctypes.c_void_p, ctypes.c_void_p]
         lib.huauv_set.restype = ctypes.c_int
         lib.huauv_forget.argtypes = [ctypes.c_void_p]
         lib.huauv_divider_phase.argtypes = [
@@ -176,15 +167,12 @@ class _Layer:
         self.lib.huauv_set_below(None, 0)
 
     def configure(
-        self,
-        model: mujoco.MjModel,
-        period: int,
-        controller: ControllerStruct | None = None,
-        python_control: bool = True,
+        self, model: mujoco.MjModel, period: int, update: tuple[int, int] | None = None
     ) -> None:
-        """Set what the native control callback does for ``model``."""
-        cptr = ctypes.addressof(controller) if controller is not None else None
-        status = self.lib.huauv_set(model._address, period, cptr, int(python_control))
+        """Forward ``model``'s control callback every ``period`` steps (0: every step);
+        with ``update`` (a compiled update's address and its context's), call that first."""
+        fn, ctx = update if update is not None else (None, None)
+        status = self.lib.huauv_set(model._address, period, fn, ctx)
         if status != 0:
             raise RuntimeError("too many models registered with the native callbacks")
 
@@ -208,7 +196,7 @@ _TRIED = False
 
 
 def layer() -> _Layer | None:
-    """The compiled control layer, loaded on first call; None where it is unavailable or
+    """The compiled rate divider, loaded on first call; None where it is unavailable or
     ``HUAUV_NATIVE=0``."""
     global _LAYER, _TRIED
     if not _TRIED:
@@ -218,7 +206,7 @@ def layer() -> _Layer | None:
                 _LAYER = _Layer(library())
             except OSError as exc:
                 warnings.warn(
-                    f"huauv-mj: compiled control unavailable, using the Python loop ({exc})",
+                    f"huauv-mj: the compiled rate divider is unavailable ({exc})",
                     RuntimeWarning,
                     stacklevel=2,
                 )
@@ -226,7 +214,7 @@ def layer() -> _Layer | None:
 
 
 def available() -> bool:
-    """Whether the compiled control layer is in use."""
+    """Whether the compiled rate divider is in use."""
     return layer() is not None
 
 

@@ -1,11 +1,13 @@
-/* The compiled control dispatch for huauv_mj's mjcb_control (the fluid is the huauv.fluid
-   engine plugin, hydro_*.c, and needs no callback).
+/* The control-rate divider for huauv_mj's mjcb_control (the fluid is the huauv.fluid
+   engine plugin, hydro_*.c, and needs no callback; the control laws are Python, compiled by
+   numba, huauv_mj/loop_kernel.py).
 
-   huauv_control: a rate divider, dispatched per model (by mjModel pointer). It forwards a
-   model's control callback only on the steps where its fixed-rate loop runs, so the Python
-   loop is not entered on the others. Where the model has a compiled controller
-   (huauv_controller.c) it runs that instead of the Python loop, and writes the log rows,
-   reading the fluid's outputs of the step from the plugin's state.
+   huauv_control: dispatched per model (by mjModel pointer), it forwards a model's control
+   callback only on the steps where its fixed-rate loop runs, so Python is not entered on
+   the others. Where the loop's update is compiled (a numba cfunc, with its context), it
+   calls that instead, and Python only if the update reports that it could not run (no
+   reference was prepared for it: the Python loop then prepares one and runs it). It
+   decides when and what to call, nothing else.
 
    Whatever a model has beside these (Python handlers, other models, foreign callbacks) is
    passed on to the callback that held the slot before: huauv_mj.callbacks installs its
@@ -16,14 +18,16 @@
 
 #include <mujoco/mujoco.h>
 
-#include "huauv_controller.h"
-
 #define HUAUV_MAX_MODELS 256
+
+/* a compiled update: 1 done, 0 not (Python must handle this step) */
+typedef int (*huauv_update)(void** ctx, double time, mjtNum* qpos, mjtNum* qvel, mjtNum* ctrl,
+                            mjtNum* act, mjtNum* plugin_state);
 
 typedef struct {
   const mjModel* model;
-  huauv_controller* controller; /* NULL: no compiled controller */
-  int python_control;  /* the model also has Python control handlers */
+  huauv_update update; /* NULL: the Python handler does the update */
+  void** context;
   long period;         /* control steps per call; 0: no divider (forward every step) */
   long next_step, last_step;
 } huauv_entry;
@@ -47,7 +51,7 @@ static huauv_entry* find(const mjModel* m) {
 
 /* ---- registration, called from Python through ctypes -------------------------------- */
 
-int huauv_set(const mjModel* m, long period, huauv_controller* controller, int python_control) {
+int huauv_set(const mjModel* m, long period, huauv_update update, void** context) {
   huauv_entry* e = find(m);
   if (!e) {
     if (nentries == HUAUV_MAX_MODELS) return -1;
@@ -56,8 +60,8 @@ int huauv_set(const mjModel* m, long period, huauv_controller* controller, int p
     e->model = m;
     e->last_step = -1;
   }
-  e->controller = controller;
-  e->python_control = python_control;
+  e->update = update;
+  e->context = context;
   if (e->period != period) {
     e->period = period;
     e->next_step = 0;
@@ -103,39 +107,6 @@ void huauv_reset_divider(const mjModel* m) {
   }
 }
 
-/* A row of Simulation.run's log (huauv_mj/stepping.py: ROW) at a period's first step, once
-   its command is in place: the state at the step's start, the command, the fluid's outputs
-   for the step and the controller's. The plugin has run its passive stage for this step, so
-   its density, disturbance and rotor effectiveness are in plugin_state; the thrust each
-   rotor delivers is that effectiveness times MuJoCo's actuator force for the command. */
-static void log_row(huauv_controller* c, const mjData* d) {
-  if (!c->log_every) return;
-  int phase = c->log_phase;
-  c->log_phase = (phase + 1) % c->log_every;
-  if (phase || c->log_rows >= HUAUV_REF_MAX) return;
-  double* r = c->log[c->log_rows++];
-  const mjtNum* q = d->qpos + c->qadr;
-  const mjtNum* v = d->qvel + c->vadr;
-  const mjtNum* fluid = d->plugin_state;
-  int k = 0;
-  r[k++] = d->time;
-  for (int i = 0; i < 7; i++) r[k++] = q[i];
-  huauv_quat_to_euler(q + 3, r + k);
-  k += 3;
-  for (int i = 0; i < 6; i++) r[k++] = v[i];
-  for (int i = 0; i < 8; i++) r[k++] = d->ctrl[c->ctrl_ids[i]];
-  for (int i = 0; i < 8; i++) {
-    double u = c->act_ids[i] >= 0 ? d->act[c->act_ids[i]] : d->ctrl[c->ctrl_ids[i]];
-    u = u < c->ctrl_lo[i] ? c->ctrl_lo[i] : (u > c->ctrl_hi[i] ? c->ctrl_hi[i] : u);
-    r[k++] = fluid[c->fluid_eff[i]] * (c->rotor_gain[i] * u);
-  }
-  r[k++] = fluid[c->fluid_density];
-  for (int i = 0; i < 6; i++) r[k++] = fluid[c->fluid_disturbance];
-  for (int i = 0; i < 3; i++) r[k++] = c->last_ref[i];
-  for (int i = 0; i < 3; i++) r[k++] = c->last_att_ref[i];
-  for (int i = 0; i < 4; i++) r[k++] = c->last_wrench[i];
-}
-
 void huauv_control(const mjModel* m, mjData* d) {
   huauv_entry* e = find(m);
   if (!e) {
@@ -149,11 +120,9 @@ void huauv_control(const mjModel* m, mjData* d) {
     if (k < e->next_step) return;
     e->next_step = k + e->period;
   }
-  int python = e->python_control && below_control;
-  if (!python && !e->controller) return;
-  int updated = e->controller && huauv_controller_update(e->controller, m, d);
-  if (python) below_control(m, d);
-  if (updated) log_row(e->controller, d);
+  if (e->update &&
+      e->update(e->context, d->time, d->qpos, d->qvel, d->ctrl, d->act, d->plugin_state)) {
+    return;
+  }
+  if (below_control) below_control(m, d);
 }
-
-int huauv_controller_abi(void) { return (int)sizeof(huauv_controller); }
