@@ -226,6 +226,28 @@ class ControlLoop:
         return (*recs, self.times, self.refs, self.draws, self.pending, self.log, *scratch,
                 self._work)  # fmt: skip
 
+    def adopt(self, store: dict[str, Any]) -> None:
+        """Move this loop's records and tables into ``store``'s views (same shapes; keys
+        lps, times, refs, draws, pending, log, s, r, o, work, params, memory, nominal,
+        allocator), with their contents: :mod:`huauv_mj.batch` stacks many loops this way."""
+        pairs = {"lps": "lps", "times": "times", "refs": "refs", "draws": "draws",
+                 "log": "log", "s": "_s", "r": "_r", "o": "_o", "work": "_work"}  # fmt: skip
+        for key, attr in pairs.items():
+            store[key][...] = getattr(self, attr)
+            setattr(self, attr, store[key])
+        rows = self.pending.shape[0]
+        store["pending"][:rows] = self.pending
+        self.pending = store["pending"]
+        for key, owner in (("params", self.controller), ("memory", self.controller)):
+            store[key][...] = getattr(owner, key)
+            setattr(owner, key, store[key])
+        self._params, self._memory = self.controller.params, self.controller.memory
+        for key, owner in (("nominal", self.nominal), ("allocator", self.allocator)):
+            store[key][...] = owner.records
+            owner.records, owner.record = store[key], store[key][0]
+        self._pre = self._args()
+        self._entry = None  # stepped by the batch, never from mjcb_control
+
     # ---- running -----------------------------------------------------------------------
 
     def reset(self) -> None:
@@ -246,7 +268,9 @@ class ControlLoop:
             return 0
         return self._next_step - k
 
-    def prepare(self, t: float, periods: int, offset: int = 0) -> int:
+    def prepare(
+        self, t: float, periods: int, offset: int = 0, times: np.ndarray | None = None
+    ) -> int:
         """Tabulate the references (and noise draws) of the next updates, the first
         ``offset`` steps after ``t``.
 
@@ -255,11 +279,12 @@ class ControlLoop:
         (``np.add.accumulate`` adds in order, as MuJoCo does). A reference with a
         ``constant_until(t)`` method (:class:`~huauv_mj.scenarios.StepReference`) is called
         once per stretch of constant set point; any other is called at every update.
+        ``times``: those predicted times, given (:meth:`update_times`).
         """
         k = min(periods, REF_MAX)
-        clock = np.full(offset + k * self.steps, self.timestep)
-        clock[0] = t
-        times = np.add.accumulate(clock)[offset :: self.steps][:k]
+        if times is None:
+            times = self.update_times(t, k, offset)
+        times = times[:k]
         self.times[:k] = times
         until = getattr(self.reference, "constant_until", None)
         i = 0
@@ -277,6 +302,13 @@ class ControlLoop:
             lp.draw_count, lp.draw_next = k, 0
         lp.ref_count, lp.ref_next = k, 0
         return k
+
+    def update_times(self, t: float, k: int, offset: int = 0) -> np.ndarray:
+        """The times of the next ``k`` updates, the first ``offset`` steps after ``t``, as
+        MuJoCo's ``time += timestep`` reaches them."""
+        clock = np.full(offset + k * self.steps, self.timestep)
+        clock[0] = t
+        return np.add.accumulate(clock)[offset :: self.steps][:k]
 
     def start_log(self, every: int) -> None:
         """Log a row every ``every`` updates, from the next one."""

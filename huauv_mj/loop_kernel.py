@@ -241,12 +241,14 @@ def _build(law: Callable[..., None], params: np.dtype, memory: np.dtype, compile
                       S[0], R[0], OUT[0], work, qpos, qvel, ctrl, act, fluid, time)  # fmt: skip
 
     def many(P, MEM, NM, AL, LP, TIMES, REFS, DRAWS, PENDING, LOG, S, R, OUT, WORK,  # noqa: ANN001, ANN202
-             QPOS, QVEL, CTRL, ACT, FLUID, TIME, alive):  # fmt: skip
-        """:func:`update` for every vehicle i with ``alive[i]`` (row i of each array)."""
-        for i in range(P.shape[0]):
-            if alive[i]:
-                update(P[i], MEM[i], NM[i], AL[i], LP[i], TIMES[i], REFS[i], DRAWS[i],
-                       PENDING[i], LOG[i], S[i], R[i], OUT[i], WORK[i],
+             QPOS, QVEL, CTRL, ACT, FLUID, TIME, sims, alive):  # fmt: skip
+        """:func:`update` for every vehicle j with ``alive[j]``: row j of the loop's arrays,
+        row ``sims[j]`` of the simulations' (``QPOS``, ..., ``TIME``)."""
+        for j in range(P.shape[0]):
+            if alive[j]:
+                i = sims[j]
+                update(P[j], MEM[j], NM[j], AL[j], LP[j], TIMES[j], REFS[j], DRAWS[j],
+                       PENDING[j], LOG[j], S[j], R[j], OUT[j], WORK[j],
                        QPOS[i], QVEL[i], CTRL[i], ACT[i], FLUID[i], TIME[i])  # fmt: skip
 
     if not compiled:
