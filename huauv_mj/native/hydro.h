@@ -90,6 +90,7 @@ typedef struct {
 } hydro_rotor;
 
 typedef struct {
+  const mjModel* model;    /* the model it was parsed from (mujoco.batch may switch it) */
   int instance, mode, terms;
   hydro_env env;
   double blend_width, rotor_blend, dist[4]; /* dist: bias, amplitude, frequency, scale */

@@ -130,6 +130,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   }
   hydro_instance* h = c.h = calloc(1, sizeof(hydro_instance));
   if (!h) hydro_fail(&c, "instance", "out of memory");
+  h->model = m;
   h->instance = instance;
   h->nbody = nbody;
   h->all_lone = 1;

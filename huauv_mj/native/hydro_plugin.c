@@ -57,8 +57,21 @@ static void reset(const mjModel* m, mjtNum* state, void* data, int instance) {
   }
 }
 
-static void compute(const mjModel* m, mjData* d, int instance, int capability) {
+/* mujoco.batch's set_models runs an mjData made for one model on another (of the same
+   layout, maybe another configuration): the instance is parsed again from the model it now
+   runs on. The configuration was checked when that model was compiled. */
+static hydro_instance* for_model(const mjModel* m, mjData* d, int instance) {
   hydro_instance* h = (hydro_instance*)d->plugin_data[instance];
+  if (h->model == m) return h;
+  hydro_instance* fresh = hydro_create(m, instance);
+  if (!fresh) mju_error("huauv.fluid: the configuration of the model now stepped is invalid");
+  hydro_free(h);
+  d->plugin_data[instance] = (uintptr_t)fresh;
+  return fresh;
+}
+
+static void compute(const mjModel* m, mjData* d, int instance, int capability) {
+  hydro_instance* h = for_model(m, d, instance);
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
   if (capability == mjPLUGIN_PASSIVE) {
     hydro_passive(m, d, h, state);

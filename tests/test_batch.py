@@ -1,0 +1,125 @@
+"""huauv_mj.batch: many vehicles on mujoco.batch, each log the single-vehicle Simulation's,
+bit for bit; divergence isolated to its vehicle; bad input refused."""
+
+import numpy as np
+import pytest
+
+from controllers import PID, Reference
+from huauv_mj import scenarios
+from huauv_mj.batch import BatchSimulation, Vehicle, fleet
+from huauv_mj.params import ParameterError, VehicleParams
+from huauv_mj.sensing import SensorNoise
+from huauv_mj.simulation import Simulation, SimulationDiverged, Start
+
+UNCERTAIN = VehicleParams().replace(uncertainty_scale=1.0)
+FAULTY = UNCERTAIN.replace(
+    mass=1.6, rotor_gain=(1.0, 0.7, 1, 1, 1, 1, 1, 1), rotor_lag_air=0.03, rotor_lag_water=0.05
+)
+NOISE = SensorNoise(pos=0.005, vel=0.01, euler=0.003, omega=0.01)
+
+
+def _vehicle(controller, scenario, duration, **kwargs):
+    sc = scenarios.get(scenario)
+    return Vehicle(controller, sc.reference(), duration, start=sc.start, **kwargs)
+
+
+def _single(v, log_rate=None):
+    sim = Simulation(params=v.params, controller=v.controller, reference=v.reference,
+                     start=v.start, noise=v.noise, seed=v.seed, delay=v.delay)  # fmt: skip
+    try:
+        return sim.run(v.duration, log_rate=log_rate), None, None
+    except SimulationDiverged as exc:
+        return None, exc.cause, exc.time
+
+
+def _assert_same(a, b):
+    assert a.arrays.keys() == b.arrays.keys()
+    for key in a.arrays:
+        np.testing.assert_array_equal(b[key], a[key], err_msg=key)
+
+
+VEHICLES = [
+    _vehicle("robust", "air-to-water", 6.0, params=UNCERTAIN),
+    _vehicle("pid", "water-to-air", 5.0, params=FAULTY, noise=NOISE, seed=4, delay=2),
+    _vehicle("backstepping", "figure8", 4.0),
+    _vehicle("pid", "surface-to-water", 3.0, params=UNCERTAIN.replace(volume=1.5e-3), seed=9),
+    _vehicle("robust", "water-to-air", 5.0, params=FAULTY, noise=NOISE, seed=5, delay=1),
+]
+
+
+@pytest.mark.parametrize("nthread", [1, 2])
+def test_each_batch_vehicles_log_is_the_single_vehicle_log_bit_for_bit(nthread):
+    """Three laws, faults (noise, delay, a weak and a lagged rotor: a second MjData layout),
+    other plants and durations, in one batch."""
+    out = BatchSimulation(VEHICLES, nthread=nthread).run()
+    assert len(out) == len(VEHICLES)
+    for v, o in zip(VEHICLES, out):
+        single, cause, _ = _single(v)
+        assert cause is None and o.cause is None
+        _assert_same(single, o.log)
+        assert len(o.log) == round(100 * v.duration)
+
+
+def test_thinned_logs_agree_too():
+    vs = VEHICLES[:3]
+    out = BatchSimulation(vs, nthread=2).run(log_rate=25.0)
+    for v, o in zip(vs, out):
+        _assert_same(_single(v, log_rate=25.0)[0], o.log)
+
+
+def test_a_diverging_vehicle_is_stopped_and_recorded_and_the_others_go_on():
+    wild = VehicleParams().replace(uncertainty_scale=400.0)
+    ref = lambda t: Reference((0.0, 0.0, 2.0))  # noqa: E731
+    vs = [
+        Vehicle("pid", ref, 12.0),
+        Vehicle("pid", ref, 12.0, params=wild),
+        _vehicle("robust", "air-to-water", 12.0, params=UNCERTAIN),
+    ]
+    out = BatchSimulation(vs, nthread=2).run()
+    _, cause, time = _single(vs[1])
+    assert cause is not None and out[1].cause == cause and out[1].time == time
+    assert 0.0 < time < 12.0 and len(out[1].log) < 1200
+    for i in (0, 2):  # the others ran to the end, exactly as alone
+        assert out[i].cause is None and len(out[i].log) == 1200
+        _assert_same(_single(vs[i])[0], out[i].log)
+
+
+def test_a_fleet_varies_what_it_is_given_per_vehicle():
+    ref = lambda t: Reference((0.0, 0.0, 2.0))  # noqa: E731
+    vs = fleet(3, "robust", ref, 1.0, mass=[1.4, 1.5, 1.6], seed=[1, 2, 3],
+               inertia=(0.015, 0.015, 0.016), start=Start(pos=(0.0, 0.0, 1.0)))  # fmt: skip
+    assert [v.params.mass for v in vs] == [1.4, 1.5, 1.6] and [v.seed for v in vs] == [1, 2, 3]
+    assert all(v.params.inertia == (0.015, 0.015, 0.016) and v.start.pos[2] == 1.0 for v in vs)
+    out = BatchSimulation(vs).run()
+    finals = [o.log["pos"][-1, 2] for o in out]
+    assert len(set(finals)) == 3  # three plants, three trajectories
+
+
+def test_bad_input_names_the_value():
+    ref = lambda t: Reference((0.0, 0.0, 2.0))  # noqa: E731
+    with pytest.raises(ParameterError, match="at least one vehicle, got 0"):
+        BatchSimulation([])
+    with pytest.raises(ParameterError, match="n >= 1 vehicles, got -2"):
+        fleet(-2, "pid", ref, 1.0)
+    with pytest.raises(ParameterError, match="'mass' has 2 values for 3 vehicles"):
+        fleet(3, "pid", ref, 1.0, mass=[1.4, 1.5])
+    with pytest.raises(ParameterError, match="'inertia' has 2 values for 3 vehicles"):
+        fleet(3, "pid", ref, 1.0, inertia=[(0.01, 0.01, 0.01)] * 2)
+    with pytest.raises(ParameterError, match="unknown per-vehicle field 'masss'"):
+        fleet(3, "pid", ref, 1.0, masss=1.0)
+    with pytest.raises(ParameterError, match="duration must be > 0 s, got -1"):
+        BatchSimulation([Vehicle("pid", ref, -1.0)])
+    with pytest.raises(ParameterError, match="nthread must be a whole number >= 0, got -1"):
+        BatchSimulation([Vehicle("pid", ref, 1.0)], nthread=-1)
+
+    class Duck:
+        name = "duck"
+
+        def reset(self):
+            pass
+
+        def update(self, state, ref, t):
+            return PID().update(state, ref, t)
+
+    with pytest.raises(ParameterError, match="vehicle 0: a batch runs law controllers"):
+        BatchSimulation([Vehicle(Duck(), ref, 1.0)])
