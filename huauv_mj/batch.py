@@ -25,7 +25,9 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import os
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,7 +36,7 @@ import numpy as np
 
 from controllers import Controller, Reference, make
 from controllers.law import LawController
-from huauv_mj import loop_kernel
+from huauv_mj import loop_kernel, native
 from huauv_mj.batch_steps import Outcome, Part
 from huauv_mj.control_loop import ControlLoop, steps_per_period
 from huauv_mj.fluid import PluginFluid
@@ -43,7 +45,7 @@ from huauv_mj.model import load_model
 from huauv_mj.params import ParameterError, VehicleParams
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.simulation import Start
-from huauv_mj.stepping import fill
+from huauv_mj.stepping import table_log
 from huauv_mj.vehicles import info
 
 __all__ = ["BatchSimulation", "Outcome", "Vehicle", "fleet"]
@@ -64,8 +66,9 @@ class Vehicle:
 
 
 def _compile(params: VehicleParams) -> mujoco.MjModel:
-    """The model Simulation compiles for ``params``, with the flags it sets."""
-    model = load_model(info(params).scene, params)
+    """The model Simulation compiles for ``params``, with the flags it sets (its physics:
+    the batch renders nothing, so the textures are left out)."""
+    model = load_model(info(params).scene, params, textures=False)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
     return model
@@ -83,9 +86,13 @@ def _layout(model: mujoco.MjModel) -> tuple[int, ...]:
 class BatchSimulation:
     """Many vehicles in ``mujoco.batch`` on ``nthread`` threads (0: all CPUs).
 
-    All vehicles share the control ``rate`` and the physics timestep of their plants
-    (which must agree). Plants whose models lay out MjData differently (a rotor lag adds
-    actuator states) run in separate batches, one after the other. ``fast`` is as for
+    The vehicles are dealt into ``nthread`` shards, each a ``mujoco.batch`` of its own
+    stepped with its laws on its own thread (the physics and the compiled laws release
+    Python's lock), so that each core runs its vehicles' physics and control end to end,
+    with nothing to wait for at each step. Within a shard, plants whose models lay out
+    MjData differently (a rotor lag adds actuator states) run in separate batches, one
+    after the other. All vehicles share the control ``rate`` and the physics timestep of
+    their plants (which must agree). ``fast`` is as for
     :class:`~huauv_mj.simulation.Simulation`.
     """
 
@@ -110,11 +117,15 @@ class BatchSimulation:
                 raise ParameterError(f"vehicle {i}: duration must be > 0 s, got {v.duration!r}")
         self.vehicles = list(vehicles)
         self.world_limit = world_limit
-        cache: dict[VehicleParams, mujoco.MjModel] = {}
-        for v in vehicles:
-            if v.params not in cache:
-                cache[v.params] = _compile(v.params)
-        self.models = [cache[v.params] for v in vehicles]
+        threads = nthread or os.cpu_count() or 1
+        self.shards = min(threads, len(vehicles))
+        shard = [i % self.shards for i in range(len(vehicles))]
+        # a model per plant and shard: a shard's contact gate edits its models' flags
+        cache: dict[tuple[int, VehicleParams], mujoco.MjModel] = {}
+        for i, v in enumerate(vehicles):
+            if (shard[i], v.params) not in cache:
+                cache[shard[i], v.params] = _compile(v.params)
+        self.models = [cache[shard[i], v.params] for i, v in enumerate(vehicles)]
         timesteps = {float(m.opt.timestep) for m in self.models}
         if len(timesteps) != 1:
             raise ParameterError(f"the plants' timesteps differ: {sorted(timesteps)}")
@@ -125,8 +136,9 @@ class BatchSimulation:
         self.loops = [self._loop(i, v, fast, datas) for i, v in enumerate(vehicles)]
         parts: dict[tuple[int, ...], list[int]] = {}
         for i, m in enumerate(self.models):
-            parts.setdefault(_layout(m), []).append(i)
-        self.parts = [Part(self, ids, nthread) for ids in parts.values()]
+            parts.setdefault((shard[i], *_layout(m)), []).append(i)
+        inner = max(1, threads // self.shards)  # mujoco.batch's own threads, per shard
+        self.parts = [(key[0], Part(self, ids, inner)) for key, ids in parts.items()]
 
     def _loop(self, i: int, v: Vehicle, fast: bool | None, datas: dict) -> ControlLoop:
         ctrl = make(v.controller) if isinstance(v.controller, str) else copy.deepcopy(v.controller)
@@ -155,17 +167,29 @@ class BatchSimulation:
                 raise ParameterError(
                     f"log_rate must divide the control rate {self.rate:g} Hz, got {log_rate!r}"
                 )
+
+        def run_shard(k: int) -> dict[int, Outcome]:
+            out: dict[int, Outcome] = {}
+            for shard, part in self.parts:
+                if shard == k:
+                    out.update(part.run(every))
+            return out
+
         outcomes: dict[int, Outcome] = {}
-        for part in self.parts:
-            outcomes.update(part.run(every))
+        with native.profiler_suspended():
+            if self.shards == 1:
+                outcomes.update(run_shard(0))
+            else:
+                with ThreadPoolExecutor(self.shards) as pool:
+                    for out in pool.map(run_shard, range(self.shards)):
+                        outcomes.update(out)
         return [outcomes[i] for i in range(self.nsim)]
 
     def log(self, i: int, tables: list[np.ndarray]) -> Log:
         loop = self.loops[i]
         width = loop_kernel.row_width(loop.n_rotors)
         table = np.concatenate(tables) if tables else np.zeros((0, width))
-        log = Log.empty(len(table), loop.n_rotors)
-        fill(log, table)
+        log = table_log(table, loop.n_rotors)
         log.meta = {"controller": loop.controller.name, "rate": str(self.rate),
                     "timestep": str(self.timestep)}  # fmt: skip
         return log

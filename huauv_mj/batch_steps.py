@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 from mujoco import batch as mj_batch
 
-from huauv_mj import loop_kernel, native
+from huauv_mj import loop_kernel
 from huauv_mj.contact_gate import ContactGate
 from huauv_mj.control_loop import REF_MAX, ControlLoop
 from huauv_mj.log import Log
@@ -59,7 +59,8 @@ class Group:
             views = {k: (v[j : j + 1] if isinstance(v, np.recarray) else v[j])
                      for k, v in self.stacked.items()}  # fmt: skip
             loop.adopt(views)
-        self.many = loop_kernel.make(type(c).law, c.params.dtype, c.memory.dtype, first.fast).many
+        law, dtypes = type(c).law, (c.params.dtype, c.memory.dtype)
+        self.many = loop_kernel.make(law, *dtypes, first.fast, first.cached).many
         plain = (lambda a: a.view(np.ndarray)) if first.fast else (lambda a: a)
         s = self.stacked
         self.args = tuple(
@@ -133,12 +134,11 @@ class Part:
         b.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
 
     def run(self, every: int) -> dict[int, Outcome]:
-        with native.profiler_suspended():
-            try:
-                return self._run(every)
-            finally:
-                for gate in self.gates.values():
-                    gate.restore()
+        try:
+            return self._run(every)
+        finally:
+            for gate in self.gates.values():
+                gate.restore()
 
     def _run(self, every: int) -> dict[int, Outcome]:
         self._reset()
@@ -166,7 +166,7 @@ class Part:
             self._gate(k / owner.rate, alive)
             for g, mask in zip(self.groups, masks):
                 mask[:] = alive[g.sims]
-            ids = live.astype(np.int32)
+            ids = None if alive.all() else live.astype(np.int32)
             for _ in range(k):
                 for g, mask in zip(self.groups, masks):
                     if mask.any():

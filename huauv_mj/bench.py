@@ -145,16 +145,22 @@ def suite_rates(steps: int = 3000, task: str = "cross_media") -> dict:
     return {"suite_steps_per_s": ours, "cartpole_steps_per_s": cart, "suite_ratio": ours / cart}
 
 
-def measure(steps: int = 50000, mission: float = 3000.0, frames: int = 30) -> dict:
-    """Every figure of ``huauv bench`` in one dict."""
+def measure(
+    steps: int = 50000, mission: float = 3000.0, frames: int = 30, sweep: int = 200
+) -> dict:
+    """Every figure of ``huauv bench`` in one dict (``sweep``: the campaign's samples, 0
+    for none)."""
     import mujoco
 
-    from huauv_mj import bench_fluid
+    from huauv_mj import bench_batch, bench_fluid
 
     out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
     out.update(bench_fluid.fluid_costs(max(steps // 5, 200)))
     out.update(bench_fluid.batch_rates(nstep=max(steps // 50, 20)))
     out.update(step_costs(steps))
+    out.update(bench_batch.batch_rates(duration=max(0.1, round(steps / 25000, 1))))
+    if sweep:
+        out.update(bench_batch.sweep_wall(sweep, out["floor_us_per_step"]))
     out.update(mission_walls(mission))
     out.update(render_costs(frames))
     out.update(suite_rates())
@@ -187,6 +193,16 @@ def table(m: dict) -> str:
         )
     rows.append(("closed-loop / bare (worst controller)", f"{m['closed_loop_ratio']:.2f}x"))
     rows.append(("closed-loop / MuJoCo's share", f"{m['closed_loop_floor_ratio']:.2f}x"))
+    for n, r in m["batch_steps_per_s"].items():
+        rows.append((f"closed-loop batch of {n}, 1 vs 2 threads",
+                     f"{r['1_thread']:.0f} vs {r['2_thread']:.0f} steps/s "
+                     f"({m['batch_thread_scaling'][n]:.2f}x)"))  # fmt: skip
+    if "sweep_samples" in m:
+        n = m["sweep_samples"]
+        wall = m[f"sweep_{n}_wall_s"]
+        rows.append((f"huauv sweep --samples {n} ({m['sweep_runs']} runs, batch)",
+                     f"{wall:.1f} s wall vs a two-core floor of {m['sweep_floor_s']:.1f} s "
+                     f"({m['sweep_floor_ratio']:.2f}x)"))  # fmt: skip
     for k, v in m["mission_wall_s"].items():
         rtf = m["mission_real_time_factor"][k]
         rows.append((f"{m['mission_s']:g} s mission, {k}", f"{v:.1f} s wall (RTF {rtf:.0f})"))

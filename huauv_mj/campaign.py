@@ -36,12 +36,25 @@ import numpy as np
 from controllers import CONTROLLERS, Backstepping
 from controllers.tuning import BacksteppingGains
 from huauv_mj import scenarios
+from huauv_mj.batch import BatchSimulation, Vehicle
 from huauv_mj.experiments import segment_metrics
+from huauv_mj.log import Log
 from huauv_mj.params import ParameterError, VehicleParams, Water, Wave
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.simulation import Simulation, SimulationDiverged
 
-__all__ = ["DEFAULT_SPREADS", "SEA_SPREADS", "Job", "Sample", "draw", "parse_spreads", "run_job"]
+__all__ = [
+    "DEFAULT_SPREADS",
+    "SEA_SPREADS",
+    "Job",
+    "Sample",
+    "draw",
+    "parse_spreads",
+    "record",
+    "run_job",
+    "run_jobs",
+    "vehicle",
+]
 
 DEFAULT_SPREADS = {
     "mass": 0.1,
@@ -191,14 +204,23 @@ def controller(job: Job) -> str | Backstepping:
     return cls(gains=BacksteppingGains(**job.gains))
 
 
-def run_job(job: Job) -> dict:
-    """Run one job; return its record (a JSON-ready dict). Divergence is data, not a crash."""
-    s = job.sample
+def _scenario(job: Job) -> scenarios.Scenario:
     sc = scenarios.get(job.manoeuvre)
-    if job.duration is not None:
-        sc = sc.truncated(job.duration)
+    return sc.truncated(job.duration) if job.duration is not None else sc
+
+
+def vehicle(job: Job) -> Vehicle:
+    """What ``job`` runs: its plant, controller, reference, start, noise, seed and delay."""
+    s, sc = job.sample, _scenario(job)
     noise = SensorNoise(*(s.noise_level * v for v in asdict(NOISE).values()))
-    record = {
+    return Vehicle(controller(job), sc.reference(), sc.duration, plant(job), sc.start, noise,
+                   s.seed, s.delay)  # fmt: skip
+
+
+def record(job: Job, log: Log | None, cause: str | None = None, time: float | None = None) -> dict:
+    """``job``'s record (a JSON-ready dict) from its log, or from where it diverged."""
+    s = job.sample
+    rec = {
         "sample": s.index,
         "seed": s.seed,
         "controller": job.controller,
@@ -216,30 +238,39 @@ def run_job(job: Job) -> dict:
         "overrides": dict(job.overrides),
         **({"gains": dict(job.gains)} if job.gains else {}),
     }
-    try:
-        sim = Simulation(
-            params=plant(job),
-            controller=controller(job),
-            reference=sc.reference(),
-            start=sc.start,
-            noise=noise,
-            seed=s.seed,
-            delay=s.delay,
-        )
-        log = sim.run(sc.duration)
-    except SimulationDiverged as exc:
-        return {**record, "outcome": "failed", "success": False, "cause": exc.cause,
-                "time": exc.time, "metrics": None}  # fmt: skip
-    m = segment_metrics(sc, log, job.controller)[0]
+    if cause is not None or log is None:
+        return {**rec, "outcome": "failed", "success": False, "cause": cause,
+                "time": time, "metrics": None}  # fmt: skip
+    m = segment_metrics(_scenario(job), log, job.controller)[0]
     final = float(np.linalg.norm(log["pos"][-1] - log["ref_pos"][-1]))
     metrics = {k: v for k, v in asdict(m).items() if isinstance(v, float)}
     metrics["final_error_m"] = final
-    cause = None
+    why = None
     if m.max_tilt_deg > MAX_TILT:
-        cause = f"tumbled (tilt {m.max_tilt_deg:.0f} deg)"
+        why = f"tumbled (tilt {m.max_tilt_deg:.0f} deg)"
     elif not math.isfinite(m.settling_s):
-        cause = "never settled in the 2 % band"
+        why = "never settled in the 2 % band"
     elif final > FINAL_TOLERANCE:
-        cause = f"ended {final:.2f} m from the set point"
-    return {**record, "outcome": "completed", "success": cause is None, "cause": cause,
+        why = f"ended {final:.2f} m from the set point"
+    return {**rec, "outcome": "completed", "success": why is None, "cause": why,
             "time": None, "metrics": metrics}  # fmt: skip
+
+
+def run_job(job: Job) -> dict:
+    """Run one job with :class:`~huauv_mj.simulation.Simulation`; return its record.
+    Divergence is data, not a crash."""
+    v = vehicle(job)
+    sim = Simulation(params=v.params, controller=v.controller, reference=v.reference,
+                     start=v.start, noise=v.noise, seed=v.seed, delay=v.delay)  # fmt: skip
+    try:
+        log = sim.run(v.duration)
+    except SimulationDiverged as exc:
+        return record(job, None, exc.cause, exc.time)
+    return record(job, log)
+
+
+def run_jobs(jobs: list[Job], nthread: int = 0) -> list[dict]:
+    """Run ``jobs`` together on :class:`~huauv_mj.batch.BatchSimulation`; their records,
+    in order (each the record :func:`run_job` gives)."""
+    outcomes = BatchSimulation([vehicle(job) for job in jobs], nthread=nthread).run()
+    return [record(job, o.log, o.cause, o.time) for job, o in zip(jobs, outcomes)]

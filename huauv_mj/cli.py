@@ -105,7 +105,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="e.g. mass=0.2,r_c=0.5 (relative); wave_height=0.5,current=0.3 (up to m, m/s)",
     )
     p_sweep.add_argument("--seed", type=int, default=0)
-    p_sweep.add_argument("--backend", choices=("local", "ray"), default="local")
+    p_sweep.add_argument(
+        "--backend",
+        choices=("batch", "local", "ray"),
+        default="batch",
+        help="batch: mujoco.batch on this machine's cores (default); local: a process per "
+        "run; ray: batches on a Ray cluster",
+    )
     p_sweep.add_argument("--address", default=None, help="Ray cluster host:port")
     p_sweep.add_argument("--duration", type=argtypes.positive, default=None, help="s per run")
     p_sweep.add_argument(
@@ -119,6 +125,9 @@ def build_parser() -> argparse.ArgumentParser:
     p_benchmark.add_argument("--json", action="store_true", help="one JSON object")
     p_benchmark.add_argument("--steps", type=argtypes.count, default=50000, help="steps per figure")
     p_benchmark.add_argument("--mission", type=argtypes.positive, default=3000.0, help="mission s")
+    p_benchmark.add_argument(
+        "--sweep", type=argtypes.count0, default=200, help="campaign samples to time (0: none)"
+    )
     p_benchmark.set_defaults(func=commands.cmd_bench)
 
     p_suite = sub.add_parser("suite", help="the dm_control tasks: list, bench")

@@ -66,6 +66,17 @@ def positive(value: str) -> float:
     return x
 
 
+def count0(value: str) -> int:
+    """A whole number >= 0."""
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {value!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value!r}")
+    return n
+
+
 def count(value: str) -> int:
     try:
         n = int(value)

@@ -138,6 +138,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     from huauv_mj import bench
 
-    figures = bench.measure(steps=args.steps, mission=args.mission)
+    figures = bench.measure(steps=args.steps, mission=args.mission, sweep=args.sweep)
     print(json.dumps(figures, indent=1) if args.json else bench.table(figures), end="\n")
     return 0

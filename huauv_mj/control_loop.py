@@ -127,6 +127,7 @@ class ControlLoop:
         self._last_step = -1
         self.fast_args = False
         self._entry: Any = None
+        self.cached = False  # whether the compiled update is cached on disk
         self.fast, self.why_python = self._choose(fast)
         self._pre = self._args()
         self._bound: tuple[Any, tuple] = (None, ())
@@ -202,17 +203,21 @@ class ControlLoop:
 
     def _compile(self, law: Callable[..., None]) -> str | None:
         """Compile the update with ``law`` (a call that finds no reference, and so changes
-        nothing); None, or why it failed."""
-        try:
-            kernels = loop_kernel.make(law, self._params.dtype, self._memory.dtype)
-            self._one, self._entry, self.fast_args = kernels.one, kernels.entry, True
-            self._one(*self._args(), np.zeros(7), np.zeros(6), np.zeros(self.n_rotors),
-                      np.zeros(0), np.zeros(1), 0.0)  # fmt: skip
-        except Exception as exc:  # numba's typing and lowering errors
-            return f"the law did not compile ({str(exc).strip().splitlines()[0]})"
-        finally:
-            self.lps[0].error = 0
-        return None
+        nothing), cached on disk if it can be; None, or why it failed."""
+        why = None
+        for cache in (True, False):  # a law from a module numba cannot import: no cache
+            try:
+                kernels = loop_kernel.make(law, self._params.dtype, self._memory.dtype, True, cache)
+                self._one, self._entry, self.fast_args = kernels.one, kernels.entry, True
+                self._one(*self._args(), np.zeros(7), np.zeros(6), np.zeros(self.n_rotors),
+                          np.zeros(0), np.zeros(1), 0.0)  # fmt: skip
+                self.cached = cache
+                return None
+            except Exception as exc:  # numba's typing and lowering errors
+                why = f"the law did not compile ({str(exc).strip().splitlines()[0]})"
+            finally:
+                self.lps[0].error = 0
+        return why
 
     def _args(self) -> tuple:
         """The update's arguments before the data's: arrays of one record each (plain

@@ -54,8 +54,9 @@ def jitable(fn: F) -> F:
     return register_jitable(fn)  # type: ignore[no-any-return]
 
 
-def kernel(fn: F) -> F:
-    """``fn`` compiled in nopython mode (cached on disk), or ``fn`` where the path is off."""
+def kernel(fn: F, cache: bool = True) -> F:
+    """``fn`` compiled in nopython mode (cached on disk unless ``cache`` is False), or ``fn``
+    where the path is off."""
     if not enabled():
         return fn
-    return numba.njit(cache=True, nogil=True)(fn)  # type: ignore[no-any-return]
+    return numba.njit(cache=cache, nogil=True)(fn)  # type: ignore[no-any-return]

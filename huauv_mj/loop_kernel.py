@@ -132,12 +132,14 @@ def make(
     params: np.dtype,
     memory: np.dtype,
     compiled: bool = True,
+    cache: bool = True,
 ) -> Kernels:
     """The update for ``law`` (its records of dtypes ``params`` and ``memory``), compiled
-    where ``compiled`` and the fast path is on (memoised)."""
-    key = (law, params, memory, compiled and enabled())
+    where ``compiled`` and the fast path is on (memoised), and cached on disk with ``cache``
+    (numba can cache only laws of importable modules)."""
+    key = (law, params, memory, compiled and enabled(), cache)
     if key not in _MADE:
-        _MADE[key] = _build(law, params, memory, key[-1])
+        _MADE[key] = _build(law, params, memory, key[-2], cache)
     return _MADE[key]
 
 
@@ -160,7 +162,9 @@ def context(records: tuple, arrays: tuple, dims: np.ndarray) -> Any:
     return (ctypes.c_void_p * N_CONTEXT)(*ptrs)
 
 
-def _build(law: Callable[..., None], params: np.dtype, memory: np.dtype, compiled: bool) -> Kernels:
+def _build(
+    law: Callable[..., None], params: np.dtype, memory: np.dtype, compiled: bool, cache: bool
+) -> Kernels:
     @jitable
     def update(p, mem, nm, al, lp, times, refs, draws, pending, log, s, r, o, work,  # noqa: ANN001, ANN202
                qpos, qvel, ctrl, act, fluid, time):  # fmt: skip
@@ -253,10 +257,10 @@ def _build(law: Callable[..., None], params: np.dtype, memory: np.dtype, compile
 
     if not compiled:
         return Kernels(one, many, None)
-    return Kernels(kernel(one), kernel(many), _entry(update, params, memory))
+    return Kernels(kernel(one, cache), kernel(many, cache), _entry(update, params, memory, cache))
 
 
-def _entry(update: Callable[..., int], params: np.dtype, memory: np.dtype) -> Any:
+def _entry(update: Callable[..., int], params: np.dtype, memory: np.dtype, cache: bool) -> Any:
     """``update`` as a C function of (context, time, the data's arrays)."""
     import numba
     from numba import carray, types
@@ -289,4 +293,4 @@ def _entry(update: Callable[..., int], params: np.dtype, memory: np.dtype) -> An
                       carray(ctrl, dims[6]), carray(act, dims[7]), carray(fluid, dims[8]),
                       time)  # fmt: skip
 
-    return numba.cfunc(sig, cache=True, nopython=True)(entry)
+    return numba.cfunc(sig, cache=cache, nopython=True)(entry)

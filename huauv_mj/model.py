@@ -97,7 +97,10 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
 
 
 def load_model(
-    path: str | Path | None = None, params: VehicleParams | None = None, fluid: str = "plugin"
+    path: str | Path | None = None,
+    params: VehicleParams | None = None,
+    fluid: str = "plugin",
+    textures: bool = True,
 ) -> mujoco.MjModel:
     """Compile the scene (default: the vehicle's, ``models/scene.xml`` for the octorotor).
 
@@ -105,6 +108,9 @@ def load_model(
     gravity and fluid attributes are overwritten from them (see :func:`apply_params` and
     :func:`fluid_config`); without, the MJCF's own numbers stand. ``fluid="python"`` takes
     the plugin out, for the Python reference fluid (:func:`huauv_mj.fluid.install`).
+    ``textures=False`` leaves the textures out (materials keep their colours): the same
+    physics, compiled in well under a millisecond instead of about 17 ms, and 24 kB instead
+    of 5 MB, for headless batches.
     """
     if fluid not in FLUIDS:
         raise ParameterError(f"unknown fluid {fluid!r}; known: {', '.join(FLUIDS)}")
@@ -120,6 +126,11 @@ def load_model(
             _spec_params(spec, params)
         if fluid == "python":
             hydro.detach(spec)
+        if not textures:
+            for texture in list(spec.textures):
+                spec.delete(texture)
+            for material in spec.materials:
+                material.textures = [""] * len(material.textures)
         model = spec.compile()
         if params is not None:
             apply_params(model, params)

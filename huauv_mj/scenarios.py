@@ -96,8 +96,8 @@ class StepReference:
         """A time T such that the reference is ``self(t)`` for every t' in [t, T).
 
         T is ``t`` itself inside a transition; between transitions it is the next segment's
-        start (``inf`` after the last). The compiled loop uses it to tabulate a stretch of
-        set point at once (:meth:`huauv_mj.compiled_control.CompiledControl.prepare`).
+        start (``inf`` after the last). The control loop uses it to tabulate a stretch of
+        set point at once (:meth:`huauv_mj.control_loop.ControlLoop.prepare`).
         """
         i = self._segment(t)
         if self.blend > 0.0 and t - self.segments[i].start < self.blend:

@@ -33,6 +33,7 @@ __all__ = [
     "loop_rows",
     "divergence",
     "fill",
+    "table_log",
     "progress_bar",
     "python_rows",
     "request_stop",
@@ -178,6 +179,15 @@ def loop_rows(sim: Simulation, periods: int, every: int, tables: list, bar: Any)
         first = False
         bar.update(len(table))
     sim._check()
+
+
+def table_log(table: np.ndarray, rotors: int) -> Log:
+    """A log whose arrays are views of ``table``'s columns (no copy)."""
+    arrays, col = {}, 0
+    for key, width in row_layout(rotors):
+        arrays[key] = table[:, col] if width == 1 else table[:, col : col + width]
+        col += width
+    return Log(arrays)
 
 
 def fill(log: Log, table: np.ndarray) -> None:

@@ -1,4 +1,10 @@
-"""``huauv sweep``: run a campaign on a local process pool or a Ray cluster, resumably.
+"""``huauv sweep``: run a campaign on mujoco.batch, a local process pool or a Ray cluster,
+resumably.
+
+Backends: ``batch`` (the default) runs the jobs in batches of up to :data:`BATCH` vehicles
+on :class:`~huauv_mj.batch.BatchSimulation`, on every core of this machine; ``local`` runs
+one :class:`~huauv_mj.simulation.Simulation` per job on a process pool; ``ray`` sends
+batches to a Ray cluster's workers. All give the same records.
 
 Results go to ``DIR/samples.jsonl`` one line per job as each finishes (appended, flushed and
 fsynced), so an interrupted campaign loses at most the jobs in flight; rerunning it skips the
@@ -75,6 +81,18 @@ def _local(jobs: list[campaign.Job], workers: int) -> Iterable[dict]:
             raise
 
 
+BATCH = 256  # jobs per batch: what a resumed campaign can lose at most is one batch
+
+
+def _batches(jobs: list[campaign.Job], size: int) -> list[list[campaign.Job]]:
+    return [jobs[i : i + size] for i in range(0, len(jobs), size)]
+
+
+def _batch(jobs: list[campaign.Job], workers: int) -> Iterable[dict]:
+    for chunk in _batches(jobs, BATCH):
+        yield from campaign.run_jobs(chunk, nthread=workers)
+
+
 def _ray(jobs: list[campaign.Job], address: str | None, workers: int) -> Iterable[dict]:
     try:
         import ray
@@ -87,11 +105,12 @@ def _ray(jobs: list[campaign.Job], address: str | None, workers: int) -> Iterabl
         else:
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
     try:
-        remote = ray.remote(campaign.run_job)
-        pending = [remote.remote(job) for job in jobs]
+        remote = ray.remote(campaign.run_jobs)
+        size = max(1, min(BATCH, -(-len(jobs) // max(1, workers))))  # a batch per worker
+        pending = [remote.remote(chunk, 1) for chunk in _batches(jobs, size)]
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
-            yield ray.get(done[0])
+            yield from ray.get(done[0])
     finally:
         if started:
             ray.shutdown()
@@ -104,15 +123,15 @@ def run_sweep(
     spreads: dict[str, float],
     out: Path,
     seed: int = 0,
-    backend: str = "local",
+    backend: str = "batch",
     address: str | None = None,
     duration: float | None = None,
     jobs: int | None = None,
     progress: bool = True,
 ) -> list[dict]:
     """Run (or resume) a campaign; return every record, in job order."""
-    if backend not in ("local", "ray"):
-        raise ParameterError(f"unknown backend {backend!r}; valid: local, ray")
+    if backend not in ("batch", "local", "ray"):
+        raise ParameterError(f"unknown backend {backend!r}; valid: batch, local, ray")
     if backend == "ray" and address:
         check_ray_address(address)  # before anything is written
     settings = {"seed": seed, "spreads": spreads, "duration": duration}
@@ -131,7 +150,12 @@ def run_sweep(
         if (i, c, m) not in done
     ]
     workers = max(1, jobs or os.cpu_count() or 1)
-    stream = _ray(todo, address, workers) if backend == "ray" else _local(todo, workers)
+    if backend == "ray":
+        stream = _ray(todo, address, workers)
+    elif backend == "local":
+        stream = _local(todo, workers)
+    else:
+        stream = _batch(todo, workers)
     bar = None
     if progress and todo:
         from tqdm import tqdm

@@ -102,12 +102,17 @@ def test_run_prints_metrics_and_writes_its_log(tmp_path, capsys):
 def test_bench_json_has_the_documented_keys(capsys):
     import json
 
-    assert main(["bench", "--json", "--steps", "200", "--mission", "2"]) == 0
+    assert main(["bench", "--json", "--steps", "200", "--mission", "2", "--sweep", "1"]) == 0
     figures = json.loads(capsys.readouterr().out)
     for key in ("bare_us_per_step", "closed_loop_us_per_step", "closed_loop_ratio",
                 "mission_wall_s", "render_ratio", "suite_ratio", "plugin_paper_surface_ratio",
-                "plugin_geometric_waves_surface_ratio", "batch_thread_speedup"):  # fmt: skip
+                "plugin_geometric_waves_surface_ratio", "batch_thread_speedup",
+                "closed_loop_floor_ratio", "batch_steps_per_s", "batch_thread_scaling",
+                "sweep_1_wall_s", "sweep_floor_ratio"):  # fmt: skip
         assert key in figures
+    assert set(figures["batch_steps_per_s"]) == {"64", "256"}
+    assert all(set(r) == {"1_thread", "2_thread"} for r in figures["batch_steps_per_s"].values())
+    assert figures["sweep_runs"] == 4 and figures["sweep_floor_ratio"] > 1.0
     assert figures["batch_nsim"] == 64 and figures["batch_thread_speedup"] > 0
     assert set(figures["mission_wall_s"]) == {"pid", "backstepping", "robust"}
     assert all(v > 0 for v in figures["mission_wall_s"].values())

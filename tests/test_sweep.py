@@ -38,9 +38,12 @@ def test_a_diverging_sample_is_recorded_as_failed_and_the_rest_complete():
     assert records[0]["outcome"] == "failed" and not records[0]["success"]
     assert records[0]["cause"] and records[0]["time"] > 0
     assert records[1]["outcome"] == "completed" and records[1]["metrics"]["rmse_m"] >= 0
+    batched = {r["sample"]: r for r in campaign.run_jobs([bad, good], nthread=2)}
+    same = json.dumps(sweep._clean(batched), sort_keys=True)  # (JSON has no NaN)
+    assert same == json.dumps(sweep._clean(records), sort_keys=True)  # divergence included
 
 
-def _campaign(out, samples, backend="local"):
+def _campaign(out, samples, backend="batch"):
     return sweep.run_sweep(
         samples, ["robust"], ["water-to-air"], SPREADS, out, seed=3, backend=backend,
         duration=3.0, jobs=2, progress=False,
@@ -67,11 +70,17 @@ def test_rerunning_resumes_and_skips_finished_samples(tmp_path):
         sweep.run_sweep(1, ["robust"], ["water-to-air"], SPREADS, tmp_path, seed=4, progress=False)
 
 
+def test_the_batch_backend_gives_exactly_the_process_pools_records(tmp_path):
+    batched = _campaign(tmp_path / "batch", 3)
+    pooled = _campaign(tmp_path / "local", 3, backend="local")
+    assert json.dumps(batched, sort_keys=True) == json.dumps(pooled, sort_keys=True)
+
+
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="Ray is not installed")
-def test_the_ray_backend_gives_exactly_the_local_results(tmp_path):
-    local = _campaign(tmp_path / "local", 2)
-    remote = _campaign(tmp_path / "ray", 2, backend="ray")
-    assert json.dumps(local, sort_keys=True) == json.dumps(remote, sort_keys=True)
+def test_the_ray_backend_gives_exactly_the_batch_backends_records(tmp_path):
+    batched = _campaign(tmp_path / "batch", 3)
+    remote = _campaign(tmp_path / "ray", 3, backend="ray")
+    assert json.dumps(batched, sort_keys=True) == json.dumps(remote, sort_keys=True)
 
 
 @pytest.mark.parametrize(
