@@ -31,13 +31,14 @@ def step_costs(steps: int = 50000) -> dict:
     hover keyframe; ``floor`` is the same with what :class:`~huauv_mj.simulation.Simulation`
     leaves out (the profiler clock, the MJCF sensors, contacts far from the seabed), i.e.
     MuJoCo's own share of a closed-loop step. Closed loop is a ``Simulation`` hovering at
-    2 m with each controller at 100 Hz, its loop compiled (numba) and in Python.
+    2 m with each controller at 100 Hz (a set point, tabulated as the manoeuvres' are), its
+    loop compiled (numba) and in Python; the compiled figure is the best of three runs.
     """
     import mujoco
 
-    from controllers import Reference
     from huauv_mj import jit, native
     from huauv_mj.model import load_model
+    from huauv_mj.scenarios import Segment, StepReference
     from huauv_mj.simulation import Simulation
 
     model = load_model(fluid="python")  # the scene without any fluid
@@ -64,14 +65,14 @@ def step_costs(steps: int = 50000) -> dict:
     for fast, key in ((None, ""), (False, "_python")):
         closed = {}
         for name in ("pid", "backstepping", "robust"):
-            sim = Simulation(
-                controller=name,
-                reference=lambda t: Reference((0.0, 0.0, 2.0)),
-                fast=fast,
-            )
+            hover = StepReference((0.0, 0.0, 2.0), (Segment(0.0, (0.0, 0.0, 2.0), "hover"),))
+            sim = Simulation(controller=name, reference=hover, fast=fast)
             sim.run(sim.params.timestep * sim.steps)  # compiled (or loaded) before timing
             n = max(sim.steps, steps - steps % sim.steps)  # whole control periods
-            closed[name] = _per_step(lambda s=sim, n=n: s.run(n * s.params.timestep), n)
+            runs = 3 if fast is None else 1
+            closed[name] = min(
+                _per_step(lambda s=sim, n=n: s.run(n * s.params.timestep), n) for _ in range(runs)
+            )
         out[f"closed_loop{key}_us_per_step_by_controller"] = closed
     out["closed_loop_compiled"] = jit.enabled()
     out["closed_loop_us_per_step"] = max(out["closed_loop_us_per_step_by_controller"].values())
