@@ -8,7 +8,7 @@ import numpy as np
 
 from controllers.base import ControllerError, euler_rates, wrap
 from controllers.cascade import A_MIN, thrust_and_tilt
-from controllers.law import LawController
+from controllers.law import LawController, elapsed
 from controllers.nominal import rotational, translational
 from controllers.tuning import BacksteppingGains
 from huauv_mj.jit import jitable
@@ -98,12 +98,7 @@ def backstepping_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
     = 20 ms); its second derivative is taken as 0.
     """
 
-    dt = 0.0
-    if mem.started:
-        dt = t - mem.t_prev
-        dt = 0.0 if 0.0 > dt else dt
-    mem.t_prev = t
-    mem.started = 1
+    dt = elapsed(mem, t)
     z = s.pos[2]
     measured = p.drag_measured != 0
     vx, vy, vz = (

@@ -40,7 +40,20 @@ from controllers.nominal import NominalModel
 from huauv_mj.jit import jitable
 from huauv_mj.params import VehicleParams
 
-__all__ = ["LawController", "jitable"]
+__all__ = ["LawController", "elapsed", "jitable"]
+
+
+@jitable
+def elapsed(mem, t):  # noqa: ANN001, ANN201
+    """The time since the law's last update (0 at the first), never negative; ``mem`` needs
+    the fields ``t_prev`` (f8) and ``started`` (i8)."""
+    dt = 0.0
+    if mem.started:
+        dt = t - mem.t_prev
+        dt = 0.0 if 0.0 > dt else dt
+    mem.t_prev = t
+    mem.started = 1
+    return dt
 
 
 class LawController:

@@ -8,7 +8,7 @@ import numpy as np
 
 from controllers.base import euler_rates, wrap
 from controllers.cascade import A_MIN, thrust_and_tilt
-from controllers.law import LawController
+from controllers.law import LawController, elapsed
 from controllers.nominal import density
 from controllers.tuning import PIDSchedule, default_pid
 from huauv_mj.jit import jitable
@@ -52,18 +52,6 @@ def _integrate(store, i, e, dt, ki, limit):  # noqa: ANN001, ANN202
 
 
 @jitable
-def _step(mem, t):  # noqa: ANN001, ANN202
-    """The time since the last update (0 at the first), never negative."""
-    dt = 0.0
-    if mem.started:
-        dt = t - mem.t_prev
-        dt = 0.0 if 0.0 > dt else dt
-    mem.t_prev = t
-    mem.started = 1
-    return dt
-
-
-@jitable
 def _position(p, mem, s, ref, w, i, dt):  # noqa: ANN001, ANN202
     e = s.pos[i] - ref.pos[i]
     de = s.vel[i] - ref.vel[i]
@@ -100,7 +88,7 @@ def pid_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
     integrates only while its error is inside a band (10x the limit over Kp), so large steps
     do not charge it.
     """
-    dt = _step(mem, t)
+    dt = elapsed(mem, t)
     z = s.pos[2]
     w = 0 if z >= 0.0 else 1
     ax = _position(p, mem, s, ref, w, 0, dt)

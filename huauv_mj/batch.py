@@ -45,7 +45,7 @@ from huauv_mj.model import load_model
 from huauv_mj.params import ParameterError, VehicleParams
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.simulation import Start
-from huauv_mj.stepping import table_log
+from huauv_mj.stepping import log_every, table_log
 from huauv_mj.vehicles import info
 
 __all__ = ["BatchSimulation", "Outcome", "Vehicle", "fleet"]
@@ -159,14 +159,7 @@ class BatchSimulation:
     def run(self, log_rate: float | None = None) -> list[Outcome]:
         """Run every vehicle for its duration from its start; return their outcomes, in
         the vehicles' order."""
-        every = 1
-        if log_rate is not None:
-            ratio = self.rate / log_rate if log_rate and math.isfinite(log_rate) else 0.0
-            every = round(ratio)
-            if every < 1 or abs(ratio - every) > 1e-9 * ratio:
-                raise ParameterError(
-                    f"log_rate must divide the control rate {self.rate:g} Hz, got {log_rate!r}"
-                )
+        every = log_every(self.rate, log_rate)
 
         def run_shard(k: int) -> dict[int, Outcome]:
             out: dict[int, Outcome] = {}

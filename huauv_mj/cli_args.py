@@ -78,10 +78,8 @@ def count0(value: str) -> int:
 
 
 def count(value: str) -> int:
-    try:
-        n = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {value!r}") from None
+    """A whole number >= 1."""
+    n = count0(value)
     if n < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value!r}")
     return n

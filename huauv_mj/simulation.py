@@ -22,6 +22,7 @@ from huauv_mj.stepping import (
     SimulationDiverged,
     divergence,
     fill,
+    log_every,
     loop_rows,
     progress_bar,
     python_rows,
@@ -210,14 +211,7 @@ class Simulation:
             raise ParameterError(f"duration must be a positive number of seconds, got {duration!r}")
         if self.loop is None and thrusts is None:
             raise ParameterError("open-loop runs need rotor thrusts (8 values or t -> 8 values)")
-        every = 1
-        if log_rate is not None:
-            ratio = self.rate / log_rate if log_rate and math.isfinite(log_rate) else 0.0
-            every = round(ratio)
-            if every < 1 or abs(ratio - every) > 1e-9 * ratio:
-                raise ParameterError(
-                    f"log_rate must divide the control rate {self.rate:g} Hz, got {log_rate!r}"
-                )
+        every = log_every(self.rate, log_rate)
         periods = int(round(duration * self.rate))
         if periods < 1:
             raise ParameterError(

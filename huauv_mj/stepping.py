@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 
 from huauv_mj.log import Log
+from huauv_mj.params import ParameterError
 from huauv_mj.sensing import quat_to_euler
 
 if TYPE_CHECKING:
@@ -33,6 +34,7 @@ __all__ = [
     "loop_rows",
     "divergence",
     "fill",
+    "log_every",
     "table_log",
     "progress_bar",
     "python_rows",
@@ -179,6 +181,18 @@ def loop_rows(sim: Simulation, periods: int, every: int, tables: list, bar: Any)
         first = False
         bar.update(len(table))
     sim._check()
+
+
+def log_every(rate: float, log_rate: float | None) -> int:
+    """Control periods per log row for ``log_rate`` [Hz] (None: every period); raises unless
+    it divides the control ``rate``."""
+    if log_rate is None:
+        return 1
+    ratio = rate / log_rate if log_rate and math.isfinite(log_rate) else 0.0
+    every = round(ratio)
+    if every < 1 or abs(ratio - every) > 1e-9 * ratio:
+        raise ParameterError(f"log_rate must divide the control rate {rate:g} Hz, got {log_rate!r}")
+    return every
 
 
 def table_log(table: np.ndarray, rotors: int) -> Log:
