@@ -15,10 +15,8 @@ from huauv_mj import jit
 from huauv_mj.params import VehicleParams
 from huauv_mj.vehicles import QUADROTOR
 
-PATHS = [
-    "python",
-    pytest.param("compiled", marks=pytest.mark.skipif(not jit.enabled(), reason="no numba")),
-]  # noqa: E501
+NO_JIT = pytest.mark.skipif(not jit.enabled(), reason=f"no fast path: {jit.why_disabled()}")
+PATHS = ["python", pytest.param("compiled", marks=NO_JIT)]
 _CALLERS: dict = {}
 
 
@@ -161,7 +159,7 @@ def test_the_allocators_round_trip_holds_wherever_no_rotor_saturates(layout, pat
 def test_both_paths_agree_bit_for_bit_on_random_inputs():
     """Every law's outputs and memory, Python against compiled, over 2000 random updates."""
     if not jit.enabled():
-        pytest.skip("no numba")
+        pytest.skip(f"no fast path: {jit.why_disabled()}")
     for seed, make in enumerate((PID, Backstepping, RobustBackstepping)):
         outs = []
         for path in ("python", "compiled"):
@@ -191,7 +189,7 @@ def _example():
     return module
 
 
-@pytest.mark.skipif(not jit.enabled(), reason="no numba")
+@NO_JIT
 def test_a_law_written_in_the_documented_style_runs_at_the_built_in_speed():
     """docs/example_law.py's PD cascade: compiled like the built-ins, it hovers, and its
     closed loop costs no more than 1.25x the built-in PID's per step (best of 3, one run)."""
