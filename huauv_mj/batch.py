@@ -35,7 +35,6 @@ import mujoco
 import numpy as np
 
 from controllers import Controller, Reference, make
-from controllers.law import LawController
 from huauv_mj import loop_kernel, native
 from huauv_mj.batch_steps import Outcome, Part
 from huauv_mj.control_loop import ControlLoop, steps_per_period
@@ -142,11 +141,6 @@ class BatchSimulation:
 
     def _loop(self, i: int, v: Vehicle, fast: bool | None, datas: dict) -> ControlLoop:
         ctrl = make(v.controller) if isinstance(v.controller, str) else copy.deepcopy(v.controller)
-        if not isinstance(ctrl, LawController):
-            raise ParameterError(
-                f"vehicle {i}: a batch runs law controllers (controllers.law), not "
-                f"{type(ctrl).__name__}; run it with Simulation"
-            )
         model, vehicle = self.models[i], info(v.params)
         plugin = PluginFluid(model, datas[id(model)], vehicle.body, vehicle.rotors)
         return ControlLoop(model, ctrl, v.reference, self.rate, v.noise, v.seed, delay=v.delay,

@@ -41,11 +41,10 @@ class Group:
         self.loops, self.sims = loops, np.array(sims, dtype=np.int64)
         first, n = loops[0], len(loops)
         rows = max(loop.pending.shape[0] for loop in loops)
-        c = first.controller
         arrays = {
             "lps": first.lps, "times": first.times, "refs": first.refs, "draws": first.draws,
             "log": first.log, "s": first._s, "r": first._r, "o": first._o, "work": first._work,
-            "params": c.params, "memory": c.memory, "nominal": first.nominal.records,
+            "params": first._params, "memory": first._memory, "nominal": first.nominal.records,
             "allocator": first.allocator.records,
         }  # fmt: skip
         self.stacked: dict[str, np.ndarray] = {}
@@ -59,7 +58,7 @@ class Group:
             views = {k: (v[j : j + 1] if isinstance(v, np.recarray) else v[j])
                      for k, v in self.stacked.items()}  # fmt: skip
             loop.adopt(views)
-        law, dtypes = type(c).law, (c.params.dtype, c.memory.dtype)
+        law, dtypes = first.law, (first._params.dtype, first._memory.dtype)
         self.many = loop_kernel.make(law, *dtypes, first.fast, first.cached).many
         plain = (lambda a: a.view(np.ndarray)) if first.fast else (lambda a: a)
         s = self.stacked
@@ -82,7 +81,7 @@ class Part:
         self.loops = [owner.loops[i] for i in ids]
         groups: dict[Any, list[int]] = {}
         for j, loop in enumerate(self.loops):
-            groups.setdefault((type(loop.controller).law, loop.fast), []).append(j)
+            groups.setdefault((loop.law, loop.fast), []).append(j)
         self.groups = [Group([self.loops[j] for j in js], js) for js in groups.values()]
         self.models = models
         unique = {id(m): m for m in models}

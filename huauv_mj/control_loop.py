@@ -187,6 +187,7 @@ class ControlLoop:
 
     def _choose(self, fast: bool | None) -> tuple[bool, str | None]:
         law, self._params, self._memory, why = self._law()
+        self.law = law
         if why is None and fast is not False:
             why = jit.why_disabled()
         if why is None and fast is not False:
@@ -243,10 +244,10 @@ class ControlLoop:
         rows = self.pending.shape[0]
         store["pending"][:rows] = self.pending
         self.pending = store["pending"]
-        for key, owner in (("params", self.controller), ("memory", self.controller)):
-            store[key][...] = getattr(owner, key)
-            setattr(owner, key, store[key])
-        self._params, self._memory = self.controller.params, self.controller.memory
+        store["params"][...], store["memory"][...] = self._params, self._memory
+        self._params, self._memory = store["params"], store["memory"]
+        if isinstance(self.controller, LawController):
+            self.controller.params, self.controller.memory = self._params, self._memory
         for key, owner in (("nominal", self.nominal), ("allocator", self.allocator)):
             store[key][...] = owner.records
             owner.records, owner.record = store[key], store[key][0]

@@ -112,14 +112,30 @@ def test_bad_input_names_the_value():
     with pytest.raises(ParameterError, match="nthread must be a whole number >= 0, got -1"):
         BatchSimulation([Vehicle("pid", ref, 1.0)], nthread=-1)
 
+
+def test_a_controller_that_is_not_a_law_runs_in_python_with_a_warning():
+    """Any object with the Controller interface runs, in Python (the batch's loop over
+    vehicles uncompiled), with a warning; its log is still Simulation's."""
+
     class Duck:
         name = "duck"
 
+        def __init__(self):
+            self.inner = PID()
+
         def reset(self):
-            pass
+            self.inner.reset()
 
         def update(self, state, ref, t):
-            return PID().update(state, ref, t)
+            return self.inner.update(state, ref, t)
 
-    with pytest.raises(ParameterError, match="vehicle 0: a batch runs law controllers"):
-        BatchSimulation([Vehicle(Duck(), ref, 1.0)])
+    ref = lambda t: Reference((0.0, 0.0, 1.5))  # noqa: E731
+    vs = [Vehicle(Duck(), ref, 0.5), Vehicle("pid", ref, 0.5)]
+    with pytest.warns(RuntimeWarning, match="Duck is not a law function"):
+        out = BatchSimulation(vs, nthread=2).run()
+    with pytest.warns(RuntimeWarning, match="Duck is not a law function"):
+        alone = _single(vs[0])[0]
+    _assert_same(alone, out[0].log)
+    for key in out[1].log.arrays:  # the duck is a PID (that does not say its attitude ref)
+        if key != "ref_euler":
+            np.testing.assert_array_equal(out[0].log[key], out[1].log[key], err_msg=key)
