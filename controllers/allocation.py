@@ -44,6 +44,9 @@ ALLOCATOR = np.dtype(
 )
 
 
+YAW_BISECTION_STEPS = 30  # halvings of the yaw scale: 2^-30 of the yaw request
+
+
 @jitable
 def air_share(a, z):  # noqa: ANN001, ANN201
     """w(z): the aerial layer's share of the wrench."""
@@ -92,7 +95,7 @@ def _layer(a, layer, r0, r1, r2, r3, scale, out):  # noqa: ANN001, ANN202
         f_att[i] = f_rp[i] + f_yaw[i]
     if _spread(f_att, 4) > room:
         lo_s, hi_s = 0.0, 1.0  # bisection on the yaw scale; spread is convex in it
-        for _ in range(30):
+        for _ in range(YAW_BISECTION_STEPS):
             mid = 0.5 * (lo_s + hi_s)
             for i in range(4):
                 f_att[i] = f_rp[i] + mid * f_yaw[i]

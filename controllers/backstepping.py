@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from controllers.base import ControllerError, euler_rates, wrap
-from controllers.cascade import A_MIN, thrust_and_tilt
+from controllers.cascade import A_MIN, MAX_TILT_AIR, MAX_TILT_WATER, thrust_and_tilt
 from controllers.law import LawController, elapsed
 from controllers.nominal import rotational, translational
 from controllers.tuning import BacksteppingGains
@@ -149,8 +147,8 @@ class Backstepping(LawController):
         self,
         params: VehicleParams | None = None,
         gains: BacksteppingGains | None = None,
-        max_tilt: float = math.radians(35.0),
-        max_tilt_water: float = math.radians(20.0),
+        max_tilt: float = MAX_TILT_AIR,
+        max_tilt_water: float = MAX_TILT_WATER,
         drag: str = "reference",
         ref_rate_filter: float = 0.02,
     ) -> None:

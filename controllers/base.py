@@ -10,6 +10,7 @@ import numpy as np
 from huauv_mj.jit import jitable
 
 __all__ = [
+    "COS_FLOOR",
     "OUTPUT",
     "REFERENCE",
     "STATE",
@@ -100,6 +101,9 @@ def check_gain(name: str, value: float) -> float:
     return float(value)
 
 
+COS_FLOOR = 1e-6  # |cos(pitch)| is kept above this in the Euler-rate map (gimbal lock)
+
+
 @jitable
 def euler_rates(a: float, b: float, p: float, q: float, r: float) -> Vec3:
     """Z-Y-X Euler angle rates from roll a, pitch b and the body rates (p, q, r) (the matrix
@@ -110,7 +114,7 @@ def euler_rates(a: float, b: float, p: float, q: float, r: float) -> Vec3:
     """
     sa, ca = math.sin(a), math.cos(a)
     cb = math.cos(b)
-    cb = cb if abs(cb) > 1e-6 else math.copysign(1e-6, cb)
+    cb = cb if abs(cb) > COS_FLOOR else math.copysign(COS_FLOOR, cb)
     tb = math.sin(b) / cb
     return (p + sa * tb * q + ca * tb * r, ca * q - sa * r, (sa * q + ca * r) / cb)
 

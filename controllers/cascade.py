@@ -23,10 +23,13 @@ import math
 
 from huauv_mj.jit import jitable
 
-__all__ = ["A_MIN", "thrust_and_tilt"]
+__all__ = ["A_MIN", "MAX_TILT_AIR", "MAX_TILT_WATER", "TILT_FLOOR", "thrust_and_tilt"]
 
 
 A_MIN = 0.5  # m/s^2: the vertical demand below which the tilt fades out
+TILT_FLOOR = 0.5  # the least cos(alpha) cos(beta) the thrust is divided by (60 deg of tilt)
+MAX_TILT_AIR = math.radians(35.0)  # the tilt reference's limit in air
+MAX_TILT_WATER = math.radians(20.0)  # and underwater, where lateral authority is small
 
 
 @jitable
@@ -57,4 +60,4 @@ def thrust_and_tilt(
     b_ref = fade * (max_tilt if b_ref > max_tilt else (-max_tilt if b_ref < -max_tilt else b_ref))
     a_ref = fade * (max_tilt if a_ref > max_tilt else (-max_tilt if a_ref < -max_tilt else a_ref))
     tilt = math.cos(alpha) * math.cos(beta)
-    return mass * az / (tilt if tilt > 0.5 else 0.5), a_ref, b_ref
+    return mass * az / (tilt if tilt > TILT_FLOOR else TILT_FLOOR), a_ref, b_ref

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from controllers.base import euler_rates, wrap
-from controllers.cascade import A_MIN, thrust_and_tilt
+from controllers.cascade import A_MIN, MAX_TILT_AIR, MAX_TILT_WATER, thrust_and_tilt
 from controllers.law import LawController, elapsed
 from controllers.nominal import density
 from controllers.tuning import PIDSchedule, default_pid
@@ -32,6 +30,9 @@ PID_PARAMS = np.dtype(
     ],
     align=True,
 )
+INTEGRATOR_BAND = 10.0  # an integrator runs while |e| < this x its limit / Kp
+KP_FLOOR = 1e-9  # the Kp the band is divided by, at least
+
 PID_MEMORY = np.dtype(
     [("int_pos", "f8", 3), ("int_att", "f8", 3), ("t_prev", "f8"), ("started", "i8")],
     align=True,
@@ -56,7 +57,7 @@ def _position(p, mem, s, ref, w, i, dt):  # noqa: ANN001, ANN202
     e = s.pos[i] - ref.pos[i]
     de = s.vel[i] - ref.vel[i]
     kp, limit = p.kp_pos[w, i], p.i_limit_pos[w]
-    e_int = e if abs(e) < 10.0 * limit / (1e-9 if 1e-9 > kp else kp) else 0.0
+    e_int = e if abs(e) < INTEGRATOR_BAND * limit / (KP_FLOOR if KP_FLOOR > kp else kp) else 0.0
     integ = _integrate(mem.int_pos, i, e_int, dt, p.ki_pos[w, i], limit)
     return ref.acc[i] - kp * e - p.kd_pos[w, i] * de - integ
 
@@ -64,7 +65,7 @@ def _position(p, mem, s, ref, w, i, dt):  # noqa: ANN001, ANN202
 @jitable
 def _attitude(p, mem, e, rate, w, j, dt):  # noqa: ANN001, ANN202
     kp, limit = p.kp_att[w, j], p.i_limit_att[w]
-    e_int = e if abs(e) < 10.0 * limit / (1e-9 if 1e-9 > kp else kp) else 0.0
+    e_int = e if abs(e) < INTEGRATOR_BAND * limit / (KP_FLOOR if KP_FLOOR > kp else kp) else 0.0
     integ = _integrate(mem.int_att, j, e_int, dt, p.ki_att[w, j], limit)
     return -kp * e - p.kd_att[w, j] * rate - integ
 
@@ -121,8 +122,8 @@ class PID(LawController):
         self,
         params: VehicleParams | None = None,
         gains: PIDSchedule | None = None,
-        max_tilt: float = math.radians(35.0),
-        max_tilt_water: float = math.radians(20.0),
+        max_tilt: float = MAX_TILT_AIR,
+        max_tilt_water: float = MAX_TILT_WATER,
     ) -> None:
         super().__init__(params)
         self.gains = gains or default_pid(self.model.params)

@@ -1,13 +1,15 @@
 """Skip MuJoCo's collision pass while the vehicle is far from everything it could touch.
 
-A step of the vehicle model costs about 8 µs with the collision pass and 4 µs without it, even
-with no contact at all: a plane is never culled by the broad phase. In our scene the only
-static collider is the seabed, a horizontal plane, so contact is impossible while the
-vehicle's bounding sphere is more than a margin above it. :class:`ContactGate` switches
-``mjDSBL_CONTACT`` on there and off near the floor, once per log row (the compiled loop does
-the same in C at every control update); results are unchanged
-(``tests/test_contact_gate.py``). For any other scene (obstacles, tilted planes, a second
-collidable body) the gate stays open and never touches the flag.
+The collision pass costs about 1 µs of a 2-3 µs step of the vehicle model even with no
+contact at all: a plane is never culled by the broad phase. In our scene the only static
+collider is the seabed, a horizontal plane, so contact is impossible while the vehicle's
+bounding sphere is more than a margin above it, with room for twice its speed over the time
+ahead. :class:`ContactGate` switches ``mjDSBL_CONTACT`` on there and off near the floor:
+once per log row in an open-loop run, once per table of control updates in a closed-loop
+run (:func:`huauv_mj.stepping.loop_rows`), per shard and table in a batch. No contact is
+ever missed (``tests/test_hydro_paper.py``: sinking from -8 m, the vehicle comes to rest on
+the seabed). For any other scene (obstacles, tilted planes, a second collidable body) the
+gate stays open and never touches the flag.
 """
 
 from __future__ import annotations

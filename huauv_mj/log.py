@@ -9,24 +9,40 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["LOG_KEYS", "Log", "atomic_write"]
+__all__ = ["LOG_KEYS", "ROTOR_KEYS", "ROW", "Log", "atomic_write", "row_layout", "row_width"]
 
-# key -> (columns or None for a vector, meaning); the README documents the same table.
+# The log's schema, the one source: key -> (columns or None for a vector, meaning), in the
+# order of a row's columns (the control loop's rows, huauv_mj.loop_kernel, derive their
+# offsets from it); the README documents the same table (a test checks it).
 LOG_KEYS: dict[str, tuple[int | None, str]] = {
     "t": (None, "time, s"),
     "pos": (3, "world position of the CoM: z up, z = 0 the surface"),
-    "vel": (3, "world linear velocity of the CoM"),
     "quat": (4, "orientation, w x y z"),
     "euler": (3, "roll, pitch, yaw (alpha, beta, gamma)"),
+    "vel": (3, "world linear velocity of the CoM"),
     "omega": (3, "body angular velocity eta"),
-    "rotor_thrust": (8, "effective thrust of each rotor in N, after medium effectiveness"),
     "ctrl": (8, "commanded thrust of each rotor in N"),
+    "rotor_thrust": (8, "effective thrust of each rotor in N, after medium effectiveness"),
     "density": (None, "rho at the centre of mass"),
     "disturbance": (6, "injected Lambda: m/s^2 on x, y, z and rad/s^2 on roll, pitch, yaw"),
     "ref_pos": (3, "reference position, NaN where there is none"),
     "ref_euler": (3, "reference attitude, NaN where there is none"),
     "wrench": (4, "controller's desired thrust and moments, NaN in open loop"),
 }
+
+
+ROTOR_KEYS = ("ctrl", "rotor_thrust")  # one column per rotor (8 for the octorotor)
+ROW = tuple((k, 1 if cols is None else cols) for k, (cols, _) in LOG_KEYS.items())
+
+
+def row_layout(rotors: int) -> tuple[tuple[str, int], ...]:
+    """:data:`ROW` with ``rotors`` command and thrust columns."""
+    return tuple((k, rotors if k in ROTOR_KEYS else w) for k, w in ROW)
+
+
+def row_width(rotors: int) -> int:
+    """Columns of a log row for ``rotors`` rotors."""
+    return sum(w for _, w in row_layout(rotors))
 
 
 def umask() -> int:

@@ -5,7 +5,7 @@
 :mod:`huauv_mj.batch` runs for N vehicles between ``mujoco.batch`` steps: it reads the state
 (with the sensor noise drawn ahead), evaluates the law, the nominal model's rotor
 effectiveness and the allocator, holds the command back by the delay fault, writes ``ctrl``
-and logs a row (:data:`huauv_mj.stepping.ROW`). With numba it is compiled with the law
+and logs a row (:data:`huauv_mj.log.ROW`). With numba it is compiled with the law
 (:mod:`huauv_mj.jit`); without, it is the same Python.
 
 The reference is not evaluated here: Python tabulates it ahead for the next updates, each
@@ -25,6 +25,7 @@ import numpy as np
 from controllers.allocation import allocate
 from controllers.nominal import MAX_ROTORS, layer_effectiveness
 from huauv_mj.jit import enabled, jitable, kernel
+from huauv_mj.log import ROTOR_KEYS, ROW, row_width
 from huauv_mj.sensing import quat_to_euler
 
 __all__ = ["ERRORS", "LOOP", "REF_WIDTH", "Kernels", "context", "make", "row_width"]
@@ -72,9 +73,31 @@ LOOP = np.dtype(
 )
 
 
-def row_width(rotors: int) -> int:
-    """Columns of a log row (:func:`huauv_mj.stepping.row_layout`) for ``rotors`` rotors."""
-    return 34 + 2 * rotors
+def _offsets() -> dict[str, tuple[int, int]]:
+    """Each log key's first column, as (fixed part, rotor columns before it): the column is
+    fixed + n_rotors * that count (from :data:`huauv_mj.log.ROW`, the one schema)."""
+    out, fixed, rotors = {}, 0, 0
+    for key, width in ROW:
+        out[key] = (fixed, rotors)
+        if key in ROTOR_KEYS:
+            rotors += 1
+        else:
+            fixed += width
+    return out
+
+
+_AT = _offsets()
+# _log_row writes qpos (pos, quat) and qvel (vel, omega) as runs: the schema must keep them so
+assert _AT["quat"][0] == _AT["pos"][0] + 3 and _AT["omega"][0] == _AT["vel"][0] + 3
+assert _AT["euler"][0] == _AT["quat"][0] + 4 and _AT["vel"][0] == _AT["euler"][0] + 3
+T_AT, POS_AT, EULER_AT, VEL_AT = _AT["t"][0], _AT["pos"][0], _AT["euler"][0], _AT["vel"][0]
+CTRL_AT, CTRL_N = _AT["ctrl"]
+THRUST_AT, THRUST_N = _AT["rotor_thrust"]
+DENSITY_AT, DENSITY_N = _AT["density"]
+DIST_AT, DIST_N = _AT["disturbance"]
+REFPOS_AT, REFPOS_N = _AT["ref_pos"]
+REFEUL_AT, REFEUL_N = _AT["ref_euler"]
+WRENCH_AT, WRENCH_N = _AT["wrench"]
 
 
 @jitable
@@ -84,32 +107,30 @@ def _log_row(lp, s_true, o, row, qpos, qvel, ctrl, act, fluid, time):  # noqa: A
     stage, so its density, disturbance and rotor effectiveness are in ``fluid``; a rotor's
     thrust is that effectiveness times MuJoCo's force for its command) and the law's."""
     n, q, v = lp.n_rotors, lp.qadr, lp.vadr
-    row[0] = time
+    row[T_AT] = time
     for i in range(7):
-        row[1 + i] = qpos[q + i]
-    row[8], row[9], row[10] = s_true[0], s_true[1], s_true[2]
+        row[POS_AT + i] = qpos[q + i]
+    row[EULER_AT], row[EULER_AT + 1], row[EULER_AT + 2] = s_true[0], s_true[1], s_true[2]
     for i in range(6):
-        row[11 + i] = qvel[v + i]
-    k = 17
+        row[VEL_AT + i] = qvel[v + i]
+    k, kt = CTRL_AT + CTRL_N * n, THRUST_AT + THRUST_N * n
     for i in range(n):
         row[k + i] = ctrl[lp.ctrl_ids[i]]
-    k += n
-    for i in range(n):
         if lp.fluid:
             u = act[lp.act_ids[i]] if lp.act_ids[i] >= 0 else ctrl[lp.ctrl_ids[i]]
             u = lp.ctrl_lo[i] if u < lp.ctrl_lo[i] else (lp.ctrl_hi[i] if u > lp.ctrl_hi[i] else u)
-            row[k + i] = fluid[lp.fluid_eff[i]] * (lp.rotor_gain[i] * u)
+            row[kt + i] = fluid[lp.fluid_eff[i]] * (lp.rotor_gain[i] * u)
         else:
-            row[k + i] = math.nan
-    k += n
-    row[k] = fluid[lp.fluid_density] if lp.fluid else math.nan
+            row[kt + i] = math.nan
+    row[DENSITY_AT + DENSITY_N * n] = fluid[lp.fluid_density] if lp.fluid else math.nan
+    k = DIST_AT + DIST_N * n
     for i in range(6):
-        row[k + 1 + i] = fluid[lp.fluid_disturbance] if lp.fluid else math.nan
-    k += 7
+        row[k + i] = fluid[lp.fluid_disturbance] if lp.fluid else math.nan
+    k, ke = REFPOS_AT + REFPOS_N * n, REFEUL_AT + REFEUL_N * n
     for i in range(3):
         row[k + i] = lp.last_ref[i]
-        row[k + 3 + i] = o.attitude_ref[i]
-    k += 6
+        row[ke + i] = o.attitude_ref[i]
+    k = WRENCH_AT + WRENCH_N * n
     row[k] = o.thrust
     for i in range(3):
         row[k + 1 + i] = o.moments[i]

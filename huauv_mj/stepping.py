@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
-from huauv_mj.log import Log
+from huauv_mj.log import ROW, Log, row_layout
 from huauv_mj.params import ParameterError
 from huauv_mj.sensing import quat_to_euler
 
@@ -42,30 +42,7 @@ __all__ = [
     "row_layout",
 ]
 
-# the order of a row's columns (for the octorotor; :func:`row_layout` for other rotor counts)
-ROW = (
-    ("t", 1),
-    ("pos", 3),
-    ("quat", 4),
-    ("euler", 3),
-    ("vel", 3),
-    ("omega", 3),
-    ("ctrl", 8),
-    ("rotor_thrust", 8),
-    ("density", 1),
-    ("disturbance", 6),
-    ("ref_pos", 3),
-    ("ref_euler", 3),
-    ("wrench", 4),
-)
-_STATE = slice(1, 17)  # pos, quat, euler, vel, omega
-
-
-def row_layout(rotors: int) -> tuple[tuple[str, int], ...]:
-    """:data:`ROW` with ``rotors`` command and thrust columns."""
-    return tuple((k, rotors if k in ("ctrl", "rotor_thrust") else w) for k, w in ROW)
-
-
+_STATE = slice(1, 17)  # pos, quat, euler, vel, omega (the schema: huauv_mj.log.ROW)
 _POS = slice(1, 4)
 
 _STOP = {"requested": False}
@@ -87,6 +64,14 @@ def divergence(finite: bool, pos: list[float], world_limit: float) -> str | None
     if max(abs(x) for x in pos) > world_limit:
         return f"left the world (|position| > {world_limit} m)"
     return None
+
+
+def _stop_if_requested() -> None:
+    """Raise KeyboardInterrupt if a stop was requested, and clear the request: a later run in
+    the same process starts afresh."""
+    if _STOP["requested"]:
+        _STOP["requested"] = False
+        raise KeyboardInterrupt
 
 
 def request_stop(*_args: object) -> None:
@@ -138,8 +123,7 @@ def python_rows(
             mujoco.mj_step(m, d, nstep=steps - 1)
         j += 1
         rows.append(row)
-        if _STOP["requested"]:
-            raise KeyboardInterrupt
+        _stop_if_requested()
         sim._check()
         bar.update(1)
 
@@ -165,8 +149,7 @@ def loop_rows(sim: Simulation, periods: int, every: int, tables: list, bar: Any)
         gate.update(float(d.qpos[qa + 2]), math.sqrt(float(v @ v)), k / sim.rate)
         mujoco.mj_step(m, d, nstep=k * steps)
         j += k
-        if _STOP["requested"]:
-            raise KeyboardInterrupt
+        _stop_if_requested()
         table = loop.take_rows()
         check = table[1:] if first else table  # the start state is not checked
         bad = ~np.isfinite(check[:, _STATE]).all(axis=1)
@@ -215,21 +198,13 @@ def fill(log: Log, table: np.ndarray) -> None:
         col += width
 
 
-class _NoBar:
-    def update(self, _n: int) -> None:
-        pass
-
-    def close(self) -> None:
-        pass
-
-
 def progress_bar(total: int, enabled: bool, label: str, position: int):  # noqa: ANN201
-    """A tqdm bar on stderr; it appears only once a run has taken 2 s of wall time."""
-    if not enabled:
-        return _NoBar()
+    """A tqdm bar on stderr; it appears only once a run has taken 2 s of wall time (and
+    never unless ``enabled``)."""
     from tqdm import tqdm
 
     return tqdm(
+        disable=not enabled,
         total=total,
         unit="period",
         desc=label or None,

@@ -23,3 +23,21 @@ def compile_error():
         return str(err.value)
 
     return error
+
+
+def requires(ok: bool, why: str) -> pytest.MarkDecorator:
+    """Skip a test whose compiled path is unavailable (``why``); under CI (``CI=true``) fail
+    it instead, so that a missing compiler or numba cannot pass as a green run."""
+    return pytest.mark.huauv_requires(ok=ok, why=why)
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line("markers", "huauv_requires(ok, why): see conftest.requires")
+
+
+def pytest_runtest_setup(item: pytest.Item) -> None:
+    for mark in item.iter_markers("huauv_requires"):
+        if not mark.kwargs["ok"]:
+            if os.environ.get("CI", "").lower() == "true":
+                pytest.fail(f"required under CI: {mark.kwargs['why']}", pytrace=False)
+            pytest.skip(mark.kwargs["why"])

@@ -7,6 +7,7 @@ import warnings
 import mujoco
 import numpy as np
 import pytest
+from conftest import requires
 
 from controllers import PID, Reference
 from huauv_mj import jit, native, scenarios
@@ -14,7 +15,7 @@ from huauv_mj.params import ParameterError, VehicleParams
 from huauv_mj.sensing import SensorNoise
 from huauv_mj.simulation import Simulation, SimulationDiverged
 
-pytestmark = pytest.mark.skipif(not jit.enabled(), reason=f"no fast path: {jit.why_disabled()}")
+pytestmark = requires(jit.enabled(), f"no fast path: {jit.why_disabled()}")
 
 CONTROLLERS = ("pid", "backstepping", "robust")
 UNCERTAIN = VehicleParams().replace(uncertainty_scale=1.0)
@@ -189,7 +190,7 @@ def _clock() -> int | None:
     return ctypes.c_void_p.in_dll(lay._mujoco, "mjcb_time").value
 
 
-@pytest.mark.skipif(not native.available(), reason="the compiled divider is off")
+@requires(native.available(), "the compiled divider is off")
 def test_the_profiler_clock_is_out_only_while_a_run_is_active_and_physics_is_unchanged():
     before = _clock()
     assert before is not None  # the bindings install it

@@ -7,6 +7,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from conftest import requires
 
 from controllers import Reference
 from huauv_mj import callbacks, fluid, native
@@ -90,7 +91,7 @@ def test_the_general_path_agrees_with_the_paper_path():
     np.testing.assert_allclose(out[1], out[0], rtol=0, atol=1e-10)
 
 
-@pytest.mark.skipif(not native.available(), reason="the compiled control layer is off")
+@requires(native.available(), "the compiled rate divider is off")
 def test_the_divider_calls_the_loop_only_on_its_steps():
     sim = Simulation(
         controller="pid",

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import requires
 
 from controllers import Backstepping, RobustBackstepping, Wrench
 from controllers.allocation import Allocator, allocate
@@ -15,7 +16,7 @@ from huauv_mj import jit
 from huauv_mj.params import VehicleParams
 from huauv_mj.vehicles import QUADROTOR
 
-NO_JIT = pytest.mark.skipif(not jit.enabled(), reason=f"no fast path: {jit.why_disabled()}")
+NO_JIT = requires(jit.enabled(), f"no fast path: {jit.why_disabled()}")
 PATHS = ["python", pytest.param("compiled", marks=NO_JIT)]
 _CALLERS: dict = {}
 
@@ -156,10 +157,11 @@ def test_the_allocators_round_trip_holds_wherever_no_rotor_saturates(layout, pat
     assert checked > 1000
 
 
+@NO_JIT
 def test_both_paths_agree_bit_for_bit_on_random_inputs():
     """Every law's outputs and memory, Python against compiled, over 2000 random updates."""
     if not jit.enabled():
-        pytest.skip(f"no fast path: {jit.why_disabled()}")
+        pytest.skip(f"no fast path: {jit.why_disabled()}")  # (under CI, NO_JIT fails)
     for seed, make in enumerate((PID, Backstepping, RobustBackstepping)):
         outs = []
         for path in ("python", "compiled"):

@@ -145,3 +145,20 @@ def test_bad_water_options_exit_2_naming_the_value(option, value, words, capsys)
         main(["run", "hover-water", option, value])
     assert err.value.code == 2
     assert words in capsys.readouterr().err
+
+
+def test_the_readme_documents_the_log_schema_in_its_order():
+    """huauv_mj.log.LOG_KEYS is the one schema: the README's table lists the same keys, in
+    the order of a row's columns, with their shapes."""
+    import re
+    from pathlib import Path
+
+    from huauv_mj.log import LOG_KEYS
+
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    rows = re.findall(r"^\| `(\w+)` \| \(N,(\d*)\) \|", readme, flags=re.M)
+    table = [(k, n) for k, n in rows if k in LOG_KEYS or k in {"t"}]
+    assert [k for k, _ in table] == list(LOG_KEYS)
+    for key, n in table:
+        cols = LOG_KEYS[key][0]
+        assert (int(n) if n else None) == cols, key

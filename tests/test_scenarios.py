@@ -128,7 +128,10 @@ def test_ctrl_c_leaves_no_half_written_files(tmp_path):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     cmd = [sys.executable, "-m", "huauv_mj.cli", "mission", "--out", str(tmp_path), "--quiet"]
     proc = subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    time.sleep(6.0)  # well inside the first figure 8 / mission
+    deadline = time.monotonic() + 120.0
+    while not any(tmp_path.glob("*.npz")):  # the first run is whole: the others are in flight
+        assert proc.poll() is None and time.monotonic() < deadline, "no run finished"
+        time.sleep(0.05)
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal does: the whole process group
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -163,3 +166,14 @@ def test_constant_until_promises_only_what_holds(smooth):
             assert ref(u) == ref(t)
         if math.isfinite(end):
             assert ref(end) != ref(t) or smooth  # the next set point starts there
+
+
+def test_a_run_after_a_ctrl_c_in_the_same_process_completes():
+    from controllers import Reference
+    from huauv_mj.simulation import Simulation, request_stop
+
+    sim = Simulation(controller="pid", reference=lambda t: Reference((0.0, 0.0, 2.0)))
+    request_stop()  # what the SIGINT handler does
+    with pytest.raises(KeyboardInterrupt):
+        sim.run(1.0)
+    assert len(sim.run(1.0)["t"]) == 100  # the request was spent on the first run

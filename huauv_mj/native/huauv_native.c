@@ -99,14 +99,6 @@ int huauv_divider_phase(const mjModel* m, long* next_step, long* last_step, int 
   return 0;
 }
 
-void huauv_reset_divider(const mjModel* m) {
-  huauv_entry* e = find(m);
-  if (e) {
-    e->next_step = 0;
-    e->last_step = -1;
-  }
-}
-
 void huauv_control(const mjModel* m, mjData* d) {
   huauv_entry* e = find(m);
   if (!e) {

@@ -26,6 +26,7 @@ from dm_control.rl import control
 from dm_control.suite import base
 from dm_control.utils import containers, rewards
 from dm_env import specs
+from mujoco import mju_euler2Quat
 
 from huauv_mj import fluid, scenarios
 from huauv_mj.model import load_model
@@ -163,15 +164,8 @@ class _Reach(base.Task):
         z = r.uniform(*self._start_z)
         roll, pitch = r.uniform(-START_TILT, START_TILT, 2)
         yaw = r.uniform(-math.pi, math.pi)
-        cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-        cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-        cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-        quat = (
-            cr * cp * cy + sr * sp * sy,
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-        )
+        quat = np.zeros(4)  # Z-Y-X: yaw, then pitch, then roll, about the moving axes
+        mju_euler2Quat(quat, np.array([yaw, pitch, roll]), "zyx")
         physics.named.data.qpos["root"] = (*xy, z, *quat)
         physics.named.data.qvel["root"] = 0.0
         physics.data.ctrl[:] = 0.0
