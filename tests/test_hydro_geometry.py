@@ -242,21 +242,17 @@ def test_a_mesh_is_clipped_exactly_a_box_mesh_equals_the_box():
             np.testing.assert_allclose(cm, cb, atol=1e-9)
 
 
-_CACHE = {}
-
-
 def _with_fluid(model):
-    if id(model) not in _CACHE:
-        spec = mujoco.MjSpec()
-        mesh = spec.add_mesh(name="m")
-        mesh.uservert = model.mesh_vert.ravel().tolist()
-        mesh.userface = model.mesh_face.ravel().tolist()
-        body = spec.worldbody.add_body(name="b")
-        body.add_freejoint()
-        body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname="m", density=500)
-        hydro.attach(spec, "b")
-        _CACHE[id(model)] = spec.compile()
-    return _CACHE[id(model)]
+    """The compiled mesh (recentred, turned to its principal axes) with the fluid attached."""
+    spec = mujoco.MjSpec()
+    mesh = spec.add_mesh(name="m")
+    mesh.uservert = model.mesh_vert.ravel().tolist()
+    mesh.userface = model.mesh_face.ravel().tolist()
+    body = spec.worldbody.add_body(name="b")
+    body.add_freejoint()
+    body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname="m", density=500)
+    hydro.attach(spec, "b")
+    return spec.compile()
 
 
 def test_a_tessellated_sphere_converges_on_the_sphere():
