@@ -13,8 +13,10 @@ import concurrent.futures
 import multiprocessing
 import signal
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
+
+import numpy as np
 
 import controllers
 from huauv_mj import metrics as mx
@@ -72,21 +74,23 @@ def segment_metrics(scenario: scenarios.Scenario, log: Log, controller: str) -> 
         mask = (t >= seg.start - 1e-9) & (t < end)
         if mask.sum() < 2:
             continue
-        y0 = segs[i - 1].setpoint[2] if i else scenario.start.pos[2]
-        rows.append(
-            mx.step_metrics(
-                t[mask],
-                log["pos"][mask, 2],
-                seg.start,
-                y0,
-                seg.setpoint[2],
-                y_ref=log["ref_pos"][mask, 2],
-                euler=log["euler"][mask],
-                ctrl=effort[mask],
-                manoeuvre=seg.label,
-                controller=controller,
-            )
+        p0 = np.asarray(segs[i - 1].setpoint if i else scenario.start.pos, float)
+        p1 = np.asarray(seg.setpoint, float)
+        row = mx.step_metrics(
+            t[mask],
+            log["pos"][mask, 2],
+            seg.start,
+            p0[2],
+            p1[2],
+            y_ref=log["ref_pos"][mask, 2],
+            euler=log["euler"][mask],
+            ctrl=effort[mask],
+            manoeuvre=seg.label,
+            controller=controller,
         )
+        if np.any(p0[:2] != p1[:2]):  # the step moves in x or y: its 3-D metrics too
+            row = replace(row, **mx.step_3d(t[mask], log["pos"][mask], seg.start, p0, p1))
+        rows.append(row)
     return rows
 
 

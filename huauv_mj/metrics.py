@@ -3,8 +3,12 @@
 For a step of the altitude set point from ``y0`` to ``y1`` at ``t0`` (a segment ending at
 ``t_end``), with ``delta = y1 - y0``:
 
-* **overshoot**: the largest excursion beyond ``y1`` in the step's direction, in m and as %
-  of ``|delta|`` (0 if the response never passes ``y1``);
+* **overshoot** (first peak): the peak of the first excursion beyond ``y1`` in the step's
+  direction, from the first crossing of ``y1`` until the response comes back across it, in m
+  and as % of ``|delta|``; 0 if the response never passes ``y1`` before it settles;
+* **excursion**: the worst ``|y - y1|`` after the response first enters the 2 % band (NaN if
+  it never does). It is at least about the band's half-width, since the entry itself counts;
+  more means the response left the band again (a late dip, a limit cycle);
 * **settling time**: from ``t0`` until the response last leaves the band ``|y - y1| <= 2 %
   |delta|`` (NaN if it is outside the band at the segment's end);
 * **rise time**: from the first crossing of 10 % of the step to the first crossing of 90 %
@@ -13,6 +17,12 @@ For a step of the altitude set point from ``y0`` to ``y1`` at ``t0`` (a segment 
 * **steady-state error**: the mean ``|y - y1|`` over the segment's last 10 %;
 * **maximum tilt**: the largest angle between body z and world z, in degrees;
 * **control effort**: the integral of ``sum_i |u_i|`` over the segment, in N s.
+
+For a step that moves the set point in x or y too, from ``p0`` to ``p1`` (``D = p1 - p0``),
+the same two definitions on the 3-D position ``p(t)``:
+
+* **3-D settling**: from ``t0`` until ``|p - p1|`` last leaves the band ``2 % |D|``;
+* **3-D overshoot**: the first peak of the progress ``(p - p0) . D / |D|`` beyond ``|D|``.
 
 Crossings are interpolated linearly between samples. Tracking metrics (the figure 8) are the
 RMSE and maximum of the 3-D position error.
@@ -27,7 +37,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-__all__ = ["Metrics", "step_metrics", "tracking_metrics", "to_csv", "to_markdown"]
+__all__ = ["Metrics", "step_3d", "step_metrics", "tracking_metrics", "to_csv", "to_markdown"]
 
 BAND = 0.02
 
@@ -40,6 +50,7 @@ class Metrics:
     controller: str
     overshoot_m: float = math.nan
     overshoot_pct: float = math.nan
+    excursion_m: float = math.nan
     settling_s: float = math.nan
     rise_s: float = math.nan
     rmse_m: float = math.nan
@@ -49,6 +60,8 @@ class Metrics:
     effort_Ns: float = math.nan  # noqa: N815 - the unit is part of the column name
     start_s: float = math.nan
     step_m: float = math.nan
+    settling_3d_s: float = math.nan
+    overshoot_3d_m: float = math.nan
 
 
 def _first_crossing(t: np.ndarray, x: np.ndarray, level: float) -> float:
@@ -76,6 +89,39 @@ def _effort(t: np.ndarray, ctrl: np.ndarray | None) -> float:
     return float(np.sum(np.abs(ctrl).sum(axis=1) * dt))
 
 
+def _settling(t: np.ndarray, err: np.ndarray, band: float, t0: float) -> float:
+    """Time from ``t0`` until ``err`` last leaves ``[0, band]``; NaN if outside at the end."""
+    outside = np.flatnonzero(err > band)
+    if outside.size == 0:
+        return 0.0
+    if outside[-1] == len(t) - 1:
+        return math.nan
+    k = int(outside[-1])  # last sample outside; interpolate the band crossing after it
+    e0, e1 = err[k], err[k + 1]
+    frac = (e0 - band) / (e0 - e1) if e0 != e1 else 0.0
+    return float(t[k] + frac * (t[k + 1] - t[k]) - t0)
+
+
+def _first_peak(t: np.ndarray, progress: np.ndarray, size: float, settled_at: float) -> float:
+    """Peak of the first excursion of ``progress`` beyond ``size`` that starts before
+    ``settled_at``; 0 if there is none."""
+    above = progress > size
+    if not above.any():
+        return 0.0
+    k = int(np.argmax(above))
+    if t[k] > settled_at:
+        return 0.0
+    back = np.flatnonzero(~above[k:])
+    end = k + int(back[0]) if back.size else len(t)
+    return float(np.max(progress[k:end]) - size)
+
+
+def _excursion(err: np.ndarray, band: float) -> float:
+    """Worst ``err`` from the first sample inside ``[0, band]`` on; NaN if never inside."""
+    inside = np.flatnonzero(err <= band)
+    return float(np.max(err[int(inside[0]) :])) if inside.size else math.nan
+
+
 def step_metrics(
     t: np.ndarray,
     y: np.ndarray,
@@ -97,18 +143,10 @@ def step_metrics(
     sign = 1.0 if delta > 0 else -1.0
     size = abs(delta)
     progress = sign * (y - y0)  # rises from 0 towards size
-    over = max(float(np.max(progress)) - size, 0.0)
     err = np.abs(y - y1)
-    outside = np.flatnonzero(err > BAND * size)
-    if outside.size == 0:
-        settling = 0.0
-    elif outside[-1] == len(t) - 1:
-        settling = math.nan
-    else:
-        k = int(outside[-1])  # last sample outside; interpolate the band crossing after it
-        e0, e1 = err[k], err[k + 1]
-        frac = (e0 - BAND * size) / (e0 - e1) if e0 != e1 else 0.0
-        settling = float(t[k] + frac * (t[k + 1] - t[k]) - t0)
+    settling = _settling(t, err, BAND * size, t0)
+    settled_at = t0 + settling if math.isfinite(settling) else math.inf
+    over = _first_peak(t, progress, size, settled_at)
     rise = _first_crossing(t, progress, 0.9 * size) - _first_crossing(t, progress, 0.1 * size)
     ref = np.full_like(y, y1) if y_ref is None else np.asarray(y_ref, float)
     tail = t >= t[0] + 0.9 * (t[-1] - t[0])
@@ -117,6 +155,7 @@ def step_metrics(
         controller=controller,
         overshoot_m=over,
         overshoot_pct=100.0 * over / size,
+        excursion_m=_excursion(err, BAND * size),
         settling_s=settling,
         rise_s=rise,
         rmse_m=float(np.sqrt(np.mean((y - ref) ** 2))),
@@ -127,6 +166,25 @@ def step_metrics(
         start_s=t0,
         step_m=delta,
     )
+
+
+def step_3d(
+    t: np.ndarray, pos: np.ndarray, t0: float, p0: np.ndarray, p1: np.ndarray
+) -> dict[str, float]:
+    """3-D settling and overshoot of the response ``pos(t)`` (N x 3) to a step from ``p0``
+    to ``p1``: the fields ``settling_3d_s`` and ``overshoot_3d_m`` of :class:`Metrics`."""
+    t, pos = np.asarray(t, float), np.asarray(pos, float)
+    d = np.asarray(p1, float) - np.asarray(p0, float)
+    size = float(np.linalg.norm(d))
+    if size == 0.0:
+        raise ValueError(f"a step needs p1 != p0, got p0 = p1 = {tuple(p0)}")
+    settling = _settling(t, np.linalg.norm(pos - p1, axis=1), BAND * size, t0)
+    settled_at = t0 + settling if math.isfinite(settling) else math.inf
+    progress = (pos - p0) @ (d / size)
+    return {
+        "settling_3d_s": settling,
+        "overshoot_3d_m": _first_peak(t, progress, size, settled_at),
+    }
 
 
 def tracking_metrics(
@@ -173,12 +231,15 @@ _MD_COLUMNS = (
     ("controller", "controller", "{}"),
     ("overshoot_m", "overshoot [m]", "{:.3f}"),
     ("overshoot_pct", "overshoot [%]", "{:.1f}"),
+    ("excursion_m", "excursion [m]", "{:.3f}"),
     ("settling_s", "settling 2% [s]", "{:.2f}"),
     ("rise_s", "rise 10-90% [s]", "{:.2f}"),
     ("rmse_m", "RMSE [m]", "{:.3f}"),
     ("steady_state_m", "steady-state [m]", "{:.4f}"),
     ("max_tilt_deg", "max tilt [deg]", "{:.1f}"),
     ("effort_Ns", "effort [N s]", "{:.0f}"),
+    ("settling_3d_s", "3-D settling [s]", "{:.2f}"),
+    ("overshoot_3d_m", "3-D overshoot [m]", "{:.3f}"),
 )
 
 

@@ -120,7 +120,7 @@ def test_a_shortened_mission_writes_every_output_file(tmp_path):
     log = Log.load(tmp_path / "mission_robust.npz")
     assert log["t"][-1] == pytest.approx(320.0 - 0.05)  # thinned to 20 Hz
     csv = (tmp_path / "metrics.csv").read_text().splitlines()
-    assert csv[0].startswith("manoeuvre,controller,overshoot_m,overshoot_pct,settling_s,rise_s")
+    assert csv[0].startswith("manoeuvre,controller,overshoot_m,overshoot_pct,excursion_m")
     assert len(csv) == 7
 
 
