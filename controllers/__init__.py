@@ -1,6 +1,7 @@
 """Controllers for the HUAUV: pure Python/numpy, they know nothing of MuJoCo.
 
-``make("pid" | "backstepping" | "robust", params=None)`` builds one. Each law is written
+``make("pid" | "backstepping" | "robust" | "robust-aw", params=None)`` builds one
+("robust-aw" is robust backstepping with conditional adaptation, an extension). Each law is written
 once, as a function over records (:mod:`controllers.law`); the control loop runs that same
 function in Python or compiled by numba (:mod:`huauv_mj.jit`, :mod:`huauv_mj.loop_kernel`).
 """
@@ -8,26 +9,34 @@ function in Python or compiled by numba (:mod:`huauv_mj.jit`, :mod:`huauv_mj.loo
 from __future__ import annotations
 
 from controllers.allocation import Allocator
-from controllers.backstepping import Backstepping, RobustBackstepping
+from controllers.backstepping import Backstepping, RobustAntiWindup, RobustBackstepping
 from controllers.base import Controller, ControllerError, Reference, State, Wrench
 from controllers.pid import PID
 from huauv_mj.params import VehicleParams
 
 __all__ = [
     "CONTROLLERS",
+    "PAPER_CONTROLLERS",
     "Allocator",
     "Backstepping",
     "Controller",
     "ControllerError",
     "PID",
     "Reference",
+    "RobustAntiWindup",
     "RobustBackstepping",
     "State",
     "Wrench",
     "make",
 ]
 
-CONTROLLERS = {"pid": PID, "backstepping": Backstepping, "robust": RobustBackstepping}
+CONTROLLERS = {
+    "pid": PID,
+    "backstepping": Backstepping,
+    "robust": RobustBackstepping,
+    "robust-aw": RobustAntiWindup,  # an extension: conditional adaptation, not the paper's
+}
+PAPER_CONTROLLERS = ("pid", "backstepping", "robust")  # the paper's three laws
 
 
 def make(name: str, params: VehicleParams | None = None) -> Controller:

@@ -28,6 +28,7 @@ BACKSTEPPING_PARAMS = np.dtype(
         ("ref_rate_filter", "f8"),  # s
         ("max_tilt", "f8", 2),  # [air, water] rad
         ("a_min", "f8"),
+        ("anti_windup", "i8"),  # conditional adaptation on x, y (an extension; 0: the paper's)
     ],
     align=True,
 )
@@ -40,19 +41,23 @@ BACKSTEPPING_MEMORY = np.dtype(
         ("att_ref_prev", "f8", 3),
         ("has_att_prev", "i8"),
         ("att_rate_ref", "f8", 3),
+        ("tilt_limited", "i8"),  # the last period's tilt reference was at its limit
     ],
     align=True,
 )
 
 
 @jitable
-def _channel(p, mem, i, e1, de1, f, acc_d, dt):  # noqa: ANN001, ANN202
-    """One channel's input u (eq. 13, plus lambda of eq. 23 for the robust law)."""
+def _channel(p, mem, i, e1, de1, f, acc_d, dt, frozen=False):  # noqa: ANN001, ANN202
+    """One channel's input u (eq. 13, plus lambda of eq. 23 for the robust law; lambda held
+    where ``frozen``)."""
     k1, k2, k3, bound, phi = p.chan[i, 0], p.chan[i, 1], p.chan[i, 2], p.chan[i, 3], p.chan[i, 4]
     e2 = de1 + k1 * e1
     mem.e2[i] = e2
     u = -f + acc_d - k2 * e2 - k1 * de1
-    if p.robust:
+    if p.robust and frozen:
+        u += mem.lam[i]
+    elif p.robust:
         if phi <= 0.0:
             drive = 1.0 if e2 > 0.0 else (-1.0 if e2 < 0.0 else 0.0)
         else:  # sat(e2 / phi)
@@ -103,13 +108,22 @@ def backstepping_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
         (s.vel[0], s.vel[1], s.vel[2]) if measured else (ref.vel[0], ref.vel[1], ref.vel[2])
     )
     fx, fy, fz = translational(nm, z, vx, vy, vz)
-    ax = _channel(p, mem, 0, s.pos[0] - ref.pos[0], s.vel[0] - ref.vel[0], fx, ref.acc[0], dt)
-    ay = _channel(p, mem, 1, s.pos[1] - ref.pos[1], s.vel[1] - ref.vel[1], fy, ref.acc[1], dt)
     az = _channel(p, mem, 2, s.pos[2] - ref.pos[2], s.vel[2] - ref.vel[2], fz, ref.acc[2], dt)
-    alpha, beta = s.euler[0], s.euler[1]
-    thrust, a_ref, b_ref = thrust_and_tilt(
-        ax, ay, az, ref.yaw, alpha, beta, nm.mass, p.max_tilt[0 if z >= 0.0 else 1], p.a_min
+    # conditional adaptation: x and y hold lambda while the cascade fades their loop out
+    # (a_z < a_min) or while it held the tilt at its limit in the last period
+    lateral_frozen = p.anti_windup != 0 and (az < p.a_min or mem.tilt_limited != 0)
+    ax = _channel(
+        p, mem, 0, s.pos[0] - ref.pos[0], s.vel[0] - ref.vel[0], fx, ref.acc[0], dt, lateral_frozen
     )
+    ay = _channel(
+        p, mem, 1, s.pos[1] - ref.pos[1], s.vel[1] - ref.vel[1], fy, ref.acc[1], dt, lateral_frozen
+    )
+    alpha, beta = s.euler[0], s.euler[1]
+    max_tilt = p.max_tilt[0 if z >= 0.0 else 1]
+    thrust, a_ref, b_ref = thrust_and_tilt(
+        ax, ay, az, ref.yaw, alpha, beta, nm.mass, max_tilt, p.a_min
+    )
+    mem.tilt_limited = 1 if abs(a_ref) >= max_tilt or abs(b_ref) >= max_tilt else 0
     att = out.attitude_ref
     att[0], att[1], att[2] = a_ref, b_ref, ref.yaw
     rate_ref, prev = mem.att_rate_ref, mem.att_ref_prev
@@ -151,9 +165,13 @@ class Backstepping(LawController):
         max_tilt_water: float = MAX_TILT_WATER,
         drag: str = "reference",
         ref_rate_filter: float = 0.02,
+        anti_windup: bool = False,
     ) -> None:
         if drag not in ("reference", "measured"):
             raise ControllerError(f"drag must be 'reference' or 'measured', got {drag!r}")
+        if not isinstance(anti_windup, bool):
+            raise ControllerError(f"anti_windup must be True or False, got {anti_windup!r}")
+        self.anti_windup = anti_windup
         super().__init__(params)
         self.gains = gains or BacksteppingGains()
         self.max_tilt = max_tilt
@@ -173,6 +191,7 @@ class Backstepping(LawController):
         p.ref_rate_filter = self.ref_rate_filter
         p.max_tilt[:] = (self.max_tilt, self.max_tilt_water)
         p.a_min = A_MIN
+        p.anti_windup = int(self.anti_windup)
 
     @property
     def lam(self) -> np.ndarray:
@@ -205,3 +224,22 @@ class RobustBackstepping(Backstepping):
 
     name = "robust"
     robust = True
+
+
+class RobustAntiWindup(RobustBackstepping):
+    """Robust backstepping with conditional adaptation: an extension, not the paper's law.
+
+    lambda_x and lambda_y are held (lambda' = 0) while their loop is faded out by the cascade
+    (the vertical demand a_z below ``a_min``, so the tilt reference is scaled towards zero) or
+    while the tilt reference sat at its limit in the last period: the adaptive term then
+    integrates an error that the loop cannot act on, and winds up to lambda_max. The altitude
+    and attitude channels adapt as in eq. 23: their actuation limits act downstream, in the
+    allocator, which does not report back to the law. ``anti_windup=False`` (every other
+    controller) is eq. 23 exactly.
+    """
+
+    name = "robust-aw"
+
+    def __init__(self, params: VehicleParams | None = None, **kwargs: object) -> None:
+        kwargs.setdefault("anti_windup", True)
+        super().__init__(params, **kwargs)  # type: ignore[arg-type]

@@ -10,10 +10,10 @@ import os
 import sys
 from collections.abc import Sequence
 
+from controllers import PAPER_CONTROLLERS
 from huauv_mj import __version__
 from huauv_mj import cli_args as argtypes
 from huauv_mj import cli_commands as commands
-from huauv_mj.cli_args import CONTROLLER_NAMES
 from huauv_mj.params import ParameterError
 
 __all__ = ["main"]
@@ -81,8 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
     p_mission.add_argument(
         "--controllers",
         type=argtypes.controller_list,
-        default=list(CONTROLLER_NAMES),
-        help="comma-separated (default: all)",
+        default=list(PAPER_CONTROLLERS),
+        help="comma-separated (default: the paper's three, " + ",".join(PAPER_CONTROLLERS) + ")",
     )
     p_mission.add_argument(
         "--duration", type=argtypes.positive, default=3000.0, help="seconds (default 3000)"

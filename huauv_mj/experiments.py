@@ -200,7 +200,7 @@ def check_writable(out: str | Path) -> Path:
 
 
 def mission(
-    controllers_: Sequence[str] = ("pid", "backstepping", "robust"),
+    controllers_: Sequence[str] = controllers.PAPER_CONTROLLERS,
     duration: float = scenarios.MISSION_DURATION,
     out: str | Path = "results/mission",
     seed: int = 0,

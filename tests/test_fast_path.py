@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from conftest import requires
 
+import controllers
 from controllers import PID, Reference
 from huauv_mj import jit, native, scenarios
 from huauv_mj.params import ParameterError, VehicleParams
@@ -17,7 +18,7 @@ from huauv_mj.simulation import Simulation, SimulationDiverged
 
 pytestmark = requires(jit.enabled(), f"no fast path: {jit.why_disabled()}")
 
-CONTROLLERS = ("pid", "backstepping", "robust")
+CONTROLLERS = tuple(controllers.CONTROLLERS)  # the extension robust-aw too
 UNCERTAIN = VehicleParams().replace(uncertainty_scale=1.0)
 
 
