@@ -29,8 +29,9 @@ simulation is a failed job with its cause and time, not a crash.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 
+import mujoco
 import numpy as np
 
 from controllers import CONTROLLERS, Backstepping
@@ -157,6 +158,8 @@ class Job:
     duration: float | None = None
     overrides: dict = field(default_factory=dict)  # plant fields set after perturbation
     gains: dict = field(default_factory=dict)  # BacksteppingGains fields (backstepping laws)
+    start_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, added to the start
+    heading: float = 0.0  # rad: the start's yaw and the yaw set point
 
     @property
     def key(self) -> tuple[int, str, str]:
@@ -213,7 +216,14 @@ def vehicle(job: Job) -> Vehicle:
     """What ``job`` runs: its plant, controller, reference, start, noise, seed and delay."""
     s, sc = job.sample, _scenario(job)
     noise = SensorNoise(*(s.noise_level * v for v in asdict(NOISE).values()))
-    return Vehicle(controller(job), sc.reference(), sc.duration, plant(job), sc.start, noise,
+    start, reference = sc.start, sc.reference()
+    if job.start_offset != (0.0, 0.0, 0.0) or job.heading != 0.0:
+        quat = np.zeros(4)
+        mujoco.mju_euler2Quat(quat, np.array([0.0, 0.0, job.heading]), "xyz")
+        pos = tuple(float(a + b) for a, b in zip(start.pos, job.start_offset))
+        start = replace(start, pos=pos, quat=tuple(float(q) for q in quat))
+        reference = scenarios.Heading(reference, job.heading)
+    return Vehicle(controller(job), reference, sc.duration, plant(job), start, noise,
                    s.seed, s.delay)  # fmt: skip
 
 
@@ -236,6 +246,11 @@ def record(job: Job, log: Log | None, cause: str | None = None, time: float | No
         },
         **({"sea": dict(s.sea)} if s.sea else {}),
         "overrides": dict(job.overrides),
+        **(
+            {"start_offset": list(job.start_offset), "heading": job.heading}
+            if job.start_offset != (0.0, 0.0, 0.0) or job.heading != 0.0
+            else {}
+        ),
         **({"gains": dict(job.gains)} if job.gains else {}),
     }
     if cause is not None or log is None:

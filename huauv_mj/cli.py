@@ -121,6 +121,21 @@ def build_parser() -> argparse.ArgumentParser:
     p_sweep.add_argument("--quiet", action="store_true")
     p_sweep.set_defaults(func=commands.cmd_sweep)
 
+    p_claims = sub.add_parser("claims", help="the paper's claims over seeded draws, with CIs")
+    p_claims.add_argument(
+        "--claims", default=None, help="comma-separated: tracking,overshoot,settling (all)"
+    )
+    p_claims.add_argument("--draws", type=argtypes.count, default=100, help="default 100")
+    p_claims.add_argument(
+        "--spread",
+        default=None,
+        help="e.g. amplitude=0.2,phase=6.283,offset=0.1,heading=3.1416 (the defaults)",
+    )
+    p_claims.add_argument("--seed", type=int, default=0)
+    p_claims.add_argument("--out", default="results/claims")
+    p_claims.add_argument("--quiet", action="store_true")
+    p_claims.set_defaults(func=commands.cmd_claims)
+
     p_benchmark = sub.add_parser("bench", help="what the simulator costs, measured now")
     p_benchmark.add_argument("--json", action="store_true", help="one JSON object")
     p_benchmark.add_argument("--steps", type=argtypes.count, default=50000, help="steps per figure")

@@ -117,6 +117,35 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_claims(args: argparse.Namespace) -> int:
+    import json
+    import time
+
+    from huauv_mj import claims, claims_report
+    from huauv_mj.experiments import check_writable
+    from huauv_mj.log import atomic_write
+    from huauv_mj.sweep import _clean
+
+    names = claims.parse_claims(args.claims)
+    spreads = claims.parse_spreads(args.spread)
+    out = check_writable(args.out)
+    began = time.perf_counter()
+    records = claims.run(names, args.draws, args.seed, spreads, progress=not args.quiet)
+    wall = time.perf_counter() - began
+    rows = claims_report.summarise(records, names)
+    spread_text = ", ".join(f"{k} {v:.4g}" for k, v in spreads.items())
+    header = (f"`huauv claims --draws {args.draws} --seed {args.seed}` (spreads: {spread_text}): "
+              f"{len(records)} runs in {wall:.0f} s")  # fmt: skip
+    md = claims_report.to_markdown(rows, header)
+    lines = "".join(json.dumps(_clean(r)) + "\n" for r in records)
+    atomic_write(out / "claims.jsonl", lambda f: f.write(lines.encode()))
+    atomic_write(out / "claims.csv", lambda f: f.write(claims_report.to_csv(rows).encode()))
+    atomic_write(out / "claims.md", lambda f: f.write(md.encode()))
+    print(md, end="")
+    print(f"results: {out}/ (claims.csv, claims.md, claims.jsonl)")
+    return 0
+
+
 def cmd_suite_list(_args: argparse.Namespace) -> int:
     from huauv_mj.suite import SUITE, huauv
 

@@ -65,6 +65,7 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
             p.uncertainty_amplitude,
             p.uncertainty_frequency,
             p.uncertainty_scale,
+            p.uncertainty_phase,
         ),
         "rotors": " ".join(info(p).rotors),
         "rotor_air": [air for air, _ in p.rotor_media()],

@@ -114,6 +114,7 @@ class VehicleParams:
     uncertainty_amplitude: float = 0.2
     uncertainty_frequency: float = 1.0  # [rad/s]
     uncertainty_scale: float = 1.0
+    uncertainty_phase: float = 0.0  # [rad]: Lambda's sine starts here (0 in the paper)
     # --- faults (robustness campaigns): thrust delivered per unit command, rotors 1-8 ---
     rotor_gain: tuple[float, ...] = (1.0,) * 8
     # first-order rotor lag [s], 0 = none (READING.md's realistic levels: 0.0125 air, 0.05 water)
@@ -243,12 +244,14 @@ class VehicleParams:
         return density(z, self.rho_air, self.rho_water, self.r_c)
 
     def uncertainty(self, t: float) -> float:
-        """The matched disturbance Lambda(t) = s (bias + amplitude sin(freq t)), 0 when off."""
+        """The matched disturbance Lambda(t) = s (bias + amplitude sin(freq t + phase)), 0 when
+        off."""
         if not self.terms.uncertainty:
             return 0.0
         return self.uncertainty_scale * (
             self.uncertainty_bias
-            + self.uncertainty_amplitude * math.sin(self.uncertainty_frequency * t)
+            + self.uncertainty_amplitude
+            * math.sin(self.uncertainty_frequency * t + self.uncertainty_phase)
         )
 
     def rotor_lags(self) -> tuple[float, ...]:

@@ -17,7 +17,7 @@ from controllers import Reference
 from huauv_mj.params import ParameterError
 from huauv_mj.simulation import Start
 
-__all__ = ["MISSION", "SCENARIOS", "Scenario", "Segment", "get"]
+__all__ = ["MISSION", "SCENARIOS", "Heading", "Scenario", "Segment", "get"]
 
 Vec3 = tuple[float, float, float]
 
@@ -119,6 +119,23 @@ class StepReference:
         vel = tuple(rate * di for di in d)
         acc = tuple(curve * di for di in d)
         return Reference(pos, vel, acc)  # type: ignore[arg-type]
+
+
+class Heading:
+    """``reference`` with the yaw set point ``yaw`` [rad] in place of its own."""
+
+    def __init__(self, reference: Callable[[float], Reference], yaw: float) -> None:
+        if not math.isfinite(yaw):
+            raise ParameterError(f"yaw must be finite, got {yaw!r}")
+        self.reference, self.yaw = reference, yaw
+
+    def constant_until(self, t: float) -> float:
+        """As the wrapped reference's (``t`` itself where it has none)."""
+        until = getattr(self.reference, "constant_until", None)
+        return until(t) if until is not None else t
+
+    def __call__(self, t: float) -> Reference:
+        return self.reference(t)._replace(yaw=self.yaw)
 
 
 def figure8(t: float) -> Reference:

@@ -232,3 +232,16 @@ def test_a_lagged_closed_loop_agrees_between_the_fluids():
         logs.append(sim.run(8.0))
     np.testing.assert_allclose(logs[1]["pos"], logs[0]["pos"], rtol=0, atol=1e-10)
     assert logs[0]["pos"][-1, 2] > 0.5  # it still flies out of the water
+
+
+@pytest.mark.parametrize("plugin", [False, True])
+def test_lambda_has_a_phase(plugin):
+    """Lambda(t) = s (b + a sin(f t + phase)), in the plugin and in the Python reference alike;
+    phase 0 is the paper's (the other tests' bit-for-bit logs)."""
+    params = VehicleParams(uncertainty_phase=0.9, uncertainty_amplitude=0.3)
+    sim = Simulation(params=params, compiled=plugin)  # open loop: Lambda is logged alike
+    log = sim.run(3.0, thrusts=(2.0,) * 8)
+    t = log["t"]
+    np.testing.assert_allclose(
+        log["disturbance"][:, 2], 0.02 + 0.3 * np.sin(t + 0.9), rtol=0, atol=1e-12
+    )

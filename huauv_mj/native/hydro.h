@@ -93,7 +93,7 @@ typedef struct {
   const mjModel* model;    /* the model it was parsed from (mujoco.batch may switch it) */
   int instance, mode, terms;
   hydro_env env;
-  double blend_width, rotor_blend, dist[4]; /* dist: bias, amplitude, frequency, scale */
+  double blend_width, rotor_blend, dist[5]; /* dist: bias, amplitude, frequency, scale, phase */
   int paper;               /* the paper's kind of body: hydro_paper.c, the reference's bits */
   double paper_rot[9];     /* hydro_paper.c: this step's rotation, from qpos */
   double* paper_u;         /* hydro_paper.c: each rotor's thrust command at the passive stage */

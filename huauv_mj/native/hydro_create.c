@@ -153,9 +153,10 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->rotor_blend = hydro_scalar(&c, "rotor_blend", 0.05, 0.0, 1);
   int nd;
   h->dist[3] = 1.0;
-  if (hydro_numbers(&c, "disturbance", h->dist, 4, &nd) && nd != 3 && nd != 4) {
-    hydro_fail(&c, "disturbance", "expected 3 or 4 numbers (bias amplitude frequency [scale]), got %d",
-         nd);
+  h->dist[4] = 0.0;
+  if (hydro_numbers(&c, "disturbance", h->dist, 5, &nd) && (nd < 3 || nd > 5)) {
+    hydro_fail(&c, "disturbance",
+               "expected 3 to 5 numbers (bias amplitude frequency [scale [phase]]), got %d", nd);
   }
   hydro_parse_rotors(&c, h);
   parse_bodies(&c, h);

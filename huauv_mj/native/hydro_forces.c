@@ -251,7 +251,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       for (int q_ = 0; q_ < 3; q_++) torque[q_] += tw[q_];
     }
     double lam = 0.0;
-    if (h->terms & HYDRO_DISTURBANCE) lam = h->dist[3] * (h->dist[0] + h->dist[1] * sin(h->dist[2] * t));
+    if (h->terms & HYDRO_DISTURBANCE) lam = h->dist[3] * (h->dist[0] + h->dist[1] * sin(h->dist[2] * t + h->dist[4]));
     if (lam != 0.0) {
       double tl[3], tw[3];
       for (int j = 0; j < 3; j++) {

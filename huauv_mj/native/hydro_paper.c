@@ -153,7 +153,7 @@ void hydro_paper_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
   }
   double lam = 0.0;
   if (h->terms & HYDRO_DISTURBANCE) {
-    lam = h->dist[3] * (h->dist[0] + h->dist[1] * sin(h->dist[2] * d->time));
+    lam = h->dist[3] * (h->dist[0] + h->dist[1] * sin(h->dist[2] * d->time + h->dist[4]));
   }
   if (lam != 0.0) {
     double mlam = mass * lam;
