@@ -22,8 +22,9 @@ height U(0, H) m, period ``WAVE_PERIOD`` and a heading U(0, 2 pi); ``current=C``
 current of speed U(0, C) m/s and a heading U(0, 2 pi).
 
 A job *succeeds* when the simulation completes (no NaN, stays in the world), never tilts past
-90 deg, settles into the 2 % band and ends within 0.1 m of the set point. A diverging
-simulation is a failed job with its cause and time, not a crash.
+90 deg, settles into the 2 % band (a step) and ends within 0.1 m of the set point (of the
+reference, for the figure 8). A diverging simulation is a failed job with its cause and
+time, not a crash.
 """
 
 from __future__ import annotations
@@ -263,7 +264,7 @@ def record(job: Job, log: Log | None, cause: str | None = None, time: float | No
     why = None
     if m.max_tilt_deg > MAX_TILT:
         why = f"tumbled (tilt {m.max_tilt_deg:.0f} deg)"
-    elif not math.isfinite(m.settling_s):
+    elif not math.isfinite(m.settling_s) and _scenario(job).segments:  # a step, not the 8
         why = "never settled in the 2 % band"
     elif final > FINAL_TOLERANCE:
         why = f"ended {final:.2f} m from the set point"

@@ -55,7 +55,16 @@ def _value(rec: dict, metric: str) -> float:
 
 
 def _percentile(values: np.ndarray, q: float) -> float:
-    return float(np.percentile(values, q, method="linear")) if values.size else math.nan
+    """numpy's linear percentile, where +inf (a failed run) counts as larger than any value:
+    inf if the interpolation reaches an inf."""
+    if not values.size:
+        return math.nan
+    s = np.sort(values)
+    pos = q / 100.0 * (len(s) - 1)
+    lo, hi = math.floor(pos), math.ceil(pos)
+    if math.isinf(s[hi]) and (hi != lo or math.isinf(s[lo])):
+        return math.inf
+    return float(np.percentile(s, q, method="linear"))
 
 
 def summarise(records: Sequence[dict], claims: Sequence[str]) -> list[dict]:
