@@ -115,6 +115,11 @@ class Part:
                 changed |= before != int(gate.model.opt.disableflags)
         if changed:
             self.batch.set_models(self.models)
+            # set_models drops the stages the next step would continue from (it would run
+            # them again after the command is written): compute them now, from the command
+            # still in ctrl, as Simulation's step does before mjcb_control
+            ids = None if alive.all() else np.flatnonzero(alive).astype(np.int32)
+            self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
 
     def _reset(self) -> None:
         """Every vehicle at its start, t = 0, as Simulation.reset puts it."""

@@ -139,3 +139,17 @@ def test_a_controller_that_is_not_a_law_runs_in_python_with_a_warning():
     for key in out[1].log.arrays:  # the duck is a PID (that does not say its attitude ref)
         if key != "ref_euler":
             np.testing.assert_array_equal(out[0].log[key], out[1].log[key], err_msg=key)
+
+
+def test_a_contact_gate_toggle_mid_run_keeps_the_batch_bit_identical():
+    """At 302.08 s of the mission the gate lets contacts back in while the vehicle climbs out
+    of the water (z = 0.4 m, 1.9 m/s); the batch then re-reads its models (set_models), which
+    drops the stages its next step continues from. Computed again from the command still in
+    ctrl, as Simulation's step has them, the logs stay identical (they differed by 1e-13 m
+    from that row, and chaotically by 20 cm on the diagonal dive 300 s later)."""
+    m = scenarios.get("mission").truncated(310.0)
+    a = Simulation(controller="robust", reference=m.reference(), start=m.start).run(310.0)
+    out = BatchSimulation([Vehicle("robust", m.reference(), 310.0, VehicleParams(), m.start)])
+    b = out.run()[0].log
+    for key in a.arrays:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
