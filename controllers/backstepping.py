@@ -83,10 +83,14 @@ def backstepping_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
         u = -F(x) + \ddot x_{1d} - k_2 e_2 - k_1 \dot e_1 \quad \text{(eq. 13)}
 
     so that ``e2' = -k2 e2`` (eq. 14) and ``V = e1^2/2 + e2^2/2`` decreases (eqs. 15-16).
-    Drag. F(.) keeps every term of eqs. 34A-F, but the drag inside it is evaluated at the
-    *reference* velocity and the reference attitude rate (``drag="reference"``, the default):
-    the law feeds forward the drag that the reference motion needs and leaves the measured
-    drag alone, as the dissipative term it is. Underwater the feed-forward matters: turning at
+    F(.) is eqs. 34A-F without the rotor-momentum (gyroscopic) terms of 34D-E: the law passes
+    ``rotor_momentum = 0``, since the rotor speeds follow from the allocation after the law
+    (the plant keeps the gyroscopic torque; the README's deviations table gives the measured
+    effect). Drag: the drag inside F(.) is evaluated at the *reference* velocity and the
+    reference attitude rate (``drag="reference"``, the default): the law feeds forward the
+    drag that the reference motion needs and leaves the measured drag alone, as the
+    dissipative term it is. For a step the reference velocity is zero, so the translational
+    drag is not fed forward at all. Underwater the feed-forward matters: turning at
     0.3 rad/s costs about 15 rad/s^2 against water's angular drag.
     Cancelling the measured drag (``drag="measured"``, the paper's literal reading)
     destabilises the sampled loop underwater: water's angular drag decays a 1 rad/s rotation

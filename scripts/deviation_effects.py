@@ -1,14 +1,16 @@
 """The measured effect of each of our deviations from the paper (the README's deviations table).
 
-Robust backstepping flies the 3000 s mission and the figure 8 once as built, and once with
-each deviation undone (or, for the rotor-momentum terms that its F(.) leaves out, with the
-plant's gyroscopic torque removed: what cancelling them exactly could change at most). All
-variants run together on mujoco.batch. Printed per variant: the mission's worst and mean 2 %
-settling time over its eight steps, its worst first-peak overshoot and worst excursion, the
-figure 8's RMSE, and, for the allocation's priority, the share of control periods in which
-the delivered collective thrust falls short of the demanded one by more than 1 %.
+Robust backstepping flies the six single manoeuvres and the figure 8 as built, and with each
+deviation undone (or, for the rotor-momentum terms that its F(.) leaves out, with the plant's
+gyroscopic torque removed: what cancelling them exactly could change at most), on the first
+``DRAWS`` draws of ``huauv claims`` (Lambda's amplitude and phase, start offset, heading), all
+together on mujoco.batch. Printed per variant, over draws: the median of the mean and of the
+worst 2 % settling time of the six steps, the 90th percentile of the worst first-peak
+overshoot and excursion, runs that did not settle, the figure 8's median RMSE, and, for the
+allocation's priority, the share of control periods in which the delivered collective thrust
+differs from the demanded one by more than 1 %.
 
-Run: ``.venv/bin/python scripts/deviation_effects.py`` (about a minute on 2 cores).
+Run: ``.venv/bin/python scripts/deviation_effects.py`` (about two minutes on 2 cores).
 """
 
 from __future__ import annotations
@@ -20,8 +22,8 @@ import numpy as np
 
 from controllers import RobustAntiWindup, RobustBackstepping
 from controllers.tuning import BacksteppingGains
-from huauv_mj import scenarios
-from huauv_mj.batch import BatchSimulation, Vehicle
+from huauv_mj import campaign, claims, scenarios
+from huauv_mj.batch import BatchSimulation
 from huauv_mj.experiments import segment_metrics
 from huauv_mj.params import VehicleParams
 
@@ -44,8 +46,8 @@ VARIANTS = {
 
 
 def _thrust_shortfall(log) -> float:  # noqa: ANN001
-    """Share of periods whose delivered collective (sum of rotor thrusts along body z) is more
-    than 1 % below the law's demanded thrust (the allocator gave collective away)."""
+    """Share of periods whose delivered collective (the sum of rotor thrusts) differs from the
+    law's demanded thrust by more than 1 % (the allocator gave collective away)."""
     demanded = log["wrench"][:, 0]
     delivered = log["rotor_thrust"].sum(axis=1)
     ok = np.isfinite(demanded) & (np.abs(demanded) > 0.1)
@@ -53,29 +55,55 @@ def _thrust_shortfall(log) -> float:  # noqa: ANN001
     return float(short.mean())
 
 
+DRAWS = 20
+STEPS = claims.CLAIMS["settling"].manoeuvres
+
+
 def main() -> None:
-    mission, fig8 = scenarios.get("mission"), scenarios.get("figure8")
-    vehicles = []
-    for make, params in VARIANTS.values():
-        vehicles.append(Vehicle(make(), mission.reference(), mission.duration, params,
-                                mission.start))  # fmt: skip
-        vehicles.append(Vehicle(make(), fig8.reference(), fig8.duration, params, fig8.start))
+    mans = ("figure8", *STEPS)
+    jobs = [j for j in claims.jobs(["tracking", "settling"], DRAWS, 0, claims.SPREADS)
+            if j.controller == "robust"]  # fmt: skip
+    vehicles, keys = [], []
+    for name, (make, plant) in VARIANTS.items():
+        for job in jobs:
+            v = campaign.vehicle(job)
+            own = plant.replace(uncertainty_amplitude=v.params.uncertainty_amplitude,
+                                uncertainty_phase=v.params.uncertainty_phase)  # fmt: skip
+            vehicles.append(dataclasses.replace(v, controller=make(), params=own))
+            keys.append((name, job.manoeuvre))
     outcomes = BatchSimulation(vehicles).run()
-    print("| variant | mission settling worst / mean [s] | worst overshoot [m] | "
-          "worst excursion [m] | figure 8 RMSE [m] | collective short [% periods] |")  # fmt: skip
+    print(f"{DRAWS} draws x {len(mans)} manoeuvres per variant")
+    print(
+        "| variant | settling mean / worst, median [s] | worst overshoot / excursion, p90 [m] "
+        "| runs not settled | figure 8 RMSE, median [m] | collective off by > 1 % [% periods] |"
+    )
     print("|---|---|---|---|---|---|")
-    for k, name in enumerate(VARIANTS):
-        m, f = outcomes[2 * k], outcomes[2 * k + 1]
-        if m.cause or f.cause:
-            bad = m if m.cause else f
-            print(f"| {name} | diverged: {bad.cause} at {bad.time:.1f} s | | | | |")
-            continue
-        rows = segment_metrics(mission, m.log, "robust")
-        settle = [r.settling_s if math.isfinite(r.settling_s) else math.inf for r in rows]
-        rmse = segment_metrics(fig8, f.log, "robust")[0].rmse_m
-        print(f"| {name} | {max(settle):.2f} / {np.mean(settle):.2f} | "
-              f"{max(r.overshoot_m for r in rows):.3f} | {max(r.excursion_m for r in rows):.3f} | "
-              f"{rmse:.4f} | {100 * _thrust_shortfall(m.log):.1f} |", flush=True)  # fmt: skip
+    for name in VARIANTS:
+        settle, over, exc, rmse, short, unsettled = {}, {}, {}, [], [], 0
+        for (variant, man), job, o in zip(keys, jobs * len(VARIANTS), outcomes):
+            if variant != name:
+                continue
+            i = job.sample.index
+            if o.cause:
+                unsettled += man != "figure8"
+                settle.setdefault(i, []).append(math.inf)
+                continue
+            row = segment_metrics(scenarios.get(man), o.log, "robust")[0]
+            if man == "figure8":
+                rmse.append(row.rmse_m)
+                continue
+            ok = math.isfinite(row.settling_s)
+            unsettled += not ok
+            settle.setdefault(i, []).append(row.settling_s if ok else math.inf)
+            over[i] = max(over.get(i, 0.0), row.overshoot_m)
+            exc[i] = max(exc.get(i, 0.0), row.excursion_m)
+            short.append(_thrust_shortfall(o.log))
+        mean = np.median([np.mean(v) for v in settle.values()])
+        worst = np.median([max(v) for v in settle.values()])
+        print(f"| {name} | {mean:.2f} / {worst:.2f} | {np.percentile(list(over.values()), 90):.3f}"
+              f" / {np.percentile(list(exc.values()), 90):.3f} | {unsettled} of "
+              f"{DRAWS * len(STEPS)} | {np.median(rmse):.4f} | {100 * np.mean(short):.1f} |",
+              flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
