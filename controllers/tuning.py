@@ -107,7 +107,7 @@ class BacksteppingGains:
     paper's peak |Lambda| = 0.22, so it never binds against the disturbance itself. It is a
     trade (``scripts/search_fault_bound.py``, 200 campaign samples): against a weakened rotor
     lambda_max_pos = 2 or 4 lifts the takeoffs' success from 92 / 87 % to 100 / 99.5-100 %,
-    but the water-to-air overshoot p90 grows from 5 mm to 13-28 cm; lambda_max_att does not
+    but the water-to-air first-peak overshoot p90 grows from 0 to 13-28 cm; lambda_max_att does not
     matter. The default keeps the bound sized for the paper's Lambda.
     """
 

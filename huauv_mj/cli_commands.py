@@ -124,7 +124,7 @@ def cmd_claims(args: argparse.Namespace) -> int:
     from huauv_mj import claims, claims_report
     from huauv_mj.experiments import check_writable
     from huauv_mj.log import atomic_write
-    from huauv_mj.sweep import _clean
+    from huauv_mj.sweep import json_ready
 
     names = claims.parse_claims(args.claims)
     spreads = claims.parse_spreads(args.spread)
@@ -137,7 +137,7 @@ def cmd_claims(args: argparse.Namespace) -> int:
     header = (f"`huauv claims --draws {args.draws} --seed {args.seed}` (spreads: {spread_text}): "
               f"{len(records)} runs in {wall:.0f} s")  # fmt: skip
     md = claims_report.to_markdown(rows, header)
-    lines = "".join(json.dumps(_clean(r)) + "\n" for r in records)
+    lines = "".join(json.dumps(json_ready(r)) + "\n" for r in records)
     atomic_write(out / "claims.jsonl", lambda f: f.write(lines.encode()))
     atomic_write(out / "claims.csv", lambda f: f.write(claims_report.to_csv(rows).encode()))
     atomic_write(out / "claims.md", lambda f: f.write(md.encode()))

@@ -33,14 +33,15 @@ from huauv_mj.experiments import _worker_init, check_writable
 from huauv_mj.log import atomic_write
 from huauv_mj.params import ParameterError
 
-__all__ = ["check_ray_address", "read_records", "run_sweep", "summarise"]
+__all__ = ["check_ray_address", "json_ready", "read_records", "run_sweep", "summarise"]
 
 
-def _clean(value):  # noqa: ANN001, ANN202 - JSON has no NaN
+def json_ready(value):  # noqa: ANN001, ANN201
+    """``value`` with every non-finite float (NaN, inf) as None: JSON has no NaN."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
+        return {k: json_ready(v) for k, v in value.items()}
     return value
 
 
@@ -163,7 +164,7 @@ def run_sweep(
         bar = tqdm(total=len(todo), unit="run", desc="sweep", delay=2.0)
     with open(store, "a", encoding="utf-8") as f:
         for record in stream:
-            f.write(json.dumps(_clean(record)) + "\n")
+            f.write(json.dumps(json_ready(record)) + "\n")
             f.flush()
             os.fsync(f.fileno())
             if bar is not None:

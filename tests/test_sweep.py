@@ -39,8 +39,8 @@ def test_a_diverging_sample_is_recorded_as_failed_and_the_rest_complete():
     assert records[0]["cause"] and records[0]["time"] > 0
     assert records[1]["outcome"] == "completed" and records[1]["metrics"]["rmse_m"] >= 0
     batched = {r["sample"]: r for r in campaign.run_jobs([bad, good], nthread=2)}
-    same = json.dumps(sweep._clean(batched), sort_keys=True)  # (JSON has no NaN)
-    assert same == json.dumps(sweep._clean(records), sort_keys=True)  # divergence included
+    same = json.dumps(sweep.json_ready(batched), sort_keys=True)  # (JSON has no NaN)
+    assert same == json.dumps(sweep.json_ready(records), sort_keys=True)  # divergence included
 
 
 def _campaign(out, samples, backend="batch"):
