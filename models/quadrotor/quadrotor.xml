@@ -33,7 +33,7 @@
         <config key="rotor_air" value="7.825"/>
         <config key="rotor_water" value="6.375"/>
         <config key="rotor_blend" value="0.05"/>
-        <config key="disturbance" value="0.02 0.2 1 1"/>
+        <config key="disturbance" value="0.02 0.2 1 1 0"/>
       </instance>
     </plugin>
   </extension>
