@@ -30,6 +30,7 @@ time, not a crash.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field, fields, replace
 
 import mujoco
@@ -53,6 +54,7 @@ __all__ = [
     "draw",
     "parse_spreads",
     "record",
+    "spread_items",
     "run_job",
     "run_jobs",
     "vehicle",
@@ -77,27 +79,33 @@ FINAL_TOLERANCE = 0.1  # m
 MAX_TILT = 90.0  # deg
 
 
-def parse_spreads(text: str | None) -> dict[str, float]:
-    """``"mass=0.2,r_c=0.5"`` over the defaults; unknown names and bad values raise."""
-    spreads = dict(DEFAULT_SPREADS)
-    if not text:
-        return spreads
-    known = {**DEFAULT_SPREADS, **SEA_SPREADS}
-    for item in text.split(","):
-        name, sep, value = item.partition("=")
-        name = name.strip()
+def spread_items(text: str | None, known: Iterable[str], what: str) -> dict[str, float]:
+    """``"a=0.2,b=0.5"`` as {name: value}: unknown names (``what`` says of what) and values
+    that are not numbers >= 0 raise ParameterError, naming them."""
+    known, out = list(known), {}
+    for item in (text or "").split(","):
+        if not item.strip():
+            continue
+        name, sep, value = (part.strip() for part in item.partition("="))
         if name not in known:
-            raise ParameterError(f"unknown perturbation {name!r}; valid names: {', '.join(known)}")
+            raise ParameterError(f"unknown {what} {name!r}; valid names: {', '.join(known)}")
         try:
             x = float(value) if sep else math.nan
         except ValueError:
             x = math.nan
         if not math.isfinite(x) or x < 0:
             raise ParameterError(f"spread {name}={value!r} must be a number >= 0")
+        out[name] = x
+    return out
+
+
+def parse_spreads(text: str | None) -> dict[str, float]:
+    """``"mass=0.2,r_c=0.5"`` over the defaults; unknown names and bad values raise."""
+    given = spread_items(text, {**DEFAULT_SPREADS, **SEA_SPREADS}, "perturbation")
+    for name, x in given.items():
         if x >= 1 and name in DEFAULT_SPREADS and not name.startswith("uncertainty"):
             raise ParameterError(f"spread {name}={x} must be < 1 (a physical value stays > 0)")
-        spreads[name] = x
-    return spreads
+    return {**DEFAULT_SPREADS, **given}
 
 
 @dataclass(frozen=True)

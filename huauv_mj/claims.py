@@ -94,22 +94,11 @@ def parse_claims(text: str | None) -> tuple[str, ...]:
 def parse_spreads(text: str | None) -> dict[str, float]:
     """``"amplitude=0.1,heading=0"`` over :data:`SPREADS`; unknown names, non-numbers and
     negative spreads raise, naming the value."""
-    spreads = dict(SPREADS)
-    for item in (text or "").split(","):
-        if not item.strip():
-            continue
-        name, sep, value = (s.strip() for s in item.partition("="))
-        if name not in SPREADS:
-            raise ParameterError(f"unknown spread {name!r}; valid names: {', '.join(SPREADS)}")
-        try:
-            x = float(value) if sep else math.nan
-        except ValueError:
-            x = math.nan
-        if not math.isfinite(x) or x < 0:
-            raise ParameterError(f"spread {name}={value!r} must be a number >= 0")
-        if name == "amplitude" and x >= 1:
-            raise ParameterError(f"spread amplitude={x} must be < 1 (the amplitude stays > 0)")
-        spreads[name] = x
+    spreads = {**SPREADS, **campaign.spread_items(text, SPREADS, "spread")}
+    if spreads["amplitude"] >= 1:
+        raise ParameterError(
+            f"spread amplitude={spreads['amplitude']} must be < 1 (the amplitude stays > 0)"
+        )
     return spreads
 
 
