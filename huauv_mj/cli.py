@@ -153,6 +153,15 @@ def build_parser() -> argparse.ArgumentParser:
     p_bench.add_argument("--tasks", type=argtypes.task_list, default=None, help="comma-separated")
     p_bench.set_defaults(func=commands.cmd_suite_bench)
 
+    p_train = suite_sub.add_parser("train", help="train PPO or SAC (the [rl] extra)")
+    p_train.add_argument("task", help="a task of `huauv suite list`")
+    p_train.add_argument("--algo", default="ppo", help="ppo or sac (default ppo)")
+    p_train.add_argument("--steps", type=argtypes.count, required=True, help="steps in all")
+    p_train.add_argument("--seed", type=int, default=0)
+    p_train.add_argument("--out", required=True, help="its directory (rerun to resume)")
+    p_train.add_argument("--quiet", action="store_true")
+    p_train.set_defaults(func=commands.cmd_suite_train)
+
     p_render = sub.add_parser("render", help="an offscreen MP4 of a scenario (OSMesa)")
     p_render.add_argument("scenario", type=argtypes.scenario)
     p_render.add_argument(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import signal
+import sys
 from pathlib import Path
 
 from huauv_mj.cli_args import CONTROLLER_NAMES, water
@@ -159,6 +160,18 @@ def cmd_suite_bench(args: argparse.Namespace) -> int:
     from huauv_mj.suite import SUITE, bench
 
     print(bench.table(args.tasks or list(SUITE), args.episodes), end="")
+    return 0
+
+
+def cmd_suite_train(args: argparse.Namespace) -> int:
+    import shlex
+
+    from huauv_mj import learn
+
+    command = "huauv " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    policy = learn.train(args.task, args.algo, args.steps, args.seed, args.out,
+                         progress=not args.quiet, command=command)  # fmt: skip
+    print(f"policy: {policy} (curve.csv, run.json, checkpoints/ beside it)")
     return 0
 
 

@@ -32,7 +32,16 @@ from huauv_mj import fluid, scenarios
 from huauv_mj.model import load_model
 from huauv_mj.params import VehicleParams
 
-__all__ = ["SUITE", "Physics", "make"]
+__all__ = [
+    "ARENA",
+    "OBSERVATION",
+    "SUITE",
+    "Physics",
+    "make",
+    "reward",
+    "soft_immersion",
+    "terminal",
+]
 
 CONTROL_TIMESTEP = 0.01  # s: ten physics steps
 TIME_LIMITS = {  # s
@@ -48,6 +57,36 @@ TARGET_MARGIN = 0.5  # m: reward 0.1 this far beyond the bound
 START_SPREAD = 0.5  # m: random start offset around a hover target
 START_TILT = math.radians(10.0)  # random initial roll and pitch, each up to this
 ALTITUDE = 2.0  # m: the air side; -ALTITUDE is the water side
+ARENA = 10.0  # m: beyond this |x|, |y| or z the vehicle has left the world (Gymnasium ends it)
+# the observation's fields in order, with their sizes (huauv_mj.gym flattens them so)
+OBSERVATION = (("to_target", 3), ("velocity", 3), ("orientation", 9),
+               ("angular_velocity", 3), ("immersion", 1), ("target", 3))  # fmt: skip
+
+
+def reward(distance, upright):  # noqa: ANN001, ANN201 - floats or arrays alike
+    """The reward of every task (module docstring), for one vehicle or an array of them."""
+    near = rewards.tolerance(
+        distance, bounds=(0.0, TARGET_BOUND), margin=TARGET_MARGIN, sigmoid="gaussian"
+    )
+    return near * (3.0 + upright) / 4.0
+
+
+def soft_immersion(z, r_c):  # noqa: ANN001, ANN201
+    """A smooth immersion signal for observations: 1 / (1 + exp(z / r_c)).
+
+    0.5 at the surface, near 1 deep under water and near 0 high in air, and never flat,
+    so that it carries height information on both sides (unlike eq. 5's blend, which is
+    exactly 0 or 1 outside +-r_c).
+    """
+    return 1.0 / (1.0 + np.exp(np.clip(np.asarray(z, dtype=float) / r_c, -700.0, 700.0)))
+
+
+def terminal(position, upright):  # noqa: ANN001, ANN201
+    """Whether a vehicle has left the world (beyond :data:`ARENA`) or flipped (its z axis
+    below the horizon): where a Gymnasium episode terminates. Arrays: one row per vehicle."""
+    p = np.asarray(position, dtype=float)
+    return (np.abs(p) > ARENA).any(axis=-1) | (np.asarray(upright) < 0.0)
+
 
 SUITE = containers.TaggedTasks()
 
@@ -101,14 +140,8 @@ class Physics(mujoco.Physics):
         return self.params.density(self.altitude())
 
     def soft_immersion(self) -> float:
-        """A smooth immersion signal for observations: 1 / (1 + exp(z / r_c)).
-
-        0.5 at the surface, near 1 deep under water and near 0 high in air, and never flat,
-        so that it carries height information on both sides (unlike eq. 5's blend, which is
-        exactly 0 or 1 outside +-r_c).
-        """
-        x = self.altitude() / self.params.r_c
-        return 1.0 / (1.0 + math.exp(x)) if x > -700.0 else 1.0
+        """:func:`soft_immersion` at the centre of mass."""
+        return float(soft_immersion(self.altitude(), self.params.r_c))
 
     def thrust_range(self) -> tuple[np.ndarray, np.ndarray]:
         """Each rotor's (low, high) thrust [N]: the model's ctrlrange, read once (every step
@@ -151,6 +184,12 @@ class _Reach(base.Task):
     def target(self, physics: Physics) -> np.ndarray:
         return self._target
 
+    def target_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The box every target of this task lies in (low, high): the task's own
+        observation bounds for ``target``."""
+        xy = self._target_xy
+        return np.array([-xy, -xy, min(self._target_z)]), np.array([xy, xy, max(self._target_z)])
+
     def _draw(self) -> None:
         """This episode's start height range and target (overridden by cross_media)."""
         r = self.random
@@ -188,10 +227,7 @@ class _Reach(base.Task):
 
     def get_reward(self, physics: Physics) -> float:
         distance = float(np.linalg.norm(self.target(physics) - physics.position()))
-        near = rewards.tolerance(
-            distance, bounds=(0.0, TARGET_BOUND), margin=TARGET_MARGIN, sigmoid="gaussian"
-        )
-        return float(near) * (3.0 + physics.upright()) / 4.0
+        return float(reward(distance, physics.upright()))
 
 
 class _Figure8(_Reach):
@@ -210,6 +246,11 @@ class _Figure8(_Reach):
         super()._draw()
         self._offset = self._target - (0.0, 0.0, scenarios.FIGURE8_ALTITUDE)
 
+    def target_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        low, high = super().target_bounds()
+        reach = np.array([scenarios.FIGURE8_AMPLITUDE, scenarios.FIGURE8_AMPLITUDE / 2, 0.0])
+        return low - reach, high + reach
+
     def _start(self, physics: Physics) -> None:
         self._start_z = (self._target[2], self._target[2])
         super()._start(physics)
@@ -218,6 +259,10 @@ class _Figure8(_Reach):
 
 class _CrossMedia(_Reach):
     """A random start on one side of the surface and a random target on the other."""
+
+    def target_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        xy = self._target_xy
+        return np.array([-xy, -xy, -3.0]), np.array([xy, xy, 3.0])
 
     def _draw(self) -> None:
         side = 1.0 if self.random.uniform() < 0.5 else -1.0  # the start's side

@@ -1,0 +1,124 @@
+"""One huauv task as a Gymnasium environment: a thin wrapper over its dm_control task.
+
+The dynamics, the episode draws and the reward are the dm_control task's
+(:mod:`huauv_mj.suite.huauv`); this class only translates:
+
+* **observation**: a flat ``Box((22,), float64)``, the task's fields in this order
+  (:data:`~huauv_mj.suite.huauv.OBSERVATION`), with the bounds of :data:`BOUNDS`:
+  ``to_target`` (3, m: target minus CoM position, world frame; within 2 x 10 m + 1 m, the
+  arena and a step beyond it), ``velocity`` (3, m/s, world; 100), ``orientation`` (9: the
+  body-to-world rotation, row-major; 1), ``angular_velocity`` (3, rad/s, body frame; 1000),
+  ``immersion`` (1: 1 / (1 + exp(z / r_c)), in [0, 1]), ``target`` (3, m, world; the box
+  the task draws its targets in, so that each task has its own observation space and a
+  policy trained for another task is refused on load);
+* **action**: ``Box(-1, 1, (8,), float32)``, the rotor commands (rotors 1-4 aerial, 5-8
+  screws), mapped linearly onto each rotor's thrust range;
+* **terminated**: the vehicle left the world (|x|, |y| or z beyond 10 m) or flipped (its z
+  axis below the horizon); **truncated**: the task's time limit;
+* **info**: ``distance`` to the target [m] and ``success`` (within 5 cm of it);
+* **seeding**: ``reset(seed=s)`` seeds the task's draws with ``RandomState(s)``; a reset
+  without a seed continues the stream (the first one draws a seed from ``np_random``);
+* **rendering**: ``render_mode="rgb_array"`` through MuJoCo's offscreen context (OSMesa
+  with ``MUJOCO_GL=osmesa``), from the scene's ``surface_wide`` camera.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from huauv_mj import suite
+from huauv_mj.suite import huauv
+
+__all__ = ["BOUNDS", "OBS_SIZE", "HuauvEnv", "flatten", "observation_space"]
+
+OBS_SIZE = sum(n for _, n in huauv.OBSERVATION)
+CAMERA = "surface_wide"
+BOUNDS = {  # field: (low, high) of each of its values
+    "to_target": (-2.0 * huauv.ARENA - 1.0, 2.0 * huauv.ARENA + 1.0),
+    "velocity": (-100.0, 100.0),
+    "orientation": (-1.0, 1.0),
+    "angular_velocity": (-1000.0, 1000.0),
+    "immersion": (0.0, 1.0),
+}
+
+
+def observation_space(task: huauv._Reach) -> spaces.Box:
+    """The Box of :data:`BOUNDS`, with ``task``'s own target box."""
+    low, high = task.target_bounds()
+    lo = [np.full(n, BOUNDS[k][0]) if k in BOUNDS else low for k, n in huauv.OBSERVATION]
+    hi = [np.full(n, BOUNDS[k][1]) if k in BOUNDS else high for k, n in huauv.OBSERVATION]
+    return spaces.Box(np.concatenate(lo), np.concatenate(hi), (OBS_SIZE,), np.float64)
+
+
+def flatten(observation: dict) -> np.ndarray:
+    """The dm_control observation as the flat vector of :data:`OBS_SIZE` values."""
+    return np.concatenate([np.ravel(observation[k]) for k, _ in huauv.OBSERVATION])
+
+
+class HuauvEnv(gymnasium.Env):
+    """The dm_control task ``task`` of the huauv domain (see the module docstring)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / huauv.CONTROL_TIMESTEP)}
+
+    def __init__(
+        self,
+        task: str,
+        render_mode: str | None = None,
+        time_limit: float | None = None,
+        uncertainty: bool = True,
+        width: int = 480,
+        height: int = 270,
+    ) -> None:
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        kwargs: dict[str, Any] = {"random": 0, "uncertainty": uncertainty}
+        if time_limit is not None:
+            kwargs["time_limit"] = time_limit
+        self.task_name = task
+        self._env = suite.load(task, task_kwargs=kwargs)
+        self.render_mode, self.width, self.height = render_mode, width, height
+        self.observation_space = observation_space(self._env.task)
+        self.action_space = spaces.Box(-1.0, 1.0, (8,), np.float32)
+        self._seeded = False
+
+    @property
+    def physics(self) -> huauv.Physics:
+        return self._env.physics
+
+    def _outcome(self) -> tuple[bool, dict]:
+        physics = self._env.physics
+        target = self._env.task.target(physics)
+        distance = float(np.linalg.norm(target - physics.position()))
+        done = bool(huauv.terminal(physics.position(), physics.upright()))
+        return done, {"distance": distance, "success": distance <= huauv.TARGET_BOUND}
+
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        if seed is not None or not self._seeded:
+            draw = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
+            self._env.task._random = np.random.RandomState(draw)
+            self._seeded = True
+        ts = self._env.reset()
+        return flatten(ts.observation), self._outcome()[1]
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        ts = self._env.step(np.asarray(action, dtype=np.float64))
+        terminated, info = self._outcome()
+        truncated = bool(ts.last()) and not terminated
+        return flatten(ts.observation), float(ts.reward), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        return self._env.physics.render(self.height, self.width, camera_id=CAMERA)
+
+    def close(self) -> None:
+        if self._env is not None:
+            self._env.physics.free()
+            self._env = None
