@@ -92,7 +92,7 @@ class HuauvEnv(gymnasium.Env):
     def _outcome(self) -> tuple[bool, dict]:
         physics = self._env.physics
         target = self._env.task.target(physics)
-        distance = float(np.linalg.norm(target - physics.position()))
+        distance = float(huauv.distance(target, physics.position()))
         done = bool(huauv.terminal(physics.position(), physics.upright()))
         return done, {"distance": distance, "success": distance <= huauv.TARGET_BOUND}
 

@@ -24,7 +24,7 @@ from dm_control import mujoco
 from dm_control.mujoco.wrapper import core
 from dm_control.rl import control
 from dm_control.suite import base
-from dm_control.utils import containers, rewards
+from dm_control.utils import containers
 from dm_env import specs
 from mujoco import mju_euler2Quat
 
@@ -37,6 +37,7 @@ __all__ = [
     "OBSERVATION",
     "SUITE",
     "Physics",
+    "distance",
     "make",
     "reward",
     "soft_immersion",
@@ -63,12 +64,28 @@ OBSERVATION = (("to_target", 3), ("velocity", 3), ("orientation", 9),
                ("angular_velocity", 3), ("immersion", 1), ("target", 3))  # fmt: skip
 
 
+def distance(target, position):  # noqa: ANN001, ANN201
+    """|target - position| along the last axis, as three products and two sums (so that one
+    vehicle and an array of them give the same bits)."""
+    d = np.asarray(target, dtype=float) - np.asarray(position, dtype=float)
+    return np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2])
+
+
+GAUSSIAN_SCALE = math.sqrt(-2.0 * math.log(0.1))  # the gaussian is 0.1 one margin out
+
+
 def reward(distance, upright):  # noqa: ANN001, ANN201 - floats or arrays alike
-    """The reward of every task (module docstring), for one vehicle or an array of them."""
-    near = rewards.tolerance(
-        distance, bounds=(0.0, TARGET_BOUND), margin=TARGET_MARGIN, sigmoid="gaussian"
-    )
-    return near * (3.0 + upright) / 4.0
+    """The reward of every task (module docstring), for one vehicle or an array of them.
+
+    dm_control's ``rewards.tolerance(distance, bounds=(0, TARGET_BOUND), margin=TARGET_MARGIN,
+    sigmoid="gaussian")`` in closed form, exp(-(s d)^2 / 2) with d the distance beyond the
+    bound in margins and s = sqrt(-2 ln 0.1), written with products only, so that one
+    vehicle and an array of them give the same bits (``tests/test_gym.py`` checks it
+    against dm_control's function).
+    """
+    beyond = np.maximum(np.asarray(distance, dtype=float) - TARGET_BOUND, 0.0) / TARGET_MARGIN
+    z = beyond * GAUSSIAN_SCALE
+    return np.exp(-0.5 * (z * z)) * (3.0 + np.asarray(upright)) / 4.0
 
 
 def soft_immersion(z, r_c):  # noqa: ANN001, ANN201
@@ -226,8 +243,7 @@ class _Reach(base.Task):
         return obs
 
     def get_reward(self, physics: Physics) -> float:
-        distance = float(np.linalg.norm(self.target(physics) - physics.position()))
-        return float(reward(distance, physics.upright()))
+        return float(reward(distance(self.target(physics), physics.position()), physics.upright()))
 
 
 class _Figure8(_Reach):
