@@ -146,6 +146,38 @@ def suite_rates(steps: int = 3000, task: str = "cross_media") -> dict:
     return {"suite_steps_per_s": ours, "cartpole_steps_per_s": cart, "suite_ratio": ours / cart}
 
 
+def vector_rates(num_envs: int = 16, steps: int = 200, env_id: str = "huauv/CrossMedia-v0") -> dict:
+    """Environment steps/s (all environments' steps) under random actions, measured one after
+    the other in this call: the native vector env on mujoco.batch, Gymnasium's async mode
+    (a process per environment), and one single environment."""
+    import gymnasium
+    import numpy as np
+
+    import huauv_mj.gym  # noqa: F401 - registers the IDs
+
+    def rate(env, n: int) -> float:  # noqa: ANN001
+        env.reset(seed=0)
+        actions = np.random.default_rng(0).uniform(-1, 1, (steps, n, 8)).astype(np.float32)
+        t = time.perf_counter()
+        for a in actions:
+            if n > 1:
+                env.step(a)  # autoresets
+            elif any(env.step(a[0])[2:4]):
+                env.reset()
+        return steps * n / (time.perf_counter() - t)
+
+    out = {"vector_env_num_envs": num_envs, "vector_env_id": env_id}
+    for key, mode in (("vector_env_steps_per_s", None), ("async_vector_env_steps_per_s", "async")):
+        env = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode)
+        out[key] = rate(env, num_envs)
+        env.close()
+    single = gymnasium.make(env_id)
+    out["single_env_steps_per_s"] = rate(single, 1)
+    single.close()
+    out["vector_env_speedup"] = out["vector_env_steps_per_s"] / out["single_env_steps_per_s"]
+    return out
+
+
 def measure(
     steps: int = 50000, mission: float = 3000.0, frames: int = 30, sweep: int = 200
 ) -> dict:
@@ -165,6 +197,7 @@ def measure(
     out.update(mission_walls(mission))
     out.update(render_costs(frames))
     out.update(suite_rates())
+    out.update(vector_rates())
     return out
 
 
@@ -219,6 +252,14 @@ def table(m: dict) -> str:
             "suite cross_media vs cartpole/swingup",
             f"{m['suite_steps_per_s']:.0f} vs {m['cartpole_steps_per_s']:.0f} steps/s "
             f"({m['suite_ratio']:.2f}x)",
+        )
+    )
+    n = m["vector_env_num_envs"]
+    rows.append(
+        (
+            f"{m['vector_env_id']}: make_vec of {n} (batch) vs async vs one env",
+            f"{m['vector_env_steps_per_s']:.0f} vs {m['async_vector_env_steps_per_s']:.0f} vs "
+            f"{m['single_env_steps_per_s']:.0f} steps/s ({m['vector_env_speedup']:.2f}x one env)",
         )
     )
     lines = [f"huauv bench on {m['machine']}, MuJoCo {m['mujoco']}", "", "| what | figure |"]

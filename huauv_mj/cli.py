@@ -149,8 +149,11 @@ def build_parser() -> argparse.ArgumentParser:
     suite_sub = p_suite.add_subparsers(dest="suite_command", required=True)
     suite_sub.add_parser("list", help="list the tasks").set_defaults(func=commands.cmd_suite_list)
     p_bench = suite_sub.add_parser("bench", help="baseline returns and steps per second")
-    p_bench.add_argument("--episodes", type=argtypes.count, default=5, help="seeds per policy (5)")
+    p_bench.add_argument(
+        "--episodes", type=argtypes.count, default=10, help="seeds per policy (10)"
+    )
     p_bench.add_argument("--tasks", type=argtypes.task_list, default=None, help="comma-separated")
+    p_bench.add_argument("--policy", default=None, help="an SB3 policy file: a column 'file'")
     p_bench.set_defaults(func=commands.cmd_suite_bench)
 
     p_train = suite_sub.add_parser("train", help="train PPO or SAC (the [rl] extra)")
@@ -201,6 +204,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     _preselect_gl(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # as typed, for run records
     try:
         return int(args.func(args))
     except ParameterError as exc:  # bad input found after parsing: a usage error

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import signal
-import sys
 from pathlib import Path
 
 from huauv_mj.cli_args import CONTROLLER_NAMES, water
@@ -159,7 +158,7 @@ def cmd_suite_list(_args: argparse.Namespace) -> int:
 def cmd_suite_bench(args: argparse.Namespace) -> int:
     from huauv_mj.suite import SUITE, bench
 
-    print(bench.table(args.tasks or list(SUITE), args.episodes), end="")
+    print(bench.table(args.tasks or list(SUITE), args.episodes, extra=args.policy), end="")
     return 0
 
 
@@ -168,7 +167,7 @@ def cmd_suite_train(args: argparse.Namespace) -> int:
 
     from huauv_mj import learn
 
-    command = "huauv " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    command = "huauv " + " ".join(shlex.quote(a) for a in args.argv)
     policy = learn.train(args.task, args.algo, args.steps, args.seed, args.out,
                          progress=not args.quiet, command=command)  # fmt: skip
     print(f"policy: {policy} (curve.csv, run.json, checkpoints/ beside it)")

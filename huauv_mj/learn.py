@@ -8,8 +8,12 @@ environment of :mod:`huauv_mj.gym` (for PPO, :data:`PPO_ENVS` of them in a
   ``--steps`` continues from the latest; with as many or fewer it only rewrites the outputs);
 * ``curve.csv``: one row per finished training episode (``timesteps``, ``return``,
   ``length``, ``wall_s``), from SB3's Monitor;
+* ``curve.png``: the return of each training episode (light) and its running mean over 50
+  episodes, against timesteps (a training episode ends early when the vehicle flips or
+  leaves the world, so its return is at most that of the full-length evaluation episode);
 * ``policy.zip`` (the final policy) and ``run.json`` (task, algorithm, seed, steps, wall time,
-  the command), written atomically.
+  the command, and ``eval_return_5``: the mean return of the deterministic policy over the
+  dm_control task's seeds 0-4, as ``huauv suite bench`` scores it), written atomically.
 
 Hyperparameters are SB3's defaults except those in :data:`HYPERPARAMETERS` (stated, not
 searched). The seed seeds SB3 (``seed=``: torch, numpy, the action noise) and the
@@ -23,6 +27,7 @@ import json
 import shutil
 import sys
 import time
+import zipfile
 from pathlib import Path
 
 from huauv_mj.log import atomic_write
@@ -34,8 +39,17 @@ ALGORITHMS = ("ppo", "sac")
 PPO_ENVS = 8
 TORCH_THREADS = 1
 CHECKPOINT_EVERY = 100_000
+TASK_FILE = "huauv_task.txt"
+NORM_FILE = "huauv_obs_norm.json"  # the observation statistics the policy expects
+NORMALIZE = {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0}  # SB3's VecNormalize
 HYPERPARAMETERS = {
-    "ppo": {"n_steps": 512, "batch_size": 256, "gamma": 0.99, "learning_rate": 3e-4},
+    "ppo": {
+        "n_steps": 512,
+        "batch_size": 256,
+        "gamma": 0.99,
+        "learning_rate": 3e-4,
+        "policy_kwargs": {"log_std_init": -1.0, "net_arch": [128, 128]},
+    },
     "sac": {"gamma": 0.99, "learning_rate": 3e-4, "buffer_size": 300_000},
 }
 
@@ -56,9 +70,9 @@ def _sb3():  # noqa: ANN202
     return stable_baselines3
 
 
-def _envs(task: str, algo: str, seed: int, monitor: Path, start: int):  # noqa: ANN202
+def _envs(task: str, algo: str, seed: int, monitor: Path, start: int, stats: Path | None):  # noqa: ANN202
     from stable_baselines3.common.monitor import Monitor
-    from stable_baselines3.common.vec_env import DummyVecEnv
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from huauv_mj.gym import HuauvEnv
 
@@ -74,7 +88,9 @@ def _envs(task: str, algo: str, seed: int, monitor: Path, start: int):  # noqa: 
 
     venv = DummyVecEnv([make(i) for i in range(n)])
     venv.seed(seed)
-    return venv
+    if stats is not None:  # resuming: the running statistics go on from the checkpoint's
+        return VecNormalize.load(str(stats), venv)
+    return VecNormalize(venv, gamma=HYPERPARAMETERS[algo]["gamma"], **NORMALIZE)
 
 
 def _latest(checkpoints: Path) -> tuple[int, Path] | None:
@@ -135,7 +151,8 @@ def train(
     if latest is None:
         shutil.rmtree(monitor)
         monitor.mkdir()
-    env = _envs(task, algo, seed + done, monitor, done)
+    stats = checkpoints / f"step_vecnormalize_{done}_steps.pkl" if latest else None
+    env = _envs(task, algo, seed + done, monitor, done, stats)
     if latest is not None:
         model = cls.load(latest[1], env=env, device="cpu")
     else:
@@ -144,31 +161,89 @@ def train(
     remaining = steps - model.num_timesteps
     if remaining > 0:
         every = max(CHECKPOINT_EVERY // env.num_envs, 1)
-        saver = CheckpointCallback(every, str(checkpoints), name_prefix="step")
+        saver = CheckpointCallback(every, str(checkpoints), name_prefix="step",
+                                   save_vecnormalize=True)  # fmt: skip
         model.learn(remaining, callback=saver, reset_num_timesteps=latest is None,
                     progress_bar=progress and sys.stderr.isatty())  # fmt: skip
         model.save(checkpoints / f"step_{model.num_timesteps}.zip")
+        env.save(str(checkpoints / f"step_vecnormalize_{model.num_timesteps}_steps.pkl"))
+    rms = env.obs_rms
+    norm = {"mean": rms.mean.tolist(), "var": rms.var.tolist(), "clip": env.clip_obs,
+            "epsilon": env.epsilon}  # fmt: skip
     wall = time.perf_counter() - began
     env.close()
     tmp = path / "policy.tmp.zip"
     model.save(tmp)
+    with zipfile.ZipFile(tmp, "a") as z:  # the task it was trained for (SB3 ignores the file)
+        z.writestr(TASK_FILE, task)
+        z.writestr(NORM_FILE, json.dumps(norm))
     tmp.replace(path / "policy.zip")
     curve = _curve(monitor)
     buf = ["timesteps,return,length,wall_s"] + [
         f"{r['timesteps']},{r['return']:.6g},{r['length']},{r['wall_s']:.3f}" for r in curve
     ]
     atomic_write(path / "curve.csv", lambda f: f.write(("\n".join(buf) + "\n").encode()))
+    _plot(curve, path / "curve.png", f"{algo.upper()} on {task}")
+    from huauv_mj.suite import bench
+
+    factory = bench.from_file(path / "policy.zip", task)
+    evals = [bench._episode(task, factory, s)[0] for s in range(5)]
     previous = {}
     if (path / "run.json").exists():
         previous = json.loads((path / "run.json").read_text())
     meta = {"task": task, "algo": algo, "seed": seed, "steps": int(model.num_timesteps),
             "wall_s": round(previous.get("wall_s", 0.0) + wall, 1), "command": command,
-            "hyperparameters": HYPERPARAMETERS[algo], "torch_threads": TORCH_THREADS}  # fmt: skip
+            "hyperparameters": HYPERPARAMETERS[algo], "torch_threads": TORCH_THREADS,
+            "eval_return_5": round(sum(evals) / len(evals), 3)}  # fmt: skip
     atomic_write(path / "run.json", lambda f: f.write(json.dumps(meta, indent=1).encode()))
     return path / "policy.zip"
 
 
-def load_policy(path: str | Path, task: str):  # noqa: ANN201
+def _plot(curve: list[dict], out: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6, 3.2), dpi=100)
+    if curve:
+        x = np.array([r["timesteps"] for r in curve])
+        y = np.array([r["return"] for r in curve])
+        ax.plot(x, y, ".", ms=2, alpha=0.3, color="tab:blue", label="training episode")
+        k = min(50, len(y))
+        mean = np.convolve(y, np.ones(k) / k, mode="valid")
+        ax.plot(x[k - 1 :], mean, color="tab:blue", label=f"mean of {k}")
+    ax.set(xlabel="timesteps", ylabel="episode return", title=title)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    atomic_write(out, lambda f: fig.savefig(f, format="png"))
+    plt.close(fig)
+
+
+class Policy:
+    """An SB3 model with the observation normalisation it was trained with."""
+
+    def __init__(self, model, norm: dict | None) -> None:  # noqa: ANN001
+        import numpy as np
+
+        self.model, self.observation_space = model, model.observation_space
+        self._norm = None
+        if norm is not None:
+            scale = np.sqrt(np.asarray(norm["var"]) + norm["epsilon"])
+            self._norm = (np.asarray(norm["mean"]), scale, norm["clip"])
+
+    def predict(self, obs, deterministic: bool = True):  # noqa: ANN001, ANN201
+        import numpy as np
+
+        if self._norm is not None:
+            mean, scale, clip = self._norm
+            obs = np.clip((np.asarray(obs) - mean) / scale, -clip, clip)
+        return self.model.predict(obs, deterministic=deterministic)
+
+
+def load_policy(path: str | Path, task: str) -> Policy:
     """The SB3 policy at ``path``, checked against ``task``'s observation and action spaces
     (ParameterError naming both if it was trained for another task)."""
     sb3 = _sb3()
@@ -179,19 +254,30 @@ def load_policy(path: str | Path, task: str):  # noqa: ANN201
     path = Path(path)
     if not path.is_file():
         raise ParameterError(f"no policy file at {str(path)!r}")
-    algo = "sac" if "sac" in path.stem.lower() else "ppo"
-    cls: type[BaseAlgorithm] = {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]
     try:
-        model = cls.load(path, device="cpu")
-    except (ValueError, KeyError):
-        model = ({"ppo": sb3.SAC, "sac": sb3.PPO}[algo]).load(path, device="cpu")
+        with zipfile.ZipFile(path) as z:
+            names = z.namelist()
+            trained = z.read(TASK_FILE).decode() if TASK_FILE in names else None
+            norm = json.loads(z.read(NORM_FILE)) if NORM_FILE in names else None
+            data = json.loads(z.read("data"))
+    except (zipfile.BadZipFile, KeyError, ValueError) as exc:
+        raise ParameterError(f"{str(path)!r} is not a Stable-Baselines3 policy: {exc}") from None
+    algo = "sac" if "replay_buffer_class" in data else "ppo"
+    cls: type[BaseAlgorithm] = {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]
+    model = cls.load(path, device="cpu")
     env = HuauvEnv(task)
     try:
         if model.observation_space != env.observation_space:
+            theirs, ours = model.observation_space, env.observation_space
+            box = lambda sp: f"{sp.low[-3:].tolist()}..{sp.high[-3:].tolist()}"  # noqa: E731
             raise ParameterError(
                 f"the policy {str(path)!r} was trained for another task: its observation space "
-                f"{model.observation_space} is not {task}'s {env.observation_space}"
+                f"(target box {box(theirs)}) is not {task}'s (target box {box(ours)})"
+            )
+        if trained is not None and trained != task:
+            raise ParameterError(
+                f"the policy {str(path)!r} was trained for {trained!r}, not for {task!r}"
             )
     finally:
         env.close()
-    return model
+    return Policy(model, norm)

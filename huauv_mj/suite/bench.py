@@ -1,40 +1,90 @@
-"""``huauv suite bench``: baseline returns on every task, and environment steps per second."""
+"""``huauv suite bench``: baseline returns on every task, and environment steps per second.
+
+Policies: zero, random, the pid and robust controllers (:mod:`huauv_mj.suite.policies`),
+and the learned ones committed under ``baselines/TASK_ALGO/policy.zip`` (ppo, sac), run
+deterministically. Each is scored over seeds 0 .. episodes-1 by the mean and standard
+deviation of its return and its success rate: the share of episodes that end within 5 cm
+(``TARGET_BOUND``) of the target.
+"""
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import numpy as np
 
 from huauv_mj import suite
+from huauv_mj.suite import huauv
 from huauv_mj.suite.policies import POLICIES
 
-__all__ = ["evaluate", "steps_per_second", "table"]
+__all__ = ["BASELINES", "LEARNERS", "evaluate", "learned", "steps_per_second", "table"]
+
+BASELINES = Path(__file__).resolve().parents[2] / "baselines"
+LEARNERS = ("ppo", "sac")
 
 
-def _episode(task: str, policy_name: str, seed: int) -> float:
+def learned(task: str, algo: str, root: Path = BASELINES) -> Callable | None:
+    """A policy factory for the committed ``root/TASK_ALGO/policy.zip`` (None if absent)."""
+    path = root / f"{task}_{algo}" / "policy.zip"
+    return from_file(path, task) if path.is_file() else None
+
+
+def from_file(path: str | Path, task: str) -> Callable:
+    """A policy factory for an SB3 policy file (ParameterError if it is not ``task``'s)."""
+    from huauv_mj import learn
+    from huauv_mj.gym.env import flatten
+
+    model = learn.load_policy(path, task)
+    return lambda spec, seed=0: (
+        lambda ts: model.predict(  # noqa: E731
+            flatten(ts.observation), deterministic=True
+        )[0]
+    )
+
+
+def _policies(task: str, names: Sequence[str] | None, extra: str | None) -> dict[str, Callable]:
+    out = dict(POLICIES)
+    if extra is not None:
+        out["file"] = from_file(extra, task)
+    for algo in LEARNERS:
+        factory = learned(task, algo)
+        if factory is not None:
+            out[algo] = factory
+    return {k: v for k, v in out.items() if names is None or k in names}
+
+
+def _episode(task: str, factory: Callable, seed: int) -> tuple[float, bool]:
     env = suite.load(task, task_kwargs={"random": seed})
     try:
-        policy = POLICIES[policy_name](env.action_spec(), seed)
+        policy = factory(env.action_spec(), seed)
         ts, total = env.reset(), 0.0
         while not ts.last():
             ts = env.step(policy(ts))
             total += ts.reward
-        return total
+        physics = env.physics
+        end = float(huauv.distance(env.task.target(physics), physics.position()))
+        return total, end <= huauv.TARGET_BOUND
     finally:
         env.physics.free()
 
 
 def evaluate(
-    tasks: Sequence[str], episodes: int, policies: Sequence[str] = tuple(POLICIES)
-) -> dict[tuple[str, str], tuple[float, float]]:
-    """Mean and standard deviation of the episode return over seeds 0 .. episodes-1."""
+    tasks: Sequence[str],
+    episodes: int,
+    policies: Sequence[str] | None = None,
+    extra: str | None = None,
+) -> dict[tuple[str, str], tuple[float, float, float]]:
+    """Mean and standard deviation of the episode return, and the success rate, over seeds
+    0 .. episodes-1, for every policy there is for each task (or those named)."""
     out = {}
     for task in tasks:
-        for name in policies:
-            returns = [_episode(task, name, seed) for seed in range(episodes)]
-            out[(task, name)] = (float(np.mean(returns)), float(np.std(returns)))
+        for name, factory in _policies(task, policies, extra).items():
+            runs = [_episode(task, factory, seed) for seed in range(episodes)]
+            returns = [r for r, _ in runs]
+            out[(task, name)] = (float(np.mean(returns)), float(np.std(returns)),
+                                 float(np.mean([ok for _, ok in runs])))  # fmt: skip
     return out
 
 
@@ -61,18 +111,26 @@ def cartpole_steps_per_second(steps: int = 3000) -> float:
     return steps_per_second(env, steps)
 
 
-def table(tasks: Sequence[str], episodes: int, steps: int = 3000) -> str:
-    """The Markdown tables that ``huauv suite bench`` prints."""
-    scores = evaluate(tasks, episodes)
-    names = list(POLICIES)
+def table(tasks: Sequence[str], episodes: int, steps: int = 3000, extra: str | None = None) -> str:
+    """The Markdown tables that ``huauv suite bench`` prints (``extra``: a policy file, the
+    column "file")."""
+    scores = evaluate(tasks, episodes, extra=extra)
+    names = list(dict.fromkeys(n for _, n in scores))
     lines = [
-        f"Mean episode return ± std over {episodes} seeds (reward per step in [0, 1]):",
+        f"Mean episode return ± std over {episodes} seeds (reward per step in [0, 1]), and "
+        "the share of episodes ending within 5 cm of the target:",
         "",
         "| task | " + " | ".join(names) + " |",
         "|---|" + "---|" * len(names),
     ]
     for task in tasks:
-        cells = [f"{scores[(task, n)][0]:.1f} ± {scores[(task, n)][1]:.1f}" for n in names]
+        cells = []
+        for n in names:
+            if (task, n) not in scores:
+                cells.append("-")
+                continue
+            mean, std, ok = scores[(task, n)]
+            cells.append(f"{mean:.1f} ± {std:.1f} ({100 * ok:.0f} %)")
         lines.append(f"| {task} | " + " | ".join(cells) + " |")
     reference = cartpole_steps_per_second(steps)
     lines += [

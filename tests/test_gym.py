@@ -1,0 +1,141 @@
+"""The Gymnasium environments: registration, check_env, seeding, terminated vs truncated,
+rendering, and the native vector env against single environments, bit for bit."""
+
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+from dm_control.utils import rewards
+from gymnasium.utils.env_checker import check_env
+
+import huauv_mj.gym
+from huauv_mj.gym.env import HuauvEnv
+from huauv_mj.gym.vector import BatchVectorEnv
+from huauv_mj.suite import UnknownTask, huauv
+
+IDS = list(huauv_mj.gym.IDS)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_check_env_passes_without_warnings_and_a_random_rollout_runs(env_id):
+    env = gymnasium.make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # any warning fails the test
+        check_env(env.unwrapped, skip_render_check=True)
+    obs, info = env.reset(seed=1)
+    assert env.observation_space.contains(obs) and set(info) == {"distance", "success"}
+    total = 0.0
+    for _ in range(200):
+        obs, r, terminated, truncated, info = env.step(env.action_space.sample())
+        assert 0.0 <= r <= 1.0 and env.observation_space.contains(obs)
+        total += r
+        if terminated or truncated:
+            obs, info = env.reset()
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", ["huauv/Dive-v0", "huauv/Figure8-v0"])
+def test_seeded_resets_reproduce_exactly(env_id):
+    def run(seed):
+        env = gymnasium.make(env_id)
+        env.action_space.seed(seed)
+        out = [env.reset(seed=seed)[0]]
+        for _ in range(100):
+            out.append(env.step(env.action_space.sample())[0])
+        env.close()
+        return np.array(out)
+
+    np.testing.assert_array_equal(run(3), run(3))
+    assert not np.array_equal(run(3)[0], run(4)[0])
+
+
+def test_time_limits_truncate_and_flipping_terminates():
+    env = gymnasium.make("huauv/HoverAir-v0", time_limit=0.05)  # five control steps
+    env.reset(seed=0)
+    hover = np.zeros(8, dtype=np.float32)  # mid-range aerial thrust, about the weight
+    flags = [env.step(hover)[2:4] for _ in range(5)]
+    assert flags[:4] == [(False, False)] * 4 and flags[4] == (False, True)
+    env = gymnasium.make("huauv/HoverAir-v0")
+    env.reset(seed=0)
+    spin = np.array([1, -1, -1, 1, 0, 0, 0, 0], dtype=np.float32)  # a full roll moment
+    for _ in range(400):
+        _, _, terminated, truncated, _ = env.step(spin)
+        if terminated:
+            break
+    assert terminated and not truncated and env.unwrapped.physics.upright() < 0.0
+
+
+def test_the_observation_is_the_dm_control_observation_flattened_in_documented_order():
+    env = HuauvEnv("dive")
+    obs, _ = env.reset(seed=2)
+    ts = env._env.task.get_observation(env.physics)
+    assert obs.shape == (sum(n for _, n in huauv.OBSERVATION),) == (22,)
+    np.testing.assert_array_equal(obs[:3], ts["to_target"])
+    np.testing.assert_array_equal(obs[6:15], env.physics.orientation())
+    np.testing.assert_array_equal(obs[-3:], ts["target"])
+    env.close()
+
+
+def test_the_reward_is_dm_controls_tolerance_in_closed_form():
+    d = np.linspace(0.0, 3.0, 3001)
+    u = np.linspace(-1.0, 1.0, 3001)
+    expected = rewards.tolerance(d, bounds=(0.0, 0.05), margin=0.5, sigmoid="gaussian")
+    np.testing.assert_allclose(huauv.reward(d, u), expected * (3.0 + u) / 4.0, rtol=1e-14)
+    assert [float(huauv.reward(x, 1.0)) for x in d[::300]] == list(huauv.reward(d[::300], 1.0))
+
+
+def test_rgb_array_renders_offscreen():
+    env = gymnasium.make("huauv/HoverWater-v0", render_mode="rgb_array", width=64, height=48)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", ["huauv/HoverAir-v0", "huauv/Figure8-v0", "huauv/Dive-v0"])
+def test_the_batch_vector_env_matches_single_environments_bit_for_bit(env_id):
+    """Random actions and a 1 s time limit, so that episodes terminate (flips) and truncate
+    and the vector env autoresets (NEXT_STEP) while the single ones reset by hand."""
+    n, limit = 3, 1.0
+    vec = gymnasium.make_vec(env_id, num_envs=n, time_limit=limit)
+    assert isinstance(vec, BatchVectorEnv)
+    singles = [gymnasium.make(env_id, time_limit=limit) for _ in range(n)]
+    obs, _ = vec.reset(seed=5)
+    np.testing.assert_array_equal(obs, [e.reset(seed=5 + i)[0] for i, e in enumerate(singles)])
+    rng = np.random.default_rng(0)
+    pending, ends = [False] * n, [0, 0]
+    for _ in range(400):
+        a = rng.uniform(-1, 1, (n, 8)).astype(np.float32)
+        vo, vr, vt, vtr, _ = vec.step(a)
+        for i, env in enumerate(singles):
+            if pending[i]:
+                o, r, t, tr = env.reset()[0], 0.0, False, False
+                pending[i] = False
+            else:
+                o, r, t, tr, _ = env.step(a[i])
+                pending[i] = t or tr
+                ends[0] += t
+                ends[1] += tr
+            np.testing.assert_array_equal(vo[i], o)
+            assert (vr[i], vt[i], vtr[i]) == (r, t, tr)
+    assert ends[0] > 0 and ends[1] > 0
+    vec.close()
+
+
+def test_gymnasiums_async_mode_also_works():
+    vec = gymnasium.make_vec("huauv/HoverAir-v0", num_envs=2, vectorization_mode="async")
+    obs, _ = vec.reset(seed=0)
+    single = gymnasium.make("huauv/HoverAir-v0")
+    np.testing.assert_array_equal(obs[1], single.reset(seed=1)[0])
+    vec.step(np.zeros((2, 8), dtype=np.float32))
+    vec.close()
+
+
+def test_bad_input_is_refused_by_name():
+    with pytest.raises(UnknownTask, match="unknown task 'orbit'"):
+        HuauvEnv("orbit")
+    with pytest.raises(ValueError, match="num_envs must be an integer >= 1, got 0"):
+        BatchVectorEnv(0, "dive")
+    with pytest.raises(ValueError, match="unknown environment 'huauv/Orbit-v0'"):
+        huauv_mj.gym.task_of("huauv/Orbit-v0")

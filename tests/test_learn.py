@@ -1,0 +1,86 @@
+"""Training with Stable-Baselines3 (the [rl] extra): a smoke run, resuming, loading, the
+committed baselines' returns, and bad input."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import requires
+
+from huauv_mj.cli import main
+from huauv_mj.params import ParameterError
+from huauv_mj.suite import bench
+
+try:
+    import stable_baselines3  # noqa: F401
+
+    from huauv_mj import learn
+
+    HAVE_SB3 = True
+except ImportError:  # pragma: no cover - the test command installs [rl]
+    HAVE_SB3 = False
+
+pytestmark = requires(HAVE_SB3, "stable-baselines3 is not installed (the [rl] extra)")
+COMMITTED = sorted(bench.BASELINES.glob("*/run.json"))
+
+
+def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path):
+    out = tmp_path / "ppo"
+    assert main(["suite", "train", "hover_air", "--steps", "2000", "--out", str(out),
+                 "--quiet"]) == 0  # fmt: skip
+    run = json.loads((out / "run.json").read_text())
+    assert run["task"] == "hover_air" and run["algo"] == "ppo" and run["steps"] >= 2000
+    assert "suite train hover_air --steps 2000" in run["command"]
+    curve = (out / "curve.csv").read_text().splitlines()
+    assert curve[0] == "timesteps,return,length,wall_s" and len(curve) > 5
+    first = run["steps"]
+    assert main(["suite", "train", "hover_air", "--steps", str(first + 2000), "--out",
+                 str(out), "--quiet"]) == 0  # fmt: skip
+    again = json.loads((out / "run.json").read_text())
+    assert again["steps"] >= first + 2000  # continued from the checkpoint
+    assert len((out / "curve.csv").read_text().splitlines()) > len(curve)
+    model = learn.load_policy(out / "policy.zip", "hover_air")
+    action, _ = model.predict(np.zeros(22), deterministic=True)
+    assert action.shape == (8,)
+
+
+def test_a_policy_for_another_task_is_refused(tmp_path):
+    out = tmp_path / "p"
+    learn.train("hover_air", "ppo", 500, 0, out, progress=False)
+    with pytest.raises(ParameterError, match="trained for another task"):
+        learn.load_policy(out / "policy.zip", "hover_water")  # another observation space
+    with pytest.raises(ParameterError, match="trained for 'hover_air', not for 'takeoff'"):
+        learn.load_policy(out / "policy.zip", "takeoff")  # the same target box
+    assert main(["suite", "bench", "--tasks", "hover_water", "--episodes", "1",
+                 "--policy", str(out / "policy.zip")]) == 2  # fmt: skip
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["orbit", "--steps", "10"], "unknown task 'orbit'"),
+    (["hover_air", "--algo", "ddpg", "--steps", "10"], "unknown algorithm 'ddpg'"),
+    (["hover_air", "--steps", "0"], "must be >= 1, got '0'"),
+])  # fmt: skip
+def test_bad_training_input_exits_2_and_names_the_value(argv, needle, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        raise SystemExit(main(["suite", "train", *argv, "--out", str(tmp_path / "x")]))
+    assert exc.value.code == 2 and needle in capsys.readouterr().err
+
+
+def test_an_unwritable_out_exits_2(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    code = main(["suite", "train", "hover_air", "--steps", "10", "--out", str(blocker / "d")])
+    assert code == 2 and "cannot write there" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("run_json", COMMITTED, ids=[p.parent.name for p in COMMITTED])
+def test_each_committed_policy_scores_its_recorded_return(run_json: Path):
+    """5 seeded episodes (seeds 0-4, dm_control's task, deterministic actions): within 10 %
+    of the mean return recorded beside the policy (the README's figure comes from there)."""
+    run = json.loads(run_json.read_text())
+    factory = bench.learned(run["task"], run["algo"], run_json.parent.parent)
+    returns = [bench._episode(run["task"], factory, seed)[0] for seed in range(5)]
+    recorded = run["eval_return_5"]
+    assert math.isclose(float(np.mean(returns)), recorded, rel_tol=0.10), (returns, recorded)
