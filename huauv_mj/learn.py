@@ -50,7 +50,8 @@ HYPERPARAMETERS = {
         "learning_rate": 3e-4,
         "policy_kwargs": {"log_std_init": -1.0, "net_arch": [128, 128]},
     },
-    "sac": {"gamma": 0.99, "learning_rate": 3e-4, "buffer_size": 300_000},
+    "sac": {"gamma": 0.99, "learning_rate": 3e-4, "buffer_size": 300_000, "train_freq": 4,
+            "gradient_steps": 1, "policy_kwargs": {"net_arch": [128, 128]}},
 }
 
 

@@ -2,7 +2,8 @@
 # Install everything huauv-mj needs on a fresh Debian machine: libosmesa6 (offscreen
 # rendering), gcc (the huauv.fluid plugin and the control-rate divider are built with it on
 # first use), xvfb (a virtual display for the viewer test), a virtual environment in .venv,
-# and the package with its test extras.
+# and the package with its test, ray and rl extras (rl: stable-baselines3 and torch, about
+# 3 GB of wheels with the CUDA libraries PyPI's torch brings).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,5 +30,5 @@ if [ ! -x .venv/bin/python ]; then
     "$PYTHON" -m venv .venv
 fi
 .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip
-.venv/bin/python -m pip install -q --disable-pip-version-check -e ".[test,ray]"
+.venv/bin/python -m pip install -q --disable-pip-version-check -e ".[test,ray,rl]"
 echo "setup: ready (.venv)" >&2
