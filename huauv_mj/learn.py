@@ -50,8 +50,14 @@ HYPERPARAMETERS = {
         "learning_rate": 3e-4,
         "policy_kwargs": {"log_std_init": -1.0, "net_arch": [128, 128]},
     },
-    "sac": {"gamma": 0.99, "learning_rate": 3e-4, "buffer_size": 300_000, "train_freq": 4,
-            "gradient_steps": 1, "policy_kwargs": {"net_arch": [128, 128]}},
+    "sac": {
+        "gamma": 0.99,
+        "learning_rate": 3e-4,
+        "buffer_size": 300_000,
+        "train_freq": 4,
+        "gradient_steps": 1,
+        "policy_kwargs": {"net_arch": [128, 128]},
+    },
 }
 
 
@@ -185,6 +191,7 @@ def train(
     ]
     atomic_write(path / "curve.csv", lambda f: f.write(("\n".join(buf) + "\n").encode()))
     _plot(curve, path / "curve.png", f"{algo.upper()} on {task}")
+    trained_for = curve[-1]["wall_s"] if curve else 0.0  # also runs that were interrupted
     from huauv_mj.suite import bench
 
     factory = bench.from_file(path / "policy.zip", task)
@@ -193,9 +200,10 @@ def train(
     if (path / "run.json").exists():
         previous = json.loads((path / "run.json").read_text())
     meta = {"task": task, "algo": algo, "seed": seed, "steps": int(model.num_timesteps),
-            "wall_s": round(previous.get("wall_s", 0.0) + wall, 1), "command": command,
+            "wall_s": round(max(previous.get("wall_s", 0.0) + wall, trained_for), 1),
+            "command": command,
             "hyperparameters": HYPERPARAMETERS[algo], "torch_threads": TORCH_THREADS,
-            "eval_return_5": round(sum(evals) / len(evals), 3)}  # fmt: skip
+            "eval_return_5": sum(evals) / len(evals)}  # fmt: skip
     atomic_write(path / "run.json", lambda f: f.write(json.dumps(meta, indent=1).encode()))
     return path / "policy.zip"
 

@@ -78,9 +78,11 @@ def test_an_unwritable_out_exits_2(tmp_path, capsys):
 @pytest.mark.parametrize("run_json", COMMITTED, ids=[p.parent.name for p in COMMITTED])
 def test_each_committed_policy_scores_its_recorded_return(run_json: Path):
     """5 seeded episodes (seeds 0-4, dm_control's task, deterministic actions): within 10 %
-    of the mean return recorded beside the policy (the README's figure comes from there)."""
+    of the mean return recorded beside the policy (the README's figure comes from there), or
+    within 0.5 of it for a policy that scores about nothing (10 % of 0 is no tolerance)."""
     run = json.loads(run_json.read_text())
     factory = bench.learned(run["task"], run["algo"], run_json.parent.parent)
     returns = [bench._episode(run["task"], factory, seed)[0] for seed in range(5)]
     recorded = run["eval_return_5"]
-    assert math.isclose(float(np.mean(returns)), recorded, rel_tol=0.10), (returns, recorded)
+    mean = float(np.mean(returns))
+    assert math.isclose(mean, recorded, rel_tol=0.10, abs_tol=0.5), (returns, recorded)
