@@ -41,9 +41,10 @@ def main() -> None:
             print(f"| {task} | not trained | - | - | {name} {score:.1f} | - |")
         for path in runs:
             run = json.loads(path.read_text())
-            ours = run["eval_return_5"]
-            print(f"| {task} | {run['algo']} | {run['steps']:,} steps, {run['wall_s'] / 60:.0f} min "
-                  f"| {ours:.1f} | {name} {score:.1f} | {ours / score:.0%} |", flush=True)  # fmt: skip
+            ours, minutes = run["eval_return_5"], run["wall_s"] / 60
+            budget = f"{run['steps']:,} steps, {minutes:.0f} min"
+            print(f"| {task} | {run['algo']} | {budget} | {ours:.1f} | {name} {score:.1f} "
+                  f"| {ours / score:.0%} |", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
