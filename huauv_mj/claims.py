@@ -12,8 +12,11 @@ fixes by hand (:data:`SPREADS`, each ``--spread`` name):
 Draw ``i`` of seed ``S`` comes from ``SeedSequence([S, i])`` alone, and every controller and
 manoeuvre runs on the same draws, so each comparison is paired: robust backstepping *beats*
 an opponent on a draw when its metric is lower by more than the metric's resolution
-(:data:`RESOLUTION`; within it the draw is a tie; a run that fails or never settles counts
-as infinitely bad). The plant is otherwise nominal: no sensor noise, delay or rotor faults
+(:data:`RESOLUTION`; within it the draw is a tie; a run that diverges, or whose metric is
+NaN because it never settled, counts as infinitely bad; a run that completed but missed the
+campaign's success criteria keeps its metric and is counted as failed). Step metrics are
+those of the nominal step: the start offset is an initial error, not a change of the step.
+The plant is otherwise nominal: no sensor noise, delay or rotor faults
 (``huauv sweep`` draws those). The runs go through :mod:`huauv_mj.campaign` on
 ``mujoco.batch`` (:class:`~huauv_mj.batch.BatchSimulation`); the statistics and tables are
 :mod:`huauv_mj.claims_report`.

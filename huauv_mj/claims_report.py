@@ -1,7 +1,7 @@
 """The claims campaign's statistics and tables (``claims.csv``, ``claims.md``).
 
 Per claim, manoeuvre and controller: the median and 90th percentile of the settling time,
-the first-peak overshoot and the RMSE over the draws (a run that fails or never settles
+the first-peak overshoot and the RMSE over the draws (a run that diverges or never settles
 counts as +inf, so a percentile may be inf). Per challenger (robust backstepping and its
 anti-windup extension): the fraction of draws in which it beats PID, plain backstepping and
 both on the claim's metric (:data:`~huauv_mj.claims.RESOLUTION` decides ties), with a Wilson
@@ -55,8 +55,8 @@ def _value(rec: dict, metric: str) -> float:
 
 
 def _percentile(values: np.ndarray, q: float) -> float:
-    """numpy's linear percentile, where +inf (a failed run) counts as larger than any value:
-    inf if the interpolation reaches an inf."""
+    """numpy's linear percentile, where +inf (a diverged or unsettled run) counts as larger
+    than any value: inf if the interpolation reaches an inf."""
     if not values.size:
         return math.nan
     s = np.sort(values)

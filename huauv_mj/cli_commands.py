@@ -158,7 +158,12 @@ def cmd_suite_list(_args: argparse.Namespace) -> int:
 def cmd_suite_bench(args: argparse.Namespace) -> int:
     from huauv_mj.suite import SUITE, bench
 
-    print(bench.table(args.tasks or list(SUITE), args.episodes, extra=args.policy), end="")
+    tasks = args.tasks or list(SUITE)
+    if args.policy and not args.tasks:  # a policy file is scored on the task it was made for
+        from huauv_mj import learn
+
+        tasks = [learn.policy_task(args.policy) or tasks[0]]
+    print(bench.table(tasks, args.episodes, extra=args.policy), end="")
     return 0
 
 

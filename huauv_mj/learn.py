@@ -4,8 +4,11 @@ Needs the ``[rl]`` extra (stable-baselines3 and torch). The learner sees the Gym
 environment of :mod:`huauv_mj.gym` (for PPO, :data:`PPO_ENVS` of them in a
 ``DummyVecEnv``); torch runs on :data:`TORCH_THREADS` CPU thread(s). ``DIR`` receives:
 
-* ``checkpoints/step_<N>.zip`` every :data:`CHECKPOINT_EVERY` steps (a rerun with more
-  ``--steps`` continues from the latest; with as many or fewer it only rewrites the outputs);
+* ``checkpoints/step_<N>.zip`` every :data:`CHECKPOINT_EVERY` steps, with the VecNormalize
+  statistics beside it (a rerun with more ``--steps`` continues from the latest complete
+  one; with as many or fewer it only rewrites the outputs; a rerun with another task or
+  algorithm is refused). SAC's replay buffer is not checkpointed (about 100 MB): a resumed
+  SAC starts its buffer afresh;
 * ``curve.csv``: one row per finished training episode (``timesteps``, ``return``,
   ``length``, ``wall_s``), from SB3's Monitor;
 * ``curve.png``: the return of each training episode (light) and its running mean over 50
@@ -101,11 +104,16 @@ def _envs(task: str, algo: str, seed: int, monitor: Path, start: int, stats: Pat
 
 
 def _latest(checkpoints: Path) -> tuple[int, Path] | None:
+    """The newest checkpoint that has its VecNormalize statistics beside it (a run killed
+    between the two files resumes from the one before)."""
     found = sorted((int(p.stem.split("_")[1]), p) for p in checkpoints.glob("step_*.zip"))
-    return found[-1] if found else None
+    whole = [
+        (n, p) for n, p in found if (checkpoints / f"step_vecnormalize_{n}_steps.pkl").exists()
+    ]
+    return whole[-1] if whole else None
 
 
-def _curve(monitor: Path) -> list[dict]:
+def _curve(monitor: Path, end: int) -> list[dict]:
     """The Monitor files' episodes: per training run (a resume starts another), merged in
     time order, with cumulative timesteps and wall time."""
     runs: dict[int, list[dict]] = {}
@@ -113,11 +121,17 @@ def _curve(monitor: Path) -> list[dict]:
         start = int(f.name[4:14])
         lines = f.read_text().splitlines()[1:]  # the first line is Monitor's JSON header
         runs.setdefault(start, []).extend(csv.DictReader(lines))
-    out, steps, wall = [], 0, 0.0
-    for start in sorted(runs):
+    out, wall = [], 0.0
+    starts = sorted(runs)
+    for k, start in enumerate(starts):
+        # a run's episodes past the checkpoint the next run resumed from were thrown away
+        # (and so were those past the final step count ``end``)
+        stop = starts[k + 1] if k + 1 < len(starts) else end
         rows = sorted(runs[start], key=lambda r: float(r["t"]))
-        base = wall
+        steps, base = start, wall
         for r in rows:
+            if steps + int(r["l"]) > stop:
+                break
             steps += int(r["l"])
             wall = base + float(r["t"])
             out.append({"timesteps": steps, "return": float(r["r"]), "length": int(r["l"]),
@@ -153,6 +167,15 @@ def train(
     checkpoints.mkdir(exist_ok=True)
     monitor.mkdir(exist_ok=True)
     latest = _latest(checkpoints)
+    own = path / "training.json"  # what DIR trains: a rerun must train the same
+    if latest is not None and own.exists():
+        was = json.loads(own.read_text())
+        if (was["task"], was["algo"]) != (task, algo):
+            raise ParameterError(
+                f"--out {str(path)!r} holds a {was['algo']} run on {was['task']!r}, not "
+                f"{algo} on {task!r}: give another directory"
+            )
+    atomic_write(own, lambda f: f.write(json.dumps({"task": task, "algo": algo}).encode()))
     began = time.perf_counter()
     done = latest[0] if latest else 0
     if latest is None:
@@ -185,7 +208,7 @@ def train(
         z.writestr(TASK_FILE, task)
         z.writestr(NORM_FILE, json.dumps(norm))
     tmp.replace(path / "policy.zip")
-    curve = _curve(monitor)
+    curve = _curve(monitor, int(model.num_timesteps))
     buf = ["timesteps,return,length,wall_s"] + [
         f"{r['timesteps']},{r['return']:.6g},{r['length']},{r['wall_s']:.3f}" for r in curve
     ]
@@ -231,6 +254,15 @@ def _plot(curve: list[dict], out: Path, title: str) -> None:
     plt.close(fig)
 
 
+def policy_task(path: str | Path) -> str | None:
+    """The task recorded in a policy file by :func:`train` (None if none is)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            return z.read(TASK_FILE).decode() if TASK_FILE in z.namelist() else None
+    except (OSError, zipfile.BadZipFile):
+        raise ParameterError(f"{str(path)!r} is not a policy file") from None
+
+
 class Policy:
     """An SB3 model with the observation normalisation it was trained with."""
 
@@ -273,7 +305,10 @@ def load_policy(path: str | Path, task: str) -> Policy:
         raise ParameterError(f"{str(path)!r} is not a Stable-Baselines3 policy: {exc}") from None
     algo = "sac" if "replay_buffer_class" in data else "ppo"
     cls: type[BaseAlgorithm] = {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]
-    model = cls.load(path, device="cpu")
+    try:
+        model = cls.load(path, device="cpu")
+    except Exception as exc:  # noqa: BLE001 - SB3 raises many kinds for a foreign file
+        raise ParameterError(f"{str(path)!r} is not a PPO or SAC policy: {exc}") from None
     env = HuauvEnv(task)
     try:
         if model.observation_space != env.observation_space:
@@ -282,6 +317,10 @@ def load_policy(path: str | Path, task: str) -> Policy:
             raise ParameterError(
                 f"the policy {str(path)!r} was trained for another task: its observation space "
                 f"(target box {box(theirs)}) is not {task}'s (target box {box(ours)})"
+            )
+        if model.action_space != env.action_space:
+            raise ParameterError(
+                f"the policy {str(path)!r} acts in {model.action_space}, not {env.action_space}"
             )
         if trained is not None and trained != task:
             raise ParameterError(

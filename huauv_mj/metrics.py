@@ -5,7 +5,9 @@ For a step of the altitude set point from ``y0`` to ``y1`` at ``t0`` (a segment 
 
 * **overshoot** (first peak): the peak of the first excursion beyond ``y1`` in the step's
   direction, from the first crossing of ``y1`` until the response comes back across it, in m
-  and as % of ``|delta|``; 0 if the response never passes ``y1`` before it settles;
+  and as % of ``|delta|``; 0 if the response never passes ``y1`` before it settles (a
+  crossing after settling, such as a disturbance's ripple or an overshoot smaller than the
+  band that comes after the band is entered for good, is not counted: the floor is 2 %);
 * **excursion**: the worst ``|y - y1|`` after the response first enters the 2 % band (NaN if
   it never does). It is at least about the band's half-width, since the entry itself counts;
   more means the response left the band again (a late dip, a limit cycle);
