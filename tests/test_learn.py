@@ -86,3 +86,22 @@ def test_each_committed_policy_scores_its_recorded_return(run_json: Path):
     recorded = run["eval_return_5"]
     mean = float(np.mean(returns))
     assert math.isclose(mean, recorded, rel_tol=0.10, abs_tol=0.5), (returns, recorded)
+
+
+def test_a_rerun_with_another_task_is_refused_and_resume_skips_a_checkpoint_without_stats(
+    tmp_path,
+):
+    out = tmp_path / "r"
+    learn.train("hover_air", "ppo", 500, 0, out, progress=False)
+    with pytest.raises(ParameterError, match="holds a ppo run on 'hover_air', not sac on 'dive'"):
+        learn.train("dive", "sac", 1000, 0, out, progress=False)
+    (out / "checkpoints" / "step_999999.zip").write_bytes(b"torn")  # its stats never written
+    assert learn._latest(out / "checkpoints")[0] < 999999
+
+
+def test_bench_policy_defaults_to_the_policys_own_task(tmp_path, capsys):
+    out = tmp_path / "b"
+    learn.train("takeoff", "ppo", 500, 0, out, progress=False)
+    assert main(["suite", "bench", "--episodes", "1", "--policy", str(out / "policy.zip")]) == 0
+    table = capsys.readouterr().out
+    assert "| takeoff |" in table and "| dive |" not in table and "file" in table
