@@ -298,11 +298,11 @@ def load_policy(path: str | Path, task: str) -> Policy:
     try:
         with zipfile.ZipFile(path) as z:
             names = z.namelist()
-            trained = z.read(TASK_FILE).decode() if TASK_FILE in names else None
             norm = json.loads(z.read(NORM_FILE)) if NORM_FILE in names else None
             data = json.loads(z.read("data"))
     except (zipfile.BadZipFile, KeyError, ValueError) as exc:
         raise ParameterError(f"{str(path)!r} is not a Stable-Baselines3 policy: {exc}") from None
+    trained = policy_task(path)
     algo = "sac" if "replay_buffer_class" in data else "ppo"
     cls: type[BaseAlgorithm] = {"ppo": sb3.PPO, "sac": sb3.SAC}[algo]
     try:

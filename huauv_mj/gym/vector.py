@@ -119,15 +119,9 @@ class BatchVectorEnv(VectorEnv):
             targets[row] = env._env.task.target(env.physics)
         upright = xmat[:, 8]
         distance = huauv.distance(targets, pos)
-        fields = {
-            "to_target": targets - pos,
-            "velocity": qvel[:, va : va + 3],
-            "orientation": xmat,
-            "angular_velocity": qvel[:, va + 3 : va + 6],
-            "immersion": huauv.soft_immersion(pos[:, 2:3], self._r_c),
-            "target": targets,
-        }
-        obs = np.concatenate([fields[k] for k, _ in huauv.OBSERVATION], axis=1)
+        fields = huauv.observation(targets, pos, qvel[:, va : va + 3], xmat,
+                                   qvel[:, va + 3 : va + 6], self._r_c)  # fmt: skip
+        obs = np.concatenate(list(fields.values()), axis=1)
         info = {"distance": distance, "success": distance <= huauv.TARGET_BOUND}
         return obs, huauv.reward(distance, upright), huauv.terminal(pos, upright), info
 

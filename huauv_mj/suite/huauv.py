@@ -39,6 +39,7 @@ __all__ = [
     "Physics",
     "distance",
     "make",
+    "observation",
     "reward",
     "soft_immersion",
     "terminal",
@@ -96,6 +97,21 @@ def soft_immersion(z, r_c):  # noqa: ANN001, ANN201
     exactly 0 or 1 outside +-r_c).
     """
     return 1.0 / (1.0 + np.exp(np.clip(np.asarray(z, dtype=float) / r_c, -700.0, 700.0)))
+
+
+def observation(target, position, velocity, orientation, angular_velocity, r_c):  # noqa: ANN001, ANN201
+    """The observation's fields in :data:`OBSERVATION` order, for one vehicle (vectors) or
+    many (one row each): the task's and the vector env's one definition."""
+    target = np.array(target, dtype=float)  # a copy: observations share no memory
+    fields = {
+        "to_target": target - position,
+        "velocity": velocity,
+        "orientation": orientation,
+        "angular_velocity": angular_velocity,
+        "immersion": soft_immersion(np.asarray(position)[..., 2:3], r_c),
+        "target": target,
+    }
+    return collections.OrderedDict((k, fields[k]) for k, _ in OBSERVATION)
 
 
 def terminal(position, upright):  # noqa: ANN001, ANN201
@@ -232,15 +248,9 @@ class _Reach(base.Task):
         super().initialize_episode(physics)
 
     def get_observation(self, physics: Physics) -> collections.OrderedDict:
-        target = self.target(physics)
-        obs = collections.OrderedDict()
-        obs["to_target"] = target - physics.position()
-        obs["velocity"] = physics.velocity()
-        obs["orientation"] = physics.orientation()
-        obs["angular_velocity"] = physics.angular_velocity()
-        obs["immersion"] = np.array([physics.soft_immersion()])
-        obs["target"] = np.array(target, dtype=float)
-        return obs
+        return observation(self.target(physics), physics.position(), physics.velocity(),
+                           physics.orientation(), physics.angular_velocity(),
+                           physics.params.r_c)  # fmt: skip
 
     def get_reward(self, physics: Physics) -> float:
         return float(reward(distance(self.target(physics), physics.position()), physics.upright()))
