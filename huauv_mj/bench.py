@@ -98,39 +98,56 @@ def mission_walls(duration: float = 3000.0) -> dict:
 
 
 def render_costs(frames: int = 30, width: int = 480, height: int = 270) -> dict:
-    """ms per frame of huauv's frames against a bare Renderer with the same camera and size."""
+    """ms per frame of huauv's frames (the dive in still water, and the waves clip's hover)
+    against a bare Renderer with the same model, camera and size, and of a 1280x720 frame."""
     from huauv_mj import render
 
     render.select_backend(None)  # before MuJoCo is imported: it reads MUJOCO_GL then
     import mujoco
 
-    from huauv_mj import experiments
+    from huauv_mj import clips, experiments, scenery
     from huauv_mj.model import load_model
+    from huauv_mj.vehicles import params_for
 
-    settings = render.RenderSettings(width, height)
-    log = experiments.run("air-to-water", "robust", duration=frames / 30 + 0.1).log
-    model = load_model()
-    data = mujoco.MjData(model)
-    data.qpos[:3] = log["pos"][0]
-    mujoco.mj_forward(model, data)
-    cam, _ = render._Camera(mujoco).aim(log["pos"][0])  # the view of our first frame
-    with render._renderer(model, settings) as r:
-        r.update_scene(data, camera=cam)
-        r.render()  # warm up
+    def costs(water, w: int, h: int) -> tuple[float, float]:  # noqa: ANN001
+        settings = render.RenderSettings(w, h)
+        params = (
+            params_for("octorotor")
+            if water is None
+            else params_for("octorotor").replace(water=water)
+        )
+        scenario = "air-to-water" if water is None else "air-to-surface"
+        log = experiments.run(scenario, "robust", duration=frames / 30 + 0.1, water=water).log
+        model = load_model(params=params)
+        data = mujoco.MjData(model)
+        data.qpos[:3] = log["pos"][0]
+        mujoco.mj_forward(model, data)
+        camera = scenery.TrackingCamera(model, "huauv", w / h)
+        camera.aim(log["pos"][0], 0.0)  # the view of our first frame
+        with render._renderer(model, settings) as r:
+            r.update_scene(data, camera=camera.cam)
+            r.render()  # warm up
 
-        def bare_frames() -> None:
-            for _ in range(frames):
-                r.update_scene(data, camera=cam)
-                r.render()
+            def bare_frames() -> None:
+                for _ in range(frames):
+                    r.update_scene(data, camera=camera.cam)
+                    r.render()
 
-        stream = render.frames(log, model, settings, "bench", r)
-        bare = _per_step(bare_frames, frames) / 1000.0
-        ours = _per_step(lambda: [next(stream) for _ in range(frames)], frames) / 1000.0
+            stream = render.frames(log, model, settings, "bench", r, params)
+            bare = _per_step(bare_frames, frames) / 1000.0 if w * h < 1e6 else float("nan")
+            ours = _per_step(lambda: [next(stream) for _ in range(frames)], frames) / 1000.0
+        return ours, bare
+
+    ours, bare = costs(None, width, height)
+    waves, bare_waves = costs(clips.WAVES, width, height)
+    hd, _ = costs(None, 1280, 720)
     return {
         "render_size": f"{width}x{height}",
         "render_ms_per_frame": ours,
         "bare_render_ms_per_frame": bare,
         "render_ratio": ours / bare,
+        "render_waves_ratio": waves / bare_waves,
+        "render_1280x720_ms_per_frame": hd,
     }
 
 
@@ -244,7 +261,8 @@ def table(m: dict) -> str:
         (
             f"render {m['render_size']} vs bare Renderer",
             f"{m['render_ms_per_frame']:.1f} vs {m['bare_render_ms_per_frame']:.1f} ms/frame "
-            f"({m['render_ratio']:.2f}x)",
+            f"({m['render_ratio']:.2f}x); with waves {m['render_waves_ratio']:.2f}x; "
+            f"1280x720: {m['render_1280x720_ms_per_frame']:.0f} ms/frame",
         )
     )
     rows.append(

@@ -3,8 +3,8 @@
 A render is pure observation. The scenario runs first, exactly as ``huauv run`` runs it (the
 same :func:`huauv_mj.experiments.run`, the same log); frames are then drawn from the logged
 poses on a separate ``MjData`` with no callbacks installed, so nothing a renderer does can
-reach the physics. The camera tracks the vehicle and keeps the surface in view; frames whose
-camera is below the surface are tinted like water. The clip is written through mediapy (H.264,
+reach the physics. What a frame shows beyond the model (camera, fog, waves, rotors, markers)
+is :mod:`huauv_mj.scenery`'s. The clip is written through mediapy (H.264,
 yuv420p) to a temporary file and renamed into place, so an interrupted or failed render leaves
 nothing at ``out``.
 """
@@ -23,12 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from huauv_mj.params import ParameterError, Water
-from huauv_mj.vehicles import params_for
+from huauv_mj.vehicles import info, params_for
 
 __all__ = ["RenderError", "RenderSettings", "render", "select_backend"]
-
-WATER_TINT = np.array([18.0, 78.0, 104.0])  # RGB of the water colour blended into frames
-TINT_STRENGTH = 0.45
 
 
 class RenderError(RuntimeError):
@@ -96,48 +93,71 @@ def _caption(frame: np.ndarray, lines: Sequence[str]) -> np.ndarray:
     return np.asarray(image)
 
 
-class _Camera:
-    """A free camera that follows the vehicle and keeps the surface (z = 0) in the frame."""
-
-    def __init__(self, mujoco_module) -> None:  # noqa: ANN001
-        self.cam = mujoco_module.MjvCamera()
-        self.cam.type = mujoco_module.mjtCamera.mjCAMERA_FREE
-        self.cam.azimuth = 120.0
-        self.cam.elevation = -6.0
-
-    def aim(self, pos: np.ndarray) -> tuple:
-        x, y, z = (float(v) for v in pos)
-        look = 0.7 * z  # between the vehicle and the surface, nearer the vehicle
-        self.cam.lookat[:] = (x, y, look)
-        self.cam.distance = 2.2 + 0.9 * abs(z)
-        eye_z = look - self.cam.distance * math.sin(math.radians(self.cam.elevation))
-        return self.cam, eye_z
-
-
-def frames(log, model, settings: RenderSettings, caption: str, renderer) -> Iterator[np.ndarray]:  # noqa: ANN001
-    """The clip's frames, drawn from ``log`` (one per 1/fps s of clip)."""
+def views(  # noqa: ANN201
+    log,
+    model,
+    settings: RenderSettings,
+    renderer,  # noqa: ANN001
+    vehicle=None,  # noqa: ANN001
+    option=None,  # noqa: ANN001
+) -> Iterator[tuple[int, np.ndarray]]:
+    """(log row, picture) for each frame of the clip (one per 1/fps s of clip), drawn from
+    ``log`` on their own MjData: the tracking camera, the medium's fog, the plugin's waves,
+    the turning rotors, the reference and the velocity. With a segmenting ``renderer`` the
+    pictures are its (object id, type) pairs; ``option`` is the scene's MjvOption."""
     import mujoco
 
+    from huauv_mj import scenery
+
+    vehicle = vehicle or params_for("octorotor")
+    names = info(vehicle)
     data = mujoco.MjData(model)
-    camera = _Camera(mujoco)
+    camera = scenery.TrackingCamera(model, names.body, settings.width / settings.height)
+    look = scenery.Look(model)
+    surface = scenery.Surface(model, data, names.body)
+    rotors = scenery.Rotors(model, names.rotors)
+    rotors.blur_discs(model)
+    qa = int(model.joint(names.joint).qposadr[0])
     t = log["t"]
     dt_log = float(t[1] - t[0]) if len(t) > 1 else 1.0
+    dt_frame = settings.speed / settings.fps
     n = int(math.floor((t[-1] - t[0]) / settings.speed * settings.fps)) + 1
     for k in range(n):
-        when = t[0] + k * settings.speed / settings.fps
-        i = min(int(round((when - t[0]) / dt_log)), len(t) - 1)
-        data.qpos[:3] = log["pos"][i]
-        data.qpos[3:7] = log["quat"][i]
+        i = min(int(round(k * dt_frame / dt_log)), len(t) - 1)
+        data.time = float(t[i])
+        data.qpos[qa : qa + 3] = log["pos"][i]
+        data.qpos[qa + 3 : qa + 7] = log["quat"][i]
         mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)
-        cam, eye_z = camera.aim(log["pos"][i])
-        renderer.update_scene(data, camera=cam)
-        frame = renderer.render()
-        if eye_z < 0.0:
-            frame = ((1 - TINT_STRENGTH) * frame + TINT_STRENGTH * WATER_TINT).astype(np.uint8)
-        z = float(log["pos"][i, 2])
+        rotors.advance(log["ctrl"][i], dt_frame)
+        eye = camera.aim(log["pos"][i], dt_frame)
+        renderer._gl_context.make_current()
+        if surface.update(data.time, log["pos"][i]):
+            mujoco.mjr_uploadHField(model, renderer._mjr_context, surface.hfield)
+        renderer.update_scene(data, camera=camera.cam, scene_option=option)
+        under = eye[2] < surface.height(eye, data.time)
+        look.apply(renderer._mjr_context, renderer.scene, under, eye)
+        rotors.draw(renderer.scene, data)
+        scenery.markers(renderer.scene, log["ref_pos"][i], log["pos"][i], log["vel"][i])
+        yield i, renderer.render()
+
+
+def frames(  # noqa: ANN201
+    log,
+    model,
+    settings: RenderSettings,
+    caption: str,
+    renderer,
+    vehicle=None,  # noqa: ANN001
+) -> Iterator[np.ndarray]:
+    """The clip's captioned frames (:func:`views`): the run, the time, depth or altitude,
+    the medium and which way the vehicle goes."""
+    for i, picture in views(log, model, settings, renderer, vehicle):
+        z, vz = float(log["pos"][i, 2]), float(log["vel"][i, 2])
         where = f"depth {-z:5.2f} m" if z < 0 else f"altitude {z:5.2f} m"
-        yield _caption(frame, [caption, f"t = {t[i]:6.2f} s   {where}"])
+        heading = "rising" if vz > 0.05 else "sinking" if vz < -0.05 else "holding"
+        medium = "under water" if z < 0 else "in air"
+        line = f"t = {log['t'][i]:6.2f} s   {where}   {medium}   {heading} {vz:+.2f} m/s"
+        yield _caption(picture, [caption, line])
 
 
 @contextlib.contextmanager
@@ -188,11 +208,14 @@ def render(
     uncertainty: bool = True,
     water: Water | None = None,
     vehicle: str = "octorotor",
+    caption: str = "",
+    still: tuple[float, str | Path] | None = None,
 ) -> Path:
     """Run ``scenario`` for each controller and write one MP4 (side by side if several).
 
-    ``water``: the immersion, waves and current the scenario runs in (the picture still
-    shows the still surface)."""
+    ``water``: the immersion, waves and current the scenario runs in; the picture draws the
+    waves the physics used (:class:`huauv_mj.scenery.Surface`). ``caption`` is added to
+    each panel's first line; ``still`` = (t, PNG path) also saves the frame at clip time t."""
     settings = settings or RenderSettings()
     select_backend(backend)
     from huauv_mj import experiments
@@ -207,11 +230,32 @@ def render(
         ).log
         for c in controllers
     ]
-    model = load_model(params=params_for(vehicle))
+    params = params_for(vehicle)
+    if water is not None:
+        params = params.replace(water=water)
+    model = load_model(params=params)
     with _renderer(model, settings) as renderer:
         streams = [
-            frames(log, model, settings, f"{scenario} | {name}", renderer)
+            frames(log, model, settings, f"{scenario} | {name}{caption}", renderer, params)
             for log, name in zip(logs, controllers)
         ]
         clip = (np.concatenate(row, axis=1) for row in zip(*streams))
+        if still is not None:
+            clip = _keeping(clip, round(still[0] * settings.fps), Path(still[1]))
         return write_mp4(out, clip, settings.fps)
+
+
+def _keeping(clip: Iterator[np.ndarray], k: int, path: Path) -> Iterator[np.ndarray]:
+    """``clip``, saving its frame ``k`` as a PNG (atomically) on the way."""
+    from PIL import Image
+
+    from huauv_mj.log import atomic_write
+
+    def save(frame: np.ndarray) -> None:
+        image = Image.fromarray(frame)
+        atomic_write(path, lambda f: image.save(f, format="PNG"))
+
+    for j, frame in enumerate(clip):
+        if j == k:
+            save(frame)
+        yield frame

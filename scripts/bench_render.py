@@ -24,6 +24,8 @@ def main() -> None:
     print(f"bare mujoco.Renderer  {m['bare_render_ms_per_frame']:7.1f} ms/frame")
     ours, ratio = m["render_ms_per_frame"], m["render_ratio"]
     print(f"huauv frames          {ours:7.1f} ms/frame  ({ratio:.2f}x bare)")
+    print(f"huauv frames in waves           ({m['render_waves_ratio']:.2f}x bare)")
+    print(f"huauv frames 1280x720 {m['render_1280x720_ms_per_frame']:7.1f} ms/frame")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,6 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 export MUJOCO_GL="${MUJOCO_GL:-osmesa}"
 .venv/bin/huauv mission --out results/mission "$@"
-# the clips in renders/: offscreen OSMesa renders of the dive and the takeoff
-render() { .venv/bin/huauv render "$@" --duration 12 --width 480 --height 270 --fps 24; }
-render air-to-water --controller robust --out renders/dive.mp4
-render water-to-air --controller robust --out renders/takeoff.mp4
-render water-to-air --controller pid,robust --out renders/compare_takeoff.mp4
+# the clips in renders/ (huauv_mj/clips.py): offscreen OSMesa renders at 1280x720, 30 fps,
+# of the dive, the takeoff, PID | robust on the takeoff, and a hover in waves; a still of each
+.venv/bin/huauv clips --out renders

@@ -151,3 +151,23 @@ int huauv_hydro_coefficients(const mjData* d, int instance, int body, double* ou
   }
   return -1;
 }
+
+/* The water's surface height eta(x_i, y_i, t) as the instance's physics uses it (still level
+   plus its waves), at n points; grad (2n numbers, may be NULL) gets d eta / dx, d eta / dy.
+   For renderers: one formula, the plugin's. Returns 0, or -1 for no such instance. */
+int huauv_hydro_surface(const mjData* d, int instance, int n, const double* xy, double t,
+                        double* eta, double* grad) {
+  int slot = -1;
+  if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
+  if (!mjp_getPlugin(HYDRO_NAME, &slot) || d->plugin[instance] != slot) return -1;
+  const hydro_instance* h = (const hydro_instance*)d->plugin_data[instance];
+  for (int i = 0; i < n; i++) {
+    double g[2];
+    eta[i] = hydro_surface(&h->env, xy[2 * i], xy[2 * i + 1], t, g);
+    if (grad) {
+      grad[2 * i] = g[0];
+      grad[2 * i + 1] = g[1];
+    }
+  }
+  return 0;
+}

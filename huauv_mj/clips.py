@@ -1,0 +1,78 @@
+"""The clips committed in ``renders/``, as data: ``huauv clips`` renders them (the main job
+runs it), the README shows their stills, and tests/test_render.py checks their framing.
+
+Each clip is 1280x720 at 30 fps (the comparison: two 640x720 panels side by side), 12 s of
+simulated time at 1x, H.264 at CRF 28, with a still saved at ``still`` seconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from huauv_mj.render import RenderSettings, render
+from huauv_mj.water import Water, Wave
+
+__all__ = ["CLIPS", "Clip", "render_clips"]
+
+
+@dataclass(frozen=True)
+class Clip:
+    name: str
+    scenario: str
+    controllers: tuple[str, ...]
+    still: float  # clip time of the README's still [s]
+    water: Water | None = None
+    caption: str = ""
+    duration: float = 12.0
+
+    @property
+    def settings(self) -> RenderSettings:
+        return RenderSettings(width=1280 // len(self.controllers), height=720, fps=30)
+
+
+# 0.4 m high, 4.5 s (32 m long): the robust law keeps the vehicle within 37 deg of level at
+# the surface; in 0.5 m, 3.5 s waves it is overturned (168 deg), see README -> Pictures
+WAVES = Water(immersion="geometric", waves=(Wave(amplitude=0.2, period=4.5),))
+
+CLIPS = (
+    Clip("dive", "air-to-water", ("robust",), still=1.6),
+    Clip("takeoff", "water-to-air", ("robust",), still=2.2),
+    Clip("compare_takeoff", "water-to-air", ("pid", "robust"), still=1.8),
+    Clip(
+        "waves",
+        "air-to-surface",
+        ("robust",),
+        still=9.6,
+        water=WAVES,
+        caption=" | 0.4 m, 4.5 s waves, geometric fluid",
+    ),
+)
+
+
+def render_clips(out: str | Path = "renders", only: tuple[str, ...] = ()) -> list[Path]:
+    """Render the clips (or those named in ``only``) into ``out``: NAME.mp4 and NAME.png."""
+    names = {c.name for c in CLIPS}
+    unknown = sorted(set(only) - names)
+    if unknown:
+        from huauv_mj.params import ParameterError
+
+        raise ParameterError(f"unknown clip {unknown[0]!r}; known: {', '.join(sorted(names))}")
+    written = []
+    for clip in CLIPS:
+        if only and clip.name not in only:
+            continue
+        path = Path(out) / f"{clip.name}.mp4"
+        written.append(
+            render(
+                clip.scenario,
+                clip.controllers,
+                path,
+                duration=clip.duration,
+                settings=clip.settings,
+                water=clip.water,
+                caption=clip.caption,
+                still=(clip.still, path.with_suffix(".png")),
+            )
+        )
+    return written
