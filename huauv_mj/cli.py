@@ -183,6 +183,22 @@ def build_parser() -> argparse.ArgumentParser:
     _water(p_render)
     p_render.add_argument("--out", required=True, help="FILE.mp4")
     p_render.set_defaults(func=commands.cmd_render)
+
+    p_clips = sub.add_parser("clips", help="render the committed clips (renders/) offscreen")
+    p_clips.add_argument("--out", default="renders", help="their directory (default renders)")
+    p_clips.add_argument("--only", default="", help="comma-separated clip names")
+    p_clips.add_argument("--gl", choices=("osmesa", "egl"), default=None, help="default osmesa")
+    p_clips.set_defaults(func=commands.cmd_clips)
+
+    p_view = sub.add_parser("view", help="a scenario live in the MuJoCo viewer (needs a display)")
+    p_view.add_argument("scenario", type=argtypes.scenario)
+    p_view.add_argument("--controller", type=argtypes.controller, default="robust")
+    p_view.add_argument("--duration", type=argtypes.positive, default=None)
+    p_view.add_argument("--speed", type=argtypes.positive, default=1.0, help="x real time")
+    p_view.add_argument("--ui", action="store_true", help="show the viewer's side panels")
+    p_view.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
+    _water(p_view)
+    p_view.set_defaults(func=commands.cmd_view)
     return parser
 
 

@@ -94,6 +94,42 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_clips(args: argparse.Namespace) -> int:
+    from huauv_mj import render
+
+    render.select_backend(args.gl)
+    from huauv_mj import clips
+    from huauv_mj.experiments import check_writable
+
+    check_writable(args.out)
+    only = tuple(n for n in args.only.split(",") if n)
+    for path in clips.render_clips(args.out, only):
+        print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB) and {path.with_suffix('.png')}")
+    return 0
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    from huauv_mj import metrics, viewer
+
+    viewer.require_display()  # before anything is built: say at once what to do instead
+    result = viewer.view(
+        args.scenario,
+        args.controller,
+        duration=args.duration,
+        speed=args.speed,
+        water=water(args.fluid, args.waves, args.current, args.vehicle),
+        vehicle=args.vehicle,
+        uncertainty=not args.no_uncertainty,
+        show_ui=args.ui,
+    )
+    t = float(result.log["t"][-1])
+    how = "closed by the user" if result.closed_by_user else "ran to the end"
+    name = f"{args.scenario} | {args.controller}"
+    print(f"{name}: {t:.2f} s simulated in {result.wall_s:.2f} s ({how})")
+    print(metrics.to_markdown(result.metrics), end="")
+    return 0
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     from huauv_mj import campaign, sweep
 

@@ -94,6 +94,34 @@ def segment_metrics(scenario: scenarios.Scenario, log: Log, controller: str) -> 
     return rows
 
 
+def simulation(
+    scenario: str,
+    controller: str,
+    duration: float | None = None,
+    seed: int = 0,
+    uncertainty: bool = True,
+    smooth: bool = False,
+    water: Water | None = None,
+    vehicle: str = "octorotor",
+) -> tuple[scenarios.Scenario, Simulation]:
+    """The scenario (cut to ``duration``) and the :class:`Simulation` that :func:`run` runs
+    (the viewer steps the same one in slices)."""
+    sc = scenarios.get(scenario)
+    params = _params(uncertainty, water, vehicle)
+    # the law's nominal model is the vehicle's own (Table 1 for the octorotor), whatever the water
+    law = controllers.make(controller, params_for(vehicle))  # an unknown name fails here
+    if duration is not None:
+        sc = sc.truncated(duration)
+    sim = Simulation(
+        params=params,
+        controller=law,
+        reference=sc.reference(smooth=smooth),
+        seed=seed,
+        start=sc.start,
+    )
+    return sc, sim
+
+
 def run(
     scenario: str = "air-to-water",
     controller: str = "robust",
@@ -115,20 +143,8 @@ def run(
     and current (default: the vehicle's own, in still water); ``vehicle`` "octorotor" (the
     paper's) or "quadrotor" (:mod:`huauv_mj.vehicles`).
     """
-    sc = scenarios.get(scenario)
-    params = _params(uncertainty, water, vehicle)
-    # the law's nominal model is the vehicle's own (Table 1 for the octorotor), whatever the water
-    law = controllers.make(controller, params_for(vehicle))  # an unknown name fails here
-    if duration is not None:
-        sc = sc.truncated(duration)
-    water = params.water
-    sim = Simulation(
-        params=params,
-        controller=law,
-        reference=sc.reference(smooth=smooth),
-        seed=seed,
-        start=sc.start,
-    )
+    sc, sim = simulation(scenario, controller, duration, seed, uncertainty, smooth, water, vehicle)
+    water = sim.params.water
     log = sim.run(
         sc.duration,
         progress=progress,

@@ -1,0 +1,148 @@
+"""``huauv view``: a scenario live in MuJoCo's interactive viewer, with its fluid and controller.
+
+The simulation is the one :func:`huauv_mj.experiments.run` runs (the same
+:func:`~huauv_mj.experiments.simulation`), stepped in slices of whole control periods inside
+:func:`mujoco.viewer.launch_passive`; between slices the viewer is synced, which also hands
+its pause and its mouse perturbations (Ctrl + right drag pushes the vehicle) to the physics
+through ``xfrc_applied``, so a pushed vehicle recovers under its own controller. The clock
+keeps the simulation at ``speed`` x real time. What the viewer draws beyond the model is
+:mod:`huauv_mj.scenery`'s: the waves the physics uses, spinning rotors, and the reference as
+a green ball. It changes only visual fields of the model (materials, the surface height
+field), never the state: without a push, the log is the log of ``huauv run``.
+
+It needs a display (GLFW): on a headless machine run it under Xvfb (``xvfb-run -a huauv
+view ...``), or render offscreen instead (``huauv render --gl osmesa|egl``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from huauv_mj import experiments, metrics, scenery
+from huauv_mj.log import Log
+from huauv_mj.params import ParameterError
+from huauv_mj.water import Water
+
+__all__ = ["ViewerError", "ViewResult", "view"]
+
+SLICE_PERIODS = 2  # control periods stepped between two syncs (20 ms at 100 Hz)
+
+
+class ViewerError(RuntimeError):
+    """The viewer cannot open (no display); the message says what to do instead."""
+
+
+@dataclass
+class ViewResult:
+    log: Log
+    metrics: list[metrics.Metrics]
+    wall_s: float
+    closed_by_user: bool
+
+
+def require_display() -> None:
+    """Raise :class:`ViewerError` unless there is a display a GLFW window can open on."""
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return
+    raise ViewerError(
+        "huauv view opens a window and there is no display ($DISPLAY is not set). On a "
+        "headless machine run it under Xvfb: `xvfb-run -a huauv view ...` (Debian: sudo "
+        "apt-get install xvfb), or render offscreen: `huauv render SCENARIO --gl osmesa`."
+    )
+
+
+def _join_viewer_threads(timeout: float = 10.0) -> None:
+    """Wait for the viewer's own thread to tear its window down: an interpreter that exits
+    under it crashes."""
+    for thread in threading.enumerate():
+        if thread is not threading.current_thread() and "_launch_internal" in thread.name:
+            thread.join(timeout)
+
+
+def _concat(logs: list[Log]) -> Log:
+    arrays = {k: np.concatenate([lg.arrays[k] for lg in logs]) for k in logs[0].arrays}
+    return Log(arrays, dict(logs[0].meta))
+
+
+def view(
+    scenario: str,
+    controller: str = "robust",
+    duration: float | None = None,
+    speed: float = 1.0,
+    water: Water | None = None,
+    vehicle: str = "octorotor",
+    uncertainty: bool = True,
+    on_sync: Callable[[object, mujoco.MjData], None] | None = None,
+    show_ui: bool = False,
+) -> ViewResult:
+    """Run ``scenario`` live in the passive viewer until its end (or ``duration``) or until
+    the window is closed; returns the log and the metrics of what ran.
+
+    ``on_sync(handle, data)`` is called after every sync (scripting, tests)."""
+    if not (math.isfinite(speed) and speed > 0):
+        raise ParameterError(f"--speed must be positive, got {speed!r}")
+    require_display()
+    import mujoco.viewer
+
+    sc, sim = experiments.simulation(
+        scenario, controller, duration, uncertainty=uncertainty, water=water, vehicle=vehicle
+    )
+    model, data, names = sim.model, sim.data, sim.vehicle
+    surface = scenery.Surface(model, data, names.body)
+    rotors = scenery.Rotors(model, names.rotors)
+    rotors.blur_discs(model)
+    body = model.body(names.body).id
+    slice_s = SLICE_PERIODS / sim.rate
+    slices = int(round(sc.duration / slice_s))
+    logs: list[Log] = []
+    closed = False
+    try:
+        handle = mujoco.viewer.launch_passive(
+            model, data, show_left_ui=show_ui, show_right_ui=show_ui
+        )
+    except Exception as exc:  # GLFW could not open a window on this display
+        raise ViewerError(
+            f"the viewer could not open a window ({type(exc).__name__}: {exc}); on a headless "
+            "machine run it under Xvfb (`xvfb-run -a huauv view ...`) or use `huauv render --gl`"
+        ) from exc
+    start = time.perf_counter()
+    with handle:
+        camera = scenery.TrackingCamera(model, names.body, 16 / 9)
+        with handle.lock():
+            handle.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+            handle.cam.trackbodyid = body
+            handle.cam.distance = camera.distance
+            handle.cam.azimuth, handle.cam.elevation = camera.cam.azimuth, -12.0
+        for k in range(slices):
+            if not handle.is_running():
+                closed = True
+                break
+            logs.append(sim.run(slice_s))
+            rotors.advance(data.ctrl[sim._ctrl_ids], slice_s)
+            if surface.update(data.time, data.xpos[body]):
+                handle.update_hfield(surface.hfield)
+            with handle.lock():
+                handle.user_scn.ngeom = 0
+                rotors.draw(handle.user_scn, data)
+                scenery.markers(handle.user_scn, logs[-1]["ref_pos"][-1], data.xpos[body], None)
+            handle.sync()
+            if on_sync is not None:
+                on_sync(handle, data)
+            ahead = (k + 1) * slice_s / speed - (time.perf_counter() - start)
+            if ahead > 0:
+                time.sleep(ahead)
+    wall = time.perf_counter() - start
+    _join_viewer_threads()
+    if not logs:
+        raise ViewerError("the viewer closed before the first step")
+    log = _concat(logs)
+    ran = sc.truncated(float(log["t"][-1] + 1 / sim.rate)) if closed else sc
+    return ViewResult(log, experiments.segment_metrics(ran, log, controller), wall, closed)

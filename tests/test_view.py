@@ -1,0 +1,90 @@
+"""``huauv view``: MuJoCo's passive viewer on a virtual display (Xvfb, installed by the test
+command), and the clear error on a machine without one."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from huauv_mj.cli import main
+
+HERE = Path(__file__).parent
+needs_xvfb = pytest.mark.skipif(shutil.which("Xvfb") is None, reason="Xvfb is not installed")
+
+
+def _probe(mode: str, tmp_path: Path) -> dict:
+    from xvfb import display
+
+    with display(tmp_path) as (name, fbdir):
+        env = dict(os.environ, DISPLAY=name, MUJOCO_GL="glfw")
+        out = subprocess.run(
+            [sys.executable, str(HERE / "view_probe.py"), mode, str(fbdir)],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=180,
+        )
+    assert out.returncode == 0, out.stderr[-3000:]  # also: the viewer closed cleanly
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@needs_xvfb
+def test_the_viewer_opens_runs_2_s_shows_the_vehicle_and_closes(tmp_path):
+    got = _probe("screenshot", tmp_path)
+    print(got)
+    assert got["t_end"] == pytest.approx(2.49, abs=1e-9) and got["rows"] == 250
+    assert got["wall_s"] >= 2.4  # real time (1x), not as fast as it can
+    assert got["drawn"] > 100_000  # the window is on the screen
+    # hiding the vehicle changes a compact patch of the screen: the vehicle is in view
+    assert got["changed"] > 2_000, got
+    x0, x1, y0, y1 = got["bbox"]
+    assert 0 < x1 - x0 < 700 and 0 < y1 - y0 < 500, got
+    # the viewer only observes: the log is the log of `huauv run`, bit for bit
+    assert got["same_log"]
+
+
+@needs_xvfb
+def test_a_push_from_the_viewer_is_recovered_under_the_controller(tmp_path):
+    got = _probe("push", tmp_path)
+    print(got)
+    assert got["same_log"]  # until the push, the run's own trajectory
+    assert got["force"] > 10.0  # the viewer's perturbation reached xfrc_applied
+    assert got["error_before"] < 0.01
+    assert got["error_max"] > 0.5  # it was pushed well away ...
+    assert got["error_end"] < 0.05  # ... and came back within 8.5 s
+    assert got["t_end"] == pytest.approx(11.99, abs=1e-9)
+
+
+@needs_xvfb
+def test_the_view_command_runs_and_prints_the_metrics(tmp_path):
+    from xvfb import display
+
+    with display(tmp_path) as (name, _):
+        env = dict(os.environ, DISPLAY=name)
+        argv = ["view", "water-to-air", "--duration", "1", "--speed", "4", "--vehicle", "quadrotor"]
+        out = subprocess.run(
+            [sys.executable, "-m", "huauv_mj.cli", *argv],
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=180,
+        )
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert "water-to-air | robust: 0.99 s simulated" in out.stdout
+    assert "| water-to-air | robust |" in out.stdout
+
+
+def test_without_a_display_the_view_command_says_to_use_xvfb_or_gl(monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["view", "hover-air"]) == 1
+    err = capsys.readouterr().err
+    assert "no display" in err and "Xvfb" in err and "--gl" in err
+    assert "Traceback" not in err
+    with pytest.raises(SystemExit) as usage:  # a usage error stays a usage error
+        main(["view", "hover-air", "--speed", "0"])
+    assert usage.value.code == 2

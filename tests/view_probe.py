@@ -1,0 +1,77 @@
+"""Run by tests/test_view.py in a subprocess on an Xvfb display: ``huauv_mj.viewer.view`` on
+hover-air, then one JSON line on stdout.
+
+    python tests/view_probe.py screenshot FBDIR   at t = 2 s: the screen with the vehicle, and
+                                                  again with the vehicle hidden
+    python tests/view_probe.py push FBDIR         at t = 3 s the viewer's own perturbation
+                                                  (as a Ctrl + right drag) pulls the vehicle
+                                                  0.5 m ahead of itself for 0.5 s
+"""
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from xvfb import read_screen  # noqa: E402
+
+from huauv_mj import experiments, viewer  # noqa: E402
+
+mode, fbdir = sys.argv[1], sys.argv[2]
+out: dict = {}
+
+
+def screenshot(h, d) -> None:  # noqa: ANN001
+    if d.time < 2.0 or "changed" in out:
+        return
+    time.sleep(1.0)  # let the viewer draw the synced state
+    shown = read_screen(fbdir).astype(int)
+    with h.lock():
+        h.opt.geomgroup[2] = 0  # the vehicle's visual geoms
+        h.user_scn.ngeom = 0  # the drawn rotors and the reference marker
+    h.sync()
+    time.sleep(1.0)
+    empty = read_screen(fbdir).astype(int)
+    with h.lock():
+        h.opt.geomgroup[2] = 1
+    changed = np.abs(shown - empty).max(-1) > 40
+    ys, xs = np.nonzero(changed)
+    out["changed"] = int(changed.sum())
+    out["bbox"] = [int(xs.min()), int(xs.max()), int(ys.min()), int(ys.max())] if xs.size else None
+    out["drawn"] = int((shown.max(-1) > 20).sum())  # the window is on the screen at all
+
+
+def push(h, d) -> None:  # noqa: ANN001
+    body = h.m.body("huauv").id
+    with h.lock():
+        p = h.perturb
+        if 3.0 <= d.time < 3.5:
+            if not p.active:
+                p.select, p.localpos[:] = body, 0.0
+                p.localmass, p.scale = float(h.m.body_subtreemass[body]), 1.0
+                p.active = int(mujoco.mjtPertBit.mjPERT_TRANSLATE)
+            p.refselpos[:] = d.xpos[body] + np.array([0.5, 0.0, 0.0])
+        elif p.active:
+            p.active = 0
+    if 3.0 <= d.time < 3.6:
+        out["force"] = max(out.get("force", 0.0), float(np.linalg.norm(d.xfrc_applied[body, :3])))
+
+
+duration = 2.5 if mode == "screenshot" else 12.0
+speed = 1.0 if mode == "screenshot" else 4.0
+result = viewer.view(
+    "hover-air", "robust", duration, speed, on_sync=screenshot if mode == "screenshot" else push
+)
+ref = experiments.run("hover-air", "robust", duration=duration).log
+log = result.log
+n = len(ref) if mode == "screenshot" else int(np.searchsorted(ref["t"], 3.0))
+out["same_log"] = all(np.array_equal(ref[k][:n], log[k][:n], equal_nan=True) for k in ref.arrays)
+out["rows"], out["t_end"], out["wall_s"] = len(log), float(log["t"][-1]), result.wall_s
+error = np.linalg.norm(log["pos"] - np.array([0.0, 0.0, 2.0]), axis=1)
+out["error_before"], out["error_max"] = float(error[n - 1]), float(error[n:].max(initial=0))
+out["error_end"] = float(error[-1])
+print(json.dumps(out), flush=True)
