@@ -134,7 +134,7 @@ def render_costs(frames: int = 30, width: int = 480, height: int = 270) -> dict:
                     r.render()
 
             stream = render.frames(log, model, settings, "bench", r, params)
-            bare = _per_step(bare_frames, frames) / 1000.0 if w * h < 1e6 else float("nan")
+            bare = _per_step(bare_frames, frames) / 1000.0 if w * h < 1280 * 720 else float("nan")
             ours = _per_step(lambda: [next(stream) for _ in range(frames)], frames) / 1000.0
         return ours, bare
 

@@ -186,7 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p_clips = sub.add_parser("clips", help="render the committed clips (renders/) offscreen")
     p_clips.add_argument("--out", default="renders", help="their directory (default renders)")
-    p_clips.add_argument("--only", default="", help="comma-separated clip names")
+    p_clips.add_argument("--only", default=None, help="comma-separated clip names (default all)")
     p_clips.add_argument("--gl", choices=("osmesa", "egl"), default=None, help="default osmesa")
     p_clips.set_defaults(func=commands.cmd_clips)
 

@@ -95,15 +95,13 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_clips(args: argparse.Namespace) -> int:
-    from huauv_mj import render
-
-    render.select_backend(args.gl)
-    from huauv_mj import clips
+    from huauv_mj import clips, render
     from huauv_mj.experiments import check_writable
 
+    chosen = clips.select(args.only)  # a usage error before anything is set up
+    render.select_backend(args.gl)
     check_writable(args.out)
-    only = tuple(n for n in args.only.split(",") if n)
-    for path in clips.render_clips(args.out, only):
+    for path in clips.render_clips(args.out, chosen):
         print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB) and {path.with_suffix('.png')}")
     return 0
 
@@ -111,7 +109,6 @@ def cmd_clips(args: argparse.Namespace) -> int:
 def cmd_view(args: argparse.Namespace) -> int:
     from huauv_mj import metrics, viewer
 
-    viewer.require_display()  # before anything is built: say at once what to do instead
     result = viewer.view(
         args.scenario,
         args.controller,

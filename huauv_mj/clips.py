@@ -1,5 +1,6 @@
 """The clips committed in ``renders/``, as data: ``huauv clips`` renders them (the main job
-runs it), the README shows their stills, and tests/test_render.py checks their framing.
+runs it), the README shows their stills, and tests/test_frames.py checks their framing and
+the committed files.
 
 Each clip is 1280x720 at 30 fps (the comparison: two 640x720 panels side by side), 12 s of
 simulated time at 1x, H.264 at CRF 28, with a still saved at ``still`` seconds.
@@ -10,10 +11,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from huauv_mj.params import ParameterError
 from huauv_mj.render import RenderSettings, render
 from huauv_mj.water import Water, Wave
 
-__all__ = ["CLIPS", "Clip", "render_clips"]
+__all__ = ["CLIPS", "WAVES", "Clip", "render_clips", "select"]
 
 
 @dataclass(frozen=True)
@@ -50,18 +52,24 @@ CLIPS = (
 )
 
 
-def render_clips(out: str | Path = "renders", only: tuple[str, ...] = ()) -> list[Path]:
-    """Render the clips (or those named in ``only``) into ``out``: NAME.mp4 and NAME.png."""
-    names = {c.name for c in CLIPS}
-    unknown = sorted(set(only) - names)
-    if unknown:
-        from huauv_mj.params import ParameterError
+def select(only: str | None) -> tuple[Clip, ...]:
+    """The clips named in ``only`` (comma-separated; None: all), or a ParameterError."""
+    if only is None:
+        return CLIPS
+    names = [n.strip() for n in only.split(",") if n.strip()]
+    known = {c.name: c for c in CLIPS}
+    if not names:
+        raise ParameterError(f"--only names no clip; known: {', '.join(known)}")
+    for name in names:
+        if name not in known:
+            raise ParameterError(f"unknown clip {name!r}; known: {', '.join(known)}")
+    return tuple(c for c in CLIPS if c.name in names)
 
-        raise ParameterError(f"unknown clip {unknown[0]!r}; known: {', '.join(sorted(names))}")
+
+def render_clips(out: str | Path = "renders", clips: tuple[Clip, ...] = CLIPS) -> list[Path]:
+    """Render ``clips`` into ``out``: NAME.mp4, then its still NAME.png."""
     written = []
-    for clip in CLIPS:
-        if only and clip.name not in only:
-            continue
+    for clip in clips:
         path = Path(out) / f"{clip.name}.mp4"
         written.append(
             render(

@@ -49,6 +49,7 @@ __all__ = [
     "config_value",
     "detach",
     "layout",
+    "instance_config",
     "load_plugin",
     "surface",
 ]
@@ -204,24 +205,34 @@ def coefficients(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> dict[
     }
 
 
+def _instance(model: mujoco.MjModel, body: str) -> int:
+    instance = int(model.body_plugin[model.body(body).id])
+    if instance < 0:
+        raise ParameterError(f"body {body!r} is not in the fluid")
+    return instance
+
+
+def instance_config(model: mujoco.MjModel, body: str) -> dict[str, str]:
+    """The attributes of the fluid instance ``body`` is in, as declared (unset ones absent)."""
+    return _instance_config(model, _instance(model, body))
+
+
 def surface(
     model: mujoco.MjModel, data: mujoco.MjData, body: str, xy: np.ndarray, t: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """The water's height eta [m] and its slope (d eta/dx, d eta/dy) at the points ``xy``
     (shape (..., 2), world frame) at time ``t``, as the fluid instance of ``body`` computes
     them for its physics (the still level plus its waves): the plugin's own function."""
-    lib = _lib()
-    lib.huauv_hydro_surface.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
-    lib.huauv_hydro_surface.argtypes += [ctypes.c_void_p, ctypes.c_double] + [ctypes.c_void_p] * 2
+    fn = _lib().huauv_hydro_surface
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_void_p, ctypes.c_double]
+    fn.argtypes += [ctypes.c_void_p] * 2
     points = np.ascontiguousarray(xy, dtype=np.float64)
     if points.shape[-1:] != (2,):
         raise ParameterError(f"xy must have shape (..., 2), got {points.shape}")
-    n = points.size // 2
     eta = np.empty(points.shape[:-1])
     grad = np.empty(points.shape)
-    instance = int(model.body_plugin[model.body(body).id])
     args = (points.ctypes.data, float(t), eta.ctypes.data, grad.ctypes.data)
-    if instance < 0 or lib.huauv_hydro_surface(data._address, instance, n, *args) != 0:
+    if fn(data._address, _instance(model, body), points.size // 2, *args) != 0:
         raise ParameterError(f"body {body!r} is not in the fluid")
     return eta, grad
 

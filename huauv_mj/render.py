@@ -79,7 +79,7 @@ def _caption(frame: np.ndarray, lines: Sequence[str]) -> np.ndarray:
 
     image = Image.fromarray(frame)
     draw = ImageDraw.Draw(image)
-    size = max(10, frame.shape[0] // 22)
+    size = max(10, min(frame.shape[0] // 22, frame.shape[1] // 36))  # narrow panels: smaller
     try:
         font = ImageFont.load_default(size=size)
     except TypeError:  # Pillow < 10.1
@@ -128,7 +128,7 @@ def views(  # noqa: ANN201
         data.qpos[qa : qa + 3] = log["pos"][i]
         data.qpos[qa + 3 : qa + 7] = log["quat"][i]
         mujoco.mj_kinematics(model, data)
-        rotors.advance(log["ctrl"][i], dt_frame)
+        rotors.advance(log["ctrl"][i], 1.0 / settings.fps)
         eye = camera.aim(log["pos"][i], dt_frame)
         renderer._gl_context.make_current()
         if surface.update(data.time, log["pos"][i]):
@@ -240,22 +240,23 @@ def render(
             for log, name in zip(logs, controllers)
         ]
         clip = (np.concatenate(row, axis=1) for row in zip(*streams))
+        kept: dict[str, np.ndarray] = {}
         if still is not None:
-            clip = _keeping(clip, round(still[0] * settings.fps), Path(still[1]))
-        return write_mp4(out, clip, settings.fps)
+            clip = _keeping(clip, round(still[0] * settings.fps), kept)
+        path = write_mp4(out, clip, settings.fps)
+    if still is not None:  # after the clip is in place: a failed render leaves the old pair
+        from PIL import Image
+
+        from huauv_mj.log import atomic_write
+
+        image = Image.fromarray(kept["frame"])
+        atomic_write(still[1], lambda f: image.save(f, format="PNG"))
+    return path
 
 
-def _keeping(clip: Iterator[np.ndarray], k: int, path: Path) -> Iterator[np.ndarray]:
-    """``clip``, saving its frame ``k`` as a PNG (atomically) on the way."""
-    from PIL import Image
-
-    from huauv_mj.log import atomic_write
-
-    def save(frame: np.ndarray) -> None:
-        image = Image.fromarray(frame)
-        atomic_write(path, lambda f: image.save(f, format="PNG"))
-
+def _keeping(clip: Iterator[np.ndarray], k: int, kept: dict) -> Iterator[np.ndarray]:
+    """``clip``, keeping its frame ``k`` (or the last) in ``kept["frame"]`` on the way."""
     for j, frame in enumerate(clip):
-        if j == k:
-            save(frame)
+        if j <= k:
+            kept["frame"] = frame
         yield frame

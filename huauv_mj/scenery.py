@@ -51,7 +51,7 @@ class TrackingCamera:
         azimuth: float = 120.0,
         rise: float = 0.6,
         under: float = -0.35,
-        over: float = 0.15,
+        over: float = 0.05,
         ease: float = 0.5,
     ) -> None:
         b = model.body(body).id
@@ -138,14 +138,16 @@ class Surface:
 
     The patch is re-centred on the vehicle in whole texture tiles (the texture stays put on
     the water); the height field spans 1.2 x the waves' summed amplitude either side of the
-    still level. Without waves it is left flat, as compiled.
+    still level. Without waves it is left flat, as compiled. A MuJoCo height field is drawn
+    as a solid, its flat base ``size[3]`` below it: the base is put below the seabed, so an
+    eye under water sees the waves' underside, not a flat base in front of them.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, body: str) -> None:
         self.model, self.data, self.body = model, data, body
         self.geom = model.geom("water_surface").id
         self.hfield = int(model.geom_dataid[self.geom])
-        config = hydro._instance_config(model, int(model.body_plugin[model.body(body).id]))
+        config = hydro.instance_config(model, body)
         waves = [float(v) for v in config.get("waves", "").split()]
         self.level = float(config.get("surface", 0.0))
         self.band = 1.2 * sum(abs(a) for a in waves[0::4])
@@ -156,6 +158,9 @@ class Surface:
         mat = int(model.geom_matid[self.geom])
         repeat = model.mat_texrepeat[mat] if mat >= 0 else np.array([1.0, 1.0])
         self.tile = 2.0 * rx / max(float(repeat[0]), 1e-9)
+        floor = [g for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE]
+        lowest = min((float(model.geom_pos[g][2]) for g in floor), default=self.level - 10.0)
+        self.base = self.level - self.band - lowest + 1.0  # from the troughs to below the floor
 
     @property
     def active(self) -> bool:
@@ -173,6 +178,7 @@ class Surface:
         m.geom_pos[self.geom] = (cx, cy, bottom)
         self.data.geom_xpos[self.geom] = (cx, cy, bottom)  # a world geom: kinematics skips it
         m.hfield_size[h][2] = 2.0 * self.band
+        m.hfield_size[h][3] = self.base
         adr, n = int(m.hfield_adr[h]), eta.size
         m.hfield_data[adr : adr + n] = np.clip((eta - bottom) / (2 * self.band), 0, 1).ravel()
         return True
@@ -194,7 +200,9 @@ class Rotors:
             body = int(model.site_bodyid[site])
             self.sites.append(site)
             self.umax.append(max(abs(float(v)) for v in a.ctrlrange) or 1.0)
-            self.sense.append(1.0 if a.gear[5] >= 0 else -1.0)
+            # gear[5] is the reaction yaw torque on the body per newton: the rotor turns the
+            # other way (Newton's third law)
+            self.sense.append(-1.0 if a.gear[5] >= 0 else 1.0)
             disc = next(
                 (
                     g
@@ -222,6 +230,8 @@ class Rotors:
                 model.geom_rgba[disc] = (*self.rgba[self.discs.index(disc)][:3], alpha)
 
     def advance(self, ctrl: np.ndarray, dt: float) -> None:
+        """Turn the blades for ``dt`` seconds *of picture* (clip or wall time, not simulated
+        time: a clip at 4x speed still turns them no faster than the eye can follow)."""
         frac = np.clip(np.abs(np.asarray(ctrl, float)) / np.asarray(self.umax), 0.0, 1.0)
         omega = VISUAL_RATE * np.sqrt(frac) * np.sign(ctrl) * np.asarray(self.sense)
         self.angle = np.mod(self.angle + omega * dt, 2 * math.pi)

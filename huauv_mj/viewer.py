@@ -2,13 +2,16 @@
 
 The simulation is the one :func:`huauv_mj.experiments.run` runs (the same
 :func:`~huauv_mj.experiments.simulation`), stepped in slices of whole control periods inside
-:func:`mujoco.viewer.launch_passive`; between slices the viewer is synced, which also hands
-its pause and its mouse perturbations (Ctrl + right drag pushes the vehicle) to the physics
-through ``xfrc_applied``, so a pushed vehicle recovers under its own controller. The clock
-keeps the simulation at ``speed`` x real time. What the viewer draws beyond the model is
-:mod:`huauv_mj.scenery`'s: the waves the physics uses, spinning rotors, and the reference as
-a green ball. It changes only visual fields of the model (materials, the surface height
-field), never the state: without a push, the log is the log of ``huauv run``.
+:func:`mujoco.viewer.launch_passive`. Between slices the viewer is synced, which also hands
+its mouse perturbations (Ctrl + right drag pushes the vehicle) to the physics through
+``xfrc_applied``, so a pushed vehicle recovers under its own controller. While the viewer is
+paused (space bar) nothing is stepped and it keeps drawing. The clock keeps the simulation
+at ``speed`` x real time; after a stall it goes on in real time rather than racing to catch
+up. What the viewer draws beyond the model is :mod:`huauv_mj.scenery`'s waves (the plugin's
+eta), spinning rotors and the reference as a green ball, with the camera tracking the
+vehicle (the viewer's fog stays the model's: it cannot be set per frame there). It changes
+only visual fields of the model (materials, the surface height field), never the state:
+without a push, the log is the log of ``huauv run``.
 
 It needs a display (GLFW): on a headless machine run it under Xvfb (``xvfb-run -a huauv
 view ...``), or render offscreen instead (``huauv render --gl osmesa|egl``).
@@ -16,6 +19,8 @@ view ...``), or render offscreen instead (``huauv render --gl osmesa|egl``).
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import math
 import os
 import threading
@@ -49,14 +54,45 @@ class ViewResult:
 
 
 def require_display() -> None:
-    """Raise :class:`ViewerError` unless there is a display a GLFW window can open on."""
-    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
-        return
-    raise ViewerError(
-        "huauv view opens a window and there is no display ($DISPLAY is not set). On a "
-        "headless machine run it under Xvfb: `xvfb-run -a huauv view ...` (Debian: sudo "
+    """Raise :class:`ViewerError` unless there is a display a GLFW window can open on (and,
+    with Xlib at hand, unless the X display named in $DISPLAY answers)."""
+    how = (
+        "On a headless machine run it under Xvfb: `xvfb-run -a huauv view ...` (Debian: sudo "
         "apt-get install xvfb), or render offscreen: `huauv render SCENARIO --gl osmesa`."
     )
+    name = os.environ.get("DISPLAY")
+    if not name and not os.environ.get("WAYLAND_DISPLAY"):
+        raise ViewerError(
+            f"huauv view opens a window and there is no display ($DISPLAY is not set). {how}"
+        )
+    found = ctypes.util.find_library("X11")
+    if name and found:
+        x11 = ctypes.CDLL(found)
+        x11.XOpenDisplay.restype = ctypes.c_void_p
+        x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+        x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+        handle = x11.XOpenDisplay(name.encode())
+        if not handle:
+            raise ViewerError(f"cannot open the X display {name!r} ($DISPLAY). {how}")
+        x11.XCloseDisplay(handle)
+
+
+class _Pause:
+    """The space bar pauses and resumes (passive mode leaves pausing to the caller: MuJoCo's
+    own Run/Pause state is honoured too where the viewer sets it)."""
+
+    SPACE = 32  # GLFW_KEY_SPACE
+
+    def __init__(self) -> None:
+        self.on = False
+
+    def key(self, key: int) -> None:
+        if key == self.SPACE:
+            self.on = not self.on
+
+    def __call__(self, handle) -> bool:  # noqa: ANN001
+        sim = handle._get_sim()
+        return self.on or (sim is not None and not sim.run)
 
 
 def _join_viewer_threads(timeout: float = 10.0) -> None:
@@ -89,7 +125,6 @@ def view(
     ``on_sync(handle, data)`` is called after every sync (scripting, tests)."""
     if not (math.isfinite(speed) and speed > 0):
         raise ParameterError(f"--speed must be positive, got {speed!r}")
-    require_display()
     import mujoco.viewer
 
     sc, sim = experiments.simulation(
@@ -100,13 +135,20 @@ def view(
     rotors = scenery.Rotors(model, names.rotors)
     rotors.blur_discs(model)
     body = model.body(names.body).id
-    slice_s = SLICE_PERIODS / sim.rate
-    slices = int(round(sc.duration / slice_s))
+    periods = int(round(sc.duration * sim.rate))
+    if periods < 1:
+        raise ParameterError(f"--duration must be at least one control period, got {sc.duration!r}")
+    require_display()
+    slices = [SLICE_PERIODS] * (periods // SLICE_PERIODS) + [periods % SLICE_PERIODS] * (
+        periods % SLICE_PERIODS > 0
+    )
+    rotor_ids = [model.actuator(name).id for name in names.rotors]
+    paused = _Pause()
     logs: list[Log] = []
     closed = False
     try:
         handle = mujoco.viewer.launch_passive(
-            model, data, show_left_ui=show_ui, show_right_ui=show_ui
+            model, data, key_callback=paused.key, show_left_ui=show_ui, show_right_ui=show_ui
         )
     except Exception as exc:  # GLFW could not open a window on this display
         raise ViewerError(
@@ -114,33 +156,47 @@ def view(
             "machine run it under Xvfb (`xvfb-run -a huauv view ...`) or use `huauv render --gl`"
         ) from exc
     start = time.perf_counter()
-    with handle:
-        camera = scenery.TrackingCamera(model, names.body, 16 / 9)
-        with handle.lock():
-            handle.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-            handle.cam.trackbodyid = body
-            handle.cam.distance = camera.distance
-            handle.cam.azimuth, handle.cam.elevation = camera.cam.azimuth, -12.0
-        for k in range(slices):
-            if not handle.is_running():
-                closed = True
-                break
-            logs.append(sim.run(slice_s))
-            rotors.advance(data.ctrl[sim._ctrl_ids], slice_s)
-            if surface.update(data.time, data.xpos[body]):
-                handle.update_hfield(surface.hfield)
+    try:
+        with handle:
+            camera = scenery.TrackingCamera(model, names.body, 16 / 9)
             with handle.lock():
-                handle.user_scn.ngeom = 0
-                rotors.draw(handle.user_scn, data)
-                scenery.markers(handle.user_scn, logs[-1]["ref_pos"][-1], data.xpos[body], None)
-            handle.sync()
-            if on_sync is not None:
-                on_sync(handle, data)
-            ahead = (k + 1) * slice_s / speed - (time.perf_counter() - start)
-            if ahead > 0:
-                time.sleep(ahead)
+                handle.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+                handle.cam.trackbodyid = body
+                handle.cam.distance = camera.distance
+                handle.cam.azimuth, handle.cam.elevation = camera.cam.azimuth, -12.0
+            due = time.perf_counter()
+            for n in slices:
+                while handle.is_running() and paused(handle):  # hold the state, keep drawing
+                    held = time.perf_counter()
+                    handle.sync()
+                    if on_sync is not None:
+                        on_sync(handle, data)
+                    time.sleep(1 / 60)
+                    due += time.perf_counter() - held
+                if not handle.is_running():
+                    closed = True
+                    break
+                step = n / sim.rate
+                logs.append(sim.run(step))
+                rotors.advance(data.ctrl[rotor_ids], step / speed)
+                if surface.update(data.time, data.xpos[body]):
+                    handle.update_hfield(surface.hfield)
+                with handle.lock():
+                    handle.user_scn.ngeom = 0
+                    rotors.draw(handle.user_scn, data)
+                    scenery.markers(handle.user_scn, logs[-1]["ref_pos"][-1], data.xpos[body], None)
+                handle.sync()
+                if on_sync is not None:
+                    on_sync(handle, data)
+                due += step / speed
+                lag = time.perf_counter() - due
+                if lag < 0:
+                    time.sleep(-lag)
+                elif lag > step / speed:  # fell behind (a stall): go on in real time from here
+                    due = time.perf_counter()
+    finally:
+        _join_viewer_threads()
     wall = time.perf_counter() - start
-    _join_viewer_threads()
     if not logs:
         raise ViewerError("the viewer closed before the first step")
     log = _concat(logs)

@@ -4,6 +4,7 @@ and the turning rotors."""
 
 import ctypes.util
 import math
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -175,7 +176,8 @@ def test_the_rotors_turn_at_the_visual_rate_of_their_command():
     umax = np.array([7.825] * 4 + [6.375] * 4)
     u = umax * np.array([1.0, 0.25, 0.0, 0.5, -1.0, 0.25, 0.0, 0.04])
     rotors.advance(u, 0.02)
-    sense = np.sign(model.actuator_gear[[model.actuator(n).id for n in names], 5])
+    # gear[5] is the yaw torque each rotor's reaction puts on the body: it turns the other way
+    sense = -np.sign(model.actuator_gear[[model.actuator(n).id for n in names], 5])
     expected = np.mod(
         scenery.VISUAL_RATE * np.sqrt(np.abs(u) / umax) * np.sign(u) * sense * 0.02, 2 * math.pi
     )
@@ -192,3 +194,37 @@ def test_the_rotors_turn_at_the_visual_rate_of_their_command():
     along = np.array(blade.mat).reshape(3, 3)[:, 0]  # the blade's long axis, turned by angle
     a = expected[0]
     np.testing.assert_allclose(along, [math.cos(a), math.sin(a), 0.0], atol=1e-6)
+
+
+@pytest.mark.parametrize("clip", clips.CLIPS, ids=lambda c: c.name)
+def test_the_committed_clip_and_its_still_are_the_clips_definition(clip):
+    import imageio_ffmpeg
+    import mediapy
+
+    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+    root = Path(__file__).resolve().parent.parent / "renders"
+    mp4, png = root / f"{clip.name}.mp4", root / f"{clip.name}.png"
+    assert mp4.stat().st_size <= 5e6
+    still = mediapy.read_image(png).astype(int)
+    assert still.shape == (720, 1280, 3)
+    diffs = []
+    with mediapy.VideoReader(mp4) as reader:
+        assert reader.shape == (720, 1280) and reader.fps == 30
+        for frame in reader:  # streamed: a whole clip is 1 GB of pixels
+            diffs.append(np.abs(frame[::4, ::4].astype(int) - still[::4, ::4]).mean())
+    assert len(diffs) == round(clip.duration * 30)  # 12 s at 1x
+    # the still is frame `still` of the clip (lossy: near, not equal), and no other frame
+    k = round(clip.still * 30)
+    assert diffs[k] < 6.0 and int(np.argmin(diffs)) == k, (diffs[k], int(np.argmin(diffs)))
+
+
+def test_clips_select_names_or_fails_as_a_usage_error(tmp_path, capsys):
+    from huauv_mj.cli import main
+
+    assert [c.name for c in clips.select("waves, dive")] == ["dive", "waves"]
+    assert clips.select(None) == clips.CLIPS
+    assert main(["clips", "--only", "dive,wave", "--out", str(tmp_path / "x")]) == 2
+    assert "unknown clip 'wave'" in capsys.readouterr().err
+    assert main(["clips", "--only", ",", "--out", str(tmp_path / "x")]) == 2
+    assert "names no clip" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()  # nothing was set up

@@ -35,9 +35,8 @@ def _probe(mode: str, tmp_path: Path) -> dict:
 @needs_xvfb
 def test_the_viewer_opens_runs_2_s_shows_the_vehicle_and_closes(tmp_path):
     got = _probe("screenshot", tmp_path)
-    print(got)
     assert got["t_end"] == pytest.approx(2.49, abs=1e-9) and got["rows"] == 250
-    assert got["wall_s"] >= 2.4  # real time (1x), not as fast as it can
+    assert got["wall_s"] >= 2.4  # not faster than real time (1x)
     assert got["drawn"] > 100_000  # the window is on the screen
     # hiding the vehicle changes a compact patch of the screen: the vehicle is in view
     assert got["changed"] > 2_000, got
@@ -50,13 +49,18 @@ def test_the_viewer_opens_runs_2_s_shows_the_vehicle_and_closes(tmp_path):
 @needs_xvfb
 def test_a_push_from_the_viewer_is_recovered_under_the_controller(tmp_path):
     got = _probe("push", tmp_path)
-    print(got)
     assert got["same_log"]  # until the push, the run's own trajectory
-    assert got["force"] > 10.0  # the viewer's perturbation reached xfrc_applied
+    assert got["force"] > 50.0  # the viewer's perturbation reached xfrc_applied
     assert got["error_before"] < 0.01
-    assert got["error_max"] > 0.5  # it was pushed well away ...
-    assert got["error_end"] < 0.05  # ... and came back within 8.5 s
+    assert got["error_max"] > 2.0  # it was pushed well away ...
+    assert got["error_end"] < 0.01  # ... and came back within 8.5 s
     assert got["t_end"] == pytest.approx(11.99, abs=1e-9)
+    # the space bar paused it: for a second of wall time nothing was stepped
+    seen = got["seen_in_pause"]
+    assert len(seen) > 20 and len(set(seen)) == 1 and seen[0] >= 8.0, seen[:5]
+    assert got["resumed"]
+    # 12 s at 4x is 3 s, plus the pause; the clock held real time around it
+    assert 3.9 < got["wall_s"] < 4.8, got["wall_s"]
 
 
 @needs_xvfb
@@ -66,6 +70,7 @@ def test_the_view_command_runs_and_prints_the_metrics(tmp_path):
     with display(tmp_path) as (name, _):
         env = dict(os.environ, DISPLAY=name)
         argv = ["view", "water-to-air", "--duration", "1", "--speed", "4", "--vehicle", "quadrotor"]
+        argv += ["--fluid", "geometric", "--waves", "0.4,4.5"]
         out = subprocess.run(
             [sys.executable, "-m", "huauv_mj.cli", *argv],
             env=env,
@@ -85,6 +90,13 @@ def test_without_a_display_the_view_command_says_to_use_xvfb_or_gl(monkeypatch, 
     err = capsys.readouterr().err
     assert "no display" in err and "Xvfb" in err and "--gl" in err
     assert "Traceback" not in err
+    monkeypatch.setenv("DISPLAY", ":987")  # a display that is not there
+    assert main(["view", "hover-air"]) == 1
+    err = capsys.readouterr().err
+    assert "cannot open the X display ':987'" in err and "Xvfb" in err and "--gl" in err
+    monkeypatch.delenv("DISPLAY")
+    assert main(["view", "hover-air", "--duration", "0.001"]) == 2
+    assert "at least one control period" in capsys.readouterr().err
     with pytest.raises(SystemExit) as usage:  # a usage error stays a usage error
         main(["view", "hover-air", "--speed", "0"])
     assert usage.value.code == 2

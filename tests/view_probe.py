@@ -5,9 +5,12 @@ hover-air, then one JSON line on stdout.
                                                   again with the vehicle hidden
     python tests/view_probe.py push FBDIR         at t = 3 s the viewer's own perturbation
                                                   (as a Ctrl + right drag) pulls the vehicle
-                                                  0.5 m ahead of itself for 0.5 s
+                                                  0.5 m ahead of itself for 0.5 s; at t = 8 s
+                                                  the space bar (sent with XTest) pauses the
+                                                  viewer for 1 s of wall time
 """
 
+import ctypes
 import json
 import sys
 import time
@@ -45,7 +48,54 @@ def screenshot(h, d) -> None:  # noqa: ANN001
     out["drawn"] = int((shown.max(-1) > 20).sum())  # the window is on the screen at all
 
 
+def press_space() -> None:
+    """A space-bar press and release (XTest), with the keyboard focus on the viewer's
+    window (there is no window manager on Xvfb to give it)."""
+    x11, xtst = ctypes.CDLL("libX11.so.6"), ctypes.CDLL("libXtst.so.6")
+    ptr, ulong = ctypes.c_void_p, ctypes.c_ulong
+    x11.XOpenDisplay.restype, x11.XOpenDisplay.argtypes = ptr, [ctypes.c_char_p]
+    x11.XDefaultRootWindow.restype, x11.XDefaultRootWindow.argtypes = ulong, [ptr]
+    x11.XQueryTree.argtypes = [ptr, ulong, ctypes.POINTER(ulong), ctypes.POINTER(ulong)]
+    x11.XQueryTree.argtypes += [
+        ctypes.POINTER(ctypes.POINTER(ulong)),
+        ctypes.POINTER(ctypes.c_uint),
+    ]
+    x11.XSetInputFocus.argtypes = [ptr, ulong, ctypes.c_int, ulong]
+    x11.XKeysymToKeycode.argtypes = [ptr, ulong]
+    xtst.XTestFakeKeyEvent.argtypes = [ptr, ctypes.c_uint, ctypes.c_int, ulong]
+    x11.XFlush.argtypes = x11.XCloseDisplay.argtypes = [ptr]
+    dpy = x11.XOpenDisplay(None)
+    root, parent, n = ulong(), ulong(), ctypes.c_uint()
+    children = ctypes.POINTER(ulong)()
+    top = x11.XDefaultRootWindow(dpy)
+    x11.XQueryTree(
+        dpy, top, ctypes.byref(root), ctypes.byref(parent), ctypes.byref(children), ctypes.byref(n)
+    )
+    x11.XSetInputFocus(dpy, children[n.value - 1], 2, 0)  # RevertToParent, CurrentTime
+    code = x11.XKeysymToKeycode(dpy, 0x20)  # XK_space
+    xtst.XTestFakeKeyEvent(dpy, code, 1, 0)
+    xtst.XTestFakeKeyEvent(dpy, code, 0, 0)
+    x11.XFlush(dpy)
+    x11.XCloseDisplay(dpy)
+
+
+def pause(h, d) -> None:  # noqa: ANN001
+    """Space at t = 8 s, space again 1 s of wall time later; record the simulated time seen
+    from 0.3 s after the first press (the key reaches the viewer's thread asynchronously)."""
+    now = time.perf_counter()
+    if d.time >= 8.0 and "pressed" not in out:
+        press_space()
+        out["pressed"], out["seen_in_pause"] = now, []
+    elif "pressed" in out and "resumed" not in out:
+        if now - out["pressed"] > 0.3:
+            out["seen_in_pause"].append(d.time)
+        if now - out["pressed"] > 1.0:
+            press_space()
+            out["resumed"] = True
+
+
 def push(h, d) -> None:  # noqa: ANN001
+    pause(h, d)
     body = h.m.body("huauv").id
     with h.lock():
         p = h.perturb
