@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Install everything huauv-mj needs on a fresh Debian machine: libosmesa6 (offscreen
 # rendering), gcc (the huauv.fluid plugin and the control-rate divider are built with it on
-# first use), xvfb (a virtual display for the viewer test), a virtual environment in .venv,
+# first use), xvfb, libx11-6 and libxtst6 (a virtual display, with key presses, for the
+# viewer tests), a virtual environment in .venv,
 # and the package with its test, ray and rl extras (rl: stable-baselines3 and torch, about
 # 3 GB of wheels with the CUDA libraries PyPI's torch brings).
 set -euo pipefail
@@ -17,6 +18,9 @@ MISSING=""
 ldconfig -p 2>/dev/null | grep -q 'libOSMesa\.so' || MISSING="$MISSING libosmesa6"
 command -v gcc >/dev/null || command -v cc >/dev/null || MISSING="$MISSING gcc"
 command -v Xvfb >/dev/null || MISSING="$MISSING xvfb"
+# the viewer test's screenshots and key presses: Xlib and its XTest extension
+ldconfig -p 2>/dev/null | grep -q 'libX11\.so\.6' || MISSING="$MISSING libx11-6"
+ldconfig -p 2>/dev/null | grep -q 'libXtst\.so\.6' || MISSING="$MISSING libxtst6"
 if [ -n "$MISSING" ]; then
     SUDO=""
     if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
