@@ -224,8 +224,9 @@ def surface(
     (shape (..., 2), world frame) at time ``t``, as the fluid instance of ``body`` computes
     them for its physics (the still level plus its waves): the plugin's own function."""
     fn = _lib().huauv_hydro_surface
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_void_p, ctypes.c_double]
-    fn.argtypes += [ctypes.c_void_p] * 2
+    if fn.argtypes is None:  # once: renderers call this every frame
+        fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_void_p]
+        fn.argtypes += [ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p]
     points = np.ascontiguousarray(xy, dtype=np.float64)
     if points.shape[-1:] != (2,):
         raise ParameterError(f"xy must have shape (..., 2), got {points.shape}")

@@ -120,17 +120,8 @@ class Look:
         scene.flags[mujoco.mjtRndFlag.mjRND_FOG] = True
         scene.flags[mujoco.mjtRndFlag.mjRND_CULL_FACE] = not underwater
         scene.flags[mujoco.mjtRndFlag.mjRND_HAZE] = not underwater  # haze: the sky's colour
-        if underwater and scene.ngeom < scene.maxgeom:
-            mujoco.mjv_initGeom(
-                scene.geoms[scene.ngeom],
-                mujoco.mjtGeom.mjGEOM_SPHERE,
-                np.array([2.5 * end, 0.0, 0.0]),
-                np.asarray(eye, float),
-                np.eye(3).ravel(),
-                np.array(rgba, np.float32),
-            )
-            scene.geoms[scene.ngeom].segid = -1  # not an object: segmentation leaves it out
-            scene.ngeom += 1
+        if underwater:
+            _add(scene, mujoco.mjtGeom.mjGEOM_SPHERE, (2.5 * end, 0, 0), eye, rgba)
 
 
 class Surface:
@@ -224,10 +215,10 @@ class Rotors:
 
     def blur_discs(self, model: mujoco.MjModel, alpha: float = 0.18) -> None:
         """Make the rotors' own discs faint (a visual field: the physics does not read it)."""
-        for disc in self.discs:
+        for disc, rgba in zip(self.discs, self.rgba):
             if disc >= 0:
                 model.geom_matid[disc] = -1
-                model.geom_rgba[disc] = (*self.rgba[self.discs.index(disc)][:3], alpha)
+                model.geom_rgba[disc] = (*rgba[:3], alpha)
 
     def advance(self, ctrl: np.ndarray, dt: float) -> None:
         """Turn the blades for ``dt`` seconds *of picture* (clip or wall time, not simulated
@@ -239,36 +230,22 @@ class Rotors:
     def draw(self, scene: mujoco.MjvScene, data: mujoco.MjData) -> None:
         """Append the blades to ``scene`` (after ``mjv_updateScene``)."""
         for k, site in enumerate(self.sites):
-            if scene.ngeom >= scene.maxgeom:
-                return
             c, s = math.cos(self.angle[k]), math.sin(self.angle[k])
             spin = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
             mat = data.site_xmat[site].reshape(3, 3) @ spin
-            mujoco.mjv_initGeom(
-                scene.geoms[scene.ngeom],
-                mujoco.mjtGeom.mjGEOM_BOX,
-                np.array(self.size[k]),
-                data.site_xpos[site],
-                mat.ravel(),
-                np.array(self.rgba[k], np.float32),
-            )
-            scene.geoms[scene.ngeom].segid = -1  # drawn, not a model object: not segmented
-            scene.ngeom += 1
+            box = mujoco.mjtGeom.mjGEOM_BOX
+            _add(scene, box, self.size[k], data.site_xpos[site], self.rgba[k], mat)
 
 
-def _add(scene: mujoco.MjvScene, kind: int, size, pos, rgba) -> mujoco.MjvGeom | None:  # noqa: ANN001
+def _add(scene: mujoco.MjvScene, kind: int, size, pos, rgba, mat=None) -> mujoco.MjvGeom | None:  # noqa: ANN001
+    """Append a drawn geom (not a model object: segmentation leaves it out), if there is room."""
     if scene.ngeom >= scene.maxgeom:
         return None
     g = scene.geoms[scene.ngeom]
-    mujoco.mjv_initGeom(
-        g,
-        kind,
-        np.asarray(size, float),
-        np.asarray(pos, float),
-        np.eye(3).ravel(),
-        np.asarray(rgba, np.float32),
-    )
-    g.segid = -1  # drawn, not a model object: not segmented
+    frame = np.eye(3).ravel() if mat is None else np.asarray(mat, float).ravel()
+    sizes, at = np.asarray(size, float), np.asarray(pos, float)
+    mujoco.mjv_initGeom(g, kind, sizes, at, frame, np.asarray(rgba, np.float32))
+    g.segid = -1
     scene.ngeom += 1
     return g
 
