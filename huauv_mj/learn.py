@@ -2,7 +2,9 @@
 
 Needs the ``[rl]`` extra (stable-baselines3 and torch). The learner sees the Gymnasium
 environment of :mod:`huauv_mj.gym` (for PPO, :data:`PPO_ENVS` of them in a
-``DummyVecEnv``); torch runs on :data:`TORCH_THREADS` CPU thread(s). ``DIR`` receives:
+``DummyVecEnv``) and trains on the task's reward plus the dense bonus of
+:mod:`huauv_mj.gym.bonus`; every return it is scored on (the curve, ``eval_return_5``) is
+the task's alone. torch runs on :data:`TORCH_THREADS` CPU thread(s). ``DIR`` receives:
 
 * ``checkpoints/step_<N>.zip`` every :data:`CHECKPOINT_EVERY` steps, with the VecNormalize
   statistics beside it (a rerun with more ``--steps`` continues from the latest complete
@@ -19,7 +21,9 @@ environment of :mod:`huauv_mj.gym` (for PPO, :data:`PPO_ENVS` of them in a
   dm_control task's seeds 0-4, as ``huauv suite bench`` scores it), written atomically.
 
 Hyperparameters are SB3's defaults except those in :data:`HYPERPARAMETERS` (stated, not
-searched). The seed seeds SB3 (``seed=``: torch, numpy, the action noise) and the
+searched); the training bonus's form was chosen among four tried on hover_air with these
+hyperparameters (:mod:`huauv_mj.gym.bonus` says which and how they did).
+The seed seeds SB3 (``seed=``: torch, numpy, the action noise) and the
 environments (``reset(seed=seed + i)`` for environment i).
 """
 
@@ -85,12 +89,14 @@ def _envs(task: str, algo: str, seed: int, monitor: Path, start: int, stats: Pat
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from huauv_mj.gym import HuauvEnv
+    from huauv_mj.gym.bonus import Bonus
 
     n = PPO_ENVS if algo == "ppo" else 1
 
     def make(i: int):  # noqa: ANN202
         def build():  # noqa: ANN202
-            env = Monitor(HuauvEnv(task), str(monitor / f"from{start:010d}_env{i}"))
+            # Monitor records the task's reward; the learner gets the bonus on top
+            env = Bonus(Monitor(HuauvEnv(task), str(monitor / f"from{start:010d}_env{i}")))
             env.reset(seed=seed + i)
             return env
 
@@ -151,6 +157,7 @@ def train(
     """Train ``algo`` on ``task`` for ``steps`` environment steps in all; ``DIR/policy.zip``."""
     from huauv_mj import suite
     from huauv_mj.experiments import check_writable
+    from huauv_mj.gym.bonus import BONUS, SPIN
 
     if task not in suite.SUITE:
         raise ParameterError(f"unknown task {task!r}; valid names: {', '.join(suite.SUITE)}")
@@ -226,6 +233,7 @@ def train(
             "wall_s": round(max(previous.get("wall_s", 0.0) + wall, trained_for), 1),
             "command": command,
             "hyperparameters": HYPERPARAMETERS[algo], "torch_threads": TORCH_THREADS,
+            "training_reward": f"task + {BONUS:g} / (1 + distance + {SPIN:g} |w|)",
             "eval_return_5": sum(evals) / len(evals)}  # fmt: skip
     atomic_write(path / "run.json", lambda f: f.write(json.dumps(meta, indent=1).encode()))
     return path / "policy.zip"

@@ -139,3 +139,26 @@ def test_bad_input_is_refused_by_name():
         BatchVectorEnv(0, "dive")
     with pytest.raises(ValueError, match="unknown environment 'huauv/Orbit-v0'"):
         huauv_mj.gym.task_of("huauv/Orbit-v0")
+
+
+def test_the_training_bonus_adds_its_formula_to_the_tasks_reward():
+    from huauv_mj.gym.bonus import BONUS, SPIN, Bonus, bonus
+
+    assert bonus(0.0) == BONUS and bonus(1.0) == BONUS / 2 and bonus(0.0, 1 / SPIN) == BONUS / 2
+    plain, shaped = HuauvEnv("hover_water"), Bonus(HuauvEnv("hover_water"))
+    try:
+        a, _ = plain.reset(seed=3)
+        b, _ = shaped.reset(seed=3)
+        rng = np.random.default_rng(0)
+        for _ in range(200):
+            action = rng.uniform(-1, 1, 8).astype(np.float32)
+            a, r, *_ = plain.step(action)
+            b, r_shaped, *_, info = shaped.step(action)
+            assert np.array_equal(a, b)  # the same dynamics underneath
+            spin = np.linalg.norm(b[15:18])  # the documented angular_velocity field
+            expected = 1.0 / (1.0 + info["distance"] + 0.1 * spin)  # BONUS 1, SPIN 0.1
+            assert r_shaped - r == pytest.approx(expected, abs=1e-12)
+            assert info["distance"] == pytest.approx(np.linalg.norm(b[:3]))  # to_target
+    finally:
+        plain.close()
+        shaped.close()

@@ -105,3 +105,16 @@ def test_bench_policy_defaults_to_the_policys_own_task(tmp_path, capsys):
     assert main(["suite", "bench", "--episodes", "1", "--policy", str(out / "policy.zip")]) == 0
     table = capsys.readouterr().out
     assert "| takeoff |" in table and "| dive |" not in table and "file" in table
+
+
+def test_the_learner_gets_the_bonus_and_the_curve_records_the_tasks_reward(tmp_path):
+    from stable_baselines3.common.monitor import Monitor
+
+    from huauv_mj.gym.bonus import Bonus
+
+    venv = learn._envs("hover_air", "ppo", 0, tmp_path, 0, None)
+    try:
+        env = venv.venv.envs[0]
+        assert isinstance(env, Bonus) and isinstance(env.env, Monitor)  # Monitor inside
+    finally:
+        venv.close()
