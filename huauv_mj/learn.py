@@ -84,7 +84,8 @@ def _sb3():  # noqa: ANN202
     return stable_baselines3
 
 
-def _envs(task: str, algo: str, seed: int, monitor: Path, start: int, stats: Path | None):  # noqa: ANN202
+def _envs(task: str, algo: str, seed: int, monitor: Path, start: int, stats: Path | None,  # noqa: ANN202
+          gamma: float):  # fmt: skip
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -106,7 +107,7 @@ def _envs(task: str, algo: str, seed: int, monitor: Path, start: int, stats: Pat
     venv.seed(seed)
     if stats is not None:  # resuming: the running statistics go on from the checkpoint's
         return VecNormalize.load(str(stats), venv)
-    return VecNormalize(venv, gamma=HYPERPARAMETERS[algo]["gamma"], **NORMALIZE)
+    return VecNormalize(venv, gamma=gamma, **NORMALIZE)
 
 
 def _latest(checkpoints: Path) -> tuple[int, Path] | None:
@@ -153,8 +154,12 @@ def train(
     out: str | Path,
     progress: bool = True,
     command: str = "",
+    gamma: float | None = None,
 ) -> Path:
-    """Train ``algo`` on ``task`` for ``steps`` environment steps in all; ``DIR/policy.zip``."""
+    """Train ``algo`` on ``task`` for ``steps`` environment steps in all; ``DIR/policy.zip``.
+
+    ``gamma`` replaces the discount of :data:`HYPERPARAMETERS` (the learner's and
+    VecNormalize's); a resumed run keeps the one it was started with."""
     from huauv_mj import suite
     from huauv_mj.experiments import check_writable
     from huauv_mj.gym.bonus import BONUS, SPIN
@@ -165,6 +170,9 @@ def train(
         raise ParameterError(f"unknown algorithm {algo!r}; valid: {', '.join(ALGORITHMS)}")
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise ParameterError(f"steps must be an integer >= 1, got {steps!r}")
+    if gamma is not None and not 0.0 < gamma < 1.0:
+        raise ParameterError(f"gamma must lie in (0, 1), got {gamma!r}")
+    hyper = {**HYPERPARAMETERS[algo], **({} if gamma is None else {"gamma": gamma})}
     path = check_writable(out)
     sb3 = _sb3()
     from stable_baselines3.common.callbacks import CheckpointCallback
@@ -182,19 +190,24 @@ def train(
                 f"--out {str(path)!r} holds a {was['algo']} run on {was['task']!r}, not "
                 f"{algo} on {task!r}: give another directory"
             )
-    atomic_write(own, lambda f: f.write(json.dumps({"task": task, "algo": algo}).encode()))
+        if was.get("gamma", HYPERPARAMETERS[algo]["gamma"]) != hyper["gamma"]:
+            raise ParameterError(
+                f"--out {str(path)!r} holds a run with gamma {was.get('gamma')}, not "
+                f"{hyper['gamma']}: give another directory"
+            )
+    owned = {"task": task, "algo": algo, "gamma": hyper["gamma"]}
+    atomic_write(own, lambda f: f.write(json.dumps(owned).encode()))
     began = time.perf_counter()
     done = latest[0] if latest else 0
     if latest is None:
         shutil.rmtree(monitor)
         monitor.mkdir()
     stats = checkpoints / f"step_vecnormalize_{done}_steps.pkl" if latest else None
-    env = _envs(task, algo, seed + done, monitor, done, stats)
+    env = _envs(task, algo, seed + done, monitor, done, stats, hyper["gamma"])
     if latest is not None:
         model = cls.load(latest[1], env=env, device="cpu")
     else:
-        model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0,
-                    **HYPERPARAMETERS[algo])  # fmt: skip
+        model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hyper)
     remaining = steps - model.num_timesteps
     if remaining > 0:
         every = max(CHECKPOINT_EVERY // env.num_envs, 1)
@@ -232,7 +245,7 @@ def train(
     meta = {"task": task, "algo": algo, "seed": seed, "steps": int(model.num_timesteps),
             "wall_s": round(max(previous.get("wall_s", 0.0) + wall, trained_for), 1),
             "command": command,
-            "hyperparameters": HYPERPARAMETERS[algo], "torch_threads": TORCH_THREADS,
+            "hyperparameters": hyper, "torch_threads": TORCH_THREADS,
             "training_reward": f"task + {BONUS:g} / (1 + distance + {SPIN:g} |w|)",
             "eval_return_5": sum(evals) / len(evals)}  # fmt: skip
     atomic_write(path / "run.json", lambda f: f.write(json.dumps(meta, indent=1).encode()))

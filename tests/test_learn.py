@@ -61,6 +61,7 @@ def test_a_policy_for_another_task_is_refused(tmp_path):
     (["orbit", "--steps", "10"], "unknown task 'orbit'"),
     (["hover_air", "--algo", "ddpg", "--steps", "10"], "unknown algorithm 'ddpg'"),
     (["hover_air", "--steps", "0"], "must be >= 1, got '0'"),
+    (["hover_air", "--steps", "10", "--gamma", "1.5"], "gamma must lie in (0, 1), got 1.5"),
 ])  # fmt: skip
 def test_bad_training_input_exits_2_and_names_the_value(argv, needle, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
@@ -95,6 +96,8 @@ def test_a_rerun_with_another_task_is_refused_and_resume_skips_a_checkpoint_with
     learn.train("hover_air", "ppo", 500, 0, out, progress=False)
     with pytest.raises(ParameterError, match="holds a ppo run on 'hover_air', not sac on 'dive'"):
         learn.train("dive", "sac", 1000, 0, out, progress=False)
+    with pytest.raises(ParameterError, match="holds a run with gamma 0.99, not 0.995"):
+        learn.train("hover_air", "ppo", 1000, 0, out, progress=False, gamma=0.995)
     (out / "checkpoints" / "step_999999.zip").write_bytes(b"torn")  # its stats never written
     assert learn._latest(out / "checkpoints")[0] < 999999
 
@@ -112,7 +115,7 @@ def test_the_learner_gets_the_bonus_and_the_curve_records_the_tasks_reward(tmp_p
 
     from huauv_mj.gym.bonus import Bonus
 
-    venv = learn._envs("hover_air", "ppo", 0, tmp_path, 0, None)
+    venv = learn._envs("hover_air", "ppo", 0, tmp_path, 0, None, 0.99)
     try:
         env = venv.venv.envs[0]
         assert isinstance(env, Bonus) and isinstance(env.env, Monitor)  # Monitor inside
