@@ -161,8 +161,13 @@ def build_parser() -> argparse.ArgumentParser:
     p_train.add_argument("--algo", default="ppo", help="ppo or sac (default ppo)")
     p_train.add_argument("--steps", type=argtypes.count, required=True, help="steps in all")
     p_train.add_argument("--seed", type=int, default=0)
+    from huauv_mj.learn import HYPERPARAMETERS  # light: SB3 and torch load on training
+
     p_train.add_argument(
-        "--gamma", type=float, default=None, help="the discount, in (0, 1) (default 0.99)"
+        "--gamma",
+        type=float,
+        default=None,
+        help=f"the discount, in (0, 1) (default {HYPERPARAMETERS['ppo']['gamma']:g})",
     )
     p_train.add_argument("--out", required=True, help="its directory (rerun to resume)")
     p_train.add_argument("--quiet", action="store_true")

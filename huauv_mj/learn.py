@@ -29,7 +29,6 @@ environments (``reset(seed=seed + i)`` for environment i).
 
 from __future__ import annotations
 
-import csv
 import json
 import shutil
 import sys
@@ -37,6 +36,7 @@ import time
 import zipfile
 from pathlib import Path
 
+from huauv_mj import learn_curve
 from huauv_mj.log import atomic_write
 from huauv_mj.params import ParameterError
 
@@ -110,6 +110,40 @@ def _envs(task: str, algo: str, seed: int, monitor: Path, start: int, stats: Pat
     return VecNormalize(venv, gamma=gamma, **NORMALIZE)
 
 
+def _owned(path: Path, resuming: bool, task: str, algo: str, gamma: float | None) -> dict:
+    """The hyperparameters of the run in ``path``, recorded in its ``training.json``: a
+    resumed run keeps its gamma (another is refused), and must be of the same task,
+    algorithm and training reward (a run from before the bonus trained on the task's alone)."""
+    from huauv_mj.gym.bonus import DESCRIPTION
+
+    own = path / "training.json"
+    default = HYPERPARAMETERS[algo]["gamma"]
+    if resuming and own.exists():
+        was = json.loads(own.read_text())
+        if (was["task"], was["algo"]) != (task, algo):
+            raise ParameterError(
+                f"--out {str(path)!r} holds a {was['algo']} run on {was['task']!r}, not "
+                f"{algo} on {task!r}: give another directory"
+            )
+        kept = was.get("gamma", default)
+        if gamma is not None and gamma != kept:
+            raise ParameterError(
+                f"--out {str(path)!r} holds a run with gamma {kept}, not {gamma}: give "
+                "another directory"
+            )
+        gamma = kept
+        reward = was.get("training_reward", "task")
+        if reward != DESCRIPTION:
+            raise ParameterError(
+                f"--out {str(path)!r} holds a run trained on the reward {reward!r}, not "
+                f"{DESCRIPTION!r}: give another directory"
+            )
+    hyper = {**HYPERPARAMETERS[algo], "gamma": default if gamma is None else gamma}
+    owned = {"task": task, "algo": algo, "gamma": hyper["gamma"], "training_reward": DESCRIPTION}
+    atomic_write(own, lambda f: f.write(json.dumps(owned).encode()))
+    return hyper
+
+
 def _latest(checkpoints: Path) -> tuple[int, Path] | None:
     """The newest checkpoint that has its VecNormalize statistics beside it (a run killed
     between the two files resumes from the one before)."""
@@ -118,32 +152,6 @@ def _latest(checkpoints: Path) -> tuple[int, Path] | None:
         (n, p) for n, p in found if (checkpoints / f"step_vecnormalize_{n}_steps.pkl").exists()
     ]
     return whole[-1] if whole else None
-
-
-def _curve(monitor: Path, end: int) -> list[dict]:
-    """The Monitor files' episodes: per training run (a resume starts another), merged in
-    time order, with cumulative timesteps and wall time."""
-    runs: dict[int, list[dict]] = {}
-    for f in monitor.glob("from*_env*.monitor.csv"):
-        start = int(f.name[4:14])
-        lines = f.read_text().splitlines()[1:]  # the first line is Monitor's JSON header
-        runs.setdefault(start, []).extend(csv.DictReader(lines))
-    out, wall = [], 0.0
-    starts = sorted(runs)
-    for k, start in enumerate(starts):
-        # a run's episodes past the checkpoint the next run resumed from were thrown away
-        # (and so were those past the final step count ``end``)
-        stop = starts[k + 1] if k + 1 < len(starts) else end
-        rows = sorted(runs[start], key=lambda r: float(r["t"]))
-        steps, base = start, wall
-        for r in rows:
-            if steps + int(r["l"]) > stop:
-                break
-            steps += int(r["l"])
-            wall = base + float(r["t"])
-            out.append({"timesteps": steps, "return": float(r["r"]), "length": int(r["l"]),
-                        "wall_s": wall})  # fmt: skip
-    return out
 
 
 def train(
@@ -162,7 +170,7 @@ def train(
     VecNormalize's); a resumed run keeps the one it was started with."""
     from huauv_mj import suite
     from huauv_mj.experiments import check_writable
-    from huauv_mj.gym.bonus import BONUS, SPIN
+    from huauv_mj.gym.bonus import DESCRIPTION
 
     if task not in suite.SUITE:
         raise ParameterError(f"unknown task {task!r}; valid names: {', '.join(suite.SUITE)}")
@@ -172,7 +180,6 @@ def train(
         raise ParameterError(f"steps must be an integer >= 1, got {steps!r}")
     if gamma is not None and not 0.0 < gamma < 1.0:
         raise ParameterError(f"gamma must lie in (0, 1), got {gamma!r}")
-    hyper = {**HYPERPARAMETERS[algo], **({} if gamma is None else {"gamma": gamma})}
     path = check_writable(out)
     sb3 = _sb3()
     from stable_baselines3.common.callbacks import CheckpointCallback
@@ -182,21 +189,7 @@ def train(
     checkpoints.mkdir(exist_ok=True)
     monitor.mkdir(exist_ok=True)
     latest = _latest(checkpoints)
-    own = path / "training.json"  # what DIR trains: a rerun must train the same
-    if latest is not None and own.exists():
-        was = json.loads(own.read_text())
-        if (was["task"], was["algo"]) != (task, algo):
-            raise ParameterError(
-                f"--out {str(path)!r} holds a {was['algo']} run on {was['task']!r}, not "
-                f"{algo} on {task!r}: give another directory"
-            )
-        if was.get("gamma", HYPERPARAMETERS[algo]["gamma"]) != hyper["gamma"]:
-            raise ParameterError(
-                f"--out {str(path)!r} holds a run with gamma {was.get('gamma')}, not "
-                f"{hyper['gamma']}: give another directory"
-            )
-    owned = {"task": task, "algo": algo, "gamma": hyper["gamma"]}
-    atomic_write(own, lambda f: f.write(json.dumps(owned).encode()))
+    hyper = _owned(path, latest is not None, task, algo, gamma)
     began = time.perf_counter()
     done = latest[0] if latest else 0
     if latest is None:
@@ -228,12 +221,12 @@ def train(
         z.writestr(TASK_FILE, task)
         z.writestr(NORM_FILE, json.dumps(norm))
     tmp.replace(path / "policy.zip")
-    curve = _curve(monitor, int(model.num_timesteps))
+    curve = learn_curve.episodes(monitor, int(model.num_timesteps))
     buf = ["timesteps,return,length,wall_s"] + [
         f"{r['timesteps']},{r['return']:.6g},{r['length']},{r['wall_s']:.3f}" for r in curve
     ]
     atomic_write(path / "curve.csv", lambda f: f.write(("\n".join(buf) + "\n").encode()))
-    _plot(curve, path / "curve.png", f"{algo.upper()} on {task}")
+    learn_curve.plot(curve, path / "curve.png", f"{algo.upper()} on {task}")
     trained_for = curve[-1]["wall_s"] if curve else 0.0  # also runs that were interrupted
     from huauv_mj.suite import bench
 
@@ -246,33 +239,12 @@ def train(
             "wall_s": round(max(previous.get("wall_s", 0.0) + wall, trained_for), 1),
             "command": command,
             "hyperparameters": hyper, "torch_threads": TORCH_THREADS,
-            "training_reward": f"task + {BONUS:g} / (1 + distance + {SPIN:g} |w|)",
-            "eval_return_5": sum(evals) / len(evals)}  # fmt: skip
+            "training_reward": DESCRIPTION, "eval_return_5": sum(evals) / len(evals)}  # fmt: skip
+    if previous and previous.get("steps", 0) < meta["steps"]:  # a resumed run: what it went on from
+        earlier = {k: previous.get(k) for k in ("steps", "wall_s", "command", "eval_return_5")}
+        meta["earlier"] = [*previous.get("earlier", []), earlier]
     atomic_write(path / "run.json", lambda f: f.write(json.dumps(meta, indent=1).encode()))
     return path / "policy.zip"
-
-
-def _plot(curve: list[dict], out: Path, title: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    fig, ax = plt.subplots(figsize=(6, 3.2), dpi=100)
-    if curve:
-        x = np.array([r["timesteps"] for r in curve])
-        y = np.array([r["return"] for r in curve])
-        ax.plot(x, y, ".", ms=2, alpha=0.3, color="tab:blue", label="training episode")
-        k = min(50, len(y))
-        mean = np.convolve(y, np.ones(k) / k, mode="valid")
-        ax.plot(x[k - 1 :], mean, color="tab:blue", label=f"mean of {k}")
-        ax.legend(loc="upper left", fontsize=8)
-    ax.set(xlabel="timesteps", ylabel="episode return", title=title)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    atomic_write(out, lambda f: fig.savefig(f, format="png"))
-    plt.close(fig)
 
 
 def policy_task(path: str | Path) -> str | None:

@@ -10,6 +10,7 @@ import pytest
 from conftest import requires
 
 from huauv_mj.cli import main
+from huauv_mj.gym.env import HuauvEnv
 from huauv_mj.params import ParameterError
 from huauv_mj.suite import bench
 
@@ -111,13 +112,69 @@ def test_bench_policy_defaults_to_the_policys_own_task(tmp_path, capsys):
 
 
 def test_the_learner_gets_the_bonus_and_the_curve_records_the_tasks_reward(tmp_path):
-    from stable_baselines3.common.monitor import Monitor
-
-    from huauv_mj.gym.bonus import Bonus
+    from huauv_mj.gym.bonus import bonus
 
     venv = learn._envs("hover_air", "ppo", 0, tmp_path, 0, None, 0.99)
     try:
-        env = venv.venv.envs[0]
-        assert isinstance(env, Bonus) and isinstance(env.env, Monitor)  # Monitor inside
+        env = venv.venv.envs[0]  # Bonus(Monitor(HuauvEnv)), one of the learner's eight
+        plain = HuauvEnv("hover_air")
+        obs, _ = env.reset(seed=5)
+        same, _ = plain.reset(seed=5)
+        assert np.array_equal(obs, same)
+        rng = np.random.default_rng(1)
+        shaped_sum = task_sum = 0.0
+        for _ in range(2000):
+            action = rng.uniform(-1, 1, 8).astype(np.float32)
+            obs, shaped, terminated, truncated, info = env.step(action)
+            _, task, *_ = plain.step(action)
+            spin = float(np.linalg.norm(obs[15:18]))
+            assert shaped == pytest.approx(task + bonus(info["distance"], spin), abs=1e-12)
+            shaped_sum, task_sum = shaped_sum + shaped, task_sum + task
+            if terminated or truncated:
+                break
+        assert terminated or truncated
+        # what Monitor wrote for the episode (the curve's source) is the task's return alone
+        assert info["episode"]["r"] == pytest.approx(task_sum, abs=1e-5)
+        assert shaped_sum > task_sum + 0.09 * info["episode"]["l"]  # the bonus was paid
+        plain.close()
     finally:
         venv.close()
+
+
+def test_gamma_is_recorded_kept_on_resume_and_a_run_from_before_the_bonus_is_refused(tmp_path):
+    from huauv_mj.gym.bonus import DESCRIPTION
+
+    out = tmp_path / "g"
+    learn.train("hover_air", "ppo", 500, 0, out, progress=False, gamma=0.995)
+    run = json.loads((out / "run.json").read_text())
+    assert run["hyperparameters"]["gamma"] == 0.995 and run["training_reward"] == DESCRIPTION
+    assert learn.load_policy(out / "policy.zip", "hover_air").model.gamma == 0.995
+    learn.train("hover_air", "ppo", run["steps"] + 500, 0, out, progress=False)  # no --gamma
+    again = json.loads((out / "run.json").read_text())
+    assert again["hyperparameters"]["gamma"] == 0.995  # kept
+    assert again["earlier"] == [{k: run[k] for k in ("steps", "wall_s", "command",
+                                                      "eval_return_5")}]  # fmt: skip
+    with pytest.raises(ParameterError, match="holds a run with gamma 0.995, not 0.99"):
+        learn.train("hover_air", "ppo", 5000, 0, out, progress=False, gamma=0.99)
+    own = out / "training.json"  # as a run from before the bonus recorded it
+    own.write_text(json.dumps({"task": "hover_air", "algo": "ppo"}))
+    with pytest.raises(ParameterError, match="trained on the reward 'task'"):
+        learn.train("hover_air", "ppo", 5000, 0, out, progress=False)
+
+
+def test_the_readmes_learning_table_is_the_committed_runs():
+    """Each row of the README's learning table: the steps, wall minutes and return of its
+    run.json (scripts/learning_table.py prints the rows from there)."""
+    import re
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    rows = re.findall(r"^\| (\w+) \| (ppo|sac) \| ([\d,]+) steps, (\d+) min \| ([\d.]+) \|",
+                      readme, re.M)  # fmt: skip
+    assert sorted((t, a) for t, a, *_ in rows) == sorted(
+        (json.loads(p.read_text())["task"], json.loads(p.read_text())["algo"]) for p in COMMITTED
+    )
+    for task, algo, steps, minutes, ret in rows:
+        run = json.loads((bench.BASELINES / f"{task}_{algo}" / "run.json").read_text())
+        assert int(steps.replace(",", "")) == run["steps"]
+        assert int(minutes) == round(run["wall_s"] / 60)
+        assert float(ret) == round(run["eval_return_5"], 1)

@@ -18,7 +18,7 @@ everywhere, so that staying in the world always pays and leaving it (which termi
 episode) never does; the spin term makes a calm vehicle pay more than a tumbling one.
 
 How it was found (PPO with :data:`~huauv_mj.learn.HYPERPARAMETERS`, hover_air, one seed,
-deterministic evaluation on three held-out seeds every 0.1 M steps; ``/tmp`` scripts, not
+deterministic evaluation on the held-out seeds 1000-1002 every 0.1 M steps; ``/tmp`` scripts, not
 committed): a penalty ``0.5 - 0.3 d - 0.01 |w|`` turns negative beyond 1.7 m, so the learner
 ended its episodes sooner (return 10-20 after 0.4 M steps); potential-based shaping
 ``gamma Phi(s') - Phi(s)`` with ``Phi = 20 exp(-d)`` gives nothing for surviving far from the
@@ -38,10 +38,11 @@ import numpy as np
 
 from huauv_mj.suite import huauv
 
-__all__ = ["BONUS", "SPIN", "Bonus", "bonus"]
+__all__ = ["BONUS", "DESCRIPTION", "SPIN", "Bonus", "bonus"]
 
 BONUS = 1.0  # the bonus on the target at rest (per step)
 SPIN = 0.1  # m per rad/s: a turn rate of 1 rad/s costs what 0.1 m of distance does
+DESCRIPTION = f"task + {BONUS:g} / (1 + distance + {SPIN:g} |w|)"  # as run.json records it
 
 
 def _field(name: str) -> slice:
