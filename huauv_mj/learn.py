@@ -222,11 +222,7 @@ def train(
         z.writestr(NORM_FILE, json.dumps(norm))
     tmp.replace(path / "policy.zip")
     curve = learn_curve.episodes(monitor, int(model.num_timesteps))
-    buf = ["timesteps,return,length,wall_s"] + [
-        f"{r['timesteps']},{r['return']:.6g},{r['length']},{r['wall_s']:.3f}" for r in curve
-    ]
-    atomic_write(path / "curve.csv", lambda f: f.write(("\n".join(buf) + "\n").encode()))
-    learn_curve.plot(curve, path / "curve.png", f"{algo.upper()} on {task}")
+    learn_curve.write(curve, path, f"{algo.upper()} on {task}")
     trained_for = curve[-1]["wall_s"] if curve else 0.0  # also runs that were interrupted
     from huauv_mj.suite import bench
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from huauv_mj.log import atomic_write
 
-__all__ = ["episodes", "plot"]
+__all__ = ["episodes", "plot", "write"]
 
 
 def episodes(monitor: Path, end: int) -> list[dict]:
@@ -57,3 +57,12 @@ def plot(curve: list[dict], out: Path, title: str) -> None:
     fig.tight_layout()
     atomic_write(out, lambda f: fig.savefig(f, format="png"))
     plt.close(fig)
+
+
+def write(curve: list[dict], out: Path, title: str) -> None:
+    """``out/curve.csv`` (timesteps, return, length, wall_s) and ``out/curve.png``."""
+    buf = ["timesteps,return,length,wall_s"] + [
+        f"{r['timesteps']},{r['return']:.6g},{r['length']},{r['wall_s']:.3f}" for r in curve
+    ]
+    atomic_write(out / "curve.csv", lambda f: f.write(("\n".join(buf) + "\n").encode()))
+    plot(curve, out / "curve.png", title)

@@ -36,25 +36,14 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-from huauv_mj.suite import huauv
+from huauv_mj.gym.env import FIELDS
 
 __all__ = ["BONUS", "DESCRIPTION", "SPIN", "Bonus", "bonus"]
 
 BONUS = 1.0  # the bonus on the target at rest (per step)
 SPIN = 0.1  # m per rad/s: a turn rate of 1 rad/s costs what 0.1 m of distance does
 DESCRIPTION = f"task + {BONUS:g} / (1 + distance + {SPIN:g} |w|)"  # as run.json records it
-
-
-def _field(name: str) -> slice:
-    start = 0
-    for key, size in huauv.OBSERVATION:
-        if key == name:
-            return slice(start, start + size)
-        start += size
-    raise KeyError(name)
-
-
-SPIN_FIELD = _field("angular_velocity")  # where the flat observation holds w
+SPIN_FIELD = FIELDS["angular_velocity"]  # where the flat observation holds w
 
 
 def bonus(distance: float, spin: float = 0.0) -> float:

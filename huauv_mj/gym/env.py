@@ -33,9 +33,13 @@ from gymnasium import spaces
 from huauv_mj import suite
 from huauv_mj.suite import huauv
 
-__all__ = ["BOUNDS", "OBS_SIZE", "HuauvEnv", "flatten", "observation_space"]
+__all__ = ["BOUNDS", "FIELDS", "OBS_SIZE", "HuauvEnv", "flatten", "observation_space"]
 
 OBS_SIZE = sum(n for _, n in huauv.OBSERVATION)
+_ENDS = np.cumsum([n for _, n in huauv.OBSERVATION])
+FIELDS = {  # each field's place in the flat observation
+    k: slice(int(end) - n, int(end)) for (k, n), end in zip(huauv.OBSERVATION, _ENDS)
+}
 CAMERA = "surface_wide"
 BOUNDS = {  # field: (low, high) of each of its values
     "to_target": (-2.0 * huauv.ARENA - 1.0, 2.0 * huauv.ARENA + 1.0),
