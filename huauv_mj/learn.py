@@ -21,7 +21,8 @@ the task's alone. torch runs on :data:`TORCH_THREADS` CPU thread(s). ``DIR`` rec
   dm_control task's seeds 0-4, as ``huauv suite bench`` scores it), written atomically.
 
 Hyperparameters are SB3's defaults except those in :data:`HYPERPARAMETERS` (stated, not
-searched); the training bonus's form was chosen among four tried on hover_air with these
+searched, but for PPO's gamma: 0.995 against 0.99 on the two hover tasks, the README says how
+they did); the training bonus's form was chosen among four tried on hover_air with these
 hyperparameters (:mod:`huauv_mj.gym.bonus` says which and how they did).
 The seed seeds SB3 (``seed=``: torch, numpy, the action noise) and the
 environments (``reset(seed=seed + i)`` for environment i).
@@ -53,7 +54,7 @@ HYPERPARAMETERS = {
     "ppo": {
         "n_steps": 512,
         "batch_size": 256,
-        "gamma": 0.99,
+        "gamma": 0.995,  # 0.99 did not learn hover_water (a 1 s horizon for 2-3 s moves)
         "learning_rate": 3e-4,
         "policy_kwargs": {"log_std_init": -1.0, "net_arch": [128, 128]},
     },
@@ -300,8 +301,13 @@ def load_policy(path: str | Path, task: str) -> Policy:
         raise ParameterError(f"{str(path)!r} is not a PPO or SAC policy: {exc}") from None
     env = HuauvEnv(task)
     try:
-        if model.observation_space != env.observation_space:
-            theirs, ours = model.observation_space, env.observation_space
+        theirs, ours = model.observation_space, env.observation_space
+        if theirs.shape != ours.shape:
+            raise ParameterError(
+                f"the policy {str(path)!r} observes {theirs.shape[0]} values, not the "
+                f"{ours.shape[0]} of this version's observation (huauv_mj.gym.env): retrain it"
+            )
+        if theirs != ours:
             box = lambda sp: f"{sp.low[-3:].tolist()}..{sp.high[-3:].tolist()}"  # noqa: E731
             raise ParameterError(
                 f"the policy {str(path)!r} was trained for another task: its observation space "

@@ -4,13 +4,14 @@ rendering, and the native vector env against single environments, bit for bit.""
 import warnings
 
 import gymnasium
+import mujoco
 import numpy as np
 import pytest
 from dm_control.utils import rewards
 from gymnasium.utils.env_checker import check_env
 
 import huauv_mj.gym
-from huauv_mj.gym.env import HuauvEnv
+from huauv_mj.gym.env import FIELDS, HuauvEnv
 from huauv_mj.gym.vector import BatchVectorEnv
 from huauv_mj.suite import UnknownTask, huauv
 
@@ -70,10 +71,28 @@ def test_the_observation_is_the_dm_control_observation_flattened_in_documented_o
     env = HuauvEnv("dive")
     obs, _ = env.reset(seed=2)
     ts = env._env.task.get_observation(env.physics)
-    assert obs.shape == (sum(n for _, n in huauv.OBSERVATION),) == (22,)
+    assert obs.shape == (sum(n for _, n in huauv.OBSERVATION),) == (28,)
     np.testing.assert_array_equal(obs[:3], ts["to_target"])
     np.testing.assert_array_equal(obs[6:15], env.physics.orientation())
+    np.testing.assert_array_equal(obs[FIELDS["to_target_body"]], ts["to_target_body"])
     np.testing.assert_array_equal(obs[-3:], ts["target"])
+    env.close()
+
+
+def test_the_body_frame_fields_are_the_world_ones_rotated_by_mujoco():
+    """to_target_body and velocity_body against MuJoCo's own R^T v (mju_mulMatTVec)."""
+    env = HuauvEnv("hover_air")
+    obs, _ = env.reset(seed=4)
+    for _ in range(30):  # moving and turning
+        obs, *_ = env.step(np.array([1, 0.2, -0.3, 0.6, 0, 0, 0, 0], dtype=np.float32))
+    physics = env.physics
+    rotation = physics.orientation()
+    for world, body in (("to_target", "to_target_body"), ("velocity", "velocity_body")):
+        expected = np.zeros(3)
+        mujoco.mju_mulMatTVec(expected, rotation.reshape(3, 3), obs[FIELDS[world]])
+        np.testing.assert_allclose(obs[FIELDS[body]], expected, rtol=0, atol=1e-12)
+    assert np.linalg.norm(obs[FIELDS["velocity_body"]]) > 0.01  # a moving, tilted vehicle
+    assert abs(rotation[8]) < 0.999
     env.close()
 
 

@@ -10,7 +10,7 @@ import pytest
 from conftest import requires
 
 from huauv_mj.cli import main
-from huauv_mj.gym.env import HuauvEnv
+from huauv_mj.gym.env import FIELDS, OBS_SIZE, HuauvEnv
 from huauv_mj.params import ParameterError
 from huauv_mj.suite import bench
 
@@ -43,7 +43,7 @@ def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path):
     assert again["steps"] >= first + 2000  # continued from the checkpoint
     assert len((out / "curve.csv").read_text().splitlines()) > len(curve)
     model = learn.load_policy(out / "policy.zip", "hover_air")
-    action, _ = model.predict(np.zeros(22), deterministic=True)
+    action, _ = model.predict(np.zeros(OBS_SIZE), deterministic=True)
     assert action.shape == (8,)
 
 
@@ -56,6 +56,21 @@ def test_a_policy_for_another_task_is_refused(tmp_path):
         learn.load_policy(out / "policy.zip", "takeoff")  # the same target box
     assert main(["suite", "bench", "--tasks", "hover_water", "--episodes", "1",
                  "--policy", str(out / "policy.zip")]) == 2  # fmt: skip
+
+
+def test_a_policy_of_another_observation_layout_is_refused(tmp_path):
+    """A policy saved for an older observation (the 22 values before the body-frame fields)."""
+    import gymnasium
+
+    sb3 = learn._sb3()  # imports SB3 as the package does (torch's triton kept out)
+    env = HuauvEnv("hover_air")
+    space = env.observation_space
+    box = gymnasium.spaces.Box(space.low[:22], space.high[:22], dtype=space.dtype)
+    old = gymnasium.wrappers.TransformObservation(env, lambda o: o[:22], box)
+    sb3.PPO("MlpPolicy", old, n_steps=64, device="cpu").save(tmp_path / "old.zip")
+    old.close()
+    with pytest.raises(ParameterError, match="observes 22 values, not the 28 of this version"):
+        learn.load_policy(tmp_path / "old.zip", "hover_air")
 
 
 @pytest.mark.parametrize("argv,needle", [
@@ -97,8 +112,9 @@ def test_a_rerun_with_another_task_is_refused_and_resume_skips_a_checkpoint_with
     learn.train("hover_air", "ppo", 500, 0, out, progress=False)
     with pytest.raises(ParameterError, match="holds a ppo run on 'hover_air', not sac on 'dive'"):
         learn.train("dive", "sac", 1000, 0, out, progress=False)
-    with pytest.raises(ParameterError, match="holds a run with gamma 0.99, not 0.995"):
-        learn.train("hover_air", "ppo", 1000, 0, out, progress=False, gamma=0.995)
+    default = learn.HYPERPARAMETERS["ppo"]["gamma"]
+    with pytest.raises(ParameterError, match=f"holds a run with gamma {default}, not 0.9"):
+        learn.train("hover_air", "ppo", 1000, 0, out, progress=False, gamma=0.9)
     (out / "checkpoints" / "step_999999.zip").write_bytes(b"torn")  # its stats never written
     assert learn._latest(out / "checkpoints")[0] < 999999
 
@@ -127,7 +143,7 @@ def test_the_learner_gets_the_bonus_and_the_curve_records_the_tasks_reward(tmp_p
             action = rng.uniform(-1, 1, 8).astype(np.float32)
             obs, shaped, terminated, truncated, info = env.step(action)
             _, task, *_ = plain.step(action)
-            spin = float(np.linalg.norm(obs[15:18]))
+            spin = float(np.linalg.norm(obs[FIELDS["angular_velocity"]]))
             assert shaped == pytest.approx(task + bonus(info["distance"], spin), abs=1e-12)
             shaped_sum, task_sum = shaped_sum + shaped, task_sum + task
             if terminated or truncated:
@@ -145,16 +161,17 @@ def test_gamma_is_recorded_kept_on_resume_and_a_run_from_before_the_bonus_is_ref
     from huauv_mj.gym.bonus import DESCRIPTION
 
     out = tmp_path / "g"
-    learn.train("hover_air", "ppo", 500, 0, out, progress=False, gamma=0.995)
+    assert learn.HYPERPARAMETERS["ppo"]["gamma"] != 0.98
+    learn.train("hover_air", "ppo", 500, 0, out, progress=False, gamma=0.98)
     run = json.loads((out / "run.json").read_text())
-    assert run["hyperparameters"]["gamma"] == 0.995 and run["training_reward"] == DESCRIPTION
-    assert learn.load_policy(out / "policy.zip", "hover_air").model.gamma == 0.995
+    assert run["hyperparameters"]["gamma"] == 0.98 and run["training_reward"] == DESCRIPTION
+    assert learn.load_policy(out / "policy.zip", "hover_air").model.gamma == 0.98
     learn.train("hover_air", "ppo", run["steps"] + 500, 0, out, progress=False)  # no --gamma
     again = json.loads((out / "run.json").read_text())
-    assert again["hyperparameters"]["gamma"] == 0.995  # kept
+    assert again["hyperparameters"]["gamma"] == 0.98  # kept
     assert again["earlier"] == [{k: run[k] for k in ("steps", "wall_s", "command",
                                                       "eval_return_5")}]  # fmt: skip
-    with pytest.raises(ParameterError, match="holds a run with gamma 0.995, not 0.99"):
+    with pytest.raises(ParameterError, match="holds a run with gamma 0.98, not 0.99"):
         learn.train("hover_air", "ppo", 5000, 0, out, progress=False, gamma=0.99)
     own = out / "training.json"  # as a run from before the bonus recorded it
     own.write_text(json.dumps({"task": "hover_air", "algo": "ppo"}))

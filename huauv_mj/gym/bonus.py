@@ -17,10 +17,11 @@ bonus is dense (it grows all the way in, 0.5 at 1 m, 1 on the target) and positi
 everywhere, so that staying in the world always pays and leaving it (which terminates the
 episode) never does; the spin term makes a calm vehicle pay more than a tumbling one.
 
-How it was found (PPO with :data:`~huauv_mj.learn.HYPERPARAMETERS`, hover_air, one seed,
-deterministic evaluation on the held-out seeds 1000-1002 every 0.1 M steps; ``/tmp`` scripts, not
-committed): a penalty ``0.5 - 0.3 d - 0.01 |w|`` turns negative beyond 1.7 m, so the learner
-ended its episodes sooner (return 10-20 after 0.4 M steps); potential-based shaping
+How it was found (PPO with :data:`~huauv_mj.learn.HYPERPARAMETERS` but gamma 0.99, on the
+observation before its body-frame fields, hover_air, one seed, deterministic evaluation on the
+held-out seeds 1000-1002 every 0.1 M steps; ``/tmp`` scripts, not committed): a penalty
+``0.5 - 0.3 d - 0.01 |w|`` turns negative beyond 1.7 m, so the learner ended its episodes
+sooner (return 10-20 after 0.4 M steps); potential-based shaping
 ``gamma Phi(s') - Phi(s)`` with ``Phi = 20 exp(-d)`` gives nothing for surviving far from the
 target (return 15-25 after 0.8 M); ``1 / (1 + d)`` learned (return 600 at 1 M steps) but
 stalled there for 1 M more, its vehicle flipping after 6-7 s of holding; ``1 / (1 + d + 0.1

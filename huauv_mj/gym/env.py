@@ -3,12 +3,14 @@
 The dynamics, the episode draws and the reward are the dm_control task's
 (:mod:`huauv_mj.suite.huauv`); this class only translates:
 
-* **observation**: a flat ``Box((22,), float64)``, the task's fields in this order
+* **observation**: a flat ``Box((28,), float64)``, the task's fields in this order
   (:data:`~huauv_mj.suite.huauv.OBSERVATION`), with the bounds of :data:`BOUNDS`:
   ``to_target`` (3, m: target minus CoM position, world frame; within 2 x 10 m + 1 m, the
   arena and a step beyond it), ``velocity`` (3, m/s, world; 100), ``orientation`` (9: the
   body-to-world rotation, row-major; 1), ``angular_velocity`` (3, rad/s, body frame; 1000),
-  ``immersion`` (1: 1 / (1 + exp(z / r_c)), in [0, 1]), ``target`` (3, m, world; the box
+  ``immersion`` (1: 1 / (1 + exp(z / r_c)), in [0, 1]), ``to_target_body`` and
+  ``velocity_body`` (3 each: ``to_target`` and ``velocity`` in the body frame, R^T v; within
+  sqrt(3) times their world bounds), ``target`` (3, m, world; the box
   the task draws its targets in, so that each task has its own observation space and a
   policy trained for another task is refused on load);
 * **action**: ``Box(-1, 1, (8,), float32)``, the rotor commands (rotors 1-4 aerial, 5-8
@@ -41,9 +43,13 @@ FIELDS = {  # each field's place in the flat observation
     k: slice(int(end) - n, int(end)) for (k, n), end in zip(huauv.OBSERVATION, _ENDS)
 }
 CAMERA = "surface_wide"
+_ROOT3 = float(np.sqrt(3.0))
 BOUNDS = {  # field: (low, high) of each of its values
     "to_target": (-2.0 * huauv.ARENA - 1.0, 2.0 * huauv.ARENA + 1.0),
     "velocity": (-100.0, 100.0),
+    # a body-frame component is at most the vector's norm: sqrt(3) times the world bound
+    "to_target_body": (-_ROOT3 * (2.0 * huauv.ARENA + 1.0), _ROOT3 * (2.0 * huauv.ARENA + 1.0)),
+    "velocity_body": (-_ROOT3 * 100.0, _ROOT3 * 100.0),
     "orientation": (-1.0, 1.0),
     "angular_velocity": (-1000.0, 1000.0),
     "immersion": (0.0, 1.0),

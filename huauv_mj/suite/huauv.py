@@ -43,6 +43,7 @@ __all__ = [
     "reward",
     "soft_immersion",
     "terminal",
+    "to_body",
 ]
 
 CONTROL_TIMESTEP = 0.01  # s: ten physics steps
@@ -62,7 +63,8 @@ ALTITUDE = 2.0  # m: the air side; -ALTITUDE is the water side
 ARENA = 10.0  # m: beyond this |x|, |y| or z the vehicle has left the world (Gymnasium ends it)
 # the observation's fields in order, with their sizes (huauv_mj.gym flattens them so)
 OBSERVATION = (("to_target", 3), ("velocity", 3), ("orientation", 9),
-               ("angular_velocity", 3), ("immersion", 1), ("target", 3))  # fmt: skip
+               ("angular_velocity", 3), ("immersion", 1), ("to_target_body", 3),
+               ("velocity_body", 3), ("target", 3))  # fmt: skip
 
 
 def distance(target, position):  # noqa: ANN001, ANN201
@@ -99,9 +101,23 @@ def soft_immersion(z, r_c):  # noqa: ANN001, ANN201
     return 1.0 / (1.0 + np.exp(np.clip(np.asarray(z, dtype=float) / r_c, -700.0, 700.0)))
 
 
+def to_body(orientation, vector):  # noqa: ANN001, ANN201
+    """R^T v: a world vector in the body frame, R the body-to-world rotation flattened
+    row-major (:meth:`Physics.orientation`), for one vehicle or rows of them; written with
+    products and sums only, so that one vehicle and an array of them give the same bits."""
+    r, v = np.asarray(orientation, dtype=float), np.asarray(vector, dtype=float)
+    return np.stack(
+        [r[..., i] * v[..., 0] + r[..., 3 + i] * v[..., 1] + r[..., 6 + i] * v[..., 2]
+         for i in range(3)], axis=-1)  # fmt: skip
+
+
 def observation(target, position, velocity, orientation, angular_velocity, r_c):  # noqa: ANN001, ANN201
     """The observation's fields in :data:`OBSERVATION` order, for one vehicle (vectors) or
-    many (one row each): the task's and the vector env's one definition."""
+    many (one row each): the task's and the vector env's one definition.
+
+    ``to_target_body`` and ``velocity_body`` are ``to_target`` and ``velocity`` seen from the
+    vehicle (:func:`to_body`): the heading is drawn at random in every episode, and a rotor
+    command pushes along body axes, so a learner that gets them need not learn the rotation."""
     target = np.array(target, dtype=float)  # a copy: observations share no memory
     fields = {
         "to_target": target - position,
@@ -109,6 +125,8 @@ def observation(target, position, velocity, orientation, angular_velocity, r_c):
         "orientation": orientation,
         "angular_velocity": angular_velocity,
         "immersion": soft_immersion(np.asarray(position)[..., 2:3], r_c),
+        "to_target_body": to_body(orientation, target - position),
+        "velocity_body": to_body(orientation, velocity),
         "target": target,
     }
     return collections.OrderedDict((k, fields[k]) for k, _ in OBSERVATION)
