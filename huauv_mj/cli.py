@@ -167,7 +167,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--gamma",
         type=float,
         default=None,
-        help=f"the discount, in (0, 1) (default {HYPERPARAMETERS['ppo']['gamma']:g})",
+        help="the discount, in (0, 1) (default: "
+        + ", ".join(f"{a} {h['gamma']:g}" for a, h in HYPERPARAMETERS.items())
+        + ")",
     )
     p_train.add_argument("--out", required=True, help="its directory (rerun to resume)")
     p_train.add_argument("--quiet", action="store_true")

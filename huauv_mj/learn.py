@@ -21,9 +21,10 @@ the task's alone. torch runs on :data:`TORCH_THREADS` CPU thread(s). ``DIR`` rec
   dm_control task's seeds 0-4, as ``huauv suite bench`` scores it), written atomically.
 
 Hyperparameters are SB3's defaults except those in :data:`HYPERPARAMETERS` (stated, not
-searched, but for PPO's gamma: 0.995 against 0.99 on the two hover tasks, the README says how
-they did); the training bonus's form was chosen among four tried on hover_air with these
-hyperparameters (:mod:`huauv_mj.gym.bonus` says which and how they did).
+searched, but for PPO's gamma: 0.995 against 0.99 on hover_water, the README says how they
+did); the training bonus's form was chosen among four tried on hover_air with these
+hyperparameters but gamma 0.99, on the observation before its body-frame fields
+(:mod:`huauv_mj.gym.bonus` says which and how they did).
 The seed seeds SB3 (``seed=``: torch, numpy, the action noise) and the
 environments (``reset(seed=seed + i)`` for environment i).
 """
@@ -116,6 +117,7 @@ def _owned(path: Path, resuming: bool, task: str, algo: str, gamma: float | None
     resumed run keeps its gamma (another is refused), and must be of the same task,
     algorithm and training reward (a run from before the bonus trained on the task's alone)."""
     from huauv_mj.gym.bonus import DESCRIPTION
+    from huauv_mj.gym.env import OBS_SIZE
 
     own = path / "training.json"
     default = HYPERPARAMETERS[algo]["gamma"]
@@ -133,6 +135,12 @@ def _owned(path: Path, resuming: bool, task: str, algo: str, gamma: float | None
                 "another directory"
             )
         gamma = kept
+        size = was.get("observation", 22)  # runs from before the body-frame fields
+        if size != OBS_SIZE:
+            raise ParameterError(
+                f"--out {str(path)!r} holds a run on a {size}-value observation (an older "
+                f"version's), not this version's {OBS_SIZE}: give another directory"
+            )
         reward = was.get("training_reward", "task")
         if reward != DESCRIPTION:
             raise ParameterError(
@@ -140,7 +148,8 @@ def _owned(path: Path, resuming: bool, task: str, algo: str, gamma: float | None
                 f"{DESCRIPTION!r}: give another directory"
             )
     hyper = {**HYPERPARAMETERS[algo], "gamma": default if gamma is None else gamma}
-    owned = {"task": task, "algo": algo, "gamma": hyper["gamma"], "training_reward": DESCRIPTION}
+    owned = {"task": task, "algo": algo, "gamma": hyper["gamma"], "training_reward": DESCRIPTION,
+             "observation": OBS_SIZE}  # fmt: skip
     atomic_write(own, lambda f: f.write(json.dumps(owned).encode()))
     return hyper
 

@@ -173,9 +173,19 @@ def test_gamma_is_recorded_kept_on_resume_and_a_run_from_before_the_bonus_is_ref
                                                       "eval_return_5")}]  # fmt: skip
     with pytest.raises(ParameterError, match="holds a run with gamma 0.98, not 0.99"):
         learn.train("hover_air", "ppo", 5000, 0, out, progress=False, gamma=0.99)
-    own = out / "training.json"  # as a run from before the bonus recorded it
-    own.write_text(json.dumps({"task": "hover_air", "algo": "ppo"}))
+    own = out / "training.json"
+    recorded = json.loads(own.read_text())
+    assert recorded["observation"] == OBS_SIZE
+    # a run on the task's reward alone, of this observation
+    own.write_text(json.dumps({"task": "hover_air", "algo": "ppo", "observation": OBS_SIZE}))
     with pytest.raises(ParameterError, match="trained on the reward 'task'"):
+        learn.train("hover_air", "ppo", 5000, 0, out, progress=False)
+    # a run from before the body-frame fields (training.json then had no observation size):
+    # refused by name, not by VecNormalize's shape check on loading its statistics
+    del recorded["observation"]
+    own.write_text(json.dumps(recorded))
+    older = f"22-value observation .*, not this version's {OBS_SIZE}"
+    with pytest.raises(ParameterError, match=older):
         learn.train("hover_air", "ppo", 5000, 0, out, progress=False)
 
 
