@@ -43,17 +43,15 @@ FIELDS = {  # each field's place in the flat observation
     k: slice(int(end) - n, int(end)) for (k, n), end in zip(huauv.OBSERVATION, _ENDS)
 }
 CAMERA = "surface_wide"
-_ROOT3 = float(np.sqrt(3.0))
 BOUNDS = {  # field: (low, high) of each of its values
     "to_target": (-2.0 * huauv.ARENA - 1.0, 2.0 * huauv.ARENA + 1.0),
     "velocity": (-100.0, 100.0),
-    # a body-frame component is at most the vector's norm: sqrt(3) times the world bound
-    "to_target_body": (-_ROOT3 * (2.0 * huauv.ARENA + 1.0), _ROOT3 * (2.0 * huauv.ARENA + 1.0)),
-    "velocity_body": (-_ROOT3 * 100.0, _ROOT3 * 100.0),
     "orientation": (-1.0, 1.0),
     "angular_velocity": (-1000.0, 1000.0),
     "immersion": (0.0, 1.0),
 }
+for _world in ("to_target", "velocity"):  # a body-frame component is at most the norm
+    BOUNDS[f"{_world}_body"] = tuple(float(np.sqrt(3.0)) * b for b in BOUNDS[_world])
 
 
 def observation_space(task: huauv._Reach) -> spaces.Box:

@@ -119,13 +119,14 @@ def observation(target, position, velocity, orientation, angular_velocity, r_c):
     vehicle (:func:`to_body`): the heading is drawn at random in every episode, and a rotor
     command pushes along body axes, so a learner that gets them need not learn the rotation."""
     target = np.array(target, dtype=float)  # a copy: observations share no memory
+    to_target = target - position
     fields = {
-        "to_target": target - position,
+        "to_target": to_target,
         "velocity": velocity,
         "orientation": orientation,
         "angular_velocity": angular_velocity,
         "immersion": soft_immersion(np.asarray(position)[..., 2:3], r_c),
-        "to_target_body": to_body(orientation, target - position),
+        "to_target_body": to_body(orientation, to_target),
         "velocity_body": to_body(orientation, velocity),
         "target": target,
     }
