@@ -3,7 +3,8 @@
 ``make("pid" | "backstepping" | "robust" | "robust-aw", params=None)`` builds one
 ("robust-aw" is robust backstepping with conditional adaptation, an extension). Each law is written
 once, as a function over records (:mod:`controllers.law`); the control loop runs that same
-function in Python or compiled by numba (:mod:`huauv_mj.jit`, :mod:`huauv_mj.loop_kernel`).
+function in Python or compiled by numba (:mod:`huauv_mj.core.jit`,
+:mod:`huauv_mj.sim.control_update`).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from controllers.allocation import Allocator
 from controllers.backstepping import Backstepping, RobustAntiWindup, RobustBackstepping
 from controllers.base import Controller, ControllerError, Reference, State, Wrench
 from controllers.pid import PID
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.params import VehicleParams
 
 __all__ = [
     "CONTROLLERS",

@@ -1,6 +1,6 @@
 """Control allocation: a (thrust, roll, pitch, yaw) wrench becomes eight rotor thrusts.
 
-Mixing (eqs. 4-A/4-B with READING.md's correction 3): for a layer with rotors at body
+Mixing (eqs. 4-A/4-B with docs/paper-reading.md's correction 3): for a layer with rotors at body
 positions (x_i, y_i) and yaw ratios k_i (reaction torque per newton),
 
     T = sum f_i,  tau_roll = sum y_i f_i,  tau_pitch = -sum x_i f_i,  tau_yaw = sum k_i f_i.
@@ -25,8 +25,8 @@ import numpy as np
 
 from controllers.base import Wrench, py_max, py_min, records
 from controllers.nominal import MAX_ROTORS
-from huauv_mj.jit import jitable
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.jit import jitable
+from huauv_mj.core.params import VehicleParams
 
 __all__ = ["ALLOCATOR", "Allocator", "allocate"]
 
@@ -48,7 +48,7 @@ YAW_BISECTION_STEPS = 30  # halvings of the yaw scale: 2^-30 of the yaw request
 
 
 @jitable
-def air_share(a, z):  # noqa: ANN001, ANN201
+def air_share(a, z):
     """w(z): the aerial layer's share of the wrench."""
     x = (z + a.handover) / (2.0 * a.handover)
     x = py_min(py_max(x, 0.0), 1.0)
@@ -56,7 +56,7 @@ def air_share(a, z):  # noqa: ANN001, ANN201
 
 
 @jitable
-def _spread(v, n):  # noqa: ANN001, ANN202
+def _spread(v, n):
     """max - min of v[:n], as Python's max and min find them (the first of equals)."""
     hi, lo = v[0], v[0]
     for i in range(1, n):
@@ -68,7 +68,7 @@ def _spread(v, n):  # noqa: ANN001, ANN202
 
 
 @jitable
-def _layer(a, layer, r0, r1, r2, r3, scale, out):  # noqa: ANN001, ANN202
+def _layer(a, layer, r0, r1, r2, r3, scale, out):
     """One layer's four thrusts into out[4 layer : 4 layer + 4] for the request (r0..r3),
     each rotor's command divided by its effectiveness (``scale`` its inverse)."""
     inv, base = a.inv[layer], 4 * layer
@@ -120,7 +120,7 @@ def _layer(a, layer, r0, r1, r2, r3, scale, out):  # noqa: ANN001, ANN202
 
 
 @jitable
-def _unsaturated(a, layer, r0, r1, r2, r3, out):  # noqa: ANN001, ANN202
+def _unsaturated(a, layer, r0, r1, r2, r3, out):
     """The common case, at full effectiveness: where no limit acts, each thrust is the
     mixing inverse's f_rp + f_yaw + r0 f_thrust, written directly (True); False where any
     limit would act, for :func:`_layer`'s priority rules to decide."""
@@ -144,7 +144,7 @@ def _unsaturated(a, layer, r0, r1, r2, r3, out):  # noqa: ANN001, ANN202
 
 
 @jitable
-def allocate(a, thrust, m0, m1, m2, z, eff, out):  # noqa: ANN001, ANN201
+def allocate(a, thrust, m0, m1, m2, z, eff, out):
     """Rotor commands into out[:4 layers] for the wrench (thrust, m0, m1, m2) at altitude
     ``z``, with each rotor's expected effectiveness ``eff`` (floored at
     ``min_effectiveness``); see the module docstring for the layers and the saturation."""

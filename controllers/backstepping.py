@@ -9,8 +9,8 @@ from controllers.cascade import A_MIN, MAX_TILT_AIR, MAX_TILT_WATER, thrust_and_
 from controllers.law import LawController, elapsed
 from controllers.nominal import rotational, translational
 from controllers.tuning import BacksteppingGains
-from huauv_mj.jit import jitable
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.jit import jitable
+from huauv_mj.core.params import VehicleParams
 
 __all__ = [
     "BACKSTEPPING_MEMORY",
@@ -48,7 +48,7 @@ BACKSTEPPING_MEMORY = np.dtype(
 
 
 @jitable
-def _channel(p, mem, i, e1, de1, f, acc_d, dt, frozen=False):  # noqa: ANN001, ANN202
+def _channel(p, mem, i, e1, de1, f, acc_d, dt, frozen=False):
     """One channel's input u (eq. 13, plus lambda of eq. 23 for the robust law; lambda held
     where ``frozen``)."""
     k1, k2, k3, bound, phi = p.chan[i, 0], p.chan[i, 1], p.chan[i, 2], p.chan[i, 3], p.chan[i, 4]
@@ -71,7 +71,7 @@ def _channel(p, mem, i, e1, de1, f, acc_d, dt, frozen=False):  # noqa: ANN001, A
 
 
 @jitable
-def backstepping_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
+def backstepping_law(p, mem, nm, s, ref, t, out):
     r"""Backstepping on x, y, z (eqs. 7-16) and alpha, beta, gamma (same construction), and
     with ``p.robust`` the robust law (:class:`RobustBackstepping`).
 
@@ -185,7 +185,7 @@ class Backstepping(LawController):
         self.configure()
         self.reset()
 
-    def fill(self, p) -> None:  # noqa: ANN001
+    def fill(self, p) -> None:
         g = self.gains
         pos = (g.k1_pos, g.k2_pos, g.k3_pos, g.lambda_max_pos, g.boundary_pos)
         att = (g.k1_att, g.k2_att, g.k3_att, g.lambda_max_att, g.boundary_att)
@@ -215,7 +215,7 @@ class RobustBackstepping(Backstepping):
 
     .. math::
         u = -F(x) + \ddot x_{1d} - k_2 e_2 - k_1 \dot e_1 + \lambda,\qquad
-        \dot\lambda = -k_3\,\mathrm{sign}(e_2) \quad \text{(eq. 23, READING.md corr. 8)}
+        \dot\lambda = -k_3\,\mathrm{sign}(e_2) \quad \text{(eq. 23, docs/paper-reading.md corr. 8)}
 
     so ``e2' = -k2 e2 + mu`` with ``mu = Lambda + lambda`` and ``mu' = -k3 sign(e2) +
     Lambda'`` (eq. 25): for ``k3 >= |Lambda'|`` lambda converges to -Lambda and the

@@ -7,7 +7,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from huauv_mj.jit import jitable
+from huauv_mj.core.jit import jitable
 
 __all__ = [
     "COS_FLOOR",

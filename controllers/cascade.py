@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 
-from huauv_mj.jit import jitable
+from huauv_mj.core.jit import jitable
 
 __all__ = ["A_MIN", "MAX_TILT_AIR", "MAX_TILT_WATER", "TILT_FLOOR", "thrust_and_tilt"]
 

@@ -22,8 +22,8 @@ The documented style (every built-in law follows it, and so may yours)::
         def fill(self, p): p.k[:] = (1.0, 2.0, 3.0)
 
 The function may use floats, ints, ``math``, the records' fields, loops and other
-``@jitable`` functions: the subset numba compiles (:mod:`huauv_mj.jit`). The control loop
-(:mod:`huauv_mj.loop_kernel`) compiles it together with the loop's update, so it runs at the
+``@jitable`` functions: the subset numba compiles (:mod:`huauv_mj.core.jit`). The control loop
+(:mod:`huauv_mj.sim.control_update`) compiles it together with the loop's update, so it runs at the
 built-in laws' speed, in one vehicle's ``mjcb_control`` or for many vehicles at once. A law
 that does not compile runs in Python, with a warning that says why.
 """
@@ -37,14 +37,14 @@ import numpy as np
 
 from controllers.base import OUTPUT, REFERENCE, STATE, Reference, State, Wrench, records
 from controllers.nominal import NominalModel
-from huauv_mj.jit import jitable
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.jit import jitable
+from huauv_mj.core.params import VehicleParams
 
 __all__ = ["LawController", "elapsed", "jitable"]
 
 
 @jitable
-def elapsed(mem, t):  # noqa: ANN001, ANN201
+def elapsed(mem, t):
     """The time since the law's last update (0 at the first), never negative; ``mem`` needs
     the fields ``t_prev`` (f8) and ``started`` (i8)."""
     dt = 0.0

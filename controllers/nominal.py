@@ -1,11 +1,11 @@
 """The controllers' own nominal model of the plant: the F(.) terms of eqs. 34A-F.
 
-It is built from a :class:`~huauv_mj.params.VehicleParams` (Table 1 by default) and the
+It is built from a :class:`~huauv_mj.core.params.VehicleParams` (Table 1 by default) and the
 *measured* state only. It never reads the simulator, so a plant whose parameters differ from
 the nominal ones is a genuine test of robustness.
 
 Its numbers live in one record (:data:`NOMINAL`, filled by :class:`NominalModel`); the
-functions below read it, and run as Python or compiled (:mod:`huauv_mj.jit`).
+functions below read it, and run as Python or compiled (:mod:`huauv_mj.core.jit`).
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ import math
 import numpy as np
 
 from controllers.base import records
-from huauv_mj.jit import jitable
-from huauv_mj.params import VehicleParams, medium_blend
-from huauv_mj.params import density as _density
+from huauv_mj.core.jit import jitable
+from huauv_mj.core.params import VehicleParams, medium_blend
+from huauv_mj.core.params import density as _density
 
 __all__ = [
     "NOMINAL",
@@ -54,13 +54,13 @@ NOMINAL = np.dtype(
 
 
 @jitable
-def density(nm, z):  # noqa: ANN001, ANN201 - a record and floats (see module docstring)
+def density(nm, z):  # a record and floats (see module docstring)
     """rho(z) of eq. 5 at the measured altitude."""
     return _density(z, nm.rho_air, nm.rho_water, nm.r_c)
 
 
 @jitable
-def translational(nm, z, vx, vy, vz):  # noqa: ANN001, ANN201
+def translational(nm, z, vx, vy, vz):
     """F(p), F(q), F(r) (eqs. 34A-C): drag per world axis, weight less buoyancy on z, in
     m/s^2, with the drag evaluated at the velocity (vx, vy, vz) and rho at altitude z."""
     rho = density(nm, z)
@@ -72,8 +72,9 @@ def translational(nm, z, vx, vy, vz):  # noqa: ANN001, ANN201
 
 
 @jitable
-def rotational(nm, z, alpha, beta, ad, bd, gd, rotor_momentum, wa, wb, wg):  # noqa: ANN001, ANN201
-    """F(alpha), F(beta), F(gamma) (eqs. 34D-F), with READING.md's corrections, in rad/s^2.
+def rotational(nm, z, alpha, beta, ad, bd, gd, rotor_momentum, wa, wb, wg):
+    """F(alpha), F(beta), F(gamma) (eqs. 34D-F), with docs/paper-reading.md's corrections, in
+    rad/s^2.
 
     (ad, bd, gd) are the measured Euler rates, (wa, wb, wg) the rates the drag is evaluated
     at. The restoring term is buoyancy at the centre of buoyancy, rho V g d_e sin(.)
@@ -102,7 +103,7 @@ def rotational(nm, z, alpha, beta, ad, bd, gd, rotor_momentum, wa, wb, wg):  # n
 
 
 @jitable
-def layer_effectiveness(nm, z, alpha, beta, out):  # noqa: ANN001, ANN201
+def layer_effectiveness(nm, z, alpha, beta, out):
     """Expected thrust per unit of command of each rotor at the measured pose, into out[:n]:
     a rotor a fraction ``air`` in air delivers ``air g_air + (1 - air) g_water``
     (octorotor: its aerial rotors (1, 0), its screws (0, 1); quadrotor: each medium's
@@ -146,7 +147,7 @@ class NominalModel:
 
     def translational(
         self, state, vel: tuple[float, float, float] | None = None
-    ) -> tuple[float, float, float]:  # noqa: ANN001
+    ) -> tuple[float, float, float]:
         """F(p), F(q), F(r) for a :class:`~controllers.base.State`, the drag at ``vel``
         (default: the measured velocity)."""
         vx, vy, vz = state.vel if vel is None else vel
@@ -154,7 +155,7 @@ class NominalModel:
 
     def rotational(
         self,
-        state,  # noqa: ANN001
+        state,
         rates: tuple[float, float, float],
         rotor_momentum: float = 0.0,
         drag_rates: tuple[float, float, float] | None = None,

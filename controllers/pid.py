@@ -9,8 +9,8 @@ from controllers.cascade import A_MIN, MAX_TILT_AIR, MAX_TILT_WATER, thrust_and_
 from controllers.law import LawController, elapsed
 from controllers.nominal import density
 from controllers.tuning import PIDSchedule, default_pid
-from huauv_mj.jit import jitable
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.jit import jitable
+from huauv_mj.core.params import VehicleParams
 
 __all__ = ["PID", "PID_MEMORY", "PID_PARAMS", "pid_law"]
 
@@ -40,7 +40,7 @@ PID_MEMORY = np.dtype(
 
 
 @jitable
-def _integrate(store, i, e, dt, ki, limit):  # noqa: ANN001, ANN202
+def _integrate(store, i, e, dt, ki, limit):
     """Clamping anti-windup: store[i] += e dt, within +-limit / ki; returns ki store[i]."""
     if ki <= 0.0:
         store[i] = 0.0
@@ -53,7 +53,7 @@ def _integrate(store, i, e, dt, ki, limit):  # noqa: ANN001, ANN202
 
 
 @jitable
-def _position(p, mem, s, ref, w, i, dt):  # noqa: ANN001, ANN202
+def _position(p, mem, s, ref, w, i, dt):
     e = s.pos[i] - ref.pos[i]
     de = s.vel[i] - ref.vel[i]
     kp, limit = p.kp_pos[w, i], p.i_limit_pos[w]
@@ -63,7 +63,7 @@ def _position(p, mem, s, ref, w, i, dt):  # noqa: ANN001, ANN202
 
 
 @jitable
-def _attitude(p, mem, e, rate, w, j, dt):  # noqa: ANN001, ANN202
+def _attitude(p, mem, e, rate, w, j, dt):
     kp, limit = p.kp_att[w, j], p.i_limit_att[w]
     e_int = e if abs(e) < INTEGRATOR_BAND * limit / (KP_FLOOR if KP_FLOOR > kp else kp) else 0.0
     integ = _integrate(mem.int_att, j, e_int, dt, p.ki_att[w, j], limit)
@@ -71,7 +71,7 @@ def _attitude(p, mem, e, rate, w, j, dt):  # noqa: ANN001, ANN202
 
 
 @jitable
-def pid_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
+def pid_law(p, mem, nm, s, ref, t, out):
     r"""Cascade PID, eq. 6A with the gain schedule of eq. 6B.
 
     Outer loop, per position axis i (x, y, z), with e = measured - reference:
@@ -132,7 +132,7 @@ class PID(LawController):
         self.configure()
         self.reset()
 
-    def fill(self, p) -> None:  # noqa: ANN001
+    def fill(self, p) -> None:
         for w, g in enumerate((self.gains.air, self.gains.water)):
             p.kp_pos[w], p.ki_pos[w], p.kd_pos[w] = g.kp_pos, g.ki_pos, g.kd_pos
             p.kp_att[w], p.ki_att[w], p.kd_att[w] = g.kp_att, g.ki_att, g.kd_att

@@ -33,7 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from controllers.base import check_gain
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.params import VehicleParams
 
 __all__ = ["PIDGains", "PIDSchedule", "BacksteppingGains", "pid_from_poles", "default_pid"]
 

@@ -3,7 +3,7 @@
 Written like the built-in laws, it is compiled with the control loop and runs at their speed
 (``tests/test_laws.py`` measures it against the built-in PID in one run)::
 
-    from huauv_mj.simulation import Simulation
+    from huauv_mj.sim.simulation import Simulation
     sim = Simulation(controller=PDCascade(), reference=lambda t: Reference((0, 0, 2.0)))
     log = sim.run(10.0)
 """
@@ -24,7 +24,7 @@ PD_MEMORY = np.dtype([("updates", "i8")])
 
 
 @jitable
-def pd_law(p, mem, nm, s, ref, t, out):  # noqa: ANN001, ANN201
+def pd_law(p, mem, nm, s, ref, t, out):
     """a = x''_d - Kp (x - x_d) - Kd (x' - x'_d), plus (m - rho(z) V) g / m on z; the cascade
     gives the thrust and the tilt; tau_j = I_j (-Kp,att e_j - Kd,att e_j')."""
     mem.updates += 1
@@ -51,11 +51,11 @@ class PDCascade(LawController):
     law = staticmethod(pd_law)
     PARAMS, MEMORY = PD_PARAMS, PD_MEMORY
 
-    def __init__(self, params=None) -> None:  # noqa: ANN001
+    def __init__(self, params=None) -> None:
         super().__init__(params)
         self.configure()
 
-    def fill(self, p) -> None:  # noqa: ANN001
+    def fill(self, p) -> None:
         p.kp_pos, p.kd_pos = 2.0 * 3.0, 2.0 + 3.0
         p.kp_att, p.kd_att = 15.0 * 25.0, 15.0 + 25.0
         p.max_tilt = 0.35

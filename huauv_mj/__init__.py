@@ -1,7 +1,7 @@
 """huauv-mj: a MuJoCo simulator for hybrid aerial-underwater vehicles.
 
 Importing this package does not import MuJoCo (so :mod:`controllers` can use
-:mod:`huauv_mj.params`); the simulator modules import it on demand.
+:mod:`huauv_mj.core.params`); the simulator modules import it on demand.
 """
 
 from __future__ import annotations

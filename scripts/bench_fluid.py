@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from huauv_mj.bench_fluid import batch_rates, fluid_costs
+from huauv_mj.bench.fluid import batch_rates, fluid_costs
 
 
 def main() -> None:

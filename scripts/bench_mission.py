@@ -12,7 +12,8 @@ import os
 import tempfile
 import time
 
-from huauv_mj import experiments, native
+from huauv_mj.experiments import runs
+from huauv_mj.physics import native
 
 
 def main() -> None:
@@ -23,14 +24,14 @@ def main() -> None:
     print(f"cores: {os.cpu_count()}, compiled control loop: {native.available()}")
     with tempfile.TemporaryDirectory() as out:
         t = time.perf_counter()
-        experiments.run("mission", "robust", duration=args.duration, log_rate=20.0)
+        runs.run("mission", "robust", duration=args.duration, log_rate=20.0)
         alone = time.perf_counter() - t
         print(
             f"one mission alone (robust): {alone:6.1f} s wall, real-time factor "
             f"{args.duration / alone:5.0f}, {alone / (args.duration * 1000) * 1e6:5.2f} us/step"
         )
         t0, c0 = time.perf_counter(), os.times()
-        experiments.mission(duration=args.duration, out=out, progress=False, jobs=args.jobs)
+        runs.mission(duration=args.duration, out=out, progress=False, jobs=args.jobs)
         wall = time.perf_counter() - t0
         c1 = os.times()
         cpu = (c1.children_user + c1.children_system) - (c0.children_user + c0.children_system)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from huauv_mj.bench import render_costs
+from huauv_mj.bench.measure import render_costs
 
 
 def main() -> None:

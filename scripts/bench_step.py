@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import argparse
 
-from huauv_mj.bench import step_costs
-from huauv_mj.bench_fluid import fluid_costs
+from huauv_mj.bench.fluid import fluid_costs
+from huauv_mj.bench.measure import step_costs
 
 
 def main() -> None:

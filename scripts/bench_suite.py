@@ -12,18 +12,18 @@ import os
 os.environ.setdefault("MUJOCO_GL", "osmesa")
 
 from huauv_mj import suite  # noqa: E402
-from huauv_mj.suite import bench  # noqa: E402
+from huauv_mj.suite import score  # noqa: E402
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000)
     n = parser.parse_args().steps
-    reference = bench.cartpole_steps_per_second(n)
+    reference = score.cartpole_steps_per_second(n)
     print(f"dm_control cartpole/swingup  {reference:7.0f} steps/s")
     for task in suite.SUITE:
         env = suite.load(task, task_kwargs={"random": 0})
-        rate = bench.steps_per_second(env, n)
+        rate = score.steps_per_second(env, n)
         env.physics.free()
         print(f"huauv {task:<22} {rate:7.0f} steps/s  ({rate / reference:.2f} x cartpole)")
 

@@ -22,10 +22,10 @@ import numpy as np
 
 from controllers import RobustAntiWindup, RobustBackstepping
 from controllers.tuning import BacksteppingGains
-from huauv_mj import campaign, claims, scenarios
-from huauv_mj.batch import BatchSimulation
-from huauv_mj.experiments import segment_metrics
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.experiments import campaign, claims, scenarios
+from huauv_mj.experiments.runs import segment_metrics
+from huauv_mj.sim.batch import BatchSimulation
 
 GAINS = BacksteppingGains()
 PLANT = VehicleParams()
@@ -45,7 +45,7 @@ VARIANTS = {
 }  # fmt: skip
 
 
-def _thrust_shortfall(log) -> float:  # noqa: ANN001
+def _thrust_shortfall(log) -> float:
     """Share of periods whose delivered collective (the sum of rotor thrusts) differs from the
     law's demanded thrust by more than 1 % (the allocator gave collective away)."""
     demanded = log["wrench"][:, 0]

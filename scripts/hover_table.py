@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from controllers import CONTROLLERS, Reference
-from huauv_mj.params import ForceTerms, VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import ForceTerms, VehicleParams
+from huauv_mj.sim.simulation import Simulation, Start
 
 
 def hover(name: str, z: float, uncertainty: bool) -> tuple[float, float]:

@@ -18,14 +18,15 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 import numpy as np  # noqa: E402
 
-from huauv_mj.suite import SUITE, bench  # noqa: E402
+from huauv_mj.suite import SUITE, score
 from huauv_mj.suite.policies import POLICIES  # noqa: E402
+from huauv_mj.training import baselines
 
 SEEDS = range(5)
 
 
 def classical(task: str) -> tuple[str, float]:
-    scores = {n: np.mean([bench._episode(task, POLICIES[n], s)[0] for s in SEEDS])
+    scores = {n: np.mean([score.episode(task, POLICIES[n], s)[0] for s in SEEDS])
               for n in ("pid", "robust")}  # fmt: skip
     best = max(scores, key=scores.get)
     return best, float(scores[best])
@@ -36,7 +37,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|")
     for task in SUITE:
         name, score = classical(task)
-        runs = sorted(bench.BASELINES.glob(f"{task}_*/run.json"))
+        runs = sorted(baselines.BASELINES.glob(f"{task}_*/run.json"))
         if not runs:
             print(f"| {task} | not trained | - | - | {name} {score:.1f} | - |")
         for path in runs:

@@ -6,6 +6,6 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 export MUJOCO_GL="${MUJOCO_GL:-osmesa}"
 .venv/bin/huauv mission --out results/mission "$@"
-# the clips in renders/ (huauv_mj/clips.py): offscreen OSMesa renders at 1280x720, 30 fps,
+# the clips in renders/ (huauv_mj/pictures/clips.py): offscreen OSMesa renders at 1280x720, 30 fps,
 # of the dive, the takeoff, PID | robust on the takeoff, and a hover in waves; a still of each
 .venv/bin/huauv clips --out renders

@@ -1,4 +1,4 @@
-"""Write the scene's two procedural textures into models/assets/ (run once; committed).
+"""Write the scene's two procedural textures into models/common/assets/ (run once; committed).
 
 Usage: .venv/bin/python scripts/make_textures.py
 
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-ASSETS = Path(__file__).resolve().parent.parent / "models" / "assets"
+ASSETS = Path(__file__).resolve().parent.parent / "models" / "common" / "assets"
 
 
 def value_noise(rng: np.random.Generator, size: int, cells: int) -> np.ndarray:

@@ -13,8 +13,8 @@ import numpy as np
 
 from controllers import Reference, RobustBackstepping
 from controllers.tuning import BacksteppingGains
-from huauv_mj.params import ForceTerms, VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import ForceTerms, VehicleParams
+from huauv_mj.sim.simulation import Simulation, Start
 
 
 def hover_error(phi: float, z: float, uncertainty: bool, seconds: float = 30.0) -> float:

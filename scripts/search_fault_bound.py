@@ -21,9 +21,9 @@ import numpy as np
 
 from controllers import Reference, RobustBackstepping
 from controllers.tuning import BacksteppingGains
-from huauv_mj import campaign, sweep
-from huauv_mj.params import VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.experiments import campaign, sweep
+from huauv_mj.sim.simulation import Simulation, Start
 
 SETTINGS = (  # (lambda_max_pos [m/s^2], lambda_max_att [rad/s^2])
     (1.0, 1.0),  # the defaults

@@ -13,8 +13,8 @@ import argparse
 
 import numpy as np
 
-from huauv_mj import experiments
-from huauv_mj.water import Water, Wave
+from huauv_mj.core.water import Water, Wave
+from huauv_mj.experiments import runs
 
 
 def main() -> None:
@@ -26,7 +26,7 @@ def main() -> None:
     for height in (0.2, 0.3, 0.4, 0.5):
         for period in (3.5, 4.5, 6.0):
             water = Water(immersion="geometric", waves=(Wave(height / 2, period),))
-            log = experiments.run("air-to-surface", args.controller, args.duration, water=water).log
+            log = runs.run("air-to-surface", args.controller, args.duration, water=water).log
             q = log["quat"]
             tilt = np.degrees(np.arccos(np.clip(1 - 2 * (q[:, 1] ** 2 + q[:, 2] ** 2), -1, 1)))
             z = log["pos"][log["t"] >= 4.0, 2]

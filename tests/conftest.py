@@ -12,7 +12,7 @@ def compile_error():
     with its body "hull" attached to the fluid under ``config`` raises (it must raise)."""
 
     def error(xml: str, config: dict[str, str]) -> str:
-        from huauv_mj import hydro
+        from huauv_mj.physics import hydro
 
         hydro.load_plugin()
         spec = mujoco.MjSpec.from_string(xml)

@@ -10,9 +10,9 @@ import controllers
 from controllers import Reference, RobustAntiWindup, RobustBackstepping, State
 from controllers.base import ControllerError
 from controllers.cascade import A_MIN
-from huauv_mj import scenarios
-from huauv_mj.params import VehicleParams
-from huauv_mj.simulation import Simulation
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.experiments import scenarios
+from huauv_mj.sim.simulation import Simulation
 
 DT = 0.01
 LEVEL = (0.0, 0.0, 0.0)

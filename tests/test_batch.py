@@ -1,15 +1,15 @@
-"""huauv_mj.batch: many vehicles on mujoco.batch, each log the single-vehicle Simulation's,
+"""huauv_mj.sim.batch: many vehicles on mujoco.batch, each log the single-vehicle Simulation's,
 bit for bit; divergence isolated to its vehicle; bad input refused."""
 
 import numpy as np
 import pytest
 
 from controllers import PID, Reference
-from huauv_mj import scenarios
-from huauv_mj.batch import BatchSimulation, Vehicle, fleet
-from huauv_mj.params import ParameterError, VehicleParams
-from huauv_mj.sensing import SensorNoise
-from huauv_mj.simulation import Simulation, SimulationDiverged, Start
+from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.experiments import scenarios
+from huauv_mj.sim.batch import BatchSimulation, Vehicle, fleet
+from huauv_mj.sim.sensing import SensorNoise
+from huauv_mj.sim.simulation import Simulation, SimulationDiverged, Start
 
 UNCERTAIN = VehicleParams().replace(uncertainty_scale=1.0)
 FAULTY = UNCERTAIN.replace(

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from dm_control import suite
 
-from huauv_mj import callbacks, fluid
-from huauv_mj.model import load_model
-from huauv_mj.params import VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.physics import dispatch, python_fluid
+from huauv_mj.physics.model import load_model
+from huauv_mj.sim.simulation import Simulation, Start
 
 
 def _cartpole_trajectory(env, vehicle=None, steps=300):
@@ -34,14 +34,14 @@ def test_cartpole_is_untouched_by_a_registered_vehicle():
     d.qpos[2] = -2.0
     try:
         with (
-            fluid.install(m),
-            callbacks.registered(
-                m, callbacks.Phase.CONTROL, lambda m_, d_: None, label="idle_controller"
+            python_fluid.install(m),
+            dispatch.registered(
+                m, dispatch.Phase.CONTROL, lambda m_, d_: None, label="idle_controller"
             ),
         ):
-            assert callbacks.is_installed(callbacks.Phase.PASSIVE)
+            assert dispatch.is_installed(dispatch.Phase.PASSIVE)
             shared = _cartpole_trajectory(env, vehicle=(m, d))
-            with callbacks.suspended():  # building another domain inside a session
+            with dispatch.suspended():  # building another domain inside a session
                 env2 = suite.load("cartpole", "balance", task_kwargs={"random": 1})
             env2.reset()
             env2.step(np.zeros(1))
@@ -78,7 +78,7 @@ def test_unregistered_model_gets_no_fluid_forces():
     other = load_model(params=VehicleParams(), fluid="python")
     d = mujoco.MjData(other)
     d.qpos[2] = -2.0
-    with fluid.install(registered_model):
+    with python_fluid.install(registered_model):
         mujoco.mj_forward(other, d)
     np.testing.assert_array_equal(d.qfrc_passive, 0.0)
 
@@ -93,17 +93,17 @@ def test_install_nests_and_restores_the_previous_callback():
     other = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
     mujoco.set_mjcb_passive(foreign)
     try:
-        with fluid.install(m1):
-            with fluid.install(m2):
-                assert callbacks.handlers_for(m2, callbacks.Phase.PASSIVE) == ["fluid"]
-            assert callbacks.handlers_for(m2, callbacks.Phase.PASSIVE) == []
-            assert callbacks.is_installed(callbacks.Phase.PASSIVE)
+        with python_fluid.install(m1):
+            with python_fluid.install(m2):
+                assert dispatch.handlers_for(m2, dispatch.Phase.PASSIVE) == ["fluid"]
+            assert dispatch.handlers_for(m2, dispatch.Phase.PASSIVE) == []
+            assert dispatch.is_installed(dispatch.Phase.PASSIVE)
             mujoco.mj_forward(other, mujoco.MjData(other))  # passed on to the foreign callback
             assert seen == [other]
         assert mujoco.get_mjcb_passive() is foreign
     finally:
         mujoco.set_mjcb_passive(None)
-    assert not callbacks.is_installed(callbacks.Phase.PASSIVE)
+    assert not dispatch.is_installed(dispatch.Phase.PASSIVE)
 
 
 def test_exception_in_a_callback_comes_out_of_mj_step_with_context():
@@ -113,8 +113,8 @@ def test_exception_in_a_callback_comes_out_of_mj_step_with_context():
     def broken(m_, d_):
         raise ZeroDivisionError("rotor table empty")
 
-    with callbacks.registered(m, callbacks.Phase.CONTROL, broken, label="my_controller"):
-        with pytest.raises(callbacks.CallbackError, match="my_controller.*rotor table empty"):
+    with dispatch.registered(m, dispatch.Phase.CONTROL, broken, label="my_controller"):
+        with pytest.raises(dispatch.CallbackError, match="my_controller.*rotor table empty"):
             mujoco.mj_step(m, d)
     assert mujoco.get_mjcb_control() is None
     mujoco.mj_step(m, d)  # and the slot is clean again
@@ -122,11 +122,11 @@ def test_exception_in_a_callback_comes_out_of_mj_step_with_context():
 
 def test_the_python_reference_refuses_a_model_that_carries_the_plugin():
     with pytest.raises(ValueError, match="fluid='python'"):
-        with fluid.install(load_model()):
+        with python_fluid.install(load_model()):
             pass
 
 
 def test_registering_a_non_model_is_a_type_error():
     with pytest.raises(TypeError, match="MjModel"):
-        with callbacks.registered("not a model", callbacks.Phase.PASSIVE, print, label="x"):
+        with dispatch.registered("not a model", dispatch.Phase.PASSIVE, print, label="x"):
             pass

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from huauv_mj import campaign, claims, claims_report
-from huauv_mj.cli import main
-from huauv_mj.params import ParameterError, VehicleParams
+from huauv_mj.cli.parser import main
+from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.experiments import campaign, claims, claims_report
 
 
 def _wilson_by_bisection(k, n, z=claims_report.Z95):

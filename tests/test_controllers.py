@@ -11,9 +11,9 @@ import pytest
 import controllers
 from controllers import Allocator, ControllerError, Reference, Wrench
 from controllers.tuning import BacksteppingGains, PIDGains, pid_from_poles
-from huauv_mj.control_loop import steps_per_period
-from huauv_mj.params import ForceTerms, VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import ForceTerms, VehicleParams
+from huauv_mj.sim.control_loop import steps_per_period
+from huauv_mj.sim.simulation import Simulation, Start
 
 CALM = VehicleParams(terms=ForceTerms(uncertainty=False))
 PAPER = VehicleParams()
@@ -162,7 +162,7 @@ def test_one_metre_altitude_step_in_air_settles_in_the_2_percent_band(name):
 
 
 def test_sensor_noise_is_seeded():
-    from huauv_mj.sensing import SensorNoise
+    from huauv_mj.sim.sensing import SensorNoise
 
     def run(seed):
         sim = Simulation(

@@ -11,10 +11,12 @@ from conftest import requires
 
 import controllers
 from controllers import PID, Reference
-from huauv_mj import jit, native, scenarios
-from huauv_mj.params import ParameterError, VehicleParams
-from huauv_mj.sensing import SensorNoise
-from huauv_mj.simulation import Simulation, SimulationDiverged
+from huauv_mj.core import jit
+from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.experiments import scenarios
+from huauv_mj.physics import native
+from huauv_mj.sim.sensing import SensorNoise
+from huauv_mj.sim.simulation import Simulation, SimulationDiverged
 
 pytestmark = requires(jit.enabled(), f"no fast path: {jit.why_disabled()}")
 
@@ -313,12 +315,12 @@ def test_long_delays_run_compiled():
 
 
 def test_another_control_handler_on_the_model_sends_the_loop_to_python():
-    from huauv_mj import callbacks
+    from huauv_mj.physics import dispatch
 
     sim = Simulation(controller="robust", reference=lambda t: Reference((0, 0, 1.0)))
     seen = []
-    with callbacks.registered(
-        sim.model, callbacks.Phase.CONTROL, lambda m, d: seen.append(d.time), label="spy"
+    with dispatch.registered(
+        sim.model, dispatch.Phase.CONTROL, lambda m, d: seen.append(d.time), label="spy"
     ):
         log = sim.run(0.5)
     assert len(seen) == 500 and sim.loop.calls == 50 and np.isfinite(log["pos"]).all()

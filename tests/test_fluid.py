@@ -8,10 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj import fluid
-from huauv_mj.model import load_model
-from huauv_mj.params import ForceTerms, VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import ForceTerms, VehicleParams
+from huauv_mj.physics import python_fluid
+from huauv_mj.physics.model import load_model
+from huauv_mj.sim.simulation import Simulation, Start
 
 NONE = ForceTerms(False, False, False, False, False, False)
 KINDS = ("plugin", "python")
@@ -25,8 +25,8 @@ def kind(request):
 def session(m, d, params, kind):
     """The fluid on (m, d): the model's plugin, or the Python reference's callback."""
     if kind == "python":
-        return fluid.install(m, params)
-    return contextlib.nullcontext(fluid.PluginFluid(m, d))
+        return python_fluid.install(m, params)
+    return contextlib.nullcontext(python_fluid.PluginFluid(m, d))
 
 
 def passive_wrench(params, qpos, qvel=(0,) * 6, ctrl=(0,) * 8, time=0.0, kind="plugin"):

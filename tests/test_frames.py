@@ -1,4 +1,5 @@
-"""What the pictures show (huauv_mj.scenery through huauv_mj.render): segmentation renders of
+"""What the pictures show (huauv_mj.pictures.scenery through huauv_mj.pictures.render):
+segmentation renders of
 the committed clips' framing, the water's fog, the drawn waves against the plugin's surface,
 and the turning rotors."""
 
@@ -10,10 +11,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj import clips, experiments, hydro, render, scenery
-from huauv_mj.model import load_model
-from huauv_mj.vehicles import params_for
-from huauv_mj.water import Water, Wave
+from huauv_mj.core.vehicles import params_for
+from huauv_mj.core.water import Water, Wave
+from huauv_mj.experiments import runs
+from huauv_mj.physics import hydro
+from huauv_mj.physics.model import load_model
+from huauv_mj.pictures import clips, render, scenery
 
 needs_osmesa = pytest.mark.skipif(
     ctypes.util.find_library("OSMesa") is None, reason="libosmesa6 is not installed"
@@ -33,8 +36,8 @@ def _segments(clip: clips.Clip, scale: int = 10):
     see_through = mujoco.MjvOption()
     see_through.geomgroup[1] = 0
     for controller in clip.controllers:
-        log = experiments.run(clip.scenario, controller, clip.duration, water=clip.water).log
-        with render._renderer(model, small) as r, render._renderer(model, small) as r2:
+        log = runs.run(clip.scenario, controller, clip.duration, water=clip.water).log
+        with render.open_renderer(model, small) as r, render.open_renderer(model, small) as r2:
             r.enable_segmentation_rendering()
             r2.enable_segmentation_rendering()
             both = zip(
@@ -84,7 +87,7 @@ def _look_down(model, renderer, eye_z: float, underwater: bool) -> np.ndarray:
 def test_fog_makes_the_distant_seabed_bluer_in_water_and_barely_in_air():
     model = load_model()
     fog = np.array(scenery.WATER_FOG[2][:3]) * 255
-    with render._renderer(model, render.RenderSettings(96, 64)) as r:
+    with render.open_renderer(model, render.RenderSettings(96, 64)) as r:
         near, far = _look_down(model, r, -9.0, True), _look_down(model, r, -2.0, True)
         air_near, air_far = _look_down(model, r, -9.0, False), _look_down(model, r, -2.0, False)
     assert np.linalg.norm(far - fog) < 0.5 * np.linalg.norm(near - fog)  # towards the fog
@@ -160,7 +163,7 @@ def test_with_waves_the_surface_line_is_not_straight():
     waves = Water(waves=(Wave(0.25, 3.5),))
     for name, water in (("still", Water()), ("waves", waves)):
         model = load_model(params=OCTO.replace(water=water))
-        with render._renderer(model, settings) as r:
+        with render.open_renderer(model, settings) as r:
             r.enable_segmentation_rendering()
             rows = _skyline(model, r, name == "waves")
         x = np.arange(rows.size)
@@ -219,7 +222,7 @@ def test_the_committed_clip_and_its_still_are_the_clips_definition(clip):
 
 
 def test_clips_select_names_or_fails_as_a_usage_error(tmp_path, capsys):
-    from huauv_mj.cli import main
+    from huauv_mj.cli.parser import main
 
     assert [c.name for c in clips.select("waves, dive")] == ["dive", "waves"]
     assert clips.select(None) == clips.CLIPS

@@ -70,7 +70,7 @@ def test_time_limits_truncate_and_flipping_terminates():
 def test_the_observation_is_the_dm_control_observation_flattened_in_documented_order():
     env = HuauvEnv("dive")
     obs, _ = env.reset(seed=2)
-    ts = env._env.task.get_observation(env.physics)
+    ts = env.dm_env.task.get_observation(env.physics)
     assert obs.shape == (sum(n for _, n in huauv.OBSERVATION),) == (28,)
     np.testing.assert_array_equal(obs[:3], ts["to_target"])
     np.testing.assert_array_equal(obs[6:15], env.physics.orientation())
@@ -161,7 +161,7 @@ def test_bad_input_is_refused_by_name():
 
 
 def test_the_training_bonus_adds_its_formula_to_the_tasks_reward():
-    from huauv_mj.gym.bonus import BONUS, SPIN, Bonus, bonus
+    from huauv_mj.training.bonus import BONUS, SPIN, Bonus, bonus
 
     assert bonus(0.0) == BONUS and bonus(1.0) == BONUS / 2 and bonus(0.0, 1 / SPIN) == BONUS / 2
     plain, shaped = HuauvEnv("hover_water"), Bonus(HuauvEnv("hover_water"))

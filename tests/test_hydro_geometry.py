@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj import hydro, native
+from huauv_mj.physics import hydro, native
 
 SPHERE, CAPSULE, ELLIPSOID, CYLINDER, BOX = 2, 3, 4, 5, 6
 XG, WG = np.polynomial.legendre.leggauss(30)

@@ -14,9 +14,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj import hydro
-from huauv_mj.model import load_model
-from huauv_mj.params import VehicleParams, Water, Wave
+from huauv_mj.core.params import VehicleParams, Water, Wave
+from huauv_mj.physics import hydro
+from huauv_mj.physics.model import load_model
 
 WAVY = VehicleParams(water=Water(immersion="geometric", waves=(Wave(0.2, 3.0, 0.4),)))
 
@@ -146,7 +146,7 @@ def test_a_dm_control_cartpole_in_the_same_process_gets_nothing():
 def test_dm_control_physics_copy_and_reload_keep_the_fluid():
     from dm_control import mujoco as dm_mujoco
 
-    from huauv_mj.model import SCENE_XML
+    from huauv_mj.physics.model import SCENE_XML
 
     physics = dm_mujoco.Physics.from_xml_path(str(SCENE_XML))
     with physics.reset_context():  # dm_control's legacy step needs the forward pass done
@@ -182,7 +182,7 @@ def test_the_passive_viewer_steps_the_model_with_its_fluid(tmp_path):
         time.sleep(1.0)
         code = (
             "import mujoco, mujoco.viewer, numpy as np\n"
-            "from huauv_mj.model import load_model\n"
+            "from huauv_mj.physics.model import load_model\n"
             "m = load_model(); d = mujoco.MjData(m); d.qpos[2] = -2.0\n"
             "with mujoco.viewer.launch_passive(m, d, show_left_ui=False) as v:\n"
             "    for _ in range(100):\n"
@@ -304,11 +304,12 @@ def test_coefficients_report_the_defaults_the_geometry_gave():
     assert c["added_inertia"] == (0.0, 0.0, 0.0)
 
 
-def test_the_readme_documents_every_attribute_the_plugin_has():
-    """The plugin's own attribute list (from the library) is the one source; the README's
-    table must have a row for each, and no row for a key that does not exist."""
-    readme = (Path(__file__).parent.parent / "README.md").read_text()
-    table = readme.split("### Attributes", 1)[1].split("###", 1)[0]
+def test_the_plugins_readme_documents_every_attribute_the_plugin_has():
+    """The plugin's own attribute list (from the library) is the one source; the table of
+    the README beside its C sources must have a row for each, and no row for a key that does
+    not exist."""
+    readme = (Path(hydro.__file__).parent / "native" / "README.md").read_text()
+    table = readme.split("## Attributes", 1)[1].split("\n## ", 1)[0]
     rows = {
         line.split("|")[1].strip().strip("`")
         for line in table.splitlines()

@@ -10,10 +10,10 @@ import pytest
 from conftest import requires
 
 from controllers import Reference
-from huauv_mj import callbacks, fluid, native
-from huauv_mj.model import load_model
-from huauv_mj.params import ForceTerms, VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import ForceTerms, VehicleParams
+from huauv_mj.physics import dispatch, native, python_fluid
+from huauv_mj.physics.model import load_model
+from huauv_mj.sim.simulation import Simulation, Start
 
 
 def _open_loop(plugin: bool, params: VehicleParams, model=None) -> np.ndarray:
@@ -24,8 +24,8 @@ def _open_loop(plugin: bool, params: VehicleParams, model=None) -> np.ndarray:
     data.qvel[:6] = (0.5, -0.3, -2.0, 3.0, -2.0, 1.0)
     rng = np.random.default_rng(7)
     out = []
-    ctx = contextlib.nullcontext(fluid.PluginFluid(model, data)) if plugin else None
-    with ctx or fluid.install(model, params) as fm:
+    ctx = contextlib.nullcontext(python_fluid.PluginFluid(model, data)) if plugin else None
+    with ctx or python_fluid.install(model, params) as fm:
         for k in range(3000):
             if k % 10 == 0:
                 data.ctrl[:4] = rng.uniform(0.0, 7.8, 4)
@@ -67,8 +67,8 @@ def _generic(params: VehicleParams) -> mujoco.MjModel:
     """The same vehicle with its inertial frame turned by 180 degrees about z: physically
     identical (the axes flip sign), but no longer the paper's kind of body, so the plugin
     takes its general path (mj_applyFT-style wrenches, the medium in the actuator stage)."""
-    from huauv_mj import hydro
-    from huauv_mj import model as model_mod
+    from huauv_mj.physics import hydro
+    from huauv_mj.physics import model as model_mod
 
     hydro.load_plugin()
     spec = mujoco.MjSpec.from_file(str(model_mod.SCENE_XML))
@@ -110,12 +110,12 @@ def test_a_python_handler_beside_the_plugin_still_runs():
     model = load_model()
     data = mujoco.MjData(model)
     seen = []
-    with callbacks.registered(
-        model, callbacks.Phase.PASSIVE, lambda m, d: seen.append(d.time), label="probe"
+    with dispatch.registered(
+        model, dispatch.Phase.PASSIVE, lambda m, d: seen.append(d.time), label="probe"
     ):
         mujoco.mj_step(model, data, nstep=5)
     assert len(seen) == 5
-    assert not callbacks.is_installed(callbacks.Phase.PASSIVE)
+    assert not dispatch.is_installed(dispatch.Phase.PASSIVE)
 
 
 def test_contact_gate_keeps_the_seabed_solid():
@@ -142,7 +142,7 @@ def test_contact_gate_stays_open_for_other_scenes():
         "<mujoco><worldbody><geom type='box' size='1 1 1' pos='0 0 -5'/>"
         "<body name='huauv'><freejoint/><geom size='0.1'/></body></worldbody></mujoco>"
     )
-    from huauv_mj.contact_gate import ContactGate
+    from huauv_mj.sim.contact_gate import ContactGate
 
     gate = ContactGate(model, "huauv")
     assert not gate.active
@@ -175,7 +175,7 @@ def test_with_huauv_native_0_the_control_loop_runs_in_python():
     import sys
 
     code = (
-        "from huauv_mj import native; from huauv_mj.simulation import Simulation\n"
+        "from huauv_mj import native; from huauv_mj.sim.simulation import Simulation\n"
         "print(native.available())\n"
         "print(Simulation().run(0.1, thrusts=[3.67]*4+[0]*4)['pos'][-1, 2] > 1.9)\n"
     )
@@ -194,7 +194,7 @@ def test_a_weakened_rotor_agrees_between_the_fluids_and_delivers_k_times_u():
     data = mujoco.MjData(model)
     data.qpos[2] = 3.0
     data.ctrl[:] = 2.0
-    fm = fluid.PluginFluid(model, data)
+    fm = python_fluid.PluginFluid(model, data)
     mujoco.mj_step(model, data)
     assert data.actuator_force[0] == pytest.approx(1.0) and data.actuator_force[1] == 2.0
     assert fm.effective_thrust[0] == pytest.approx(1.0)
@@ -210,7 +210,7 @@ def test_rotor_lag_is_a_first_order_filter_and_both_fluids_agree():
     data = mujoco.MjData(model)
     data.qpos[2] = 3.0
     data.ctrl[:4] = 4.0
-    fm = fluid.PluginFluid(model, data)
+    fm = python_fluid.PluginFluid(model, data)
     for k in range(1, 21):
         mujoco.mj_step(model, data)
         # Euler-integrated filter: act_k = U (1 - (1 - dt/tau)^k); force uses act_{k-1}

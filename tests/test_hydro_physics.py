@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj import hydro
+from huauv_mj.physics import hydro
 
 RHO, G = 1000.0, 9.81
 
@@ -297,8 +297,8 @@ def test_the_octorotor_floats_at_its_geometric_waterline():
     bottom layer 5 mm deep. The static waterline matches the boxes' exact volumes; dropped
     from 3 cm above it, rotors off, it settles there within 1 mm (in a minute: the plates'
     added mass, 236 kg in heave when submerged, makes its heave slow)."""
-    from huauv_mj.model import load_model
-    from huauv_mj.params import VehicleParams, Water
+    from huauv_mj.core.params import VehicleParams, Water
+    from huauv_mj.physics.model import load_model
 
     params = VehicleParams(water=Water(immersion="geometric"))
     params = params.replace(terms=params.terms.without("uncertainty"))

@@ -9,9 +9,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj import hydro
-from huauv_mj.model import load_model
-from huauv_mj.params import ForceTerms, VehicleParams, Water, Wave
+from huauv_mj.core.params import ForceTerms, VehicleParams, Water, Wave
+from huauv_mj.physics import hydro
+from huauv_mj.physics.model import load_model
 
 WAVY = VehicleParams(water=Water(immersion="geometric", waves=(Wave(0.2, 3.0, 0.4),)))
 CASES = [VehicleParams(), WAVY]
@@ -59,7 +59,7 @@ def _tangent(model, before, after):
 
 
 # the paper's mode keeps the Python reference's gyroscopic torque, from the command seen at
-# the passive stage (README, known limitations): its B lacks that torque's derivative
+# the passive stage (docs/limitations.md): its B lacks that torque's derivative
 FD_CASES = [VehicleParams(terms=ForceTerms().without("gyroscopic")), WAVY]
 
 
@@ -133,7 +133,7 @@ def test_every_integrator_keeps_the_kirchhoff_energy(integrator, bound):
     """A neutral ellipsoid tumbling with its added mass, 5 s: the added-mass forces do no
     work. RK4 keeps the energy to its own order; Euler to the midpoint predictor's 0.1 %;
     the implicit integrators correct with MuJoCo's rigid-body mass matrix, which has no added
-    mass in it, and drift to about 1.2 % (README, known limitations)."""
+    mass in it, and drift to about 1.2 % (docs/limitations.md)."""
     model = _ellipsoid(integrator)
     data = mujoco.MjData(model)
     data.qvel[:] = (0.4, -0.2, 0.1, 0.5, 1.0, -0.7)

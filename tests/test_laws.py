@@ -1,5 +1,5 @@
 """The control laws and the allocator against closed forms, without MuJoCo, on both paths:
-the Python source as it is, and the same source compiled by numba (huauv_mj.jit)."""
+the Python source as it is, and the same source compiled by numba (huauv_mj.core.jit)."""
 
 import math
 
@@ -12,9 +12,9 @@ from controllers.allocation import Allocator, allocate
 from controllers.base import OUTPUT, REFERENCE, STATE, records
 from controllers.nominal import NominalModel, translational
 from controllers.pid import PID
-from huauv_mj import jit
-from huauv_mj.params import VehicleParams
-from huauv_mj.vehicles import QUADROTOR
+from huauv_mj.core import jit
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.core.vehicles import QUADROTOR
 
 NO_JIT = requires(jit.enabled(), f"no fast path: {jit.why_disabled()}")
 PATHS = ["python", pytest.param("compiled", marks=NO_JIT)]
@@ -198,7 +198,7 @@ def test_a_law_written_in_the_documented_style_runs_at_the_built_in_speed():
     import time
 
     from controllers import Reference
-    from huauv_mj.simulation import Simulation
+    from huauv_mj.sim.simulation import Simulation
 
     example = _example()
     ref = lambda t: Reference((0.2, -0.1, 2.0))  # noqa: E731

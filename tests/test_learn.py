@@ -9,22 +9,23 @@ import numpy as np
 import pytest
 from conftest import requires
 
-from huauv_mj.cli import main
+from huauv_mj.cli.parser import main
+from huauv_mj.core.params import ParameterError
 from huauv_mj.gym.env import FIELDS, OBS_SIZE, HuauvEnv
-from huauv_mj.params import ParameterError
-from huauv_mj.suite import bench
+from huauv_mj.suite import score
+from huauv_mj.training import baselines
 
 try:
     import stable_baselines3  # noqa: F401
 
-    from huauv_mj import learn
+    from huauv_mj.training import train as learn
 
     HAVE_SB3 = True
 except ImportError:  # pragma: no cover - the test command installs [rl]
     HAVE_SB3 = False
 
 pytestmark = requires(HAVE_SB3, "stable-baselines3 is not installed (the [rl] extra)")
-COMMITTED = sorted(bench.BASELINES.glob("*/run.json"))
+COMMITTED = sorted(baselines.BASELINES.glob("*/run.json"))
 
 
 def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path):
@@ -42,7 +43,7 @@ def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path):
     again = json.loads((out / "run.json").read_text())
     assert again["steps"] >= first + 2000  # continued from the checkpoint
     assert len((out / "curve.csv").read_text().splitlines()) > len(curve)
-    model = learn.load_policy(out / "policy.zip", "hover_air")
+    model = baselines.load_policy(out / "policy.zip", "hover_air")
     action, _ = model.predict(np.zeros(OBS_SIZE), deterministic=True)
     assert action.shape == (8,)
 
@@ -51,9 +52,9 @@ def test_a_policy_for_another_task_is_refused(tmp_path):
     out = tmp_path / "p"
     learn.train("hover_air", "ppo", 500, 0, out, progress=False)
     with pytest.raises(ParameterError, match="trained for another task"):
-        learn.load_policy(out / "policy.zip", "hover_water")  # another observation space
+        baselines.load_policy(out / "policy.zip", "hover_water")  # another observation space
     with pytest.raises(ParameterError, match="trained for 'hover_air', not for 'takeoff'"):
-        learn.load_policy(out / "policy.zip", "takeoff")  # the same target box
+        baselines.load_policy(out / "policy.zip", "takeoff")  # the same target box
     assert main(["suite", "bench", "--tasks", "hover_water", "--episodes", "1",
                  "--policy", str(out / "policy.zip")]) == 2  # fmt: skip
 
@@ -62,7 +63,7 @@ def test_a_policy_of_another_observation_layout_is_refused(tmp_path):
     """A policy saved for an older observation (the 22 values before the body-frame fields)."""
     import gymnasium
 
-    sb3 = learn._sb3()  # imports SB3 as the package does (torch's triton kept out)
+    sb3 = baselines.sb3()  # imports SB3 as the package does (torch's triton kept out)
     env = HuauvEnv("hover_air")
     space = env.observation_space
     box = gymnasium.spaces.Box(space.low[:22], space.high[:22], dtype=space.dtype)
@@ -70,7 +71,7 @@ def test_a_policy_of_another_observation_layout_is_refused(tmp_path):
     sb3.PPO("MlpPolicy", old, n_steps=64, device="cpu").save(tmp_path / "old.zip")
     old.close()
     with pytest.raises(ParameterError, match="observes 22 values, not the 28 of this version"):
-        learn.load_policy(tmp_path / "old.zip", "hover_air")
+        baselines.load_policy(tmp_path / "old.zip", "hover_air")
 
 
 @pytest.mark.parametrize("argv,needle", [
@@ -95,11 +96,11 @@ def test_an_unwritable_out_exits_2(tmp_path, capsys):
 @pytest.mark.parametrize("run_json", COMMITTED, ids=[p.parent.name for p in COMMITTED])
 def test_each_committed_policy_scores_its_recorded_return(run_json: Path):
     """5 seeded episodes (seeds 0-4, dm_control's task, deterministic actions): within 10 %
-    of the mean return recorded beside the policy (the README's figure comes from there), or
+    of the mean return recorded beside the policy (docs/learning.md's figure comes from there), or
     within 0.5 of it for a policy that scores about nothing (10 % of 0 is no tolerance)."""
     run = json.loads(run_json.read_text())
-    factory = bench.learned(run["task"], run["algo"], run_json.parent.parent)
-    returns = [bench._episode(run["task"], factory, seed)[0] for seed in range(5)]
+    factory = baselines.learned(run["task"], run["algo"], run_json.parent.parent)
+    returns = [score.episode(run["task"], factory, seed)[0] for seed in range(5)]
     recorded = run["eval_return_5"]
     mean = float(np.mean(returns))
     assert math.isclose(mean, recorded, rel_tol=0.10, abs_tol=0.5), (returns, recorded)
@@ -128,7 +129,7 @@ def test_bench_policy_defaults_to_the_policys_own_task(tmp_path, capsys):
 
 
 def test_the_learner_gets_the_bonus_and_the_curve_records_the_tasks_reward(tmp_path):
-    from huauv_mj.gym.bonus import bonus
+    from huauv_mj.training.bonus import bonus
 
     venv = learn._envs("hover_air", "ppo", 0, tmp_path, 0, None, 0.99)
     try:
@@ -158,14 +159,14 @@ def test_the_learner_gets_the_bonus_and_the_curve_records_the_tasks_reward(tmp_p
 
 
 def test_gamma_is_recorded_kept_on_resume_and_a_run_from_before_the_bonus_is_refused(tmp_path):
-    from huauv_mj.gym.bonus import DESCRIPTION
+    from huauv_mj.training.bonus import DESCRIPTION
 
     out = tmp_path / "g"
     assert learn.HYPERPARAMETERS["ppo"]["gamma"] != 0.98
     learn.train("hover_air", "ppo", 500, 0, out, progress=False, gamma=0.98)
     run = json.loads((out / "run.json").read_text())
     assert run["hyperparameters"]["gamma"] == 0.98 and run["training_reward"] == DESCRIPTION
-    assert learn.load_policy(out / "policy.zip", "hover_air").model.gamma == 0.98
+    assert baselines.load_policy(out / "policy.zip", "hover_air").model.gamma == 0.98
     learn.train("hover_air", "ppo", run["steps"] + 500, 0, out, progress=False)  # no --gamma
     again = json.loads((out / "run.json").read_text())
     assert again["hyperparameters"]["gamma"] == 0.98  # kept
@@ -189,19 +190,19 @@ def test_gamma_is_recorded_kept_on_resume_and_a_run_from_before_the_bonus_is_ref
         learn.train("hover_air", "ppo", 5000, 0, out, progress=False)
 
 
-def test_the_readmes_learning_table_is_the_committed_runs():
-    """Each row of the README's learning table: the steps, wall minutes and return of its
+def test_the_learning_table_is_the_committed_runs():
+    """Each row of the learning table (docs/learning.md): the steps, wall minutes and return of its
     run.json (scripts/learning_table.py prints the rows from there)."""
     import re
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[1] / "docs" / "learning.md").read_text()
     rows = re.findall(r"^\| (\w+) \| (ppo|sac) \| ([\d,]+) steps, (\d+) min \| ([\d.]+) \|",
                       readme, re.M)  # fmt: skip
     assert sorted((t, a) for t, a, *_ in rows) == sorted(
         (json.loads(p.read_text())["task"], json.loads(p.read_text())["algo"]) for p in COMMITTED
     )
     for task, algo, steps, minutes, ret in rows:
-        run = json.loads((bench.BASELINES / f"{task}_{algo}" / "run.json").read_text())
+        run = json.loads((baselines.BASELINES / f"{task}_{algo}" / "run.json").read_text())
         assert int(steps.replace(",", "")) == run["steps"]
         assert int(minutes) == round(run["wall_s"] / 60)
         assert float(ret) == round(run["eval_return_5"], 1)

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from huauv_mj import __version__
-from huauv_mj.cli import main
-from huauv_mj.log import LOG_KEYS, Log, atomic_write
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.cli.parser import main
+from huauv_mj.core.files import atomic_write
+from huauv_mj.sim.log import LOG_KEYS, Log
+from huauv_mj.sim.simulation import Simulation, Start
 
 
 def test_log_has_the_documented_keys_and_shapes_and_round_trips(tmp_path):
@@ -70,12 +71,12 @@ def test_unknown_controller_exits_2_and_lists_the_valid_names(argv, capsys):
 
 @pytest.mark.parametrize("command", [["run", "hover-air"], ["mission"]])
 def test_unwritable_out_fails_before_simulating(command, tmp_path, capsys, monkeypatch):
-    import huauv_mj.simulation
+    import huauv_mj.sim.simulation
 
     def no_simulation(*args, **kwargs):
         raise AssertionError("a simulation started")
 
-    monkeypatch.setattr(huauv_mj.simulation.Simulation, "run", no_simulation)
+    monkeypatch.setattr(huauv_mj.sim.simulation.Simulation, "run", no_simulation)
     blocker = tmp_path / "file"
     blocker.write_text("x")
     assert main([*command, "--out", str(blocker / "sub"), "--quiet"]) == 2
@@ -150,15 +151,15 @@ def test_bad_water_options_exit_2_naming_the_value(option, value, words, capsys)
     assert words in capsys.readouterr().err
 
 
-def test_the_readme_documents_the_log_schema_in_its_order():
-    """huauv_mj.log.LOG_KEYS is the one schema: the README's table lists the same keys, in
+def test_the_docs_document_the_log_schema_in_its_order():
+    """huauv_mj.sim.log.LOG_KEYS is the one schema: docs/log-format.md lists the same keys, in
     the order of a row's columns, with their shapes."""
     import re
     from pathlib import Path
 
-    from huauv_mj.log import LOG_KEYS
+    from huauv_mj.sim.log import LOG_KEYS
 
-    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    readme = (Path(__file__).parent.parent / "docs" / "log-format.md").read_text()
     rows = re.findall(r"^\| `(\w+)` \| \(N,(\d*)\) \|", readme, flags=re.M)
     table = [(k, n) for k, n in rows if k in LOG_KEYS or k in {"t"}]
     assert [k for k, _ in table] == list(LOG_KEYS)

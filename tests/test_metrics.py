@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from huauv_mj import metrics as mx
+from huauv_mj.experiments import metrics as mx
 
 T = np.linspace(0.0, 40.0, 400001)  # 0.1 ms samples: interpolation error far below the tolerances
 

@@ -6,11 +6,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj import hydro
-from huauv_mj.fluid import ROTOR_ACTUATORS
-from huauv_mj.model import SCENE_XML, VEHICLE_XML, fluid_config, load_model
-from huauv_mj.params import VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.physics import hydro
+from huauv_mj.physics.model import SCENE_XML, VEHICLE_XML, fluid_config, load_model
+from huauv_mj.physics.python_fluid import ROTOR_ACTUATORS
+from huauv_mj.sim.simulation import Simulation, Start
 
 P = VehicleParams()
 
@@ -90,7 +90,8 @@ def test_spin_directions_follow_eq4(raw):
 
 
 def test_the_mjcf_declares_the_paper_fluid_with_the_parameters_numbers():
-    """models/huauv.xml's huauv.fluid attributes are fluid_config(VehicleParams()): the same
+    """models/octorotor/octorotor.xml's huauv.fluid attributes are fluid_config(VehicleParams()):
+    the same
     numbers, compared as numbers."""
     hydro.load_plugin()
     spec = mujoco.MjSpec.from_file(str(VEHICLE_XML))
@@ -127,7 +128,7 @@ def test_hover_keyframe_holds_with_the_fluid(raw, key):
 
 
 def test_scene_includes_the_vehicle_and_a_deep_floor(raw):
-    assert "huauv.xml" in SCENE_XML.read_text()
+    assert "octorotor.xml" in SCENE_XML.read_text()
     assert VEHICLE_XML.is_file()
     assert raw.geom("seabed").pos[2] <= -5.0
     surface = raw.geom("water_surface")

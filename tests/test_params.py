@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from huauv_mj.params import ForceTerms, ParameterError, VehicleParams, density, medium_blend
+from huauv_mj.core.params import ForceTerms, ParameterError, VehicleParams, density, medium_blend
 
 
 @pytest.mark.parametrize(
@@ -42,7 +42,8 @@ def test_table1_derived_numbers():
     assert p.thrust_max_air == pytest.approx(7.825)
     assert p.thrust_max_water == pytest.approx(6.375)
     assert p.half_arm == pytest.approx(0.27 / math.sqrt(2))
-    # READING.md: the vehicle is negatively buoyant; hover needs 14.7 N in air, 1.54 N in water
+    # docs/paper-reading.md: the vehicle is negatively buoyant; hover needs 14.7 N in air, 1.54 N
+    # in water
     assert p.rho_water * p.volume < p.mass
     assert p.hover_thrust(5.0) == pytest.approx(14.6987, abs=1e-3)
     assert p.hover_thrust(-5.0) == pytest.approx(1.5431, abs=1e-3)

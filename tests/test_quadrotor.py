@@ -7,10 +7,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj import experiments, hydro
-from huauv_mj.model import fluid_config
-from huauv_mj.simulation import Simulation, Start
-from huauv_mj.vehicles import QUADROTOR, VEHICLES
+from huauv_mj.core.vehicles import QUADROTOR, VEHICLES
+from huauv_mj.experiments import runs
+from huauv_mj.physics import hydro
+from huauv_mj.physics.model import fluid_config
+from huauv_mj.sim.simulation import Simulation, Start
 
 Q = QUADROTOR
 INFO = VEHICLES["quadrotor"]
@@ -117,7 +118,7 @@ def test_every_controller_flies_every_manoeuvre_on_the_quadrotor(controller):
     """Under the paper's uncertainty Lambda(t): no divergence, no tilt past 45 deg, and the
     final altitude within 15 cm of the set point (PID keeps a Lambda residual in water)."""
     for name in MANOEUVRES:
-        result = experiments.run(name, controller, duration=25.0, vehicle="quadrotor")
+        result = runs.run(name, controller, duration=25.0, vehicle="quadrotor")
         log = result.log
         assert log.meta["vehicle"] == "quadrotor" and log.meta["fluid"] == "geometric"
         tilt = np.degrees(np.abs(log["euler"][:, :2]).max())

@@ -1,11 +1,11 @@
-"""MuJoCo against the plain numpy ODE of eqs. 1-2 (huauv_mj.reference_model)."""
+"""MuJoCo against the plain numpy ODE of eqs. 1-2 (huauv_mj.physics.ode)."""
 
 import numpy as np
 import pytest
 
-from huauv_mj.params import VehicleParams
-from huauv_mj.reference_model import ReferenceModel
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.physics.ode import ReferenceModel
+from huauv_mj.sim.simulation import Simulation, Start
 
 # Tolerances over 5 s: MuJoCo's semi-implicit Euler at 1 ms against RK4.
 POS_TOL = 0.02  # m

@@ -7,8 +7,9 @@ import mediapy
 import numpy as np
 import pytest
 
-from huauv_mj import experiments, render
-from huauv_mj.cli import main
+from huauv_mj.cli.parser import main
+from huauv_mj.experiments import runs as experiments
+from huauv_mj.pictures import render
 
 mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
 SMALL = render.RenderSettings(width=96, height=64, fps=10, speed=1.0)
@@ -31,10 +32,10 @@ def test_a_short_dive_decodes_with_the_expected_frames_and_colours(tmp_path):
 @needs_osmesa
 def test_underwater_frames_are_tinted_and_side_by_side_is_twice_as_wide(tmp_path):
     log = experiments.run("hover-water", "robust", duration=0.5).log
-    from huauv_mj.model import load_model
+    from huauv_mj.physics.model import load_model
 
     model = load_model()
-    with render._renderer(model, SMALL) as r:
+    with render.open_renderer(model, SMALL) as r:
         below = next(render.frames(log, model, SMALL, "x", r))
         air_log = experiments.run("hover-air", "robust", 0.5).log
         air = next(render.frames(air_log, model, SMALL, "x", r))

@@ -1,4 +1,5 @@
-"""Scenarios follow READING.md; every controller completes every manoeuvre; the mission job."""
+"""Scenarios follow docs/paper-reading.md; every controller completes every manoeuvre; the mission
+job."""
 
 import math
 import os
@@ -10,11 +11,11 @@ import time
 import numpy as np
 import pytest
 
-from huauv_mj import experiments, scenarios
-from huauv_mj.log import Log
-from huauv_mj.params import ParameterError
+from huauv_mj.core.params import ParameterError
+from huauv_mj.experiments import runs, scenarios
+from huauv_mj.sim.log import Log
 
-# READING.md, "The six transmedia manoeuvres": (from t, set point)
+# docs/paper-reading.md, "The six transmedia manoeuvres": (from t, set point)
 TIMELINE = [
     (0, (0, 0, -2)),
     (300, (0, 0, 2)),
@@ -92,7 +93,7 @@ SINGLE = [n for n in scenarios.SCENARIOS if n != "mission"]
 def test_every_controller_completes_every_manoeuvre(name):
     """No leaving the world, no tumbling (tilt > 90 deg), no NaN; the set point is reached."""
     for scenario in SINGLE:
-        result = experiments.run(scenario, name)
+        result = runs.run(scenario, name)
         log = result.log
         assert np.all(np.isfinite(log["pos"])) and np.all(np.isfinite(log["ctrl"])), scenario
         assert len(log) == scenarios.get(scenario).duration * 100
@@ -102,7 +103,7 @@ def test_every_controller_completes_every_manoeuvre(name):
 
 
 def test_a_shortened_mission_writes_every_output_file(tmp_path):
-    table = experiments.mission(["pid", "robust"], duration=320.0, out=tmp_path, progress=False)
+    table = runs.mission(["pid", "robust"], duration=320.0, out=tmp_path, progress=False)
     names = {p.name for p in tmp_path.iterdir()}
     expected = {
         "metrics.csv",
@@ -146,7 +147,7 @@ def test_ctrl_c_leaves_no_half_written_files(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["pid", "backstepping", "robust"])
 def test_the_full_mission_completes(name):
-    result = experiments.run("mission", name, log_rate=20.0)
+    result = runs.run("mission", name, log_rate=20.0)
     assert np.all(np.isfinite(result.log["pos"]))
     assert len(result.metrics) == 8
     assert all(m.max_tilt_deg < 90.0 for m in result.metrics)
@@ -170,7 +171,7 @@ def test_constant_until_promises_only_what_holds(smooth):
 
 def test_a_run_after_a_ctrl_c_in_the_same_process_completes():
     from controllers import Reference
-    from huauv_mj.simulation import Simulation, request_stop
+    from huauv_mj.sim.simulation import Simulation, request_stop
 
     sim = Simulation(controller="pid", reference=lambda t: Reference((0.0, 0.0, 2.0)))
     request_stop()  # what the SIGINT handler does

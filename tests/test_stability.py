@@ -4,8 +4,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj.params import ForceTerms, VehicleParams
-from huauv_mj.simulation import Simulation, Start
+from huauv_mj.core.params import ForceTerms, VehicleParams
+from huauv_mj.sim.simulation import Simulation, Start
 
 DRAG_ONLY = ForceTerms(False, True, True, False, False, False)
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from dm_env import test_utils
 
-from huauv_mj import callbacks, suite
+from huauv_mj import suite
+from huauv_mj.physics import dispatch
 from huauv_mj.suite.policies import POLICIES
 
 TASKS = list(suite.SUITE)
@@ -142,8 +143,8 @@ def test_the_physics_carries_its_fluid_through_copies_with_no_callback():
     env = _env("hover_water")
     env.reset()
     model = env.physics.model.ptr
-    assert callbacks.handlers_for(model, callbacks.Phase.PASSIVE) == []
-    assert not callbacks.is_installed(callbacks.Phase.PASSIVE)
+    assert dispatch.handlers_for(model, dispatch.Phase.PASSIVE) == []
+    assert not dispatch.is_installed(dispatch.Phase.PASSIVE)
     assert model.nplugin == 1 and model.body_plugin[model.body("huauv").id] == 0
     twin = env.physics.copy(share_model=False)
     action = np.full(8, 0.2)
@@ -199,7 +200,7 @@ def test_robust_backstepping_beats_the_zero_and_random_policies(task):
 
 
 def test_suite_cli_lists_and_benchmarks(capsys):
-    from huauv_mj.cli import main
+    from huauv_mj.cli.parser import main
 
     assert main(["suite", "list"]) == 0
     assert "cross_media" in capsys.readouterr().out

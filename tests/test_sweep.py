@@ -5,9 +5,9 @@ import json
 
 import pytest
 
-from huauv_mj import campaign, sweep
-from huauv_mj.cli import main
-from huauv_mj.params import ParameterError
+from huauv_mj.cli.parser import main
+from huauv_mj.core.params import ParameterError
+from huauv_mj.experiments import campaign, sweep
 
 SPREADS = campaign.DEFAULT_SPREADS
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from huauv_mj.cli import main
+from huauv_mj.cli.parser import main
 
 HERE = Path(__file__).parent
 needs_xvfb = pytest.mark.skipif(shutil.which("Xvfb") is None, reason="Xvfb is not installed")

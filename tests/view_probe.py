@@ -1,4 +1,5 @@
-"""Run by tests/test_view.py in a subprocess on an Xvfb display: ``huauv_mj.viewer.view`` on
+"""Run by tests/test_view.py in a subprocess on an Xvfb display: ``huauv_mj.pictures.viewer.view``
+on
 hover-air, then one JSON line on stdout.
 
     python tests/view_probe.py screenshot FBDIR   at t = 2 s: the screen with the vehicle, and
@@ -22,13 +23,14 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 from xvfb import read_screen  # noqa: E402
 
-from huauv_mj import experiments, viewer  # noqa: E402
+from huauv_mj.experiments import runs
+from huauv_mj.pictures import viewer
 
 mode, fbdir = sys.argv[1], sys.argv[2]
 out: dict = {}
 
 
-def screenshot(h, d) -> None:  # noqa: ANN001
+def screenshot(h, d) -> None:
     if d.time < 2.0 or "changed" in out:
         return
     time.sleep(1.0)  # let the viewer draw the synced state
@@ -79,7 +81,7 @@ def press_space() -> None:
     x11.XCloseDisplay(dpy)
 
 
-def pause(h, d) -> None:  # noqa: ANN001
+def pause(h, d) -> None:
     """Space at t = 8 s, space again 1 s of wall time later; record the simulated time seen
     from 0.3 s after the first press (the key reaches the viewer's thread asynchronously)."""
     now = time.perf_counter()
@@ -94,7 +96,7 @@ def pause(h, d) -> None:  # noqa: ANN001
             out["resumed"] = True
 
 
-def push(h, d) -> None:  # noqa: ANN001
+def push(h, d) -> None:
     pause(h, d)
     body = h.m.body("huauv").id
     with h.lock():
@@ -116,7 +118,7 @@ speed = 1.0 if mode == "screenshot" else 4.0
 result = viewer.view(
     "hover-air", "robust", duration, speed, on_sync=screenshot if mode == "screenshot" else push
 )
-ref = experiments.run("hover-air", "robust", duration=duration).log
+ref = runs.run("hover-air", "robust", duration=duration).log
 log = result.log
 n = len(ref) if mode == "screenshot" else int(np.searchsorted(ref["t"], 3.0))
 out["same_log"] = all(np.array_equal(ref[k][:n], log[k][:n], equal_nan=True) for k in ref.arrays)

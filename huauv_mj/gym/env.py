@@ -3,16 +3,11 @@
 The dynamics, the episode draws and the reward are the dm_control task's
 (:mod:`huauv_mj.suite.huauv`); this class only translates:
 
-* **observation**: a flat ``Box((28,), float64)``, the task's fields in this order
-  (:data:`~huauv_mj.suite.huauv.OBSERVATION`), with the bounds of :data:`BOUNDS`:
-  ``to_target`` (3, m: target minus CoM position, world frame; within 2 x 10 m + 1 m, the
-  arena and a step beyond it), ``velocity`` (3, m/s, world; 100), ``orientation`` (9: the
-  body-to-world rotation, row-major; 1), ``angular_velocity`` (3, rad/s, body frame; 1000),
-  ``immersion`` (1: 1 / (1 + exp(z / r_c)), in [0, 1]), ``to_target_body`` and
-  ``velocity_body`` (3 each: ``to_target`` and ``velocity`` in the body frame, R^T v; within
-  sqrt(3) times their world bounds), ``target`` (3, m, world; the box
-  the task draws its targets in, so that each task has its own observation space and a
-  policy trained for another task is refused on load);
+* **observation**: a flat ``Box``, the task's fields in the order of
+  :data:`~huauv_mj.suite.huauv.OBSERVATION`, with the bounds of :data:`BOUNDS` but for
+  ``target``'s, the box the task draws its targets in (so that each task has its own
+  observation space and a policy trained for another task is refused on load);
+  :func:`observation_table` writes the table of ``docs/suite.md``;
 * **action**: ``Box(-1, 1, (8,), float32)``, the rotor commands (rotors 1-4 aerial, 5-8
   screws), mapped linearly onto each rotor's thrust range;
 * **terminated**: the vehicle left the world (|x|, |y| or z beyond 10 m) or flipped (its z
@@ -35,7 +30,8 @@ from gymnasium import spaces
 from huauv_mj import suite
 from huauv_mj.suite import huauv
 
-__all__ = ["BOUNDS", "FIELDS", "OBS_SIZE", "HuauvEnv", "flatten", "observation_space"]
+__all__ = ["BOUNDS", "FIELDS", "OBS_SIZE", "HuauvEnv", "flatten", "observation_space",
+           "observation_table"]  # fmt: skip
 
 OBS_SIZE = sum(n for _, n in huauv.OBSERVATION)
 _ENDS = np.cumsum([n for _, n in huauv.OBSERVATION])
@@ -54,7 +50,21 @@ for _world in ("to_target", "velocity"):  # a body-frame component is at most th
     BOUNDS[f"{_world}_body"] = tuple(float(np.sqrt(3.0)) * b for b in BOUNDS[_world])
 
 
-def observation_space(task: huauv._Reach) -> spaces.Box:
+def observation_table() -> str:
+    """The observation's fields as a Markdown table: slice, units, meaning and bounds."""
+    rows = [f"Observation: `Box(({OBS_SIZE},), float64)`, in this order.", "",
+            "| field | slice | units | meaning | bounds |", "|---|---|---|---|---|"]  # fmt: skip
+    for name, n in huauv.OBSERVATION:
+        units, meaning = huauv.FIELD_MEANINGS[name]
+        where = FIELDS[name]
+        low, high = BOUNDS.get(name, (None, None))
+        bounds = f"[{low:g}, {high:g}]" if low is not None else "the task's target box"
+        rows.append(f"| `{name}` | {where.start}:{where.stop} ({n}) | {units} | {meaning} "
+                    f"| {bounds} |")  # fmt: skip
+    return "\n".join(rows) + "\n"
+
+
+def observation_space(task: huauv.Reach) -> spaces.Box:
     """The Box of :data:`BOUNDS`, with ``task``'s own target box."""
     low, high = task.target_bounds()
     lo = [np.full(n, BOUNDS[k][0]) if k in BOUNDS else low for k, n in huauv.OBSERVATION]
@@ -87,19 +97,20 @@ class HuauvEnv(gymnasium.Env):
         if time_limit is not None:
             kwargs["time_limit"] = time_limit
         self.task_name = task
-        self._env = suite.load(task, task_kwargs=kwargs)
+        self.dm_env = suite.load(task, task_kwargs=kwargs)
         self.render_mode, self.width, self.height = render_mode, width, height
-        self.observation_space = observation_space(self._env.task)
+        self.observation_space = observation_space(self.dm_env.task)
+        self.step_limit = self.dm_env._step_limit  # dm_control's: time limit / control step
         self.action_space = spaces.Box(-1.0, 1.0, (8,), np.float32)
         self._seeded = False
 
     @property
     def physics(self) -> huauv.Physics:
-        return self._env.physics
+        return self.dm_env.physics
 
     def _outcome(self) -> tuple[bool, dict]:
-        physics = self._env.physics
-        target = self._env.task.target(physics)
+        physics = self.dm_env.physics
+        target = self.dm_env.task.target(physics)
         distance = float(huauv.distance(target, physics.position()))
         done = bool(huauv.terminal(physics.position(), physics.upright()))
         return done, {"distance": distance, "success": distance <= huauv.TARGET_BOUND}
@@ -110,13 +121,13 @@ class HuauvEnv(gymnasium.Env):
         super().reset(seed=seed)
         if seed is not None or not self._seeded:
             draw = seed if seed is not None else int(self.np_random.integers(2**31 - 1))
-            self._env.task._random = np.random.RandomState(draw)
+            self.dm_env.task.reseed(draw)
             self._seeded = True
-        ts = self._env.reset()
+        ts = self.dm_env.reset()
         return flatten(ts.observation), self._outcome()[1]
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        ts = self._env.step(np.asarray(action, dtype=np.float64))
+        ts = self.dm_env.step(np.asarray(action, dtype=np.float64))
         terminated, info = self._outcome()
         truncated = bool(ts.last()) and not terminated
         return flatten(ts.observation), float(ts.reward), terminated, truncated, info
@@ -124,9 +135,9 @@ class HuauvEnv(gymnasium.Env):
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":
             return None
-        return self._env.physics.render(self.height, self.width, camera_id=CAMERA)
+        return self.dm_env.physics.render(self.height, self.width, camera_id=CAMERA)
 
     def close(self) -> None:
-        if self._env is not None:
-            self._env.physics.free()
-            self._env = None
+        if self.dm_env is not None:
+            self.dm_env.physics.free()
+            self.dm_env = None

@@ -74,7 +74,7 @@ class BatchVectorEnv(VectorEnv):
         self._va = int(physics.model.jnt_dofadr[joint])
         self._lo, self._hi = physics.thrust_range()
         self._substeps = round(huauv.CONTROL_TIMESTEP / physics.model.opt.timestep)
-        self._limit = first._env._step_limit
+        self._limit = first.step_limit
         self._r_c = physics.params.r_c
         self._count = np.zeros(num_envs, dtype=np.int64)
         self._reset_next = np.zeros(num_envs, dtype=bool)
@@ -116,7 +116,7 @@ class BatchVectorEnv(VectorEnv):
         for row, i in enumerate(ids):
             env = self.envs[i]
             env.physics.data.time = self._data["time"][i]  # the figure 8's target moves
-            targets[row] = env._env.task.target(env.physics)
+            targets[row] = env.dm_env.task.target(env.physics)
         upright = xmat[:, 8]
         distance = huauv.distance(targets, pos)
         fields = huauv.observation(targets, pos, qvel[:, va : va + 3], xmat,

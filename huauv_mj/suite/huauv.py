@@ -1,6 +1,7 @@
 """The huauv domain: hover, figure 8, dive, takeoff and cross-media tasks for dm_control.
 
-The model is ``models/scene.xml`` with :class:`~huauv_mj.params.VehicleParams` applied; it
+The model is ``models/octorotor/scene.xml`` with :class:`~huauv_mj.core.params.VehicleParams`
+applied; it
 carries its fluid (the ``huauv.fluid`` engine plugin), so copies and reloads of the physics
 keep it and no callback is installed: the agent writes ``ctrl`` through the action, between
 steps.
@@ -28,12 +29,14 @@ from dm_control.utils import containers
 from dm_env import specs
 from mujoco import mju_euler2Quat
 
-from huauv_mj import fluid, scenarios
-from huauv_mj.model import load_model
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.experiments import scenarios
+from huauv_mj.physics import python_fluid
+from huauv_mj.physics.model import load_model
 
 __all__ = [
     "ARENA",
+    "FIELD_MEANINGS",
     "OBSERVATION",
     "SUITE",
     "Physics",
@@ -65,9 +68,19 @@ ARENA = 10.0  # m: beyond this |x|, |y| or z the vehicle has left the world (Gym
 OBSERVATION = (("to_target", 3), ("velocity", 3), ("orientation", 9),
                ("angular_velocity", 3), ("immersion", 1), ("to_target_body", 3),
                ("velocity_body", 3), ("target", 3))  # fmt: skip
+FIELD_MEANINGS = {  # each observation field: (units, what it is); docs/suite.md's table
+    "to_target": ("m", "target minus CoM position, world frame"),
+    "velocity": ("m/s", "CoM linear velocity, world frame"),
+    "orientation": ("-", "body-to-world rotation matrix, row-major"),
+    "angular_velocity": ("rad/s", "body angular velocity, body frame"),
+    "immersion": ("-", "1 / (1 + exp(z / r_c)): 0 in air, 1 under water"),
+    "to_target_body": ("m", "to_target in the body frame, R^T v"),
+    "velocity_body": ("m/s", "velocity in the body frame, R^T v"),
+    "target": ("m", "the target position, world frame"),
+}
 
 
-def distance(target, position):  # noqa: ANN001, ANN201
+def distance(target, position):
     """|target - position| along the last axis, as three products and two sums (so that one
     vehicle and an array of them give the same bits)."""
     d = np.asarray(target, dtype=float) - np.asarray(position, dtype=float)
@@ -77,7 +90,7 @@ def distance(target, position):  # noqa: ANN001, ANN201
 GAUSSIAN_SCALE = math.sqrt(-2.0 * math.log(0.1))  # the gaussian is 0.1 one margin out
 
 
-def reward(distance, upright):  # noqa: ANN001, ANN201 - floats or arrays alike
+def reward(distance, upright):  # floats or arrays alike
     """The reward of every task (module docstring), for one vehicle or an array of them.
 
     dm_control's ``rewards.tolerance(distance, bounds=(0, TARGET_BOUND), margin=TARGET_MARGIN,
@@ -91,7 +104,7 @@ def reward(distance, upright):  # noqa: ANN001, ANN201 - floats or arrays alike
     return np.exp(-0.5 * (z * z)) * (3.0 + np.asarray(upright)) / 4.0
 
 
-def soft_immersion(z, r_c):  # noqa: ANN001, ANN201
+def soft_immersion(z, r_c):
     """A smooth immersion signal for observations: 1 / (1 + exp(z / r_c)).
 
     0.5 at the surface, near 1 deep under water and near 0 high in air, and never flat,
@@ -101,7 +114,7 @@ def soft_immersion(z, r_c):  # noqa: ANN001, ANN201
     return 1.0 / (1.0 + np.exp(np.clip(np.asarray(z, dtype=float) / r_c, -700.0, 700.0)))
 
 
-def to_body(orientation, vector):  # noqa: ANN001, ANN201
+def to_body(orientation, vector):
     """R^T v: a world vector in the body frame, R the body-to-world rotation flattened
     row-major (:meth:`Physics.orientation`), for one vehicle or rows of them; written with
     products and sums only, so that one vehicle and an array of them give the same bits."""
@@ -111,7 +124,7 @@ def to_body(orientation, vector):  # noqa: ANN001, ANN201
          for i in range(3)], axis=-1)  # fmt: skip
 
 
-def observation(target, position, velocity, orientation, angular_velocity, r_c):  # noqa: ANN001, ANN201
+def observation(target, position, velocity, orientation, angular_velocity, r_c):
     """The observation's fields in :data:`OBSERVATION` order, for one vehicle (vectors) or
     many (one row each): the task's and the vector env's one definition.
 
@@ -133,7 +146,7 @@ def observation(target, position, velocity, orientation, angular_velocity, r_c):
     return collections.OrderedDict((k, fields[k]) for k, _ in OBSERVATION)
 
 
-def terminal(position, upright):  # noqa: ANN001, ANN201
+def terminal(position, upright):
     """Whether a vehicle has left the world (beyond :data:`ARENA`) or flipped (its z axis
     below the horizon): where a Gymnasium episode terminates. Arrays: one row per vehicle."""
     p = np.asarray(position, dtype=float)
@@ -199,13 +212,15 @@ class Physics(mujoco.Physics):
         """Each rotor's (low, high) thrust [N]: the model's ctrlrange, read once (every step
         maps the action through it)."""
         if self._thrust_range is None:
-            lo, hi = self.named.model.actuator_ctrlrange[list(fluid.ROTOR_ACTUATORS)].T.copy()
+            lo, hi = self.named.model.actuator_ctrlrange[
+                list(python_fluid.ROTOR_ACTUATORS)
+            ].T.copy()
             lo.flags.writeable = hi.flags.writeable = False
             self._thrust_range = (lo, hi)
         return self._thrust_range
 
 
-class _Reach(base.Task):
+class Reach(base.Task):
     """Reach and hold a target: the shared episode logic of every huauv task.
 
     Each episode draws a start height in ``start_z``, a target height in ``target_z`` and a
@@ -217,7 +232,7 @@ class _Reach(base.Task):
         start_z: tuple[float, float],
         target_z: tuple[float, float],
         target_xy: float = 1.0,
-        random=None,  # noqa: ANN001
+        random=None,
     ) -> None:
         self._start_z = start_z
         self._target_z = target_z
@@ -225,10 +240,14 @@ class _Reach(base.Task):
         self._target = np.zeros(3)
         super().__init__(random=random)
 
+    def reseed(self, seed: int) -> None:
+        """Draw the following episodes from a fresh ``RandomState(seed)``."""
+        self._random = np.random.RandomState(seed)
+
     def action_spec(self, physics: Physics) -> specs.BoundedArray:
         return specs.BoundedArray((8,), np.float64, -1.0, 1.0, name="rotor_commands")
 
-    def before_step(self, action, physics: Physics) -> None:  # noqa: ANN001
+    def before_step(self, action, physics: Physics) -> None:
         lo, hi = physics.thrust_range()
         a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
         physics.set_control(lo + 0.5 * (a + 1.0) * (hi - lo))
@@ -275,8 +294,8 @@ class _Reach(base.Task):
         return float(reward(distance(self.target(physics), physics.position()), physics.upright()))
 
 
-class _Figure8(_Reach):
-    """Track the aerial lemniscate of :mod:`huauv_mj.scenarios` (the target moves).
+class Figure8(Reach):
+    """Track the aerial lemniscate of :mod:`huauv_mj.experiments.scenarios` (the target moves).
 
     Each episode shifts the figure by a random offset: x, y within +-``target_xy`` and the
     altitude within ``target_z``; the vehicle starts near the figure's centre.
@@ -302,7 +321,7 @@ class _Figure8(_Reach):
         physics.named.data.qpos["root"][:2] += self._offset[:2]
 
 
-class _CrossMedia(_Reach):
+class CrossMedia(Reach):
     """A random start on one side of the surface and a random target on the other."""
 
     def target_bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -318,19 +337,19 @@ class _CrossMedia(_Reach):
 
 A, W = ALTITUDE, 0.5  # the nominal height of each side, and the spread around it
 _TASKS = {
-    "hover_air": lambda random: _Reach((A - W, A + W), (A - W, A + W), 1.0, random),
-    "hover_water": lambda random: _Reach((-A - W, -A + W), (-A - W, -A + W), 1.0, random),
-    "figure8": lambda random: _Figure8((A, A), (A - W, A + W), 1.0, random),
-    "dive": lambda random: _Reach((1.0, 3.0), (-A - W, -A + W), 1.0, random),
-    "takeoff": lambda random: _Reach((-3.0, -1.0), (A - W, A + W), 1.0, random),
-    "cross_media": lambda random: _CrossMedia((1.0, 3.0), (-3.0, -1.0), 1.0, random),
+    "hover_air": lambda random: Reach((A - W, A + W), (A - W, A + W), 1.0, random),
+    "hover_water": lambda random: Reach((-A - W, -A + W), (-A - W, -A + W), 1.0, random),
+    "figure8": lambda random: Figure8((A, A), (A - W, A + W), 1.0, random),
+    "dive": lambda random: Reach((1.0, 3.0), (-A - W, -A + W), 1.0, random),
+    "takeoff": lambda random: Reach((-3.0, -1.0), (A - W, A + W), 1.0, random),
+    "cross_media": lambda random: CrossMedia((1.0, 3.0), (-3.0, -1.0), 1.0, random),
 }
 
 
 def make(
     name: str,
     time_limit: float | None = None,
-    random=None,  # noqa: ANN001
+    random=None,
     uncertainty: bool = True,
     environment_kwargs: dict | None = None,
 ) -> control.Environment:
@@ -350,7 +369,7 @@ def make(
 
 
 def _register(name: str, tags: tuple[str, ...]) -> None:
-    def factory(time_limit=None, random=None, uncertainty=True, environment_kwargs=None):  # noqa: ANN001, ANN202
+    def factory(time_limit=None, random=None, uncertainty=True, environment_kwargs=None):
         return make(name, time_limit, random, uncertainty, environment_kwargs)
 
     factory.__name__ = name

@@ -21,7 +21,7 @@ import numpy as np
 import controllers
 from controllers import Allocator, Reference, State
 from controllers.nominal import NominalModel
-from huauv_mj.params import VehicleParams
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.suite.huauv import CONTROL_TIMESTEP
 
 __all__ = ["POLICIES", "controller_policy", "random_policy", "zero_policy"]
@@ -29,12 +29,12 @@ __all__ = ["POLICIES", "controller_policy", "random_policy", "zero_policy"]
 Policy = Callable[[object], np.ndarray]
 
 
-def zero_policy(action_spec, seed: int = 0) -> Policy:  # noqa: ANN001
+def zero_policy(action_spec, seed: int = 0) -> Policy:
     zeros = np.zeros(action_spec.shape)
     return lambda time_step: zeros.copy()
 
 
-def random_policy(action_spec, seed: int = 0) -> Policy:  # noqa: ANN001
+def random_policy(action_spec, seed: int = 0) -> Policy:
     rng = np.random.default_rng(seed)
     return lambda time_step: rng.uniform(action_spec.minimum, action_spec.maximum)
 
@@ -51,7 +51,7 @@ def _euler(r: np.ndarray) -> tuple[float, float, float]:
 def controller_policy(name: str, params: VehicleParams | None = None) -> Callable:
     """A policy factory (action_spec -> policy) driving the controller called ``name``."""
 
-    def factory(action_spec, seed: int = 0) -> Policy:  # noqa: ANN001 - deterministic
+    def factory(action_spec, seed: int = 0) -> Policy:  # deterministic
         params_ = params or VehicleParams()
         ctrl = controllers.make(name, params_)
         nominal = NominalModel(params_)
@@ -60,7 +60,7 @@ def controller_policy(name: str, params: VehicleParams | None = None) -> Callabl
         clock = [0.0]
         heading = [0.0]
 
-        def policy(time_step) -> np.ndarray:  # noqa: ANN001
+        def policy(time_step) -> np.ndarray:
             obs = time_step.observation
             euler = _euler(obs["orientation"])
             if time_step.first():

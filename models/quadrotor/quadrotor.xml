@@ -2,7 +2,7 @@
   huauv-mj: a hybrid aerial-underwater quadrotor whose four propellers work in both media.
 
   Every number is derived in models/quadrotor/README.md (the model card) and equals
-  huauv_mj.vehicles.QUADROTOR; tests/test_quadrotor.py checks that the two agree.
+  huauv_mj.core.vehicles.QUADROTOR; tests/test_quadrotor.py checks that the two agree.
 
   Frames: world z up, the water surface is z = 0; the body frame is centred on the CoM.
   Propellers 1-4 sit 5 cm above the CoM at (+-0.2, +-0.2): 1 front-left, 2 rear-left,

@@ -1,0 +1,113 @@
+"""What the fluid costs, and how a batch of vehicles scales: part of ``huauv bench``.
+
+All in one run, on the vehicle scene with the profiler clock and sensors on, as the bindings
+ship it, and contacts off (the bare vehicle would fall onto the seabed; far from it, a
+``Simulation`` gates them off too). Each case is timed in turn, five times over, and the
+best of each is kept, so that the machine's drift hits all cases alike:
+
+* ``bare``: ``mj_step`` of the scene without any fluid (the plugin taken out of the spec);
+* the ``huauv.fluid`` plugin in the paper's blend immersion, and in geometric immersion with
+  a 0.5 m, 4 s wave; the Python reference fluid in ``mjcb_passive``;
+  each at the hover keyframe (2 m up, in air) and floating at the surface, where every term
+  and the geometric clipping work; the ratios to ``bare`` are at the surface, the worst case;
+* ``mujoco.batch``: 64 vehicles with the plugin (paper mode, at the surface, constant hover
+  commands) on 1 and on 2 threads, in steps per second.
+"""
+
+from __future__ import annotations
+
+import time
+
+__all__ = ["batch_rates", "fluid_costs"]
+
+
+class _nothing:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+SURFACE_POSE = (0.0, 0.0, 0.05, 1.0, 0.0, 0.0, 0.0)  # the CoM 5 cm above still water
+# every case starts moving: MuJoCo skips the quaternion integration of a body that does not
+# rotate, which a bare vehicle at rest would get and a disturbed one would not
+START_VEL = (0.05, -0.05, 0.02, 0.1, -0.1, 0.05)
+WAVE = (0.25, 4.0)  # amplitude [m], period [s]: a 0.5 m, 4 s sea
+
+
+def _models() -> dict:
+    import mujoco
+
+    from huauv_mj.core.params import VehicleParams, Water, Wave
+    from huauv_mj.physics.model import load_model
+
+    paper = VehicleParams()
+    waves = paper.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),)))
+    models = {
+        "bare": load_model(params=paper, fluid="python"),
+        "plugin_paper": load_model(params=paper),
+        "plugin_geometric_waves": load_model(params=waves),
+        "python_paper": load_model(params=paper, fluid="python"),
+    }
+    for model in models.values():
+        model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    return models
+
+
+def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
+    """µs per step of each fluid at the keyframe and at the surface (best of ``repeats``)."""
+    import mujoco
+
+    from huauv_mj.physics import python_fluid
+
+    models = _models()
+    out: dict = {}
+    cases = [(w, n) for w in ("air", "surface") for n in models]
+    best = dict.fromkeys(cases, float("inf"))
+    for _ in range(repeats):
+        for where, name in cases:
+            model = models[name]
+            data = mujoco.MjData(model)
+            mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+            data.qvel[:6] = START_VEL
+            if where == "surface":
+                data.qpos[:7] = SURFACE_POSE
+                data.ctrl[:] = (0.5,) * 4 + (0.3,) * 4
+            with python_fluid.install(model) if name.startswith("python") else _nothing():
+                t = time.perf_counter()
+                mujoco.mj_step(model, data, nstep=steps)
+                best[where, name] = min(best[where, name], (time.perf_counter() - t) / steps * 1e6)
+    for (where, name), value in best.items():
+        out[f"{name}_{where}_us_per_step"] = value
+    for name in ("plugin_paper", "plugin_geometric_waves", "python_paper"):
+        for where in ("air", "surface"):
+            ratio = out[f"{name}_{where}_us_per_step"] / out[f"bare_{where}_us_per_step"]
+            out[f"{name}_{where}_ratio"] = ratio
+    return out
+
+
+def batch_rates(nsim: int = 64, nstep: int = 1000, repeats: int = 5) -> dict:
+    """Steps per second of ``nsim`` vehicles in a ``mujoco.batch`` on 1 and 2 threads: each
+    repeat times both, one after the other, and the best of each is kept."""
+    from mujoco import batch as mjbatch
+
+    model = _models()["plugin_paper"]
+    out: dict = {"batch_nsim": nsim}
+    batches = {threads: mjbatch.Batch(model, nsim, nthread=threads) for threads in (1, 2)}
+    best = dict.fromkeys(batches, float("inf"))
+    for _ in range(repeats):
+        for threads, b in batches.items():
+            b.reset(keyframe=model.key("hover").id)
+            b.qpos = SURFACE_POSE
+            b.qvel = START_VEL
+            b.ctrl = (0.5,) * 4 + (0.3,) * 4
+            t = time.perf_counter()
+            b.step(nstep=nstep)
+            best[threads] = min(best[threads], time.perf_counter() - t)
+    for threads in batches:
+        out[f"batch_{threads}_thread_steps_per_s"] = nsim * nstep / best[threads]
+    out["batch_thread_speedup"] = (
+        out["batch_2_thread_steps_per_s"] / out["batch_1_thread_steps_per_s"]
+    )
+    return out

@@ -1,0 +1,289 @@
+"""``huauv bench``: what the simulator costs, in one table (or one JSON object).
+
+Every figure is measured in this run on this machine: bare ``mj_step`` for the vehicle scene
+and MuJoCo's share of our loop; the fluid (the plugin in paper and geometric modes, the
+Python reference) and a ``mujoco.batch`` of 64 vehicles on 1 and 2 threads
+(:mod:`huauv_mj.bench.fluid`); closed loop with each controller at 100 Hz (compiled, and the
+Python reference loop); one 3000 s mission per controller (one process, its wall time and
+real-time factor); rendering against a bare ``mujoco.Renderer`` at the same size; suite
+steps/s against dm_control's cartpole/swingup. Timings on a shared machine vary from run to
+run; each ratio is measured within one run.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+__all__ = ["measure", "mission_walls", "render_costs", "step_costs", "suite_rates", "table"]
+
+
+def _per_step(fn, steps: int) -> float:
+    t = time.perf_counter()
+    fn()
+    return (time.perf_counter() - t) / steps * 1e6
+
+
+def step_costs(steps: int = 50000) -> dict:
+    """µs per physics step: bare, MuJoCo's share of our loop, and closed loop.
+
+    ``bare`` is ``mj_step`` as the bindings ship it (profiler clock and sensors on) from the
+    hover keyframe; ``floor`` is the same with what :class:`~huauv_mj.sim.simulation.Simulation`
+    leaves out (the profiler clock, the MJCF sensors, contacts far from the seabed), i.e.
+    MuJoCo's own share of a closed-loop step. Closed loop is a ``Simulation`` hovering at
+    2 m with each controller at 100 Hz (a set point, tabulated as the manoeuvres' are), its
+    loop compiled (numba) and in Python; the compiled figure is the best of three runs.
+    """
+    import mujoco
+
+    from huauv_mj.core import jit
+    from huauv_mj.experiments.scenarios import Segment, StepReference
+    from huauv_mj.physics import native
+    from huauv_mj.physics.model import load_model
+    from huauv_mj.sim.simulation import Simulation
+
+    model = load_model(fluid="python")  # the scene without any fluid
+    data = mujoco.MjData(model)
+
+    block = min(steps, 10000)  # from the keyframe again every 10 s: it drifts without fluid
+
+    def stepping() -> float:
+        def blocks() -> None:
+            for _ in range(max(steps // block, 1)):
+                mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+                mujoco.mj_step(model, data, nstep=block)
+
+        return _per_step(blocks, max(steps // block, 1) * block)
+
+    out: dict = {"bare_us_per_step": stepping()}
+    flags = model.opt.disableflags
+    model.opt.disableflags |= int(
+        mujoco.mjtDisableBit.mjDSBL_SENSOR | mujoco.mjtDisableBit.mjDSBL_CONTACT
+    )
+    with native.profiler_suspended():
+        out["floor_us_per_step"] = stepping()
+    model.opt.disableflags = flags
+    for fast, key in ((None, ""), (False, "_python")):
+        closed = {}
+        for name in ("pid", "backstepping", "robust"):
+            hover = StepReference((0.0, 0.0, 2.0), (Segment(0.0, (0.0, 0.0, 2.0), "hover"),))
+            sim = Simulation(controller=name, reference=hover, fast=fast)
+            sim.run(sim.params.timestep * sim.steps)  # compiled (or loaded) before timing
+            n = max(sim.steps, steps - steps % sim.steps)  # whole control periods
+            runs = 3 if fast is None else 1
+            closed[name] = min(
+                _per_step(lambda s=sim, n=n: s.run(n * s.params.timestep), n) for _ in range(runs)
+            )
+        out[f"closed_loop{key}_us_per_step_by_controller"] = closed
+    out["closed_loop_compiled"] = jit.enabled()
+    out["closed_loop_us_per_step"] = max(out["closed_loop_us_per_step_by_controller"].values())
+    out["closed_loop_ratio"] = out["closed_loop_us_per_step"] / out["bare_us_per_step"]
+    out["closed_loop_floor_ratio"] = out["closed_loop_us_per_step"] / out["floor_us_per_step"]
+    return out
+
+
+def mission_walls(duration: float = 3000.0) -> dict:
+    """Wall time and real-time factor of one mission per controller, one after another."""
+    from huauv_mj.experiments import runs as experiments
+
+    wall = {}
+    for name in ("pid", "backstepping", "robust"):
+        t = time.perf_counter()
+        experiments.run("mission", name, duration=duration, log_rate=20.0)
+        wall[name] = time.perf_counter() - t
+    return {
+        "mission_s": duration,
+        "mission_wall_s": wall,
+        "mission_real_time_factor": {k: duration / v for k, v in wall.items()},
+    }
+
+
+def render_costs(frames: int = 30, width: int = 480, height: int = 270) -> dict:
+    """ms per frame of huauv's frames (the dive in still water, and the waves clip's hover)
+    against a bare Renderer with the same model, camera and size, and of a 1280x720 frame."""
+    from huauv_mj.pictures import render
+
+    render.select_backend(None)  # before MuJoCo is imported: it reads MUJOCO_GL then
+    import mujoco
+
+    from huauv_mj.core.vehicles import params_for
+    from huauv_mj.experiments import runs as experiments
+    from huauv_mj.physics.model import load_model
+    from huauv_mj.pictures import clips, scenery
+
+    def costs(water, w: int, h: int) -> tuple[float, float]:
+        settings = render.RenderSettings(w, h)
+        params = (
+            params_for("octorotor")
+            if water is None
+            else params_for("octorotor").replace(water=water)
+        )
+        scenario = "air-to-water" if water is None else "air-to-surface"
+        log = experiments.run(scenario, "robust", duration=frames / 30 + 0.1, water=water).log
+        model = load_model(params=params)
+        data = mujoco.MjData(model)
+        data.qpos[:3] = log["pos"][0]
+        mujoco.mj_forward(model, data)
+        camera = scenery.TrackingCamera(model, "huauv", w / h)
+        camera.aim(log["pos"][0], 0.0)  # the view of our first frame
+        with render.open_renderer(model, settings) as r:
+            r.update_scene(data, camera=camera.cam)
+            r.render()  # warm up
+
+            def bare_frames() -> None:
+                for _ in range(frames):
+                    r.update_scene(data, camera=camera.cam)
+                    r.render()
+
+            stream = render.frames(log, model, settings, "bench", r, params)
+            bare = _per_step(bare_frames, frames) / 1000.0 if w * h < 1280 * 720 else float("nan")
+            ours = _per_step(lambda: [next(stream) for _ in range(frames)], frames) / 1000.0
+        return ours, bare
+
+    ours, bare = costs(None, width, height)
+    waves, bare_waves = costs(clips.WAVES, width, height)
+    hd, _ = costs(None, 1280, 720)
+    return {
+        "render_size": f"{width}x{height}",
+        "render_ms_per_frame": ours,
+        "bare_render_ms_per_frame": bare,
+        "render_ratio": ours / bare,
+        "render_waves_ratio": waves / bare_waves,
+        "render_1280x720_ms_per_frame": hd,
+    }
+
+
+def suite_rates(steps: int = 3000, task: str = "cross_media") -> dict:
+    """Environment steps/s of ``task`` against dm_control's cartpole/swingup."""
+    from huauv_mj import suite
+    from huauv_mj.suite import score
+
+    cart = score.cartpole_steps_per_second(steps)
+    env = suite.load(task, task_kwargs={"random": 0})
+    ours = score.steps_per_second(env, steps)
+    env.physics.free()
+    return {"suite_steps_per_s": ours, "cartpole_steps_per_s": cart, "suite_ratio": ours / cart}
+
+
+def vector_rates(num_envs: int = 16, steps: int = 200, env_id: str = "huauv/CrossMedia-v0") -> dict:
+    """Environment steps/s (all environments' steps) under random actions, measured one after
+    the other in this call: the native vector env on mujoco.batch, Gymnasium's async mode
+    (a process per environment), and one single environment."""
+    import gymnasium
+    import numpy as np
+
+    import huauv_mj.gym  # noqa: F401 - registers the IDs
+
+    def rate(env, n: int) -> float:
+        env.reset(seed=0)
+        actions = np.random.default_rng(0).uniform(-1, 1, (steps, n, 8)).astype(np.float32)
+        t = time.perf_counter()
+        for a in actions:
+            if n > 1:
+                env.step(a)  # autoresets
+            elif any(env.step(a[0])[2:4]):
+                env.reset()
+        return steps * n / (time.perf_counter() - t)
+
+    out = {"vector_env_num_envs": num_envs, "vector_env_id": env_id}
+    for key, mode in (("vector_env_steps_per_s", None), ("async_vector_env_steps_per_s", "async")):
+        env = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode)
+        out[key] = rate(env, num_envs)
+        env.close()
+    single = gymnasium.make(env_id)
+    out["single_env_steps_per_s"] = rate(single, 1)
+    single.close()
+    out["vector_env_speedup"] = out["vector_env_steps_per_s"] / out["single_env_steps_per_s"]
+    return out
+
+
+def measure(
+    steps: int = 50000, mission: float = 3000.0, frames: int = 30, sweep: int = 200
+) -> dict:
+    """Every figure of ``huauv bench`` in one dict (``sweep``: the campaign's samples, 0
+    for none)."""
+    import mujoco
+
+    from huauv_mj.bench import batch as bench_batch
+    from huauv_mj.bench import fluid as bench_fluid
+
+    out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
+    out.update(bench_fluid.fluid_costs(max(steps // 5, 200)))
+    out.update(bench_fluid.batch_rates(nstep=max(steps // 50, 20)))
+    out.update(step_costs(steps))
+    out.update(bench_batch.batch_rates(duration=max(0.1, round(steps / 25000, 1))))
+    if sweep:
+        out.update(bench_batch.sweep_wall(sweep, out["floor_us_per_step"]))
+    out.update(mission_walls(mission))
+    out.update(render_costs(frames))
+    out.update(suite_rates())
+    out.update(vector_rates())
+    return out
+
+
+def table(m: dict) -> str:
+    rows = [("bare mj_step", f"{m['bare_us_per_step']:.2f} µs/step")]
+    for name, what in (
+        ("plugin_paper", "huauv.fluid, paper (blend) mode"),
+        ("plugin_geometric_waves", "huauv.fluid, geometric with a 0.5 m 4 s wave"),
+        ("python_paper", "Python reference fluid (mjcb_passive)"),
+    ):
+        for where in ("air", "surface"):
+            us, bare = m[f"{name}_{where}_us_per_step"], m[f"bare_{where}_us_per_step"]
+            rows.append((f"{what}, {where}", f"{us:.2f} vs bare {bare:.2f} µs/step "
+                         f"({m[f'{name}_{where}_ratio']:.2f}x)"))  # fmt: skip
+    rows.append((
+        f"mujoco.batch of {m['batch_nsim']} vehicles, 1 vs 2 threads",
+        f"{m['batch_1_thread_steps_per_s']:.0f} vs {m['batch_2_thread_steps_per_s']:.0f} "
+        f"steps/s ({m['batch_thread_speedup']:.2f}x)",
+    ))  # fmt: skip
+    rows.append(("MuJoCo's share (no profiler clock, sensors, contacts)",
+                 f"{m['floor_us_per_step']:.2f} µs/step"))  # fmt: skip
+    kind = "compiled" if m["closed_loop_compiled"] else "Python"
+    for k, v in m["closed_loop_us_per_step_by_controller"].items():
+        py = m["closed_loop_python_us_per_step_by_controller"][k]
+        rows.append(
+            (f"closed loop, {k} at 100 Hz ({kind}; Python loop)", f"{v:.2f}; {py:.2f} µs/step")
+        )
+    rows.append(("closed-loop / bare (worst controller)", f"{m['closed_loop_ratio']:.2f}x"))
+    rows.append(("closed-loop / MuJoCo's share", f"{m['closed_loop_floor_ratio']:.2f}x"))
+    for n, r in m["batch_steps_per_s"].items():
+        rows.append((f"closed-loop batch of {n}, 1 vs 2 threads",
+                     f"{r['1_thread']:.0f} vs {r['2_thread']:.0f} steps/s "
+                     f"({m['batch_thread_scaling'][n]:.2f}x)"))  # fmt: skip
+    if "sweep_samples" in m:
+        n = m["sweep_samples"]
+        wall = m[f"sweep_{n}_wall_s"]
+        rows.append((f"huauv sweep --samples {n} ({m['sweep_runs']} runs, batch)",
+                     f"{wall:.1f} s wall vs a two-core floor of {m['sweep_floor_s']:.1f} s "
+                     f"({m['sweep_floor_ratio']:.2f}x)"))  # fmt: skip
+    for k, v in m["mission_wall_s"].items():
+        rtf = m["mission_real_time_factor"][k]
+        rows.append((f"{m['mission_s']:g} s mission, {k}", f"{v:.1f} s wall (RTF {rtf:.0f})"))
+    rows.append(
+        (
+            f"render {m['render_size']} vs bare Renderer",
+            f"{m['render_ms_per_frame']:.1f} vs {m['bare_render_ms_per_frame']:.1f} ms/frame "
+            f"({m['render_ratio']:.2f}x); with waves {m['render_waves_ratio']:.2f}x; "
+            f"1280x720: {m['render_1280x720_ms_per_frame']:.0f} ms/frame",
+        )
+    )
+    rows.append(
+        (
+            "suite cross_media vs cartpole/swingup",
+            f"{m['suite_steps_per_s']:.0f} vs {m['cartpole_steps_per_s']:.0f} steps/s "
+            f"({m['suite_ratio']:.2f}x)",
+        )
+    )
+    n = m["vector_env_num_envs"]
+    rows.append(
+        (
+            f"{m['vector_env_id']}: make_vec of {n} (batch) vs async vs one env",
+            f"{m['vector_env_steps_per_s']:.0f} vs {m['async_vector_env_steps_per_s']:.0f} vs "
+            f"{m['single_env_steps_per_s']:.0f} steps/s ({m['vector_env_speedup']:.2f}x one env)",
+        )
+    )
+    lines = [f"huauv bench on {m['machine']}, MuJoCo {m['mujoco']}", "", "| what | figure |"]
+    lines.append("|---|---|")
+    lines += [f"| {a} | {b} |" for a, b in rows]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,142 @@
+"""Argument types for the ``huauv`` command line: each names the bad value it refuses."""
+
+from __future__ import annotations
+
+import argparse
+
+from controllers import CONTROLLERS
+
+__all__ = ["controller", "controller_list", "count", "current", "manoeuvre_list", "positive",
+           "scenario", "task_list", "water", "waves"]  # fmt: skip
+
+CONTROLLER_NAMES = tuple(CONTROLLERS)  # the registry in controllers/ is the one list
+
+
+def controller(value: str) -> str:
+    if value not in CONTROLLER_NAMES:
+        raise argparse.ArgumentTypeError(
+            f"unknown controller {value!r}; valid names: {', '.join(CONTROLLER_NAMES)}"
+        )
+    return value
+
+
+def controller_list(value: str) -> list[str]:
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("no controllers given")
+    return [controller(n) for n in names]
+
+
+def scenario(value: str) -> str:
+    from huauv_mj.experiments.scenarios import SCENARIOS
+
+    if value not in SCENARIOS:
+        raise argparse.ArgumentTypeError(
+            f"unknown scenario {value!r}; valid names: {', '.join(SCENARIOS)}"
+        )
+    return value
+
+
+def manoeuvre_list(value: str) -> list[str]:
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("no manoeuvres given")
+    return [scenario(n) for n in names]
+
+
+def task_list(value: str) -> list[str]:
+    from huauv_mj.suite import SUITE
+
+    names = [v.strip() for v in value.split(",") if v.strip()]
+    for n in names:
+        if n not in SUITE:
+            raise argparse.ArgumentTypeError(f"unknown task {n!r}; valid names: {', '.join(SUITE)}")
+    if not names:
+        raise argparse.ArgumentTypeError("no tasks given")
+    return names
+
+
+def positive(value: str) -> float:
+    try:
+        x = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {value!r}") from None
+    if not x > 0 or x != x or x == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {value!r}")
+    return x
+
+
+def count0(value: str) -> int:
+    """A whole number >= 0."""
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {value!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value!r}")
+    return n
+
+
+def count(value: str) -> int:
+    """A whole number >= 1."""
+    n = count0(value)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value!r}")
+    return n
+
+
+def _numbers(value: str, lo: int, hi: int, what: str) -> list[float]:
+    parts = [v.strip() for v in value.split(",")]
+    try:
+        numbers = [float(v) for v in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{what}: not numbers: {value!r}") from None
+    if not lo <= len(numbers) <= hi or not all(x == x and abs(x) != float("inf") for x in numbers):
+        raise argparse.ArgumentTypeError(
+            f"{what}: expected {lo} to {hi} finite numbers, got {value!r}"
+        )
+    return numbers
+
+
+def waves(value: str) -> tuple[float, float, float]:
+    """``HEIGHT,PERIOD[,DIRECTION]``: crest-to-trough height [m], period [s], direction of
+    travel [deg from +x towards +y]."""
+    numbers = _numbers(value, 2, 3, "--waves HEIGHT,PERIOD[,DIRECTION]")
+    height, period, direction = (*numbers, 0.0)[:3]
+    if height < 0 or period <= 0:
+        raise argparse.ArgumentTypeError(
+            f"--waves: height must be >= 0 and period > 0, got {value!r}"
+        )
+    return height, period, direction
+
+
+def current(value: str) -> tuple[float, float, float]:
+    """``VX,VY[,SHEAR]``: the surface current [m/s] and how much it weakens per metre of
+    depth [1/s, along its own direction]."""
+    numbers = _numbers(value, 2, 3, "--current VX,VY[,SHEAR]")
+    return tuple((*numbers, 0.0)[:3])  # type: ignore[return-value]
+
+
+def water(fluid: str | None, wave: tuple | None, flow: tuple | None, vehicle: str = "octorotor"):
+    """The :class:`~huauv_mj.core.params.Water` of the ``--fluid``, ``--waves`` and ``--current``
+    options (``fluid``: "paper" is the paper's blend immersion, "geometric" the geoms';
+    None: the vehicle's own). None where none is given: the vehicle's own still water."""
+    import math
+
+    from huauv_mj.core.params import Water, Wave
+    from huauv_mj.core.vehicles import params_for
+
+    if fluid is None and wave is None and flow is None:
+        return None
+    own = params_for(vehicle).water.immersion
+    immersion = own if fluid is None else {"paper": "blend", "geometric": "geometric"}[fluid]
+    waves_ = ()
+    if wave is not None and wave[0] > 0:
+        waves_ = (Wave(wave[0] / 2, wave[1], math.radians(wave[2])),)
+    vel = shear = (0.0, 0.0, 0.0)
+    if flow is not None:
+        vx, vy, rate = flow
+        speed = math.hypot(vx, vy)
+        vel = (vx, vy, 0.0)
+        shear = (rate * vx / speed, rate * vy / speed, 0.0) if speed > 0 else (0.0, 0.0, 0.0)
+    return Water(immersion=immersion, waves=waves_, current=vel, current_shear=shear)

@@ -1,0 +1,245 @@
+"""The ``huauv`` command line.
+
+Exit codes: 0 success, 1 a simulation or I/O failure, 2 a usage error (bad argument).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+
+from controllers import PAPER_CONTROLLERS
+from huauv_mj import __version__
+from huauv_mj.cli import args as argtypes
+from huauv_mj.cli import commands
+from huauv_mj.core.params import ParameterError
+
+__all__ = ["main"]
+
+
+def _water(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--vehicle",
+        choices=("octorotor", "quadrotor"),
+        default="octorotor",
+        help="the paper's octorotor (default) or the quadrotor of models/quadrotor",
+    )
+    p.add_argument(
+        "--fluid",
+        choices=("paper", "geometric"),
+        default=None,
+        help="paper: eq. 5's blend at the CoM; geometric: the collision geoms "
+        "(default: the vehicle's own, paper for the octorotor, geometric for the quadrotor)",
+    )
+    p.add_argument(
+        "--waves",
+        type=argtypes.waves,
+        default=None,
+        metavar="HEIGHT,PERIOD[,DIRECTION]",
+        help="a linear deep-water wave: height m, period s, direction deg",
+    )
+    p.add_argument(
+        "--current",
+        type=argtypes.current,
+        default=None,
+        metavar="VX,VY[,SHEAR]",
+        help="surface current m/s, less SHEAR m/s per metre of depth",
+    )
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    _water(p)
+    p.add_argument("--seed", type=int, default=0, help="sensor-noise seed (default 0)")
+    p.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
+    p.add_argument("--smooth", action="store_true", help="minimum-jerk instead of step references")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="huauv", description="MuJoCo simulator for hybrid aerial-underwater vehicles."
+    )
+    parser.add_argument("--version", action="version", version=f"huauv-mj {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p_list = sub.add_parser("list", help="list scenarios and controllers")
+    p_list.set_defaults(func=commands.cmd_list)
+
+    p_run = sub.add_parser("run", help="run one scenario with one controller")
+    p_run.add_argument("scenario", type=argtypes.scenario, help="see `huauv list`")
+    p_run.add_argument("--controller", type=argtypes.controller, default="robust")
+    p_run.add_argument(
+        "--duration", type=argtypes.positive, default=None, help="seconds (default: the scenario's)"
+    )
+    p_run.add_argument("--out", default=None, help="directory for SCENARIO_CONTROLLER.npz")
+    _common(p_run)
+    p_run.set_defaults(func=commands.cmd_run)
+
+    p_mission = sub.add_parser("mission", help="the main job: figure 8 and the 3000 s mission")
+    p_mission.add_argument(
+        "--controllers",
+        type=argtypes.controller_list,
+        default=list(PAPER_CONTROLLERS),
+        help="comma-separated (default: the paper's three, " + ",".join(PAPER_CONTROLLERS) + ")",
+    )
+    p_mission.add_argument(
+        "--duration", type=argtypes.positive, default=3000.0, help="seconds (default 3000)"
+    )
+    p_mission.add_argument("--out", default="results/mission", help="default results/mission")
+    p_mission.add_argument(
+        "--jobs", type=int, default=None, help="worker processes (default: cores)"
+    )
+    _common(p_mission)
+    p_mission.set_defaults(func=commands.cmd_mission)
+    p_sweep = sub.add_parser("sweep", help="a Monte Carlo robustness campaign")
+    p_sweep.add_argument("--samples", type=argtypes.count, required=True)
+    p_sweep.add_argument("--controllers", type=argtypes.controller_list, default=["pid", "robust"])
+    p_sweep.add_argument(
+        "--manoeuvres", type=argtypes.manoeuvre_list, default=["water-to-air", "surface-to-air"]
+    )
+    p_sweep.add_argument(
+        "--spread",
+        default=None,
+        help="e.g. mass=0.2,r_c=0.5 (relative); wave_height=0.5,current=0.3 (up to m, m/s)",
+    )
+    p_sweep.add_argument("--seed", type=int, default=0)
+    p_sweep.add_argument(
+        "--backend",
+        choices=("batch", "local", "ray"),
+        default="batch",
+        help="batch: mujoco.batch on this machine's cores (default); local: a process per "
+        "run; ray: batches on a Ray cluster",
+    )
+    p_sweep.add_argument("--address", default=None, help="Ray cluster host:port")
+    p_sweep.add_argument("--duration", type=argtypes.positive, default=None, help="s per run")
+    p_sweep.add_argument(
+        "--jobs", type=argtypes.count, default=None, help="workers (default: cores)"
+    )
+    p_sweep.add_argument("--out", default="results/sweep")
+    p_sweep.add_argument("--quiet", action="store_true")
+    p_sweep.set_defaults(func=commands.cmd_sweep)
+
+    p_claims = sub.add_parser("claims", help="the paper's claims over seeded draws, with CIs")
+    p_claims.add_argument(
+        "--claims", default=None, help="comma-separated: tracking,overshoot,settling (all)"
+    )
+    p_claims.add_argument("--draws", type=argtypes.count, default=100, help="default 100")
+    p_claims.add_argument(
+        "--spread",
+        default=None,
+        help="e.g. amplitude=0.2,phase=6.283,offset=0.1,heading=3.1416 (the defaults)",
+    )
+    p_claims.add_argument("--seed", type=int, default=0)
+    p_claims.add_argument("--out", default="results/claims")
+    p_claims.add_argument("--quiet", action="store_true")
+    p_claims.set_defaults(func=commands.cmd_claims)
+
+    p_benchmark = sub.add_parser("bench", help="what the simulator costs, measured now")
+    p_benchmark.add_argument("--json", action="store_true", help="one JSON object")
+    p_benchmark.add_argument("--steps", type=argtypes.count, default=50000, help="steps per figure")
+    p_benchmark.add_argument("--mission", type=argtypes.positive, default=3000.0, help="mission s")
+    p_benchmark.add_argument(
+        "--sweep", type=argtypes.count0, default=200, help="campaign samples to time (0: none)"
+    )
+    p_benchmark.set_defaults(func=commands.cmd_bench)
+
+    p_suite = sub.add_parser("suite", help="the dm_control tasks: list, bench")
+    suite_sub = p_suite.add_subparsers(dest="suite_command", required=True)
+    suite_sub.add_parser("list", help="list the tasks").set_defaults(func=commands.cmd_suite_list)
+    p_bench = suite_sub.add_parser("bench", help="baseline returns and steps per second")
+    p_bench.add_argument(
+        "--episodes", type=argtypes.count, default=10, help="seeds per policy (10)"
+    )
+    p_bench.add_argument("--tasks", type=argtypes.task_list, default=None, help="comma-separated")
+    p_bench.add_argument("--policy", default=None, help="an SB3 policy file: a column 'file'")
+    p_bench.set_defaults(func=commands.cmd_suite_bench)
+
+    p_train = suite_sub.add_parser("train", help="train PPO or SAC (the [rl] extra)")
+    p_train.add_argument("task", help="a task of `huauv suite list`")
+    p_train.add_argument("--algo", default="ppo", help="ppo or sac (default ppo)")
+    p_train.add_argument("--steps", type=argtypes.count, required=True, help="steps in all")
+    p_train.add_argument("--seed", type=int, default=0)
+    from huauv_mj.training.train import HYPERPARAMETERS  # light: SB3 and torch load on training
+
+    p_train.add_argument(
+        "--gamma",
+        type=float,
+        default=None,
+        help="the discount, in (0, 1) (default: "
+        + ", ".join(f"{a} {h['gamma']:g}" for a, h in HYPERPARAMETERS.items())
+        + ")",
+    )
+    p_train.add_argument("--out", required=True, help="its directory (rerun to resume)")
+    p_train.add_argument("--quiet", action="store_true")
+    p_train.set_defaults(func=commands.cmd_suite_train)
+
+    p_render = sub.add_parser("render", help="an offscreen MP4 of a scenario (OSMesa)")
+    p_render.add_argument("scenario", type=argtypes.scenario)
+    p_render.add_argument(
+        "--controller",
+        type=argtypes.controller_list,
+        default=["robust"],
+        help="one name, or two comma-separated for side by side",
+    )
+    p_render.add_argument("--duration", type=argtypes.positive, default=None)
+    p_render.add_argument("--width", type=int, default=640)
+    p_render.add_argument("--height", type=int, default=360)
+    p_render.add_argument("--fps", type=int, default=30)
+    p_render.add_argument("--speed", type=argtypes.positive, default=1.0, help="x real time")
+    p_render.add_argument("--gl", choices=("osmesa", "egl"), default=None, help="default osmesa")
+    p_render.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
+    _water(p_render)
+    p_render.add_argument("--out", required=True, help="FILE.mp4")
+    p_render.set_defaults(func=commands.cmd_render)
+
+    p_clips = sub.add_parser("clips", help="render the committed clips (renders/) offscreen")
+    p_clips.add_argument("--out", default="renders", help="their directory (default renders)")
+    p_clips.add_argument("--only", default=None, help="comma-separated clip names (default all)")
+    p_clips.add_argument("--gl", choices=("osmesa", "egl"), default=None, help="default osmesa")
+    p_clips.set_defaults(func=commands.cmd_clips)
+
+    p_view = sub.add_parser("view", help="a scenario live in the MuJoCo viewer (needs a display)")
+    p_view.add_argument("scenario", type=argtypes.scenario)
+    p_view.add_argument("--controller", type=argtypes.controller, default="robust")
+    p_view.add_argument("--duration", type=argtypes.positive, default=None)
+    p_view.add_argument("--speed", type=argtypes.positive, default=1.0, help="x real time")
+    p_view.add_argument("--ui", action="store_true", help="show the viewer's side panels")
+    p_view.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
+    _water(p_view)
+    p_view.set_defaults(func=commands.cmd_view)
+    return parser
+
+
+def _preselect_gl(argv: Sequence[str]) -> None:
+    """MuJoCo reads MUJOCO_GL when it is imported, which parsing may already do: set it first.
+
+    The tool renders headless: OSMesa unless ``--gl egl`` is given or MUJOCO_GL is set.
+    """
+    args = list(argv)
+    for i, a in enumerate(args):
+        if a == "--gl" and i + 1 < len(args):
+            os.environ["MUJOCO_GL"] = args[i + 1]
+        elif a.startswith("--gl="):
+            os.environ["MUJOCO_GL"] = a.split("=", 1)[1]
+    os.environ.setdefault("MUJOCO_GL", "osmesa")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    _preselect_gl(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # as typed, for run records
+    try:
+        return int(args.func(args))
+    except ParameterError as exc:  # bad input found after parsing: a usage error
+        parser.print_usage(sys.stderr)
+        print(f"huauv: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("huauv: interrupted; no partial results were written", file=sys.stderr)
+        return 130
+    except (RuntimeError, OSError) as exc:  # includes RenderError
+        print(f"huauv: error: {exc}", file=sys.stderr)
+        return 1

@@ -1,0 +1,333 @@
+"""Water for any MuJoCo model: the ``huauv.fluid`` engine plugin.
+
+The plugin (C, ``huauv_mj/physics/native/hydro_*.c``) adds buoyancy, drag by medium, added mass,
+currents, waves and rotor media to the bodies that opt in. A model declares it in MJCF::
+
+    <extension>
+      <plugin plugin="huauv.fluid">
+        <instance name="hull"><config key="immersion" value="geometric"/></instance>
+      </plugin>
+    </extension>
+    ...
+    <body name="hull"><freejoint/><plugin instance="hull"/> ... </body>
+
+or on a :class:`mujoco.MjSpec`, without editing its file::
+
+    from huauv_mj import hydro
+
+    hydro.load_plugin()
+    spec = mujoco.MjSpec.from_file("any_model.xml")
+    hydro.attach(spec, "box", immersion="geometric")   # water at z = 0, documented defaults
+    model = spec.compile()
+
+Every attribute, its units and default, and every force's equation are in the README
+("The fluid plugin"). The plugin must be loaded (:func:`load_plugin`) before a model that
+declares it is parsed. The outputs of the last step are read per body with
+:class:`Readout`.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from huauv_mj.core.params import ParameterError
+from huauv_mj.physics import native
+
+__all__ = [
+    "PLUGIN",
+    "BodyOutputs",
+    "Readout",
+    "attach",
+    "attributes",
+    "coefficients",
+    "config_value",
+    "detach",
+    "layout",
+    "instance_config",
+    "load_plugin",
+    "surface",
+]
+
+PLUGIN = "huauv.fluid"
+_LOADED = {"done": False}
+
+
+def load_plugin() -> str:
+    """Load (building first, if needed) the library that registers ``huauv.fluid``.
+
+    Idempotent; returns the plugin's name. Raises :class:`huauv_mj.physics.native.BuildError`
+    (an OSError) with instructions where the library cannot be built.
+    """
+    if not _LOADED["done"]:
+        path = native.library_path()
+        native.library()  # registers the plugin (its constructor runs on load)
+        mujoco.mj_loadPluginLibrary(str(path))  # the same library: MuJoCo's own record of it
+        _LOADED["done"] = True
+    return PLUGIN
+
+
+def _lib() -> ctypes.CDLL:
+    load_plugin()
+    return native.library()
+
+
+def attributes() -> tuple[str, ...]:
+    """The plugin's configuration attributes, from the library itself."""
+    lib = _lib()
+    lib.huauv_hydro_attribute.restype = ctypes.c_char_p
+    names, i = [], 0
+    while (name := lib.huauv_hydro_attribute(i)) is not None:
+        names.append(name.decode())
+        i += 1
+    return tuple(names)
+
+
+def layout() -> dict[str, int]:
+    """Where each output sits in a body's or a rotor's row of ``plugin_state``."""
+    lib = _lib()
+    lib.huauv_hydro_layout.restype = ctypes.c_char_p
+    lib.huauv_hydro_layout.argtypes = [ctypes.c_int, ctypes.POINTER(ctypes.c_int)]
+    out, i, value = {}, 0, ctypes.c_int()
+    while (name := lib.huauv_hydro_layout(i, ctypes.byref(value))) is not None:
+        out[name.decode()] = value.value
+        i += 1
+    return out
+
+
+def config_value(key: str, value: Any) -> str:
+    """One attribute value as MJCF text: numbers exactly (repr), sequences space-separated."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool) or value is None:
+        raise ParameterError(f"attribute {key!r} takes numbers or text, got {value!r}")
+    if isinstance(value, int | float | np.floating | np.integer):
+        return repr(float(value))
+    if isinstance(value, Iterable):
+        return " ".join(config_value(key, v) for v in value)
+    raise ParameterError(f"attribute {key!r} takes numbers or text, got {value!r}")
+
+
+def _bodies(spec: mujoco.MjSpec, body: str, subtree: bool) -> list[Any]:
+    root = spec.body(body)
+    if root is None:
+        raise ParameterError(f"the spec has no body named {body!r}")
+    out, todo = [], [root]
+    while todo:
+        b = todo.pop(0)
+        out.append(b)
+        if subtree:
+            todo.extend(b.bodies)
+    return out
+
+
+def attach(
+    spec: mujoco.MjSpec, body: str, *, subtree: bool = False, name: str | None = None, **config: Any
+) -> Any:
+    """Put ``body`` (and with ``subtree``, every body below it) in the water.
+
+    ``config`` takes the plugin's attributes (numbers, sequences or text); anything left out
+    keeps its documented default (water at z = 0, geometric immersion of the collision
+    geoms). All bodies share one instance, named ``name`` (default: the body's name); each
+    gets its own immersion, drag and added mass from its own geoms. Returns the spec's
+    plugin instance. Raises :class:`ParameterError` (a ValueError) naming the body and the
+    attribute for an unknown key; a bad value fails ``spec.compile()`` the same way.
+    """
+    load_plugin()
+    known = attributes()
+    for key in config:
+        if key not in known:
+            raise ParameterError(
+                f"{PLUGIN}: body {body!r}, attribute {key!r}: unknown (known: {', '.join(known)})"
+            )
+    targets = _bodies(spec, body, subtree)
+    for b in targets:
+        if b.plugin is not None and b.plugin.active and b.plugin.name:
+            raise ParameterError(f"body {b.name!r} already has plugin instance {b.plugin.name!r}")
+    taken = {p.name for p in spec.plugins}
+    name = name or body
+    if name in taken:
+        name = next(f"{body}:{i}" for i in range(1, len(taken) + 2) if f"{body}:{i}" not in taken)
+    spec.activate_plugin(PLUGIN)
+    plugin = spec.add_plugin(name=name, plugin_name=PLUGIN, active=True)
+    plugin.config = {k: config_value(k, v) for k, v in config.items()}
+    for b in targets:
+        b.plugin = plugin
+    return plugin
+
+
+def detach(spec: mujoco.MjSpec) -> int:
+    """Take every ``huauv.fluid`` instance out of ``spec``; returns how many bodies had one."""
+    ours = {p.name for p in spec.plugins if p.plugin_name == PLUGIN}
+    count = 0
+    for b in spec.bodies:
+        if b.plugin is not None and b.plugin.name in ours:
+            b.plugin.active = False
+            b.plugin.name = ""
+            count += 1
+    for p in [p for p in spec.plugins if p.plugin_name == PLUGIN]:
+        spec.delete(p)
+    return count
+
+
+def coefficients(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> dict[str, Any]:
+    """The coefficients ``body`` is simulated with, its defaults filled in from its geoms:
+    ``volume`` [m^3], ``centre_of_buoyancy`` (blend) or the volume's centroid (geometric) in
+    the inertial frame [m], ``drag_water``/``drag_air`` [m^2], ``angular_drag_water``/
+    ``angular_drag_air`` [m^5], ``added_mass`` [kg] and ``added_inertia`` [kg m^2] (in water)."""
+    lib = _lib()
+    lib.huauv_hydro_coefficients.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.POINTER(ctypes.c_double),
+    ]
+    b = int(model.body(body).id)
+    instance = int(model.body_plugin[b])
+    out = (ctypes.c_double * 22)()
+    if instance < 0 or lib.huauv_hydro_coefficients(data._address, instance, b, out) != 0:
+        raise ParameterError(f"body {body!r} is not in the fluid")
+    v = list(out)
+    return {
+        "volume": v[0],
+        "centre_of_buoyancy": tuple(v[1:4]),
+        "drag_water": tuple(v[4:7]),
+        "drag_air": tuple(v[7:10]),
+        "angular_drag_water": tuple(v[10:13]),
+        "angular_drag_air": tuple(v[13:16]),
+        "added_mass": tuple(v[16:19]),
+        "added_inertia": tuple(v[19:22]),
+    }
+
+
+def _instance(model: mujoco.MjModel, body: str) -> int:
+    instance = int(model.body_plugin[model.body(body).id])
+    if instance < 0:
+        raise ParameterError(f"body {body!r} is not in the fluid")
+    return instance
+
+
+def instance_config(model: mujoco.MjModel, body: str) -> dict[str, str]:
+    """The attributes of the fluid instance ``body`` is in, as declared (unset ones absent)."""
+    return _instance_config(model, _instance(model, body))
+
+
+def surface(
+    model: mujoco.MjModel, data: mujoco.MjData, body: str, xy: np.ndarray, t: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The water's height eta [m] and its slope (d eta/dx, d eta/dy) at the points ``xy``
+    (shape (..., 2), world frame) at time ``t``, as the fluid instance of ``body`` computes
+    them for its physics (the still level plus its waves): the plugin's own function."""
+    fn = _lib().huauv_hydro_surface
+    if fn.argtypes is None:  # once: renderers call this every frame
+        fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_void_p]
+        fn.argtypes += [ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p]
+    points = np.ascontiguousarray(xy, dtype=np.float64)
+    if points.shape[-1:] != (2,):
+        raise ParameterError(f"xy must have shape (..., 2), got {points.shape}")
+    eta = np.empty(points.shape[:-1])
+    grad = np.empty(points.shape)
+    args = (points.ctypes.data, float(t), eta.ctypes.data, grad.ctypes.data)
+    if fn(data._address, _instance(model, body), points.size // 2, *args) != 0:
+        raise ParameterError(f"body {body!r} is not in the fluid")
+    return eta, grad
+
+
+@dataclass(frozen=True)
+class BodyOutputs:
+    """A body's fluid outputs for the last step (world frame, SI units)."""
+
+    density: float  # mean density around the body [kg/m^3]
+    fraction: float  # submerged fraction
+    volume: float  # submerged volume [m^3]
+    buoyancy_centre: tuple[float, float, float]  # centroid of the submerged volume [m]
+    disturbance: float  # the matched disturbance Lambda(t)
+    surface: float  # water height above the body's CoM [m]
+
+
+class Readout:
+    """Named readers of the plugin's outputs in a model's ``plugin_state``.
+
+    ``index(body, field)`` and ``rotor_index(actuator, field)`` give absolute indices into
+    ``data.plugin_state`` (for compiled readers); :meth:`body` and :meth:`rotor` read them.
+    """
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        lib = _lib()
+        lib.huauv_hydro_slot.restype = ctypes.c_int
+        slot, lay = lib.huauv_hydro_slot(), layout()
+        self.layout = lay
+        self._body: dict[int, int] = {}
+        self._rotor: dict[int, int] = {}
+        self._names: dict[str, int] = {}
+        for inst in range(model.nplugin):
+            if int(model.plugin[inst]) != slot:
+                continue
+            adr = int(model.plugin_stateadr[inst])
+            bodies = [b for b in range(model.nbody) if model.body_plugin[b] == inst]
+            for k, b in enumerate(bodies):
+                self._body[b] = adr + k * lay["body_width"]
+                self._names[model.body(b).name] = b
+            rotors = (int(model.plugin_statenum[inst]) - len(bodies) * lay["body_width"]) // lay[
+                "rotor_width"
+            ]
+            start = adr + len(bodies) * lay["body_width"]
+            config = _instance_config(model, inst)
+            for k, act in enumerate(config.get("rotors", "").replace(",", " ").split()[:rotors]):
+                self._rotor[int(model.actuator(act).id)] = start + k * lay["rotor_width"]
+
+    def bodies(self) -> list[int]:
+        """Ids of the bodies in the fluid."""
+        return sorted(self._body)
+
+    def index(self, body: int | str, field: str) -> int:
+        b = body if isinstance(body, int) else self._id(body)
+        if b not in self._body:
+            raise ParameterError(f"body {body!r} is not in the fluid")
+        return self._body[b] + self.layout[field]
+
+    def rotor_index(self, actuator: int, field: str) -> int:
+        if actuator not in self._rotor:
+            raise ParameterError(f"actuator {actuator} is not a rotor of the fluid")
+        return self._rotor[actuator] + self.layout[field]
+
+    def body(self, data: mujoco.MjData, body: int | str) -> BodyOutputs:
+        s = data.plugin_state
+        i = self.index(body, "density") - self.layout["density"]
+        cb = self.layout["buoyancy_centre"]
+        lay = self.layout
+        return BodyOutputs(
+            float(s[i + lay["density"]]),
+            float(s[i + lay["fraction"]]),
+            float(s[i + lay["volume"]]),
+            (float(s[i + cb]), float(s[i + cb + 1]), float(s[i + cb + 2])),
+            float(s[i + lay["disturbance"]]),
+            float(s[i + lay["surface"]]),
+        )
+
+    def rotor(self, data: mujoco.MjData, actuator: int) -> tuple[float, float]:
+        """(effectiveness, delivered force) of one rotor in the last step."""
+        s = data.plugin_state
+        return (
+            float(s[self.rotor_index(actuator, "effectiveness")]),
+            float(s[self.rotor_index(actuator, "thrust")]),
+        )
+
+    def _id(self, name: str) -> int:
+        if name not in self._names:
+            raise ParameterError(f"body {name!r} is not in the fluid")
+        return self._names[name]
+
+
+def _instance_config(model: mujoco.MjModel, inst: int) -> dict[str, str]:
+    """An instance's attributes as MuJoCo stores them (NUL-separated, in declaration order)."""
+    start = int(model.plugin_attradr[inst])
+    end = int(model.plugin_attradr[inst + 1]) if inst + 1 < model.nplugin else model.npluginattr
+    text = bytes(model.plugin_attr[start:end]).decode(errors="replace")
+    values = text.split("\0")
+    return {k: v for k, v in zip(attributes(), values) if v}

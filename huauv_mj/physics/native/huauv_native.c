@@ -1,0 +1,120 @@
+/* The control-rate divider for huauv_mj's mjcb_control (the fluid is the huauv.fluid
+   engine plugin, hydro_*.c, and needs no callback; the control laws are Python, compiled by
+   numba, huauv_mj/sim/control_update.py).
+
+   huauv_control: dispatched per model (by mjModel pointer), it forwards a model's control
+   callback only on the steps where its fixed-rate loop runs, so Python is not entered on
+   the others. Where the loop's update is compiled (a numba cfunc, with its context), it
+   calls that instead, and Python only if the update reports that it could not run (no
+   reference was prepared for it: the Python loop then prepares one and runs it). It
+   decides when and what to call, nothing else.
+
+   Whatever a model has beside these (Python handlers, other models, foreign callbacks) is
+   passed on to the callback that held the slot before: huauv_mj.physics.dispatch installs its
+   Python dispatcher first, through the bindings, and puts this function on top of it. */
+
+#include <math.h>
+#include <string.h>
+
+#include <mujoco/mujoco.h>
+
+#define HUAUV_MAX_MODELS 256
+
+/* a compiled update: 1 done, 0 not (Python must handle this step) */
+typedef int (*huauv_update)(void** ctx, double time, mjtNum* qpos, mjtNum* qvel, mjtNum* ctrl,
+                            mjtNum* act, mjtNum* plugin_state);
+
+typedef struct {
+  const mjModel* model;
+  huauv_update update; /* NULL: the Python handler does the update */
+  void** context;
+  long period;         /* control steps per call; 0: no divider (forward every step) */
+  long next_step, last_step;
+} huauv_entry;
+
+typedef void (*huauv_callback)(const mjModel*, mjData*);
+
+static huauv_entry entries[HUAUV_MAX_MODELS];
+static int nentries = 0;
+static huauv_callback below_control = NULL;
+/* Models with no entry are passed down only if something foreign sits below our Python
+   dispatcher; otherwise they get nothing, without entering Python at all. That also keeps
+   MuJoCo's compiler (which steps an internal model) out of the Python bindings. */
+static int foreign_control = 0;
+
+static huauv_entry* find(const mjModel* m) {
+  for (int i = 0; i < nentries; i++) {
+    if (entries[i].model == m) return &entries[i];
+  }
+  return NULL;
+}
+
+/* ---- registration, called from Python through ctypes -------------------------------- */
+
+int huauv_set(const mjModel* m, long period, huauv_update update, void** context) {
+  huauv_entry* e = find(m);
+  if (!e) {
+    if (nentries == HUAUV_MAX_MODELS) return -1;
+    e = &entries[nentries++];
+    memset(e, 0, sizeof(*e));
+    e->model = m;
+    e->last_step = -1;
+  }
+  e->update = update;
+  e->context = context;
+  if (e->period != period) {
+    e->period = period;
+    e->next_step = 0;
+    e->last_step = -1;
+  }
+  return 0;
+}
+
+void huauv_forget(const mjModel* m) {
+  for (int i = 0; i < nentries; i++) {
+    if (entries[i].model == m) {
+      entries[i] = entries[--nentries];
+      return;
+    }
+  }
+}
+
+void huauv_set_below(huauv_callback control, int foreign) {
+  below_control = control;
+  foreign_control = foreign;
+}
+
+/* The divider's phase: the next step it forwards and the last step it saw (ControlLoop's
+   _next_step and _last_step). set: write them; else read them. Returns -1 for no entry. */
+int huauv_divider_phase(const mjModel* m, long* next_step, long* last_step, int set) {
+  huauv_entry* e = find(m);
+  if (!e) return -1;
+  if (set) {
+    e->next_step = *next_step;
+    e->last_step = *last_step;
+  } else {
+    *next_step = e->next_step;
+    *last_step = e->last_step;
+  }
+  return 0;
+}
+
+void huauv_control(const mjModel* m, mjData* d) {
+  huauv_entry* e = find(m);
+  if (!e) {
+    if (foreign_control && below_control) below_control(m, d);
+    return;
+  }
+  if (e->period > 0) {
+    long k = (long)nearbyint(d->time / m->opt.timestep); /* half to even, as Python's round */
+    if (k < e->last_step) e->next_step = k; /* time went backwards: the data was reset */
+    e->last_step = k;
+    if (k < e->next_step) return;
+    e->next_step = k + e->period;
+  }
+  if (e->update &&
+      e->update(e->context, d->time, d->qpos, d->qvel, d->ctrl, d->act, d->plugin_state)) {
+    return;
+  }
+  if (below_control) below_control(m, d);
+}

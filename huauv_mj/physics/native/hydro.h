@@ -1,0 +1,187 @@
+/* huauv.fluid, a MuJoCo engine plugin: water with a free surface for any body.
+
+   One plugin instance holds one configuration (its MJCF <config> attributes, parsed and
+   checked in hydro_config.c when an mjData is made, so a bad value fails the model's
+   compile). Every body that names the instance (<body><plugin instance="..."/>) gets:
+
+   * passive stage (hydro_forces.c): buoyancy, drag by medium, the matched disturbance and
+     the rotors' gyroscopic torque, added to qfrc_passive;
+   * actuator stage (hydro_actuate.c), after MuJoCo has computed actuator_force from ctrl:
+     each configured rotor's force is scaled by its medium effectiveness, and the added-mass
+     forces are solved for together with the rest of the smooth dynamics.
+
+   The outputs of the last evaluation live in plugin_state (layout below); hydro_plugin.c
+   exports the layout so that Python reads them without a copy of these numbers. */
+
+#ifndef HUAUV_HYDRO_H
+#define HUAUV_HYDRO_H
+
+#include <math.h>
+
+#include <mujoco/mujoco.h>
+
+#define HYDRO_NAME "huauv.fluid"
+#define HYDRO_MAX_WAVES 32
+
+enum { HYDRO_BLEND = 0, HYDRO_GEOMETRIC = 1 };
+
+/* force terms, each switched by the "terms" attribute */
+enum {
+  HYDRO_BUOYANCY = 1 << 0,
+  HYDRO_LINEAR_DRAG = 1 << 1,
+  HYDRO_ANGULAR_DRAG = 1 << 2,
+  HYDRO_ADDED_MASS = 1 << 3,
+  HYDRO_GYROSCOPIC = 1 << 4,
+  HYDRO_MEDIUM = 1 << 5,
+  HYDRO_DISTURBANCE = 1 << 6,
+  HYDRO_ALL_TERMS = (1 << 7) - 1
+};
+
+/* plugin_state: one row per body, then one row per rotor */
+enum {
+  OUT_BODY = 0,     /* body id */
+  OUT_DENSITY,      /* mean density around the body [kg/m^3] */
+  OUT_FRACTION,     /* submerged fraction in [0, 1] */
+  OUT_VOLUME,       /* submerged volume [m^3] */
+  OUT_CB,           /* centre of buoyancy, world [m] (3 values) */
+  OUT_DISTURBANCE = OUT_CB + 3, /* the matched disturbance Lambda(t) [m/s^2, rad/s^2] */
+  OUT_SURFACE,      /* water height above the body's CoM [m] */
+  OUT_BODY_WIDTH
+};
+enum {
+  OUT_ACTUATOR = 0, /* actuator id */
+  OUT_EFFECTIVENESS, /* thrust delivered per unit of actuator force */
+  OUT_THRUST,       /* the delivered force [N] */
+  OUT_ROTOR_WIDTH
+};
+
+typedef struct {
+  double amp, k, omega, dx, dy, phase;
+} hydro_wave;
+
+typedef struct {
+  double rho_water, rho_air, surface, gravity[3];
+  double current[3], shear[3], wind[3];
+  int nwave;
+  double reach;            /* sum of the wave amplitudes: the surface stays within it */
+  double slope;            /* sum of a_i k_i: no part of the surface is steeper */
+  hydro_wave wave[HYDRO_MAX_WAVES];
+} hydro_env;
+
+typedef struct {
+  int id, geomadr, ngeom;
+  int dof;                 /* >= 0: the body's only joint is free, at this dof (fast paths) */
+  int lone;                /* free, no child bodies, no armature: M is diagonal in CoM axes */
+  double volume;           /* displaced volume when submerged [m^3] */
+  double cvol[3];          /* centroid of that volume, inertial frame, from the CoM [m] */
+  double cob[3];           /* blend mode: the centre of buoyancy, inertial frame [m] */
+  double drag[2][3];       /* linear drag area C_d A per inertial axis [water, air] [m^2] */
+  double adrag[2][3];      /* angular drag coefficient per inertial axis [m^5] */
+  double added[6];         /* added mass and inertia in water, inertial frame [kg, kg m^2] */
+} hydro_body;
+
+typedef struct {
+  int actuator, site, out;  /* out: index in actuator_force */
+  int row;                  /* the instance's body row of the site's body, or -1 */
+  int ctrl, act;            /* its control, and its activation (-1: none) */
+  double lo, hi;            /* the range its control is clamped to (+-inf: unlimited) */
+  double gain[2];           /* force delivered per unit, in [water, air] */
+  double gyro;              /* signed I_r / sqrt(b): spin momentum per sqrt(N) */
+} hydro_rotor;
+
+typedef struct {
+  const mjModel* model;    /* the model it was parsed from (mujoco.batch may switch it) */
+  int instance, mode, terms;
+  hydro_env env;
+  double blend_width, rotor_blend, dist[5]; /* dist: bias, amplitude, frequency, scale, phase */
+  int paper;               /* the paper's kind of body: hydro_paper.c, the reference's bits */
+  double paper_rot[9];     /* hydro_paper.c: this step's rotation, from qpos */
+  double* paper_u;         /* hydro_paper.c: each rotor's thrust command at the passive stage */
+  int nbody, nrotor;
+  hydro_body* body;
+  hydro_rotor* rotor;
+  int* geoms;
+  double* full;            /* per selected geom: its whole volume and local centroid (4) */
+  double* flow;            /* per body, this step: the water's velocity and acceleration (6) */
+  int nadded;              /* bodies with added mass */
+  int passive_ran;         /* the passive stage ran since the last actuator stage */
+  int contributed;         /* contrib holds what the last actuator stage added */
+  double* contrib;         /* nv, then nv of scratch: that addition to qfrc_passive, to take
+                              back if the passive stage is skipped (mj_forwardSkip, finite
+                              differences) */
+  int all_lone;            /* every one of them a lone free body: the closed-form solve */
+  double* work;            /* scratch for the added-mass solve */
+} hydro_instance;
+
+/* small 3-vector helpers, inlined (MuJoCo's mju_* are calls across the library boundary) */
+static inline void hv_cross(double r[3], const double a[3], const double b[3]) {
+  double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
+  r[0] = x, r[1] = y, r[2] = z;
+}
+static inline void hv_mul(double r[3], const double* mat, const double v[3]) { /* mat v */
+  double x = mat[0] * v[0] + mat[1] * v[1] + mat[2] * v[2];
+  double y = mat[3] * v[0] + mat[4] * v[1] + mat[5] * v[2];
+  double z = mat[6] * v[0] + mat[7] * v[1] + mat[8] * v[2];
+  r[0] = x, r[1] = y, r[2] = z;
+}
+static inline void hv_mult(double r[3], const double* mat, const double v[3]) { /* mat' v */
+  double x = mat[0] * v[0] + mat[3] * v[1] + mat[6] * v[2];
+  double y = mat[1] * v[0] + mat[4] * v[1] + mat[7] * v[2];
+  double z = mat[2] * v[0] + mat[5] * v[1] + mat[8] * v[2];
+  r[0] = x, r[1] = y, r[2] = z;
+}
+static inline double hv_norm(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+/* hydro_config.c: parse and check the instance's attributes; errors name body and key */
+hydro_instance* hydro_create(const mjModel* m, int instance);
+void hydro_free(hydro_instance* h);
+int hydro_count_bodies(const mjModel* m, int instance);
+int hydro_count_rotors(const mjModel* m, int instance);
+extern const char* const hydro_attributes[];
+extern const int hydro_nattribute;
+
+/* hydro_shape.c: what a geom displaces, projects and adds as mass */
+int hydro_immersible(int type);
+double hydro_geom_volume(const mjModel* m, int g, double c[3]);
+double hydro_geom_extent(const mjModel* m, int g, const double n[3]);
+void hydro_body_shape(const mjModel* m, hydro_body* b, const int* geoms, double cd,
+                      double rho_water, double area[3], double adrag[3], double added[6]);
+
+/* hydro_env.c: the water surface and the fluid's velocity */
+double hydro_surface(const hydro_env* e, double x, double y, double t, double grad[2]);
+void hydro_water_motion(const hydro_env* e, const double p[3], double t, double v[3],
+                        double* a);
+double hydro_smoothstep(double x);
+
+/* hydro_forces.c: a body's velocity [omega, v] at its CoM (world), and a wrench on it */
+void hydro_velocity(const mjModel* m, const mjData* d, const hydro_body* b, double vel[6]);
+void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double f[3],
+                 const double t[3], const double* point, mjtNum* qfrc);
+
+/* hydro_paper.c: blend immersion in the arithmetic of huauv_mj/physics/python_fluid.py */
+int hydro_paper_eligible(const mjModel* m, const hydro_instance* h);
+void hydro_paper_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state,
+                         mjtNum* target);
+
+/* hydro_forces.c, hydro_actuate.c: the two stages */
+void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target);
+void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+int hydro_actuator_stage_runs(const mjModel* m);
+int hydro_fluid_on(const mjModel* m);
+void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtNum* state,
+                      int early, mjtNum* target);
+void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+
+/* hydro_geometry.c, hydro_round.c: one primitive in its own frame, water {n.x < delta} */
+double hydro_clip_sphere(double r, const double n[3], double delta, double c[3]);
+double hydro_clip_ellipsoid(const double s[3], const double n[3], double delta, double c[3]);
+double hydro_clip_box(const double e[3], const double n[3], double delta, double c[3]);
+double hydro_clip_mesh(const float* vert, const int* face, int nface, const double n[3],
+                       double delta, double c[3]);
+double hydro_clip_cylinder(double r, double h, const double n[3], double delta, double c[3]);
+double hydro_clip_capsule(double r, double h, const double n[3], double delta, double c[3]);
+double hydro_clip_geom(const mjModel* m, int g, const double n[3], double delta, double c[3]);
+
+#endif

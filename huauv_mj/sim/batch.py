@@ -1,0 +1,231 @@
+"""N vehicles at once on ``mujoco.batch``: the control laws for all of them between steps.
+
+:class:`BatchSimulation` runs many :class:`Vehicle` s, each with its own start, reference,
+controller (and its state), seeded sensor noise, faults and plant parameters, in one
+``mujoco.batch.Batch`` on a thread pool. At each control update the laws of all vehicles
+are evaluated at once (:mod:`huauv_mj.sim.control_update`'s loop over vehicles, compiled with each
+law), then ``step()`` runs every live simulation to the next update.
+
+Plant parameters: every vehicle runs on the model :class:`~huauv_mj.sim.simulation.Simulation`
+would compile for its parameters (``set_models``; each distinct plant compiled once). That
+covers mass, inertia and actuator gains as well as the fluid's volume, drag, r_c, waves and
+the uncertainty, which the ``huauv.fluid`` plugin reads at compile time; and it makes each
+vehicle's physics the single-vehicle model's, number for number.
+
+Each vehicle's log is the one ``Simulation`` gives for the same seed and parameters, bit
+for bit (``tests/test_batch.py``): the same model, the same update in the same order, and a
+persistent batch whose step continues from the velocity stage computed at the end of the
+last one, so that the passive forces of a step see the command as they do when the update
+runs inside ``mjcb_control``. A vehicle that diverges is stopped and recorded with its
+cause and time; the others go on.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from controllers import Controller, Reference, make
+from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.core.vehicles import info
+from huauv_mj.physics import native
+from huauv_mj.physics.model import load_model
+from huauv_mj.physics.python_fluid import PluginFluid
+from huauv_mj.sim import control_update
+from huauv_mj.sim.batch_shards import Outcome, Part
+from huauv_mj.sim.control_loop import ControlLoop, steps_per_period
+from huauv_mj.sim.log import Log
+from huauv_mj.sim.run_loops import log_every, table_log
+from huauv_mj.sim.sensing import SensorNoise
+from huauv_mj.sim.simulation import Start
+
+__all__ = ["BatchSimulation", "Outcome", "Vehicle", "fleet"]
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """One simulation of a batch: what a :class:`~huauv_mj.sim.simulation.Simulation` takes."""
+
+    controller: str | Controller
+    reference: Callable[[float], Reference]
+    duration: float
+    params: VehicleParams = field(default_factory=VehicleParams)
+    start: Start = field(default_factory=Start)
+    noise: SensorNoise | None = None
+    seed: int | None = 0
+    delay: int = 0
+
+
+def _compile(params: VehicleParams) -> mujoco.MjModel:
+    """The model Simulation compiles for ``params``, with the flags it sets (its physics:
+    the batch renders nothing, so the textures are left out)."""
+    model = load_model(info(params).scene, params, textures=False)
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+    return model
+
+
+_LAYOUT = ("nq", "nv", "nu", "na", "nbody", "njnt", "ngeom", "nsite", "nmocap", "neq",
+           "nuserdata", "nsensordata", "npluginstate", "nplugin", "nhistory")  # fmt: skip
+
+
+def _layout(model: mujoco.MjModel) -> tuple[int, ...]:
+    """What must agree for models to share one mujoco.batch (the sizes MjData holds)."""
+    return tuple(int(getattr(model, f, 0)) for f in _LAYOUT)
+
+
+class BatchSimulation:
+    """Many vehicles in ``mujoco.batch`` on ``nthread`` threads (0: all CPUs).
+
+    The vehicles are dealt into ``nthread`` shards, each a ``mujoco.batch`` of its own
+    stepped with its laws on its own thread (the physics and the compiled laws release
+    Python's lock), so that each core runs its vehicles' physics and control end to end,
+    with nothing to wait for at each step. Within a shard, plants whose models lay out
+    MjData differently (a rotor lag adds actuator states) run in separate batches, one
+    after the other. All vehicles share the control ``rate`` and the physics timestep of
+    their plants (which must agree). ``fast`` is as for
+    :class:`~huauv_mj.sim.simulation.Simulation`.
+    """
+
+    def __init__(
+        self,
+        vehicles: Sequence[Vehicle],
+        nthread: int = 0,
+        rate: float = 100.0,
+        world_limit: float = 100.0,
+        fast: bool | None = None,
+    ) -> None:
+        if isinstance(vehicles, Vehicle) or not isinstance(vehicles, Sequence):
+            raise ParameterError(f"vehicles must be a sequence of Vehicle, got {vehicles!r}")
+        if len(vehicles) <= 0:
+            raise ParameterError(f"a batch needs at least one vehicle, got {len(vehicles)}")
+        if isinstance(nthread, bool) or not isinstance(nthread, int) or nthread < 0:
+            raise ParameterError(f"nthread must be a whole number >= 0, got {nthread!r}")
+        for i, v in enumerate(vehicles):
+            if not isinstance(v, Vehicle):
+                raise ParameterError(f"vehicle {i} must be a Vehicle, got {type(v).__name__}")
+            if not math.isfinite(v.duration) or v.duration <= 0:
+                raise ParameterError(f"vehicle {i}: duration must be > 0 s, got {v.duration!r}")
+        self.vehicles = list(vehicles)
+        self.world_limit = world_limit
+        threads = nthread or os.cpu_count() or 1
+        self.shards = min(threads, len(vehicles))
+        shard = [i % self.shards for i in range(len(vehicles))]
+        # a model per plant and shard: a shard's contact gate edits its models' flags
+        cache: dict[tuple[int, VehicleParams], mujoco.MjModel] = {}
+        for i, v in enumerate(vehicles):
+            if (shard[i], v.params) not in cache:
+                cache[shard[i], v.params] = _compile(v.params)
+        self.models = [cache[shard[i], v.params] for i, v in enumerate(vehicles)]
+        timesteps = {float(m.opt.timestep) for m in self.models}
+        if len(timesteps) != 1:
+            raise ParameterError(f"the plants' timesteps differ: {sorted(timesteps)}")
+        self.timestep = timesteps.pop()
+        self.rate = float(rate)
+        self.steps = steps_per_period(rate, self.timestep)
+        datas = {id(m): mujoco.MjData(m) for m in cache.values()}
+        self.loops = [self._loop(i, v, fast, datas) for i, v in enumerate(vehicles)]
+        parts: dict[tuple[int, ...], list[int]] = {}
+        for i, m in enumerate(self.models):
+            parts.setdefault((shard[i], *_layout(m)), []).append(i)
+        inner = max(1, threads // self.shards)  # mujoco.batch's own threads, per shard
+        self.parts = [(key[0], Part(self, ids, inner)) for key, ids in parts.items()]
+
+    def _loop(self, i: int, v: Vehicle, fast: bool | None, datas: dict) -> ControlLoop:
+        ctrl = make(v.controller) if isinstance(v.controller, str) else copy.deepcopy(v.controller)
+        model, vehicle = self.models[i], info(v.params)
+        plugin = PluginFluid(model, datas[id(model)], vehicle.body, vehicle.rotors)
+        return ControlLoop(model, ctrl, v.reference, self.rate, v.noise, v.seed, delay=v.delay,
+                           vehicle=vehicle, fluid=plugin, fast=fast)  # fmt: skip
+
+    @property
+    def nsim(self) -> int:
+        return len(self.vehicles)
+
+    def run(self, log_rate: float | None = None) -> list[Outcome]:
+        """Run every vehicle for its duration from its start; return their outcomes, in
+        the vehicles' order."""
+        every = log_every(self.rate, log_rate)
+
+        def run_shard(k: int) -> dict[int, Outcome]:
+            out: dict[int, Outcome] = {}
+            for shard, part in self.parts:
+                if shard == k:
+                    out.update(part.run(every))
+            return out
+
+        outcomes: dict[int, Outcome] = {}
+        with native.profiler_suspended():
+            if self.shards == 1:
+                outcomes.update(run_shard(0))
+            else:
+                with ThreadPoolExecutor(self.shards) as pool:
+                    for out in pool.map(run_shard, range(self.shards)):
+                        outcomes.update(out)
+        return [outcomes[i] for i in range(self.nsim)]
+
+    def log(self, i: int, tables: list[np.ndarray]) -> Log:
+        loop = self.loops[i]
+        width = control_update.row_width(loop.n_rotors)
+        table = np.concatenate(tables) if tables else np.zeros((0, width))
+        log = table_log(table, loop.n_rotors)
+        log.meta = {"controller": loop.controller.name, "rate": str(self.rate),
+                    "timestep": str(self.timestep)}  # fmt: skip
+        return log
+
+
+def fleet(
+    n: int,
+    controller: str | Controller,
+    reference: Callable[[float], Reference],
+    duration: float,
+    params: VehicleParams | None = None,
+    **per_vehicle: Any,
+) -> list[Vehicle]:
+    """``n`` vehicles that differ where ``per_vehicle`` says: each keyword is a
+    :class:`Vehicle` field (``start``, ``noise``, ``seed``, ``delay``) or a
+    :class:`~huauv_mj.core.params.VehicleParams` field (``mass``, ``volume``, ``r_c``, ...),
+    given one value for all or a sequence of ``n`` values, one per vehicle."""
+    if isinstance(n, bool) or not isinstance(n, int) or n <= 0:
+        raise ParameterError(f"a fleet needs n >= 1 vehicles, got {n!r}")
+    base = params or VehicleParams()
+    plant_fields = {f.name for f in dataclasses.fields(VehicleParams)}
+    own = {"start", "noise", "seed", "delay"}
+    columns: dict[str, list] = {}
+    for key, value in per_vehicle.items():
+        if key not in plant_fields | own:
+            raise ParameterError(
+                f"unknown per-vehicle field {key!r}; valid: {', '.join(sorted(own | plant_fields))}"
+            )
+        if key in plant_fields and isinstance(getattr(base, key), tuple):
+            per = np.ndim(value) == 2  # a tuple field: one tuple for all, or one each
+        else:
+            per = isinstance(value, list | tuple | np.ndarray)
+        if not per:
+            columns[key] = [value] * n
+            continue
+        values = list(value)
+        if len(values) != n:
+            raise ParameterError(f"per-vehicle {key!r} has {len(values)} values for {n} vehicles")
+        columns[key] = values
+    out = []
+    for i in range(n):
+        row = {k: v[i] for k, v in columns.items()}
+        plant = {k: (tuple(v) if isinstance(v, np.ndarray | list) else v)
+                 for k, v in row.items() if k in plant_fields}  # fmt: skip
+        extra = {k: v for k, v in row.items() if k in own}
+        if "seed" in extra and extra["seed"] is not None:
+            extra["seed"] = int(extra["seed"])
+        if "delay" in extra:
+            extra["delay"] = int(extra["delay"])
+        out.append(Vehicle(controller, reference, duration, base.replace(**plant), **extra))
+    return out

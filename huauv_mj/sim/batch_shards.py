@@ -1,0 +1,211 @@
+"""How :class:`~huauv_mj.sim.batch.BatchSimulation` steps its vehicles: the loops of one law
+stacked into arrays (:class:`Group`), and the vehicles whose models share an MjData layout
+in one persistent ``mujoco.batch`` (:class:`Part`), run from their starts to their ends."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import mujoco
+import numpy as np
+from mujoco import batch as mj_batch
+
+from huauv_mj.core.vehicles import info
+from huauv_mj.sim import control_update
+from huauv_mj.sim.contact_gate import ContactGate
+from huauv_mj.sim.control_loop import REF_MAX, ControlLoop
+from huauv_mj.sim.log import Log
+from huauv_mj.sim.run_loops import divergence
+
+if TYPE_CHECKING:
+    from huauv_mj.sim.batch import BatchSimulation
+
+__all__ = ["Group", "Outcome", "Part"]
+
+
+@dataclass
+class Outcome:
+    """A vehicle's log, and where it diverged (``cause`` None: it ran to the end)."""
+
+    log: Log
+    cause: str | None = None
+    time: float | None = None
+
+
+class Group:
+    """The vehicles of one law: their loops' records and tables stacked, one row each."""
+
+    def __init__(self, loops: list[ControlLoop], sims: list[int]) -> None:
+        self.loops, self.sims = loops, np.array(sims, dtype=np.int64)
+        first, n = loops[0], len(loops)
+        rows = max(loop.pending.shape[0] for loop in loops)
+        arrays = first.stackable()
+        self.stacked: dict[str, np.ndarray] = {}
+        for key, a in arrays.items():
+            if isinstance(a, np.recarray):  # records: (1,) each, stacked to (n,)
+                self.stacked[key] = np.zeros(n, a.dtype).view(np.recarray)
+            else:
+                self.stacked[key] = np.zeros((n, *a.shape), a.dtype)
+        self.stacked["pending"] = np.zeros((n, rows, first.pending.shape[1]))
+        for j, loop in enumerate(loops):
+            views = {k: (v[j : j + 1] if isinstance(v, np.recarray) else v[j])
+                     for k, v in self.stacked.items()}  # fmt: skip
+            loop.adopt(views)
+        law, dtypes = first.law, (arrays["params"].dtype, arrays["memory"].dtype)
+        self.many = control_update.make(law, *dtypes, first.fast, first.cached).many
+        plain = (lambda a: a.view(np.ndarray)) if first.fast else (lambda a: a)
+        s = self.stacked
+        self.args = tuple(
+            plain(s[k]) if isinstance(s[k], np.recarray) else s[k]
+            for k in ("params", "memory", "nominal", "allocator", "lps", "times", "refs",
+                      "draws", "pending", "log", "s", "r", "o", "work")
+        )  # fmt: skip
+
+
+class Part:
+    """The vehicles ``ids`` of a :class:`BatchSimulation` whose models share a layout, in one
+    persistent ``mujoco.batch``."""
+
+    def __init__(self, owner: BatchSimulation, ids: list[int], nthread: int) -> None:
+        self.owner, self.ids = owner, ids
+        models = [owner.models[i] for i in ids]
+        self.batch = mj_batch.Batch(models[0], len(ids), nthread, persistent=True)
+        self.batch.set_models(models)
+        self.loops = [owner.loops[i] for i in ids]
+        groups: dict[Any, list[int]] = {}
+        for j, loop in enumerate(self.loops):
+            groups.setdefault((loop.law, loop.fast), []).append(j)
+        self.groups = [Group([self.loops[j] for j in js], js) for js in groups.values()]
+        self.models = models
+        unique = {id(m): m for m in models}
+        body = {id(owner.models[i]): info(owner.vehicles[i].params).body for i in ids}
+        self.gates = {k: ContactGate(m, body[k]) for k, m in unique.items()}
+        self._joints = []
+        for i in ids:
+            joint = owner.models[i].joint(info(owner.vehicles[i].params).joint)
+            self._joints.append((int(joint.qposadr[0]), int(joint.dofadr[0])))
+
+    def _gate(self, horizon: float, alive: np.ndarray) -> None:
+        """Contacts off on a model while every live vehicle on it is far above the floor
+        (as :class:`~huauv_mj.sim.contact_gate.ContactGate` decides for one vehicle), for the
+        next ``horizon`` seconds; the batch reads the models' flags again."""
+        qpos, qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
+        near: dict[int, bool] = {}
+        for j in np.flatnonzero(alive):
+            qa, va = self._joints[j]
+            v = qvel[j, va : va + 3]
+            key = id(self.models[j])
+            gate = self.gates[key]
+            if gate.active:
+                clearance = float(qpos[j, qa + 2]) - gate.radius - gate.floor
+                far = clearance > gate.margin + 2.0 * math.sqrt(float(v @ v)) * horizon
+                near[key] = near.get(key, False) or not far
+        changed = False
+        for key, gate in self.gates.items():
+            if key in near:
+                before = int(gate.model.opt.disableflags)
+                gate.update(math.inf if not near[key] else -math.inf, 0.0, 0.0)
+                changed |= before != int(gate.model.opt.disableflags)
+        if changed:
+            self.batch.set_models(self.models)
+            # set_models drops the stages the next step would continue from (it would run
+            # them again after the command is written): compute them now, from the command
+            # still in ctrl, as Simulation's step does before mjcb_control
+            ids = None if alive.all() else np.flatnonzero(alive).astype(np.int32)
+            self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
+
+    def _reset(self) -> None:
+        """Every vehicle at its start, t = 0, as Simulation.reset puts it."""
+        b = self.batch
+        b.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
+        qpos, qvel = b.bind("qpos"), b.bind("qvel")
+        for j, i in enumerate(self.ids):
+            v = self.owner.vehicles[i]
+            joint = self.owner.models[i].joint(info(v.params).joint)
+            qa, va = int(joint.qposadr[0]), int(joint.dofadr[0])
+            q = np.asarray(v.start.quat, dtype=float)
+            qpos[j, qa : qa + 7] = (*v.start.pos, *(q / np.linalg.norm(q)))
+            qvel[j, va : va + 6] = (*v.start.vel, *v.start.omega)
+            self.loops[j].reset()
+        # the stages a step's passive forces come from, before the first command is written
+        b.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+
+    def run(self, every: int) -> dict[int, Outcome]:
+        try:
+            return self._run(every)
+        finally:
+            for gate in self.gates.values():
+                gate.restore()
+
+    def _run(self, every: int) -> dict[int, Outcome]:
+        self._reset()
+        owner, b, n = self.owner, self.batch, len(self.ids)
+        periods = np.array([round(owner.vehicles[i].duration * owner.rate) for i in self.ids])
+        done = np.zeros(n, dtype=np.int64)
+        alive = np.ones(n, dtype=bool)
+        first = np.ones(n, dtype=bool)
+        tables: list[list[np.ndarray]] = [[] for _ in range(n)]
+        outcomes: dict[int, Outcome] = {}
+        for loop in self.loops:
+            loop.start_log(every)
+        data = [b.bind(k) for k in ("qpos", "qvel", "ctrl", "act", "plugin_state", "time")]
+        times = data[-1]
+        masks = [np.zeros(len(g.loops), dtype=np.bool_) for g in self.groups]
+        while alive.any():
+            live = np.flatnonzero(alive)
+            k = int(min((periods - done)[live].min(), REF_MAX))
+            predicted: dict[float, np.ndarray] = {}  # vehicles at one time share the times
+            for j in live:
+                t = float(times[j])
+                if t not in predicted:
+                    predicted[t] = self.loops[j].update_times(t, k)
+                self.loops[j].prepare(t, k, times=predicted[t])
+            self._gate(k / owner.rate, alive)
+            for g, mask in zip(self.groups, masks):
+                mask[:] = alive[g.sims]
+            ids = None if alive.all() else live.astype(np.int32)
+            for _ in range(k):
+                for g, mask in zip(self.groups, masks):
+                    if mask.any():
+                        g.many(*g.args, *data, g.sims, mask)
+                b.step(ids, nstep=owner.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
+            done[live] += k
+            for j in live:
+                i = self.ids[j]
+                table = self.loops[j].take_rows()
+                bad = self._check(table, first[j])
+                first[j] = False
+                if bad is not None:
+                    row, why = bad
+                    tables[j].append(table[:row])
+                    outcomes[i] = Outcome(owner.log(i, tables[j]), why, float(table[row, 0]))
+                    alive[j] = False
+                    continue
+                tables[j].append(table)
+                if done[j] >= periods[j]:
+                    alive[j] = False
+                    why = self._final(i, data[0][j], data[1][j])
+                    t = float(times[j]) if why is not None else None
+                    outcomes[i] = Outcome(owner.log(i, tables[j]), why, t)
+        return outcomes
+
+    def _final(self, i: int, qpos: np.ndarray, qvel: np.ndarray) -> str | None:
+        """Why vehicle i's last state is a divergence (Simulation checks it at the end)."""
+        owner = self.owner
+        qa = int(owner.models[i].joint(info(owner.vehicles[i].params).joint).qposadr[0])
+        finite = math.isfinite(sum(qpos.tolist()) + sum(qvel.tolist()))
+        return divergence(finite, qpos[qa : qa + 3].tolist(), owner.world_limit)
+
+    def _check(self, table: np.ndarray, first: bool) -> tuple[int, str] | None:
+        """The first bad row of ``table`` (its index and the cause), as Simulation checks."""
+        limit = self.owner.world_limit
+        check = table[1:] if first else table
+        state = check[:, 1:17]
+        bad = ~np.isfinite(state).all(axis=1) | (np.abs(check[:, 1:4]) > limit).any(axis=1)
+        if not bad.any():
+            return None
+        row = int(np.argmax(bad)) + (1 if first else 0)
+        s = table[row, 1:17]
+        return row, str(divergence(bool(np.isfinite(s).all()), s[:3].tolist(), limit))

@@ -1,0 +1,235 @@
+"""``huauv suite train``: Stable-Baselines3 PPO or SAC on a huauv task, resumable.
+
+Needs the ``[rl]`` extra (stable-baselines3 and torch). The learner sees the Gymnasium
+environment of :mod:`huauv_mj.gym` (for PPO, :data:`PPO_ENVS` of them in a
+``DummyVecEnv``) and trains on the task's reward plus the dense bonus of
+:mod:`huauv_mj.training.bonus`; every return it is scored on (the curve, ``eval_return_5``) is
+the task's alone. torch runs on :data:`TORCH_THREADS` CPU thread(s). ``DIR`` receives:
+
+* ``checkpoints/step_<N>.zip`` every :data:`CHECKPOINT_EVERY` steps, with the VecNormalize
+  statistics beside it (a rerun with more ``--steps`` continues from the latest complete
+  one; with as many or fewer it only rewrites the outputs; a rerun with another task or
+  algorithm is refused). SAC's replay buffer is not checkpointed (about 100 MB): a resumed
+  SAC starts its buffer afresh;
+* ``curve.csv``: one row per finished training episode (``timesteps``, ``return``,
+  ``length``, ``wall_s``), from SB3's Monitor;
+* ``curve.png``: the return of each training episode (light) and its running mean over 50
+  episodes, against timesteps (a training episode ends early when the vehicle flips or
+  leaves the world, so its return is at most that of the full-length evaluation episode);
+* ``policy.zip`` (the final policy) and ``run.json`` (task, algorithm, seed, steps, wall time,
+  the command, and ``eval_return_5``: the mean return of the deterministic policy over the
+  dm_control task's seeds 0-4, as ``huauv suite bench`` scores it), written atomically.
+
+Hyperparameters are SB3's defaults except those in :data:`HYPERPARAMETERS` (stated, not
+searched, but for PPO's gamma: 0.995 against 0.99 on hover_water, the README says how they
+did); the training bonus's form was chosen among four tried on hover_air with these
+hyperparameters but gamma 0.99, on the observation before its body-frame fields
+(:mod:`huauv_mj.training.bonus` says which and how they did).
+The seed seeds SB3 (``seed=``: torch, numpy, the action noise) and the
+environments (``reset(seed=seed + i)`` for environment i).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+from huauv_mj.core.files import atomic_write
+from huauv_mj.core.params import ParameterError
+from huauv_mj.training import curve as learn_curve
+from huauv_mj.training.baselines import NORM_FILE, TASK_FILE, TORCH_THREADS, from_file, sb3
+
+__all__ = ["ALGORITHMS", "HYPERPARAMETERS", "train"]
+
+ALGORITHMS = ("ppo", "sac")
+PPO_ENVS = 8
+CHECKPOINT_EVERY = 100_000
+NORMALIZE = {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0}  # SB3's VecNormalize
+HYPERPARAMETERS = {
+    "ppo": {
+        "n_steps": 512,
+        "batch_size": 256,
+        "gamma": 0.995,  # 0.99 did not learn hover_water (a 1 s horizon for 2-3 s moves)
+        "learning_rate": 3e-4,
+        "policy_kwargs": {"log_std_init": -1.0, "net_arch": [128, 128]},
+    },
+    "sac": {
+        "gamma": 0.99,
+        "learning_rate": 3e-4,
+        "buffer_size": 300_000,
+        "train_freq": 4,
+        "gradient_steps": 1,
+        "policy_kwargs": {"net_arch": [128, 128]},
+    },
+}
+
+
+def _envs(task: str, algo: str, seed: int, monitor: Path, start: int, stats: Path | None,
+          gamma: float):  # fmt: skip
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from huauv_mj.gym import HuauvEnv
+    from huauv_mj.training.bonus import Bonus
+
+    n = PPO_ENVS if algo == "ppo" else 1
+
+    def make(i: int):
+        def build():
+            # Monitor records the task's reward; the learner gets the bonus on top
+            env = Bonus(Monitor(HuauvEnv(task), str(monitor / f"from{start:010d}_env{i}")))
+            env.reset(seed=seed + i)
+            return env
+
+        return build
+
+    venv = DummyVecEnv([make(i) for i in range(n)])
+    venv.seed(seed)
+    if stats is not None:  # resuming: the running statistics go on from the checkpoint's
+        return VecNormalize.load(str(stats), venv)
+    return VecNormalize(venv, gamma=gamma, **NORMALIZE)
+
+
+def _owned(path: Path, resuming: bool, task: str, algo: str, gamma: float | None) -> dict:
+    """The hyperparameters of the run in ``path``, recorded in its ``training.json``: a
+    resumed run keeps its gamma (another is refused), and must be of the same task,
+    algorithm and training reward (a run from before the bonus trained on the task's alone)."""
+    from huauv_mj.gym.env import OBS_SIZE
+    from huauv_mj.training.bonus import DESCRIPTION
+
+    own = path / "training.json"
+    default = HYPERPARAMETERS[algo]["gamma"]
+    if resuming and own.exists():
+        was = json.loads(own.read_text())
+        if (was["task"], was["algo"]) != (task, algo):
+            raise ParameterError(
+                f"--out {str(path)!r} holds a {was['algo']} run on {was['task']!r}, not "
+                f"{algo} on {task!r}: give another directory"
+            )
+        kept = was.get("gamma", default)
+        if gamma is not None and gamma != kept:
+            raise ParameterError(
+                f"--out {str(path)!r} holds a run with gamma {kept}, not {gamma}: give "
+                "another directory"
+            )
+        gamma = kept
+        size = was.get("observation", 22)  # runs from before the body-frame fields
+        if size != OBS_SIZE:
+            raise ParameterError(
+                f"--out {str(path)!r} holds a run on a {size}-value observation (an older "
+                f"version's), not this version's {OBS_SIZE}: give another directory"
+            )
+        reward = was.get("training_reward", "task")
+        if reward != DESCRIPTION:
+            raise ParameterError(
+                f"--out {str(path)!r} holds a run trained on the reward {reward!r}, not "
+                f"{DESCRIPTION!r}: give another directory"
+            )
+    hyper = {**HYPERPARAMETERS[algo], "gamma": default if gamma is None else gamma}
+    owned = {"task": task, "algo": algo, "gamma": hyper["gamma"], "training_reward": DESCRIPTION,
+             "observation": OBS_SIZE}  # fmt: skip
+    atomic_write(own, lambda f: f.write(json.dumps(owned).encode()))
+    return hyper
+
+
+def _latest(checkpoints: Path) -> tuple[int, Path] | None:
+    """The newest checkpoint that has its VecNormalize statistics beside it (a run killed
+    between the two files resumes from the one before)."""
+    found = sorted((int(p.stem.split("_")[1]), p) for p in checkpoints.glob("step_*.zip"))
+    whole = [
+        (n, p) for n, p in found if (checkpoints / f"step_vecnormalize_{n}_steps.pkl").exists()
+    ]
+    return whole[-1] if whole else None
+
+
+def train(
+    task: str,
+    algo: str,
+    steps: int,
+    seed: int,
+    out: str | Path,
+    progress: bool = True,
+    command: str = "",
+    gamma: float | None = None,
+) -> Path:
+    """Train ``algo`` on ``task`` for ``steps`` environment steps in all; ``DIR/policy.zip``.
+
+    ``gamma`` replaces the discount of :data:`HYPERPARAMETERS` (the learner's and
+    VecNormalize's); a resumed run keeps the one it was started with."""
+    from huauv_mj import suite
+    from huauv_mj.experiments.runs import check_writable
+    from huauv_mj.training.bonus import DESCRIPTION
+
+    if task not in suite.SUITE:
+        raise ParameterError(f"unknown task {task!r}; valid names: {', '.join(suite.SUITE)}")
+    if algo not in ALGORITHMS:
+        raise ParameterError(f"unknown algorithm {algo!r}; valid: {', '.join(ALGORITHMS)}")
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise ParameterError(f"steps must be an integer >= 1, got {steps!r}")
+    if gamma is not None and not 0.0 < gamma < 1.0:
+        raise ParameterError(f"gamma must lie in (0, 1), got {gamma!r}")
+    path = check_writable(out)
+    lib = sb3()
+    from stable_baselines3.common.callbacks import CheckpointCallback
+
+    cls = {"ppo": lib.PPO, "sac": lib.SAC}[algo]
+    checkpoints, monitor = path / "checkpoints", path / "monitor"
+    checkpoints.mkdir(exist_ok=True)
+    monitor.mkdir(exist_ok=True)
+    latest = _latest(checkpoints)
+    hyper = _owned(path, latest is not None, task, algo, gamma)
+    began = time.perf_counter()
+    done = latest[0] if latest else 0
+    if latest is None:
+        shutil.rmtree(monitor)
+        monitor.mkdir()
+    stats = checkpoints / f"step_vecnormalize_{done}_steps.pkl" if latest else None
+    env = _envs(task, algo, seed + done, monitor, done, stats, hyper["gamma"])
+    if latest is not None:
+        model = cls.load(latest[1], env=env, device="cpu")
+    else:
+        model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hyper)
+    remaining = steps - model.num_timesteps
+    if remaining > 0:
+        every = max(CHECKPOINT_EVERY // env.num_envs, 1)
+        saver = CheckpointCallback(every, str(checkpoints), name_prefix="step",
+                                   save_vecnormalize=True)  # fmt: skip
+        model.learn(remaining, callback=saver, reset_num_timesteps=latest is None,
+                    progress_bar=progress and sys.stderr.isatty())  # fmt: skip
+        model.save(checkpoints / f"step_{model.num_timesteps}.zip")
+        env.save(str(checkpoints / f"step_vecnormalize_{model.num_timesteps}_steps.pkl"))
+    rms = env.obs_rms
+    norm = {"mean": rms.mean.tolist(), "var": rms.var.tolist(), "clip": env.clip_obs,
+            "epsilon": env.epsilon}  # fmt: skip
+    wall = time.perf_counter() - began
+    env.close()
+    tmp = path / "policy.tmp.zip"
+    model.save(tmp)
+    with zipfile.ZipFile(tmp, "a") as z:  # the task it was trained for (SB3 ignores the file)
+        z.writestr(TASK_FILE, task)
+        z.writestr(NORM_FILE, json.dumps(norm))
+    tmp.replace(path / "policy.zip")
+    curve = learn_curve.episodes(monitor, int(model.num_timesteps))
+    learn_curve.write(curve, path, f"{algo.upper()} on {task}")
+    trained_for = curve[-1]["wall_s"] if curve else 0.0  # also runs that were interrupted
+    from huauv_mj.suite import score
+
+    factory = from_file(path / "policy.zip", task)
+    evals = [score.episode(task, factory, s)[0] for s in range(5)]
+    previous = {}
+    if (path / "run.json").exists():
+        previous = json.loads((path / "run.json").read_text())
+    meta = {"task": task, "algo": algo, "seed": seed, "steps": int(model.num_timesteps),
+            "wall_s": round(max(previous.get("wall_s", 0.0) + wall, trained_for), 1),
+            "command": command,
+            "hyperparameters": hyper, "torch_threads": TORCH_THREADS,
+            "training_reward": DESCRIPTION, "eval_return_5": sum(evals) / len(evals)}  # fmt: skip
+    if previous and previous.get("steps", 0) < meta["steps"]:  # a resumed run: what it went on from
+        earlier = {k: previous.get(k) for k in ("steps", "wall_s", "command", "eval_return_5")}
+        meta["earlier"] = [*previous.get("earlier", []), earlier]
+    atomic_write(path / "run.json", lambda f: f.write(json.dumps(meta, indent=1).encode()))
+    return path / "policy.zip"

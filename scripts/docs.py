@@ -1,0 +1,121 @@
+"""Write the generated blocks of the docs, or check that they are current.
+
+A block is the text between ``<!-- generated: NAME -->`` and ``<!-- end: NAME -->`` in a page
+of ``docs/`` (or the README). Each is written by the code or the command that measures it:
+
+* ``cli`` (docs/cli.md): every command's ``--help``, from the argparse parsers;
+* ``observation`` (docs/suite.md): the Gymnasium observation's fields, from the code;
+* ``mission`` (docs/results.md): ``metrics.md`` of a ``huauv mission`` run (``--mission DIR``);
+* ``claims`` (docs/results.md), and ``headline`` (README.md: robust backstepping's wins),
+  from ``claims.md`` of a ``huauv claims`` run (``--claims DIR``);
+* ``learning`` (docs/learning.md): ``scripts/learning_table.py``'s table (``--learning``,
+  which scores the classical controllers now, about a minute).
+
+Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--claims DIR] [--learning]``.
+Without a source option only the blocks made from code alone (cli, observation) are written.
+``--check`` writes nothing and exits 1 if a block differs, naming it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))  # this checkout's huauv_mj, whichever is installed
+PAGES = {"cli": "docs/cli.md", "observation": "docs/suite.md", "mission": "docs/results.md",
+         "claims": "docs/results.md", "headline": "README.md",
+         "learning": "docs/learning.md"}  # fmt: skip
+
+
+def block(text: str, name: str) -> str:
+    """The body of block ``name`` in ``text`` (ValueError if the page has none)."""
+    match = re.search(rf"<!-- generated: {name} -->\n(.*?)<!-- end: {name} -->", text, re.S)
+    if match is None:
+        raise ValueError(f"no block {name!r} (<!-- generated: {name} --> ... <!-- end -->)")
+    return match.group(1)
+
+
+def replace(text: str, name: str, body: str) -> str:
+    block(text, name)  # it exists
+    pattern = rf"(<!-- generated: {name} -->\n).*?(<!-- end: {name} -->)"
+    return re.sub(pattern, lambda m: m.group(1) + body + m.group(2), text, count=1, flags=re.S)
+
+
+def cli() -> str:
+    from huauv_mj.cli import reference
+
+    return reference.markdown() + "\n"
+
+
+def observation() -> str:
+    from huauv_mj.gym.env import observation_table
+
+    return observation_table()
+
+
+def _table(path: Path) -> str:
+    """A results file's Markdown table (its lines that start with "|")."""
+    return "".join(line for line in path.read_text().splitlines(True) if line.startswith("|"))
+
+
+def headline(path: Path) -> str:
+    """The README's table: robust backstepping's share of draws won, from ``claims.md``."""
+    lines = ["| claim | manoeuvre | robust beats PID | robust beats backstepping |",
+             "|---|---|---|---|"]  # fmt: skip
+    for line in _table(path).splitlines()[2:]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if cells[2] == "robust":
+            lines.append(f"| {cells[0]} | {cells[1]} | {cells[7]} | {cells[8]} |")
+    return "\n".join(lines) + "\n"
+
+
+def learning() -> str:
+    import subprocess
+
+    script = ROOT / "scripts" / "learning_table.py"
+    out = subprocess.run([sys.executable, str(script)], check=True, capture_output=True, text=True)
+    return out.stdout
+
+
+def sources(args: argparse.Namespace) -> dict[str, Callable[[], str]]:
+    out: dict[str, Callable[[], str]] = {"cli": cli, "observation": observation}
+    if args.mission:
+        out["mission"] = lambda: _table(Path(args.mission) / "metrics.md")
+    if args.claims:
+        out["claims"] = lambda: _table(Path(args.claims) / "claims.md")
+        out["headline"] = lambda: headline(Path(args.claims) / "claims.md")
+    if args.learning:
+        out["learning"] = learning
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if stale")
+    parser.add_argument("--mission", metavar="DIR", help="a huauv mission output folder")
+    parser.add_argument("--claims", metavar="DIR", help="a huauv claims output folder")
+    parser.add_argument("--learning", action="store_true", help="run scripts/learning_table.py")
+    args = parser.parse_args(argv)
+    stale = []
+    for name, make in sources(args).items():
+        page = ROOT / PAGES[name]
+        text = page.read_text()
+        body = make()
+        if block(text, name) == body:
+            continue
+        stale.append(name)
+        if not args.check:
+            page.write_text(replace(text, name, body))
+            print(f"docs: wrote {name} in {PAGES[name]}")
+    if args.check and stale:
+        print(f"docs: stale blocks: {', '.join(stale)} (run scripts/docs.py)", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,199 @@
+"""The architecture, held by the code itself: layers that import only downwards, no import
+cycle, modules of one job and a bounded size, no reaching into another module's privates,
+and a package list that ships every subpackage.
+
+The layers, bottom to top (``docs/architecture.md``):
+core -> controllers -> physics -> sim -> experiments -> suite -> gym -> training -> pictures
+-> bench -> cli.
+"""
+
+from __future__ import annotations
+
+import ast
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "huauv_mj"
+LAYERS = ("core", "controllers", "physics", "sim", "experiments", "suite", "gym", "training",
+          "pictures", "bench", "cli")  # fmt: skip
+MAX_LINES = 400
+# private attributes of other libraries' objects that our modules read (MuJoCo's struct
+# addresses, mujoco.Renderer's contexts, the passive viewer's simulation, namedtuple's
+# _replace, dm_control Environment's step limit, base classes' hooks through super())
+FOREIGN_PRIVATES = {"_address", "_gl_context", "_mjr_context", "_get_sim", "_replace",
+                    "_step_limit", "_draw", "_start", "_mujoco", "_actions",
+                    "_SubParsersAction"}  # fmt: skip
+
+
+def _modules() -> dict[str, Path]:
+    """Dotted name -> file, for huauv_mj and controllers."""
+    out = {}
+    for top in (PACKAGE, ROOT / "controllers"):
+        for path in sorted(top.rglob("*.py")):
+            parts = list(path.relative_to(ROOT).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts.pop()
+            out[".".join(parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _layer(module: str) -> str | None:
+    """The layer of a dotted module of ours (None: not ours, or the package root)."""
+    parts = module.split(".")
+    if parts[0] == "controllers":
+        return "controllers"
+    if parts[0] == "huauv_mj" and len(parts) > 1:
+        return parts[1]
+    return None
+
+
+def _type_checking_lines(tree: ast.Module) -> set[int]:
+    lines: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            for sub in ast.walk(node):
+                lines.add(getattr(sub, "lineno", -1))
+    return lines
+
+
+def _imports(path: Path) -> list[tuple[int, str]]:
+    """Every module of ours that ``path`` imports, at any depth (function-level imports
+    included, ``if TYPE_CHECKING`` ones not): (line, dotted name)."""
+    tree = ast.parse(path.read_text())
+    skip = _type_checking_lines(tree)
+    out = []
+    for node in ast.walk(tree):
+        if getattr(node, "lineno", None) in skip:
+            continue
+        if isinstance(node, ast.Import):
+            out += [(node.lineno, a.name) for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for a in node.names:  # "from huauv_mj.x import y": y may be a module
+                full = f"{node.module}.{a.name}"
+                out.append((node.lineno, full if full in MODULES else node.module))
+    return [(n, m) for n, m in out if m.split(".")[0] in ("huauv_mj", "controllers")]
+
+
+def test_the_package_root_holds_only_the_layers():
+    entries = {p.name for p in PACKAGE.iterdir() if p.name != "__pycache__"}
+    assert entries == {"__init__.py", *(layer for layer in LAYERS if layer != "controllers")}
+    assert (ROOT / "controllers").is_dir()
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_each_layer_imports_only_from_the_layers_below(module):
+    own = _layer(module)
+    if own is None:
+        assert _imports(MODULES[module]) == [], "huauv_mj/__init__.py imports nothing of ours"
+        return
+    for line, target in _imports(MODULES[module]):
+        if target == "huauv_mj":
+            continue  # the root (its __version__) imports nothing: it is below every layer
+        theirs = _layer(target)
+        assert theirs is not None, f"{module}:{line} imports the package root {target}"
+        assert LAYERS.index(theirs) <= LAYERS.index(own), (
+            f"{module}:{line} ({own}) imports {target} ({theirs}), a layer above it"
+        )
+
+
+def test_the_control_laws_import_only_the_core_and_no_mujoco():
+    for module, path in MODULES.items():
+        if _layer(module) != "controllers":
+            continue
+        tree = ast.parse(path.read_text())
+        names = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+        names += [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module]
+        assert not any(n.split(".")[0] in ("mujoco", "dm_control") for n in names), module
+        for line, target in _imports(path):
+            assert _layer(target) in ("core", "controllers"), f"{module}:{line}: {target}"
+
+
+def test_no_import_cycle():
+    """Tarjan's strongly connected components over every import of ours (lazy ones too)."""
+    graph = {m: sorted({t for _, t in _imports(p) if t in MODULES and t != m})
+             for m, p in MODULES.items()}  # fmt: skip
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    cycles = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                cycles.append(sorted(component))
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    # a package's __init__ that re-exports its own modules is not a cycle of modules
+    cycles = [c for c in cycles if not all(m.startswith(c[0] + ".") or m == c[0] for m in c)]
+    assert cycles == []
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_modules_stay_small(module):
+    lines = len(MODULES[module].read_text().splitlines())
+    assert lines <= MAX_LINES, f"{module}: {lines} lines"
+
+
+def _defined_privates(tree: ast.Module) -> set[str]:
+    """Private names a module defines itself: attributes it assigns, its functions and
+    classes, and its methods."""
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Store):
+            names.add(node.attr)
+        elif isinstance(node, ast.FunctionDef | ast.ClassDef | ast.AsyncFunctionDef):
+            names.add(node.name)
+    return {n for n in names if n.startswith("_")}
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_modules_meet_through_public_names(module):
+    """No ``other._private`` read of something another module of ours defines, and no
+    ``from x import _private``."""
+    tree = ast.parse(MODULES[module].read_text())
+    own = _defined_privates(tree) | FOREIGN_PRIVATES
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and node.attr.startswith("_"):
+            if node.attr.startswith("__") or node.attr in own:
+                continue
+            if isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"):
+                continue
+            pytest.fail(f"{module}:{node.lineno} reads {ast.unparse(node)}")
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            if node.module.split(".")[0] in ("huauv_mj", "controllers"):
+                private = [a.name for a in node.names if a.name.startswith("_")]
+                private = [n for n in private if n != "__version__"]
+                assert not private, f"{module}:{node.lineno} imports {private}"
+
+
+def test_the_wheel_lists_every_subpackage():
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    listed = set(config["packages"])
+    found = {m for m, p in MODULES.items() if p.name == "__init__.py"}
+    assert found <= listed
+    data = {k for k in config["package-dir"] if k}
+    assert listed - found == data  # the data folders mapped into the package
+    for name, folder in config["package-dir"].items():
+        assert (ROOT / folder).is_dir(), name
