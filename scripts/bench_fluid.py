@@ -1,5 +1,5 @@
 """Print what the huauv.fluid plugin costs against bare mj_step, and how a mujoco.batch of 64
-vehicles scales from 1 to 2 threads (issue 12's speed figures, measured in one run).
+vehicles scales from 1 to 2 threads (ratios measured in one run).
 
 Usage: .venv/bin/python scripts/bench_fluid.py [--steps N]
 A benchmark script, not a test: it prints figures and asserts nothing.

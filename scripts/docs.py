@@ -8,10 +8,13 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
 * ``mission`` (docs/results.md): ``metrics.md`` of a ``huauv mission`` run (``--mission DIR``);
 * ``claims`` (docs/results.md), and ``headline`` (README.md: robust backstepping's wins),
   from ``claims.md`` of a ``huauv claims`` run (``--claims DIR``);
+* ``sweep`` (docs/campaigns.md): ``summary.md`` of ``huauv sweep --samples 200``
+  (``--sweep DIR``);
 * ``learning`` (docs/learning.md): ``scripts/learning_table.py``'s table (``--learning``,
   which scores the classical controllers now, about a minute).
 
-Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--claims DIR] [--learning]``.
+Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--claims DIR] [--sweep DIR]
+[--learning]``.
 Without a source option only the blocks made from code alone (cli, observation) are written.
 ``--check`` writes nothing and exits 1 if a block differs, naming it.
 """
@@ -28,7 +31,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))  # this checkout's huauv_mj, whichever is installed
 PAGES = {"cli": "docs/cli.md", "observation": "docs/suite.md", "mission": "docs/results.md",
          "claims": "docs/results.md", "headline": "README.md",
-         "learning": "docs/learning.md"}  # fmt: skip
+         "sweep": "docs/campaigns.md", "learning": "docs/learning.md"}  # fmt: skip
 
 
 def block(text: str, name: str) -> str:
@@ -88,6 +91,8 @@ def sources(args: argparse.Namespace) -> dict[str, Callable[[], str]]:
     if args.claims:
         out["claims"] = lambda: _table(Path(args.claims) / "claims.md")
         out["headline"] = lambda: headline(Path(args.claims) / "claims.md")
+    if args.sweep:
+        out["sweep"] = lambda: _table(Path(args.sweep) / "summary.md")
     if args.learning:
         out["learning"] = learning
     return out
@@ -98,6 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if stale")
     parser.add_argument("--mission", metavar="DIR", help="a huauv mission output folder")
     parser.add_argument("--claims", metavar="DIR", help="a huauv claims output folder")
+    parser.add_argument("--sweep", metavar="DIR", help="a huauv sweep --samples 200 output folder")
     parser.add_argument("--learning", action="store_true", help="run scripts/learning_table.py")
     args = parser.parse_args(argv)
     stale = []

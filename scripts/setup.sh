@@ -3,8 +3,9 @@
 # rendering), gcc (the huauv.fluid plugin and the control-rate divider are built with it on
 # first use), xvfb, libx11-6 and libxtst6 (a virtual display, with key presses, for the
 # viewer tests), a virtual environment in .venv,
-# and the package with its test, ray and rl extras (rl: stable-baselines3 and torch, about
-# 3 GB of wheels with the CUDA libraries PyPI's torch brings).
+# the exact versions of requirements.lock (with the test, ray and rl extras; rl:
+# stable-baselines3 and torch, about 3 GB of wheels with the CUDA libraries PyPI's torch
+# brings), and the package itself, editable.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -34,5 +35,6 @@ if [ ! -x .venv/bin/python ]; then
     "$PYTHON" -m venv .venv
 fi
 .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip
-.venv/bin/python -m pip install -q --disable-pip-version-check -e ".[test,ray,rl]"
+.venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.lock
+.venv/bin/python -m pip install -q --disable-pip-version-check --no-deps -e .
 echo "setup: ready (.venv)" >&2

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from controllers import PID, Reference
-from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.experiments import scenarios
 from huauv_mj.sim.batch import BatchSimulation, Vehicle, fleet
 from huauv_mj.sim.sensing import SensorNoise

@@ -1,4 +1,4 @@
-"""Per-model callbacks (the Python reference fluid, control loops, users' own forces):
+"""Per-model callbacks (the Python fluid, control loops, users' own forces):
 isolation, nesting, and errors that say what failed. The plugin fluid's isolation is in
 tests/test_hydro_mechanics.py."""
 
@@ -29,7 +29,7 @@ def test_cartpole_is_untouched_by_a_registered_vehicle():
     alone = _cartpole_trajectory(env)
     env.close()
     env = suite.load("cartpole", "swingup", task_kwargs={"random": 3})
-    m = load_model(params=VehicleParams(), fluid="python")
+    m = load_model(params=VehicleParams(), plugin=False)
     d = mujoco.MjData(m)
     d.qpos[2] = -2.0
     try:
@@ -74,8 +74,8 @@ def test_two_simulations_with_different_parameters_stay_independent():
 
 
 def test_unregistered_model_gets_no_fluid_forces():
-    registered_model = load_model(params=VehicleParams(), fluid="python")
-    other = load_model(params=VehicleParams(), fluid="python")
+    registered_model = load_model(params=VehicleParams(), plugin=False)
+    other = load_model(params=VehicleParams(), plugin=False)
     d = mujoco.MjData(other)
     d.qpos[2] = -2.0
     with python_fluid.install(registered_model):
@@ -89,7 +89,7 @@ def test_install_nests_and_restores_the_previous_callback():
     def foreign(m, d):
         seen.append(m)
 
-    m1, m2 = load_model(fluid="python"), load_model(fluid="python")
+    m1, m2 = load_model(plugin=False), load_model(plugin=False)
     other = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
     mujoco.set_mjcb_passive(foreign)
     try:
@@ -121,7 +121,7 @@ def test_exception_in_a_callback_comes_out_of_mj_step_with_context():
 
 
 def test_the_python_reference_refuses_a_model_that_carries_the_plugin():
-    with pytest.raises(ValueError, match="fluid='python'"):
+    with pytest.raises(ValueError, match="plugin=False"):
         with python_fluid.install(load_model()):
             pass
 

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from huauv_mj.cli.parser import main
-from huauv_mj.core.params import ParameterError, VehicleParams
-from huauv_mj.experiments import campaign, claims, claims_report
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.experiments import campaign, claims, claims_report, tables
 
 
 def _wilson_by_bisection(k, n, z=claims_report.Z95):
@@ -32,7 +33,7 @@ def _wilson_by_bisection(k, n, z=claims_report.Z95):
 
 @pytest.mark.parametrize("k,n", [(0, 10), (5, 10), (37, 100), (100, 100), (1, 3)])
 def test_wilson_interval_solves_its_defining_equation(k, n):
-    lo, hi = claims_report.wilson(k, n)
+    lo, hi = tables.wilson(k, n)
     ref = _wilson_by_bisection(k, n)
     assert lo == pytest.approx(ref[0], abs=1e-12) and hi == pytest.approx(ref[1], abs=1e-12)
     assert lo <= k / n <= hi
@@ -40,7 +41,7 @@ def test_wilson_interval_solves_its_defining_equation(k, n):
 
 def test_wilson_refuses_impossible_counts():
     with pytest.raises(ValueError, match="k=4, n=3"):
-        claims_report.wilson(4, 3)
+        tables.wilson(4, 3)
 
 
 def test_draws_are_seeded_independent_and_within_their_spreads():
@@ -92,7 +93,7 @@ def test_wins_and_ties_are_paired_per_draw():
     assert robust["beats_pid"] == 0.75 and robust["ties_pid"] == 0.25
     assert robust["beats_backstepping"] == 0.75
     assert robust["beats_both"] == 0.5 and robust["ties_both"] == 0.25
-    assert (robust["beats_pid_lo"], robust["beats_pid_hi"]) == claims_report.wilson(3, 4)
+    assert (robust["beats_pid_lo"], robust["beats_pid_hi"]) == tables.wilson(3, 4)
     assert aw["beats_pid"] == 0.25  # only where PID failed: a failure is infinitely bad
     assert robust["rmse_p50"] == 0.01 and math.isnan(robust["settling_p50"])
     assert math.isinf(pid["rmse_p90"])  # the failed run
@@ -140,6 +141,6 @@ def test_the_api_refuses_zero_draws_and_unknown_claims():
 
 def test_a_percentile_treats_a_failure_as_worse_than_any_value():
     v = np.array([1.0, 2.0, 3.0, math.inf])
-    assert claims_report._percentile(v, 50) == 2.5  # between the 2nd and 3rd, both finite
-    assert claims_report._percentile(np.array([1.0, 2.0, 3.0, 4.0]), 50) == 2.5
-    assert math.isinf(claims_report._percentile(v, 90))
+    assert tables.percentile(v, 50) == 2.5  # between the 2nd and 3rd, both finite
+    assert tables.percentile(np.array([1.0, 2.0, 3.0, 4.0]), 50) == 2.5
+    assert math.isinf(tables.percentile(v, 90))

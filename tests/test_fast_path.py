@@ -12,7 +12,8 @@ from conftest import requires
 import controllers
 from controllers import PID, Reference
 from huauv_mj.core import jit
-from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.experiments import scenarios
 from huauv_mj.physics import native
 from huauv_mj.sim.sensing import SensorNoise

@@ -1,5 +1,5 @@
 """The paper's fluid against closed forms and against mj_applyFT, for both implementations:
-the huauv.fluid plugin in blend immersion and the Python reference in mjcb_passive."""
+the huauv.fluid plugin in blend immersion and the Python fluid in mjcb_passive."""
 
 import contextlib
 import math
@@ -23,7 +23,7 @@ def kind(request):
 
 
 def session(m, d, params, kind):
-    """The fluid on (m, d): the model's plugin, or the Python reference's callback."""
+    """The fluid on (m, d): the model's plugin, or the Python fluid's callback."""
     if kind == "python":
         return python_fluid.install(m, params)
     return contextlib.nullcontext(python_fluid.PluginFluid(m, d))
@@ -31,7 +31,7 @@ def session(m, d, params, kind):
 
 def passive_wrench(params, qpos, qvel=(0,) * 6, ctrl=(0,) * 8, time=0.0, kind="plugin"):
     """qfrc_passive of the free joint after one mj_forward with the fluid installed."""
-    m = load_model(params=params, fluid=kind)
+    m = load_model(params=params, plugin=kind == "plugin")
     d = mujoco.MjData(m)
     d.qpos[:] = qpos
     d.qvel[:] = qvel
@@ -151,7 +151,7 @@ def test_medium_effectiveness_per_rotor(kind):
         assert total[2] == pytest.approx(sum(expect))
     # thrust never jumps: the effective thrust is continuous in altitude
     # (Lipschitz: at most the smoothstep's peak slope 1.5 / (2 w) times the command)
-    m = load_model(params=p, fluid=kind)
+    m = load_model(params=p, plugin=kind == "plugin")
     d = mujoco.MjData(m)
     zs = np.linspace(-0.3, 0.3, 121)
     thrust = []

@@ -176,7 +176,7 @@ def test_the_rotors_turn_at_the_visual_rate_of_their_command():
     model = load_model()
     names = ("rotor1", "rotor2", "rotor3", "rotor4", "screw5", "screw6", "screw7", "screw8")
     rotors = scenery.Rotors(model, names)
-    umax = np.array([7.825] * 4 + [6.375] * 4)
+    umax = np.array([OCTO.thrust_max_air] * 4 + [OCTO.thrust_max_water] * 4)
     u = umax * np.array([1.0, 0.25, 0.0, 0.5, -1.0, 0.25, 0.0, 0.04])
     rotors.advance(u, 0.02)
     # gear[5] is the yaw torque each rotor's reaction puts on the body: it turns the other way

@@ -1,6 +1,6 @@
 """The huauv.fluid plugin as a MuJoCo engine plugin: loading, several MjData, mujoco.rollout and
 mujoco.batch on threads, dm_control's Physics, the viewer, models nobody here wrote, and bad
-input (issue 12's "Plugin mechanics" and "Bad input")."""
+input."""
 
 import math
 import os
@@ -14,7 +14,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj.core.params import VehicleParams, Water, Wave
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.core.water import Water, Wave
 from huauv_mj.physics import hydro
 from huauv_mj.physics.model import load_model
 

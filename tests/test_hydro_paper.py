@@ -1,4 +1,4 @@
-"""The huauv.fluid plugin in the paper's mode against the Python reference, and the contact
+"""The huauv.fluid plugin in the blend mode against the Python fluid, and the contact
 gate."""
 
 import contextlib
@@ -18,7 +18,7 @@ from huauv_mj.sim.simulation import Simulation, Start
 
 def _open_loop(plugin: bool, params: VehicleParams, model=None) -> np.ndarray:
     """Random rotor commands while tumbling through the surface: every term is exercised."""
-    model = model or load_model(params=params, fluid="plugin" if plugin else "python")
+    model = model or load_model(params=params, plugin=plugin)
     data = mujoco.MjData(model)
     data.qpos[:7] = (0.0, 0.0, 0.3, 0.9, 0.3, -0.2, 0.1)
     data.qvel[:6] = (0.5, -0.3, -2.0, 3.0, -2.0, 1.0)
@@ -38,12 +38,12 @@ def _open_loop(plugin: bool, params: VehicleParams, model=None) -> np.ndarray:
 @pytest.mark.parametrize(
     "terms", [ForceTerms(), ForceTerms(medium=False, gyroscopic=False), ForceTerms(buoyancy=False)]
 )
-def test_the_plugin_matches_the_python_reference(terms):
+def test_the_plugin_matches_the_python_fluid(terms):
     params = VehicleParams(terms=terms)
-    reference = _open_loop(False, params)
+    python = _open_loop(False, params)
     compiled = _open_loop(True, params)
-    assert reference[:, 2].min() < -0.1  # through the density band, from 0.3 m above it
-    np.testing.assert_array_equal(compiled, reference)  # hydro_paper.c: the same arithmetic
+    assert python[:, 2].min() < -0.1  # through the density band, from 0.3 m above it
+    np.testing.assert_array_equal(compiled, python)  # hydro_paper.c: the same arithmetic
 
 
 @pytest.mark.parametrize("name", ["pid", "backstepping", "robust"])
@@ -236,7 +236,7 @@ def test_a_lagged_closed_loop_agrees_between_the_fluids():
 
 @pytest.mark.parametrize("plugin", [False, True])
 def test_lambda_has_a_phase(plugin):
-    """Lambda(t) = s (b + a sin(f t + phase)), in the plugin and in the Python reference alike;
+    """Lambda(t) = s (b + a sin(f t + phase)), in the plugin and in the Python fluid alike;
     phase 0 is the paper's (the other tests' bit-for-bit logs)."""
     params = VehicleParams(uncertainty_phase=0.9, uncertainty_amplitude=0.3)
     sim = Simulation(params=params, compiled=plugin)  # open loop: Lambda is logged alike

@@ -1,5 +1,5 @@
 """The huauv.fluid plugin's geometric immersion, drag, added mass, currents and waves against
-closed forms (issue 12's "Closed-form tests", each with its tolerance)."""
+closed forms, each with its tolerance."""
 
 import math
 
@@ -297,7 +297,8 @@ def test_the_octorotor_floats_at_its_geometric_waterline():
     bottom layer 5 mm deep. The static waterline matches the boxes' exact volumes; dropped
     from 3 cm above it, rotors off, it settles there within 1 mm (in a minute: the plates'
     added mass, 236 kg in heave when submerged, makes its heave slow)."""
-    from huauv_mj.core.params import VehicleParams, Water
+    from huauv_mj.core.params import VehicleParams
+    from huauv_mj.core.water import Water
     from huauv_mj.physics.model import load_model
 
     params = VehicleParams(water=Water(immersion="geometric"))

@@ -1,7 +1,6 @@
 """The huauv.fluid plugin under MuJoCo's other entry points: skipped stages, finite-difference
 derivatives, mj_copyData, every integrator, MjData made on threads, and the bad input that
-only a model with actuators or flags can give (issue 12's "Plugin mechanics" and
-"Bad input")."""
+only a model with actuators or flags can give."""
 
 from concurrent.futures import ThreadPoolExecutor
 
@@ -9,7 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from huauv_mj.core.params import ForceTerms, VehicleParams, Water, Wave
+from huauv_mj.core.params import ForceTerms, VehicleParams
+from huauv_mj.core.water import Water, Wave
 from huauv_mj.physics import hydro
 from huauv_mj.physics.model import load_model
 
@@ -58,7 +58,7 @@ def _tangent(model, before, after):
     return np.concatenate([dq, after[model.nq :] - before[model.nq :]])
 
 
-# the paper's mode keeps the Python reference's gyroscopic torque, from the command seen at
+# the blend mode keeps the Python fluid's gyroscopic torque, from the command seen at
 # the passive stage (docs/limitations.md): its B lacks that torque's derivative
 FD_CASES = [VehicleParams(terms=ForceTerms().without("gyroscopic")), WAVY]
 

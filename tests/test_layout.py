@@ -197,3 +197,19 @@ def test_the_wheel_lists_every_subpackage():
     assert listed - found == data  # the data folders mapped into the package
     for name, folder in config["package-dir"].items():
         assert (ROOT / folder).is_dir(), name
+
+
+def test_each_model_folder_has_menageries_layout():
+    """models/NAME/: NAME.xml, scene.xml, its model card README.md and a LICENSE; common/ the
+    ocean; each vehicle's files are its own folder's."""
+    from huauv_mj.core.vehicles import MODELS_DIR, VEHICLES
+
+    assert {p.name for p in MODELS_DIR.iterdir() if p.is_dir()} == {*VEHICLES, "common"}
+    for name, vehicle in VEHICLES.items():
+        folder = MODELS_DIR / name
+        assert vehicle.vehicle == folder / f"{name}.xml" and vehicle.scene == folder / "scene.xml"
+        for file in ("README.md", "LICENSE", f"{name}.xml", "scene.xml"):
+            assert (folder / file).is_file(), f"models/{name}/{file}"
+        assert "../common/ocean.xml" in vehicle.scene.read_text()
+    for file in ("ocean.xml", "README.md", "LICENSE"):
+        assert (MODELS_DIR / "common" / file).is_file(), f"models/common/{file}"

@@ -10,7 +10,7 @@ import pytest
 from conftest import requires
 
 from huauv_mj.cli.parser import main
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.gym.env import FIELDS, OBS_SIZE, HuauvEnv
 from huauv_mj.suite import score
 from huauv_mj.training import baselines

@@ -124,10 +124,11 @@ def test_bench_json_has_the_documented_keys(capsys):
 
 def test_run_in_geometric_water_with_waves_and_a_current(tmp_path, capsys):
     argv = ["run", "hover-water", "--duration", "2", "--quiet", "--out", str(tmp_path),
-            "--fluid", "geometric", "--waves", "0.5,4,30", "--current", "0.3,0.1,0.05"]  # fmt: skip
+            "--immersion", "geometric", "--waves", "0.5,4,30",
+            "--current", "0.3,0.1,0.05"]  # fmt: skip
     assert main(argv) == 0
     log = Log.load(tmp_path / "hover-water_robust.npz")
-    assert log.meta["fluid"] == "geometric"
+    assert log.meta["immersion"] == "geometric"
     assert "0.25" in log.meta["waves"] and "0.3" in log.meta["current"]
     assert np.all(np.isfinite(log["pos"]))
 
@@ -140,6 +141,7 @@ def test_run_in_geometric_water_with_waves_and_a_current(tmp_path, capsys):
         ("--waves", "a,b", "not numbers"),
         ("--current", "0.3", "VX,VY"),
         ("--current", "nan,0", "finite"),
+        ("--immersion", "soup", "invalid choice"),
         ("--fluid", "soup", "invalid choice"),
     ],
 )

@@ -73,7 +73,7 @@ def test_rotors_sites_ranges_and_yaw_ratios_equal_the_parameters(raw):
 
 def test_spin_directions_follow_eq4(raw):
     """Unit thrust on each rotor gives the moment sign pattern of eqs. 4-A/4-B."""
-    raw = load_model(fluid="python")  # the actuators alone, without the rotors' media
+    raw = load_model(plugin=False)  # the actuators alone, without the rotors' media
     d = mujoco.MjData(raw)
     roll, pitch, yaw = [], [], []
     for i in range(8):

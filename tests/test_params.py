@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from huauv_mj.core.params import ForceTerms, ParameterError, VehicleParams, density, medium_blend
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import ForceTerms, VehicleParams, density, medium_blend
 
 
 @pytest.mark.parametrize(

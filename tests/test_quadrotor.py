@@ -120,7 +120,7 @@ def test_every_controller_flies_every_manoeuvre_on_the_quadrotor(controller):
     for name in MANOEUVRES:
         result = runs.run(name, controller, duration=25.0, vehicle="quadrotor")
         log = result.log
-        assert log.meta["vehicle"] == "quadrotor" and log.meta["fluid"] == "geometric"
+        assert log.meta["vehicle"] == "quadrotor" and log.meta["immersion"] == "geometric"
         tilt = np.degrees(np.abs(log["euler"][:, :2]).max())
         final = abs(log["pos"][-1, 2] - log["ref_pos"][-1, 2])
         assert np.all(np.isfinite(log["pos"])) and tilt < 45 and final < 0.15, (name, tilt, final)

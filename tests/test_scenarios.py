@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.experiments import runs, scenarios
 from huauv_mj.sim.log import Log
 

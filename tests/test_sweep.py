@@ -6,7 +6,7 @@ import json
 import pytest
 
 from huauv_mj.cli.parser import main
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.experiments import campaign, sweep
 
 SPREADS = campaign.DEFAULT_SPREADS

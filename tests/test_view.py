@@ -70,7 +70,7 @@ def test_the_view_command_runs_and_prints_the_metrics(tmp_path):
     with display(tmp_path) as (name, _):
         env = dict(os.environ, DISPLAY=name)
         argv = ["view", "water-to-air", "--duration", "1", "--speed", "4", "--vehicle", "quadrotor"]
-        argv += ["--fluid", "geometric", "--waves", "0.4,4.5"]
+        argv += ["--immersion", "geometric", "--waves", "0.4,4.5"]
         out = subprocess.run(
             [sys.executable, "-m", "huauv_mj.cli", *argv],
             env=env,

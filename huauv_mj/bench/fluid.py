@@ -7,7 +7,7 @@ best of each is kept, so that the machine's drift hits all cases alike:
 
 * ``bare``: ``mj_step`` of the scene without any fluid (the plugin taken out of the spec);
 * the ``huauv.fluid`` plugin in the paper's blend immersion, and in geometric immersion with
-  a 0.5 m, 4 s wave; the Python reference fluid in ``mjcb_passive``;
+  a 0.5 m, 4 s wave; the Python fluid in ``mjcb_passive``;
   each at the hover keyframe (2 m up, in air) and floating at the surface, where every term
   and the geometric clipping work; the ratios to ``bare`` are at the surface, the worst case;
 * ``mujoco.batch``: 64 vehicles with the plugin (paper mode, at the surface, constant hover
@@ -39,16 +39,17 @@ WAVE = (0.25, 4.0)  # amplitude [m], period [s]: a 0.5 m, 4 s sea
 def _models() -> dict:
     import mujoco
 
-    from huauv_mj.core.params import VehicleParams, Water, Wave
+    from huauv_mj.core.params import VehicleParams
+    from huauv_mj.core.water import Water, Wave
     from huauv_mj.physics.model import load_model
 
     paper = VehicleParams()
     waves = paper.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),)))
     models = {
-        "bare": load_model(params=paper, fluid="python"),
+        "bare": load_model(params=paper, plugin=False),
         "plugin_paper": load_model(params=paper),
         "plugin_geometric_waves": load_model(params=waves),
-        "python_paper": load_model(params=paper, fluid="python"),
+        "python_paper": load_model(params=paper, plugin=False),
     }
     for model in models.values():
         model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)

@@ -2,9 +2,9 @@
 
 Every figure is measured in this run on this machine: bare ``mj_step`` for the vehicle scene
 and MuJoCo's share of our loop; the fluid (the plugin in paper and geometric modes, the
-Python reference) and a ``mujoco.batch`` of 64 vehicles on 1 and 2 threads
+Python fluid) and a ``mujoco.batch`` of 64 vehicles on 1 and 2 threads
 (:mod:`huauv_mj.bench.fluid`); closed loop with each controller at 100 Hz (compiled, and the
-Python reference loop); one 3000 s mission per controller (one process, its wall time and
+Python fluid loop); one 3000 s mission per controller (one process, its wall time and
 real-time factor); rendering against a bare ``mujoco.Renderer`` at the same size; suite
 steps/s against dm_control's cartpole/swingup. Timings on a shared machine vary from run to
 run; each ratio is measured within one run.
@@ -42,7 +42,7 @@ def step_costs(steps: int = 50000) -> dict:
     from huauv_mj.physics.model import load_model
     from huauv_mj.sim.simulation import Simulation
 
-    model = load_model(fluid="python")  # the scene without any fluid
+    model = load_model(plugin=False)  # the scene without any fluid
     data = mujoco.MjData(model)
 
     block = min(steps, 10000)  # from the keyframe again every 10 s: it drifts without fluid
@@ -226,7 +226,7 @@ def table(m: dict) -> str:
     for name, what in (
         ("plugin_paper", "huauv.fluid, paper (blend) mode"),
         ("plugin_geometric_waves", "huauv.fluid, geometric with a 0.5 m 4 s wave"),
-        ("python_paper", "Python reference fluid (mjcb_passive)"),
+        ("python_paper", "Python fluid (mjcb_passive)"),
     ):
         for where in ("air", "surface"):
             us, bare = m[f"{name}_{where}_us_per_step"], m[f"bare_{where}_us_per_step"]

@@ -117,19 +117,31 @@ def current(value: str) -> tuple[float, float, float]:
     return tuple((*numbers, 0.0)[:3])  # type: ignore[return-value]
 
 
-def water(fluid: str | None, wave: tuple | None, flow: tuple | None, vehicle: str = "octorotor"):
-    """The :class:`~huauv_mj.core.params.Water` of the ``--fluid``, ``--waves`` and ``--current``
-    options (``fluid``: "paper" is the paper's blend immersion, "geometric" the geoms';
-    None: the vehicle's own). None where none is given: the vehicle's own still water."""
+def fluid_alias(value: str) -> str:
+    """``--fluid``, an alias of ``--immersion``: "paper" is "blend", "geometric" itself."""
+    aliases = {"paper": "blend", "geometric": "geometric"}
+    if value not in aliases:
+        raise argparse.ArgumentTypeError(
+            f"invalid choice: {value!r} (choose from {', '.join(map(repr, aliases))})"
+        )
+    return aliases[value]
+
+
+def water(
+    immersion: str | None, wave: tuple | None, flow: tuple | None, vehicle: str = "octorotor"
+):
+    """The :class:`~huauv_mj.core.water.Water` of the ``--immersion``, ``--waves`` and
+    ``--current`` options (``immersion`` None: the vehicle's own). None where none is given:
+    the vehicle's own still water."""
     import math
 
-    from huauv_mj.core.params import Water, Wave
     from huauv_mj.core.vehicles import params_for
+    from huauv_mj.core.water import Water, Wave
 
-    if fluid is None and wave is None and flow is None:
+    if immersion is None and wave is None and flow is None:
         return None
-    own = params_for(vehicle).water.immersion
-    immersion = own if fluid is None else {"paper": "blend", "geometric": "geometric"}[fluid]
+    if immersion is None:
+        immersion = params_for(vehicle).water.immersion
     waves_ = ()
     if wave is not None and wave[0] > 0:
         waves_ = (Wave(wave[0] / 2, wave[1], math.radians(wave[2])),)

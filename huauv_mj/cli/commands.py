@@ -42,7 +42,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         uncertainty=not args.no_uncertainty,
         smooth=args.smooth,
         progress=not args.quiet,
-        water=water(args.fluid, args.waves, args.current, args.vehicle),
+        water=water(args.immersion, args.waves, args.current, args.vehicle),
         vehicle=args.vehicle,
     )
     print(metrics.to_markdown(result.metrics), end="")
@@ -64,7 +64,7 @@ def cmd_mission(args: argparse.Namespace) -> int:
         smooth=args.smooth,
         progress=not args.quiet,
         jobs=args.jobs,
-        water=water(args.fluid, args.waves, args.current, args.vehicle),
+        water=water(args.immersion, args.waves, args.current, args.vehicle),
         vehicle=args.vehicle,
     )
     print(metrics.to_markdown(table), end="")
@@ -89,7 +89,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         settings=settings,
         backend=args.gl,
         uncertainty=not args.no_uncertainty,
-        water=water(args.fluid, args.waves, args.current, args.vehicle),
+        water=water(args.immersion, args.waves, args.current, args.vehicle),
         vehicle=args.vehicle,
     )
     print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
@@ -117,7 +117,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         args.controller,
         duration=args.duration,
         speed=args.speed,
-        water=water(args.fluid, args.waves, args.current, args.vehicle),
+        water=water(args.immersion, args.waves, args.current, args.vehicle),
         vehicle=args.vehicle,
         uncertainty=not args.no_uncertainty,
         show_ui=args.ui,
@@ -163,7 +163,7 @@ def cmd_claims(args: argparse.Namespace) -> int:
     from huauv_mj.experiments.sweep import json_ready
 
     names = claims.parse_claims(args.claims)
-    spreads = claims.parse_spreads(args.spread)
+    spreads = claims.parse_reference_spreads(args.spread)
     out = check_writable(args.out)
     began = time.perf_counter()
     records = claims.run(names, args.draws, args.seed, spreads, progress=not args.quiet)

@@ -14,7 +14,8 @@ from controllers import PAPER_CONTROLLERS
 from huauv_mj import __version__
 from huauv_mj.cli import args as argtypes
 from huauv_mj.cli import commands
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.water import IMMERSION
 
 __all__ = ["main"]
 
@@ -27,12 +28,14 @@ def _water(p: argparse.ArgumentParser) -> None:
         help="the paper's octorotor (default) or the quadrotor of models/quadrotor",
     )
     p.add_argument(
-        "--fluid",
-        choices=("paper", "geometric"),
+        "--immersion",
+        choices=IMMERSION,
         default=None,
-        help="paper: eq. 5's blend at the CoM; geometric: the collision geoms "
-        "(default: the vehicle's own, paper for the octorotor, geometric for the quadrotor)",
+        help="blend: eq. 5's density blend at the CoM (the paper's); geometric: the collision "
+        "geoms (default: the vehicle's own, blend for the octorotor, geometric for the quadrotor)",
     )
+    # an alias: --fluid paper is --immersion blend, --fluid geometric --immersion geometric
+    p.add_argument("--fluid", dest="immersion", type=argtypes.fluid_alias, help=argparse.SUPPRESS)
     p.add_argument(
         "--waves",
         type=argtypes.waves,

@@ -1,12 +1,12 @@
 """Vehicle and fluid parameters: the single home of Table 1 and docs/paper-reading.md's defaults.
 
 Everything physical about the vehicle lives in :class:`VehicleParams`. The MJCF in
-``models/octorotor/octorotor.xml`` carries the same numbers; ``tests/test_model.py`` checks that
-the two
-agree, so neither is a copy that can drift silently.
+``models/octorotor/octorotor.xml`` carries the same numbers; ``tests/test_model.py`` checks
+that the two agree, so neither is a copy that can drift silently.
 
-This module imports only the standard library, so the controllers (which must not import
-MuJoCo) can use it for their nominal model.
+This module imports no MuJoCo (the standard library, and numba through
+:mod:`huauv_mj.core.jit` where it is installed), so the controllers can use it for their
+nominal model.
 """
 
 from __future__ import annotations
@@ -17,16 +17,12 @@ from dataclasses import dataclass, field, fields
 
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.jit import jitable
-from huauv_mj.core.water import IMMERSION, Water, Wave
+from huauv_mj.core.water import Water
 
 __all__ = [
     "ForceTerms",
-    "IMMERSION",
     "LAYOUTS",
-    "ParameterError",
     "VehicleParams",
-    "Water",
-    "Wave",
     "density",
     "medium_blend",
 ]

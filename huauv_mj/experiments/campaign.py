@@ -39,7 +39,9 @@ import numpy as np
 
 from controllers import CONTROLLERS, Backstepping
 from controllers.tuning import BacksteppingGains
-from huauv_mj.core.params import ParameterError, VehicleParams, Water, Wave
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.core.water import Water, Wave
 from huauv_mj.experiments import scenarios
 from huauv_mj.experiments.runs import segment_metrics
 from huauv_mj.sim.batch import BatchSimulation, Vehicle
@@ -75,10 +77,8 @@ DEFAULT_SPREADS = {
 SEA_SPREADS = {"wave_height": 0.0, "current": 0.0}  # m, m/s: the largest drawn; 0 is off
 WAVE_PERIOD = 4.0  # s
 NOISE = SensorNoise(pos=0.005, vel=0.01, euler=math.radians(0.2), omega=0.01)
-LAG_AIR, LAG_WATER = (
-    0.0125,
-    0.05,
-)  # s: docs/paper-reading.md's rotor time constants (RotorS, UUV Sim.)
+# s: the rotor time constants of docs/paper-reading.md (RotorS, UUV Simulator)
+LAG_AIR, LAG_WATER = 0.0125, 0.05
 FINAL_TOLERANCE = 0.1  # m
 MAX_TILT = 90.0  # deg
 

@@ -33,7 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.experiments import campaign
 
 __all__ = [
@@ -48,7 +49,7 @@ __all__ = [
     "draw",
     "jobs",
     "parse_claims",
-    "parse_spreads",
+    "parse_reference_spreads",
     "run",
 ]
 
@@ -96,7 +97,7 @@ def parse_claims(text: str | None) -> tuple[str, ...]:
     return names
 
 
-def parse_spreads(text: str | None) -> dict[str, float]:
+def parse_reference_spreads(text: str | None) -> dict[str, float]:
     """``"amplitude=0.1,heading=0"`` over :data:`SPREADS`; unknown names, non-numbers and
     negative spreads raise, naming the value."""
     spreads = {**SPREADS, **campaign.spread_items(text, SPREADS, "spread")}

@@ -15,19 +15,16 @@ with ``p_hat = k / n`` and z = 1.96 (Wilson 1927; Agresti and Coull 1998).
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from huauv_mj.experiments import scenarios
+from huauv_mj.experiments import scenarios, tables
 from huauv_mj.experiments.claims import CHALLENGERS, CLAIMS, CONTROLLERS, OPPONENTS, RESOLUTION
 
-__all__ = ["COLUMNS", "summarise", "to_csv", "to_markdown", "wilson"]
+__all__ = ["COLUMNS", "summarise", "to_csv", "to_markdown", "verdicts"]
 
-Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile
 STATS = (("settling", "settling_s"), ("overshoot", "overshoot_m"), ("rmse", "rmse_m"))
 RIVALS = (*OPPONENTS, "both")
 COLUMNS = (
@@ -38,34 +35,11 @@ COLUMNS = (
 )  # fmt: skip
 
 
-def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """The Wilson score interval for ``k`` successes in ``n`` trials."""
-    if n <= 0 or not 0 <= k <= n:
-        raise ValueError(f"need 0 <= k <= n and n >= 1, got k={k}, n={n}")
-    p = k / n
-    centre = (k + z * z / 2) / (n + z * z)
-    half = z * math.sqrt(n) / (n + z * z) * math.sqrt(p * (1 - p) + z * z / (4 * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
 def _value(rec: dict, metric: str) -> float:
     """The record's metric; +inf where the run failed or the metric is NaN (never settled)."""
     m = rec.get("metrics") if rec.get("outcome") == "completed" else None
     v = None if m is None else m.get(metric)
     return math.inf if v is None or not math.isfinite(v) else float(v)
-
-
-def _percentile(values: np.ndarray, q: float) -> float:
-    """numpy's linear percentile, where +inf (a diverged or unsettled run) counts as larger
-    than any value: inf if the interpolation reaches an inf."""
-    if not values.size:
-        return math.nan
-    s = np.sort(values)
-    pos = q / 100.0 * (len(s) - 1)
-    lo, hi = math.floor(pos), math.ceil(pos)
-    if math.isinf(s[hi]) and (hi != lo or math.isinf(s[lo])):
-        return math.inf
-    return float(np.percentile(s, q, method="linear"))
 
 
 def summarise(records: Sequence[dict], claims: Sequence[str]) -> list[dict]:
@@ -87,7 +61,7 @@ def summarise(records: Sequence[dict], claims: Sequence[str]) -> list[dict]:
                     v = values[(c, metric)]
                     for q in (50, 90):
                         relevant = steps or metric == "rmse_m"
-                        row[f"{stat}_p{q}"] = _percentile(v, q) if relevant else math.nan
+                        row[f"{stat}_p{q}"] = tables.percentile(v, q) if relevant else math.nan
                 if c in CHALLENGERS:
                     row.update(_beats(values, c, claim.metric))
                 rows.append(row)
@@ -109,7 +83,7 @@ def _beats(values: dict, challenger: str, metric: str) -> dict:
     n = len(mine)
     for rival in RIVALS:
         k = int(wins[rival].sum())
-        lo, hi = wilson(k, n)
+        lo, hi = tables.wilson(k, n)
         out |= {f"beats_{rival}": k / n, f"beats_{rival}_lo": lo, f"beats_{rival}_hi": hi,
                 f"ties_{rival}": float(ties[rival].mean())}  # fmt: skip
     return out
@@ -122,12 +96,7 @@ def _fmt(v: object) -> str:
 
 
 def to_csv(rows: Sequence[dict]) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    w.writeheader()
-    for row in rows:
-        w.writerow({k: _fmt(row.get(k, math.nan)) for k in COLUMNS})
-    return buf.getvalue()
+    return tables.to_csv(rows, COLUMNS, _fmt)
 
 
 def _cell(v: float, fmt: str) -> str:
@@ -158,19 +127,18 @@ def verdicts(rows: Sequence[dict]) -> list[str]:
 
 def to_markdown(rows: Sequence[dict], header: str = "") -> str:
     """The table (p50 / p90 of each metric; wins with their 95 % interval) and verdicts."""
-    head = ("| claim | manoeuvre | controller | failed | settling p50/p90 [s] | "
-            "overshoot p50/p90 [m] | RMSE p50/p90 [m] | beats PID | beats backstepping | "
-            "beats both |")  # fmt: skip
-    lines = ([header, ""] if header else []) + [head, "|" + "---|" * 10]
-    for r in rows:
+    titles = ("claim", "manoeuvre", "controller", "failed", "settling p50/p90 [s]",
+              "overshoot p50/p90 [m]", "RMSE p50/p90 [m]", "beats PID", "beats backstepping",
+              "beats both")  # fmt: skip
 
-        def pair(s: str, f: str, r: dict = r) -> str:
+    def cells(r: dict) -> list[str]:
+        def pair(s: str, f: str) -> str:
             return f"{_cell(r[s + '_p50'], f)} / {_cell(r[s + '_p90'], f)}"
 
         wins = [_pct(r, x) if r["controller"] in CHALLENGERS else "" for x in RIVALS]
-        lines.append(
-            f"| {r['claim']} | {r['manoeuvre']} | {r['controller']} | {r['failed']} | "
-            f"{pair('settling', '{:.2f}')} | {pair('overshoot', '{:.3f}')} | "
-            f"{pair('rmse', '{:.3f}')} | " + " | ".join(wins) + " |"
-        )
-    return "\n".join(lines + ["", *verdicts(rows)]) + "\n"
+        return [r["claim"], r["manoeuvre"], r["controller"], str(r["failed"]),
+                pair("settling", "{:.2f}"), pair("overshoot", "{:.3f}"),
+                pair("rmse", "{:.3f}"), *wins]  # fmt: skip
+
+    table = tables.to_markdown(titles, map(cells, rows))
+    return "\n".join(([header, ""] if header else []) + [table, *verdicts(rows)]) + "\n"

@@ -32,12 +32,12 @@ RMSE and maximum of the 3-D position error.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
+
+from huauv_mj.experiments import tables
 
 __all__ = ["Metrics", "step_3d", "step_metrics", "tracking_metrics", "to_csv", "to_markdown"]
 
@@ -218,14 +218,9 @@ COLUMNS = tuple(f.name for f in fields(Metrics))
 
 
 def to_csv(rows: list[Metrics]) -> str:
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
-    writer.writeheader()
-    for row in rows:
-        writer.writerow(
-            {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in asdict(row).items()}
-        )
-    return buf.getvalue()
+    """``metrics.csv``: every field, floats to six significant digits."""
+    cell = lambda v: f"{v:.6g}" if isinstance(v, float) else v  # noqa: E731
+    return tables.to_csv((asdict(row) for row in rows), COLUMNS, cell)
 
 
 _MD_COLUMNS = (
@@ -247,13 +242,9 @@ _MD_COLUMNS = (
 
 def to_markdown(rows: list[Metrics]) -> str:
     """A Markdown table; NaN shows as a dash (not applicable or never reached)."""
-    head = "| " + " | ".join(title for _, title, _ in _MD_COLUMNS) + " |"
-    rule = "|" + "|".join("---" for _ in _MD_COLUMNS) + "|"
-    lines = [head, rule]
-    for row in rows:
-        cells = []
-        for key, _, fmt in _MD_COLUMNS:
-            v = getattr(row, key)
-            cells.append("-" if isinstance(v, float) and math.isnan(v) else fmt.format(v))
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+
+    def cells(row: Metrics) -> list[str]:
+        values = ((getattr(row, key), fmt) for key, _, fmt in _MD_COLUMNS)
+        return ["-" if isinstance(v, float) and math.isnan(v) else f.format(v) for v, f in values]
+
+    return tables.to_markdown([title for _, title, _ in _MD_COLUMNS], map(cells, rows))

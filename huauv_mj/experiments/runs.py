@@ -19,9 +19,11 @@ from pathlib import Path
 import numpy as np
 
 import controllers
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.files import atomic_write
-from huauv_mj.core.params import ParameterError, VehicleParams, Water
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.core.vehicles import params_for
+from huauv_mj.core.water import Water
 from huauv_mj.experiments import metrics as mx
 from huauv_mj.experiments import scenarios
 from huauv_mj.sim.log import Log
@@ -161,7 +163,7 @@ def run(
         seed=str(seed),
         log_rate=str(log_rate or sim.rate),
         vehicle=vehicle,
-        fluid="paper" if water.immersion == "blend" else water.immersion,
+        immersion=water.immersion,
         waves=repr([tuple(w.__dict__.values()) for w in water.waves]),
         current=repr((water.current, water.current_shear)),
     )

@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from controllers import Reference
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.sim.simulation import Start
 
 __all__ = ["MISSION", "SCENARIOS", "Heading", "Scenario", "Segment", "get"]

@@ -16,8 +16,6 @@ atomically to ``summary.csv`` and ``summary.md``.
 from __future__ import annotations
 
 import concurrent.futures
-import csv
-import io
 import json
 import math
 import multiprocessing
@@ -26,11 +24,9 @@ import socket
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
-import numpy as np
-
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.files import atomic_write
-from huauv_mj.core.params import ParameterError
-from huauv_mj.experiments import campaign
+from huauv_mj.experiments import campaign, tables
 from huauv_mj.experiments.runs import check_writable, worker_init
 
 __all__ = ["check_ray_address", "json_ready", "read_records", "run_sweep", "summarise"]
@@ -179,10 +175,6 @@ def run_sweep(
     return records
 
 
-def _pct(values: list[float], q: float) -> float:
-    return float(np.percentile(values, q)) if values else math.nan
-
-
 def summarise(records: list[dict], controllers: Sequence[str], manoeuvres: Sequence[str]):
     rows = []
     for m in manoeuvres:
@@ -203,9 +195,9 @@ def summarise(records: list[dict], controllers: Sequence[str], manoeuvres: Seque
             row = {"manoeuvre": m, "controller": c, "runs": len(rs),
                    "success_rate": len(ok) / len(rs) if rs else math.nan}  # fmt: skip
             for q in (50, 90, 99):
-                row[f"overshoot_p{q}_m"] = _pct(over, q)
+                row[f"overshoot_p{q}_m"] = tables.percentile(over, q)
             for q in (50, 90, 99):
-                row[f"settling_p{q}_s"] = _pct(settle, q)
+                row[f"settling_p{q}_s"] = tables.percentile(settle, q)
             row["failures"] = "; ".join(f"{k}: {v}" for k, v in sorted(causes.items())) or "-"
             rows.append(row)
     return rows
@@ -215,22 +207,17 @@ def write_summary(out: Path, records: list[dict], controllers, manoeuvres) -> No
     rows = summarise(records, controllers, manoeuvres)
     if not rows:
         return
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
-    writer.writeheader()
-    for r in rows:
-        writer.writerow({k: f"{v:.4g}" if isinstance(v, float) else v for k, v in r.items()})
-    atomic_write(out / "summary.csv", lambda f: f.write(buf.getvalue().encode()))
-    head = ("| manoeuvre | controller | runs | success | overshoot p50/p90/p99 [m] | "
-            "settling p50/p90/p99 [s] | failures |")  # fmt: skip
-    lines = [head, "|---|---|---|---|---|---|---|"]
-    for r in rows:
+    cell = lambda v: f"{v:.4g}" if isinstance(v, float) else v  # noqa: E731
+    csv_text = tables.to_csv(rows, list(rows[0]), cell)
+    atomic_write(out / "summary.csv", lambda f: f.write(csv_text.encode()))
+    titles = ("manoeuvre", "controller", "runs", "success", "overshoot p50/p90/p99 [m]",
+              "settling p50/p90/p99 [s]", "failures")  # fmt: skip
+
+    def cells(r: dict) -> list[str]:
         over = "/".join(f"{r[f'overshoot_p{q}_m']:.3f}" for q in (50, 90, 99))
         settle = "/".join(f"{r[f'settling_p{q}_s']:.2f}" for q in (50, 90, 99))
         rate = f"{100 * r['success_rate']:.1f} %"
-        lines.append(
-            f"| {r['manoeuvre']} | {r['controller']} | {r['runs']} | {rate} | {over} | "
-            f"{settle} | {r['failures']} |"
-        )
-    text = "\n".join(lines) + "\n"
+        return [r["manoeuvre"], r["controller"], str(r["runs"]), rate, over, settle, r["failures"]]
+
+    text = tables.to_markdown(titles, map(cells, rows))
     atomic_write(out / "summary.md", lambda f: f.write(text.encode()))

@@ -1,7 +1,7 @@
 """Per-model dispatch for MuJoCo's process-global callbacks.
 
 The fluid is an engine plugin (:mod:`huauv_mj.physics.hydro`) and needs none of this; the callbacks
-serve the Python reference fluid (:mod:`huauv_mj.physics.python_fluid`), a user's own forces, and
+serve the Python fluid (:mod:`huauv_mj.physics.python_fluid`), a user's own forces, and
 the
 control loop. MuJoCo has one ``mjcb_passive`` and one ``mjcb_control`` for the whole
 process. This module installs a dispatcher in each slot that looks the calling model up by

@@ -36,7 +36,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.physics import native
 
 __all__ = [

@@ -13,12 +13,12 @@ from pathlib import Path
 
 import mujoco
 
-from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.core.vehicles import VEHICLES, info
 from huauv_mj.physics import dispatch, hydro
 
 __all__ = [
-    "FLUIDS",
     "SCENE_XML",
     "VEHICLE_XML",
     "apply_params",
@@ -28,13 +28,12 @@ __all__ = [
 
 SCENE_XML = VEHICLES["octorotor"].scene
 VEHICLE_XML = VEHICLES["octorotor"].vehicle
-FLUIDS = ("plugin", "python")  # the engine plugin, or the Python mjcb_passive reference
 
 
 def fluid_config(params: VehicleParams) -> dict[str, str]:
     """The vehicle's ``huauv.fluid`` attributes for ``params`` (and ``params.water``).
 
-    Blend immersion is the paper's model, term for term as :mod:`huauv_mj.physics.python_fluid`:
+    Blend immersion is the blend model, term for term as :mod:`huauv_mj.physics.python_fluid`:
     eq. 5 at
     the CoM, Table 1's volume, drag and centre of buoyancy, the rotors' media and gyroscopic
     effect, and the matched uncertainty. Geometric immersion keeps the rotors and the
@@ -100,21 +99,21 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
 def load_model(
     path: str | Path | None = None,
     params: VehicleParams | None = None,
-    fluid: str = "plugin",
+    plugin: bool = True,
     textures: bool = True,
 ) -> mujoco.MjModel:
     """Compile the scene (default: the vehicle's, ``models/octorotor/scene.xml`` for the octorotor).
 
     With ``params``, the model's mass, inertia, rotor geometry, ranges, yaw ratios, timestep,
     gravity and fluid attributes are overwritten from them (see :func:`apply_params` and
-    :func:`fluid_config`); without, the MJCF's own numbers stand. ``fluid="python"`` takes
-    the plugin out, for the Python reference fluid (:func:`huauv_mj.physics.python_fluid.install`).
+    :func:`fluid_config`); without, the MJCF's own numbers stand. ``plugin=False`` takes
+    the plugin out, for the Python fluid (:func:`huauv_mj.physics.python_fluid.install`).
     ``textures=False`` leaves the textures out (materials keep their colours): the same
     physics, compiled in well under a millisecond instead of about 17 ms, and 24 kB instead
     of 5 MB, for headless batches.
     """
-    if fluid not in FLUIDS:
-        raise ParameterError(f"unknown fluid {fluid!r}; known: {', '.join(FLUIDS)}")
+    if not isinstance(plugin, bool):
+        raise ParameterError(f"plugin must be True or False, got {plugin!r}")
     if path is None:
         path = info(params).scene if params is not None else SCENE_XML
     path = Path(path)
@@ -125,7 +124,7 @@ def load_model(
         spec = mujoco.MjSpec.from_file(str(path))
         if params is not None:
             _spec_params(spec, params)
-        if fluid == "python":
+        if not plugin:
             hydro.detach(spec)
         if not textures:
             for texture in list(spec.textures):

@@ -1,10 +1,11 @@
-"""The paper's fluid on the vehicle in Python: the reference for the huauv.fluid plugin.
+"""The paper's fluid on the vehicle in Python: a second implementation of the huauv.fluid
+plugin's blend mode.
 
 The simulator's fluid is the ``huauv.fluid`` engine plugin (:mod:`huauv_mj.physics.hydro`), which
 the vehicle's MJCF declares; in its "blend" immersion it is this model. :class:`FluidModel`
 evaluates the same forces in plain Python inside ``mjcb_passive`` (on a model loaded with
-``fluid="python"``, which takes the plugin out); ``tests/test_native.py`` checks that the two
-agree to 1e-10. It is also a template for a user's own forces in ``mjcb_passive``.
+``plugin=False``, which takes the plugin out); ``tests/test_hydro_paper.py`` checks that
+the two agree bit for bit. It is also a template for a user's own forces in ``mjcb_passive``.
 :class:`PluginFluid` reads the plugin's outputs with the same attributes.
 
 Terms (each one can be switched off through :class:`~huauv_mj.core.params.ForceTerms`):
@@ -17,8 +18,9 @@ Terms (each one can be switched off through :class:`~huauv_mj.core.params.ForceT
   along body z (the ``I_r omega_r`` terms of eq. 3);
 * per-rotor **medium** effectiveness: an aerial rotor thrusts only while its own disc is in
   air, a screw only while it is submerged, blended by :func:`~huauv_mj.core.params.medium_blend`;
-* the matched **uncertainty** ``Lambda(t) = s (0.02 + 0.2 sin t)`` on all six channels
-  (m/s^2 along world x, y, z; rad/s^2 about the body axes), unknown to the controllers.
+* the matched **uncertainty** ``Lambda(t)``
+  (:meth:`~huauv_mj.core.params.VehicleParams.uncertainty`) on all six channels (m/s^2
+  along world x, y, z; rad/s^2 about the body axes), unknown to the controllers.
 
 Stiffness. Callback forces are integrated explicitly, and drag at water density is stiff
 (angular drag decays 10 rad/s in about 0.6 ms). Drag is therefore written in its exact
@@ -45,7 +47,8 @@ from typing import Any
 
 import mujoco
 
-from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.core.vehicles import VEHICLES
 from huauv_mj.physics import dispatch, hydro
 
@@ -74,7 +77,7 @@ class FluidModel:
     def __init__(self, params: VehicleParams, model: mujoco.MjModel) -> None:
         if params.layout != "octorotor":
             raise ParameterError(
-                f"the Python reference fluid is the paper's octorotor's, not the {params.layout}'s"
+                f"the Python fluid is the paper's octorotor's, not the {params.layout}'s"
             )
         self.params = params
         joint = model.joint(VEHICLE_JOINT)
@@ -324,10 +327,10 @@ class PluginFluid:
 
 @contextlib.contextmanager
 def install(model: mujoco.MjModel, params: VehicleParams | None = None) -> Iterator[FluidModel]:
-    """Apply the Python reference fluid to ``model`` (and no other model) in the block.
+    """Apply the Python fluid to ``model`` (and no other model) in the block.
 
     ``model`` must not carry the plugin on the vehicle (load it with
-    ``load_model(..., fluid="python")``), or the forces would count twice. A controller that
+    ``load_model(..., plugin=False)``), or the forces would count twice. A controller that
     writes ``ctrl`` from ``mjcb_control`` must report each change through
     :meth:`FluidModel.command_changed` (our :class:`~huauv_mj.sim.control_loop.ControlLoop` does),
     since the passive phase has already run by then.
@@ -336,7 +339,7 @@ def install(model: mujoco.MjModel, params: VehicleParams | None = None) -> Itera
     if model.body_plugin[model.body(VEHICLE_BODY).id] >= 0:
         raise ParameterError(
             "this model carries the huauv.fluid plugin on the vehicle; load it with "
-            "load_model(..., fluid='python') to use the Python reference fluid"
+            "load_model(..., plugin=False) to use the Python fluid"
         )
     fluid = FluidModel(params, model)
     with dispatch.registered(model, dispatch.Phase.PASSIVE, fluid.passive, label="fluid"):

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.water import Water, Wave
 from huauv_mj.pictures.render import RenderSettings, render
 

@@ -22,8 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from huauv_mj.core.params import ParameterError, Water
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.vehicles import info, params_for
+from huauv_mj.core.water import Water
 
 __all__ = ["RenderError", "RenderSettings", "render", "select_backend"]
 

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.water import Water
 from huauv_mj.experiments import metrics
 from huauv_mj.experiments import runs as experiments

@@ -35,7 +35,8 @@ import mujoco
 import numpy as np
 
 from controllers import Controller, Reference, make
-from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.core.vehicles import info
 from huauv_mj.physics import native
 from huauv_mj.physics.model import load_model

@@ -21,7 +21,7 @@ from controllers.base import OUTPUT, REFERENCE, STATE, State, records
 from controllers.law import LawController
 from controllers.nominal import MAX_ROTORS, NominalModel
 from huauv_mj.core import jit
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.vehicles import VEHICLES, VehicleInfo
 from huauv_mj.sim import control_update
 from huauv_mj.sim.control_update import LOOP, REF_WIDTH, row_width

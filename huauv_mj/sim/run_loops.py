@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import mujoco
 import numpy as np
 
-from huauv_mj.core.params import ParameterError
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.sim.log import ROW, Log, row_layout
 from huauv_mj.sim.sensing import quat_to_euler
 

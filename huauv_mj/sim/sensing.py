@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.base import State, py_max, py_min
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.jit import jitable
-from huauv_mj.core.params import ParameterError
 
 __all__ = ["SensorNoise", "quat_to_euler", "read_state"]
 

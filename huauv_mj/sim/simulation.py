@@ -11,7 +11,8 @@ import mujoco
 import numpy as np
 
 from controllers import Controller, Reference, make
-from huauv_mj.core.params import ParameterError, VehicleParams
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.core.params import VehicleParams
 from huauv_mj.core.vehicles import info
 from huauv_mj.physics import dispatch, native, python_fluid
 from huauv_mj.physics.model import load_model
@@ -58,7 +59,7 @@ class Simulation:
     control loop runs at ``rate`` Hz inside ``mjcb_control``; without, rotor commands are
     given to :meth:`run` (open loop). Callbacks are registered for this model only, and only
     while :meth:`run` (or :meth:`session`) is active. ``compiled`` picks the fluid: the
-    ``huauv.fluid`` engine plugin the model declares (None or True), or the Python reference
+    ``huauv.fluid`` engine plugin the model declares (None or True), or the Python fluid
     in ``mjcb_passive`` on a model without it (False;
     :func:`huauv_mj.physics.python_fluid.install`);
     ``fast`` the control loop's update (:class:`~huauv_mj.sim.control_loop.ControlLoop`: None =
@@ -90,8 +91,9 @@ class Simulation:
     ) -> None:
         self.params = params or VehicleParams()
         self.vehicle = info(self.params)
-        fluid_kind = "python" if compiled is False else "plugin"
-        self.model = load_model(model_path or self.vehicle.scene, self.params, fluid=fluid_kind)
+        self.model = load_model(
+            model_path or self.vehicle.scene, self.params, plugin=compiled is not False
+        )
         # a blow-up must be reported where it happens, not hidden by MuJoCo's reset to qpos0
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
         if not sensors:  # nothing here reads sensordata: the controllers read the state
@@ -266,7 +268,7 @@ class Simulation:
 
 
 def _fluid_columns(fm: python_fluid.FluidModel) -> Callable[[np.ndarray], None]:
-    """Fill a log row's fluid columns from the Python reference fluid's outputs."""
+    """Fill a log row's fluid columns from the Python fluid's outputs."""
     n, start = len(fm.effective_thrust), 0
     for key, width in row_layout(n):
         if key == "rotor_thrust":

@@ -7,8 +7,9 @@ keep it and no callback is installed: the agent writes ``ctrl`` through the acti
 steps.
 
 Actions are eight rotor commands in [-1, 1], mapped linearly onto each rotor's thrust range
-(aerial rotors 0..7.825 N, screws -6.375..+6.375 N). The control timestep is 0.01 s (ten 1 ms
-physics steps).
+(its ``ctrlrange``: ``VehicleParams.thrust_max_air`` for the aerial rotors, which only push,
+and +-``thrust_max_water`` for the screws). The control timestep is 0.01 s (ten 1 ms physics
+steps).
 
 Reward, in [0, 1]: ``tolerance(|p - p*|, bounds=(0, 0.05), margin=0.5, gaussian)`` (1 within
 5 cm of the target, 0.56 at 0.3 m, 0.1 at 0.55 m), times ``(3 + cos(tilt)) / 4`` so that an

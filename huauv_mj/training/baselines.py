@@ -15,8 +15,8 @@ import zipfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.files import data_dir
-from huauv_mj.core.params import ParameterError
 
 __all__ = ["BASELINES", "LEARNERS", "Policy", "from_file", "learned", "load_policy", "policies",
            "policy_task", "sb3"]  # fmt: skip

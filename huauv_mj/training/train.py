@@ -38,8 +38,8 @@ import time
 import zipfile
 from pathlib import Path
 
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.files import atomic_write
-from huauv_mj.core.params import ParameterError
 from huauv_mj.training import curve as learn_curve
 from huauv_mj.training.baselines import NORM_FILE, TASK_FILE, TORCH_THREADS, from_file, sb3
 

@@ -44,7 +44,7 @@
         <config key="drag_air" value="0.016321 0.016321 0.02568"/>
         <config key="angular_drag_water" value="0.004738 0.004738 0.009477"/>
         <config key="angular_drag_air" value="0.004738 0.004738 0.009477"/>
-        <!-- the matched uncertainty Lambda(t) = 1 (0.02 + 0.2 sin(t)) -->
+        <!-- the matched uncertainty Lambda(t): bias, amplitude, frequency, scale, phase (model card) -->
         <config key="disturbance" value="0.02 0.2 1 1 0"/>
         <config key="rotors" value="rotor1 rotor2 rotor3 rotor4 screw5 screw6 screw7 screw8"/>
         <config key="rotor_air" value="1 1 1 1 0 0 0 0"/>

@@ -11,7 +11,7 @@
    What it adds to qfrc_passive is kept in contrib and taken back when the passive stage was
    skipped (mj_forwardSkip, mjd_transitionFD), so repeated passes do not pile up. In the
    paper's mode (hydro_paper.c) the gyroscopic torque stays in the passive stage, from the
-   command seen there, as the Python reference computes it. */
+   command seen there, as the Python fluid computes it. */
 
 #include <math.h>
 #include <string.h>
