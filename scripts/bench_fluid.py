@@ -19,7 +19,7 @@ def main() -> None:
     for where in ("air", "surface"):
         bare = f[f"bare_{where}_us_per_step"]
         print(f"{where}: bare mj_step {bare:.2f} us/step")
-        for name in ("plugin_paper", "plugin_geometric_waves", "python_paper"):
+        for name in ("plugin_blend", "plugin_geometric_waves", "python_blend"):
             us, ratio = f[f"{name}_{where}_us_per_step"], f[f"{name}_{where}_ratio"]
             print(f"  {name:<24} {us:6.2f} us/step  {ratio:.2f}x bare")
     b = batch_rates()

@@ -20,9 +20,9 @@ def main() -> None:
     bare = m["bare_us_per_step"]
     print(f"bare mj_step             {bare:7.2f} us/step")
     f = fluid_costs(max(steps // 5, 200))
-    for name, label in (("plugin_paper", "huauv.fluid, paper"),
+    for name, label in (("plugin_blend", "huauv.fluid, blend"),
                         ("plugin_geometric_waves", "geometric + waves"),
-                        ("python_paper", "Python fluid")):  # fmt: skip
+                        ("python_blend", "Python fluid")):  # fmt: skip
         cost, ratio = f[f"{name}_surface_us_per_step"], f[f"{name}_surface_ratio"]
         print(f"{label:<24} {cost:7.2f} us/step  ({ratio:.2f}x bare, at the surface)")
     floor = m["floor_us_per_step"]

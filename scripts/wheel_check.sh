@@ -7,15 +7,20 @@ cd "$(dirname "$0")/.."
 PYTHON="${PYTHON:-python3}"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-"$PYTHON" -m pip wheel -q --disable-pip-version-check --no-deps -w "$tmp/dist" .
+quietly() {  # the command's output only if it fails
+    "$@" >"$tmp/out.log" 2>&1 || { cat "$tmp/out.log"; return 1; }
+}
+mkdir "$tmp/src"  # built from a copy, so that the checkout gains no build/ folder
+git ls-files -co --exclude-standard -z | xargs -0 cp --parents -t "$tmp/src"
+quietly "$PYTHON" -m pip wheel -q --disable-pip-version-check --no-deps -w "$tmp/dist" "$tmp/src"
 "$PYTHON" -m venv "$tmp/venv"
-"$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check -c requirements.lock \
-    "$tmp"/dist/huauv_mj-*.whl
+quietly "$tmp/venv/bin/python" -m pip install -q --disable-pip-version-check \
+    -c requirements.lock "$tmp"/dist/huauv_mj-*.whl
 mkdir "$tmp/elsewhere"
 cd "$tmp/elsewhere"
 export HUAUV_NATIVE_CACHE="$tmp/cache" MUJOCO_GL="${MUJOCO_GL:-osmesa}"
 "$tmp/venv/bin/huauv" run hover-air --controller robust --duration 5 --out runs
-"$tmp/venv/bin/huauv" mission --duration 60 --out mission --quiet
+"$tmp/venv/bin/huauv" mission --duration 60 --out mission --quiet >/dev/null
 "$tmp/venv/bin/python" - <<'PY'
 import gymnasium
 import huauv_mj.gym  # noqa: F401 - registers the IDs

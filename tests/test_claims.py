@@ -12,7 +12,7 @@ from huauv_mj.core.params import VehicleParams
 from huauv_mj.experiments import campaign, claims, claims_report, tables
 
 
-def _wilson_by_bisection(k, n, z=claims_report.Z95):
+def _wilson_by_bisection(k, n, z=tables.Z95):
     """Wilson's interval as its definition: the p with |k/n - p| = z sqrt(p (1 - p) / n)."""
     p_hat = k / n
 

@@ -142,7 +142,7 @@ def test_who_runs_compiled_and_who_runs_in_python():
         warnings.simplefilter("error")
         plain = Simulation(controller="pid", reference=ref, fast=False)  # asked: no warning
     assert not plain.loop.fast and plain.loop.native_entry(plain.data) is None
-    python_fluid = Simulation(controller="pid", reference=ref, compiled=False)
+    python_fluid = Simulation(controller="pid", reference=ref, plugin=False)
     with python_fluid.session():  # its hooks must see every update: no C entry
         assert python_fluid.loop.native_entry(python_fluid.data) is None
     stock = Simulation(controller="pid", reference=ref)

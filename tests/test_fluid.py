@@ -99,7 +99,7 @@ def test_sinking_from_rest_matches_the_closed_forms(kind):
             uncertainty=False,
         )
     )
-    sim = Simulation(params=p, start=Start(pos=(0, 0, -1.0)), compiled=kind == "plugin")
+    sim = Simulation(params=p, start=Start(pos=(0, 0, -1.0)), plugin=kind == "plugin")
     log = sim.run(6.0, thrusts=np.zeros(8))
     net = (p.mass - p.rho_water * p.volume) * p.gravity
     a0 = (log["vel"][1, 2] - log["vel"][0, 2]) / (log["t"][1] - log["t"][0])

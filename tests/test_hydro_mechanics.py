@@ -36,7 +36,7 @@ def _start(model, data, k=0):
     data.qpos[:7] /= [1, 1, 1, *[np.linalg.norm(data.qpos[3:7])] * 4]
 
 
-@pytest.mark.parametrize("params", [VehicleParams(), WAVY], ids=["paper", "geometric+waves"])
+@pytest.mark.parametrize("params", [VehicleParams(), WAVY], ids=["blend", "geometric+waves"])
 def test_several_mjdata_of_one_model_are_independent(params):
     model = load_model(params=params)
     alone = []
@@ -83,7 +83,7 @@ def _serial(model, states, spec, nstep, ctrl):
     return np.array(out)
 
 
-@pytest.mark.parametrize("params", [VehicleParams(), WAVY], ids=["paper", "geometric+waves"])
+@pytest.mark.parametrize("params", [VehicleParams(), WAVY], ids=["blend", "geometric+waves"])
 def test_rollout_on_two_threads_is_bit_identical_to_a_serial_loop(params):
     from mujoco import rollout
 
@@ -99,7 +99,7 @@ def test_rollout_on_two_threads_is_bit_identical_to_a_serial_loop(params):
     np.testing.assert_array_equal(qpos, serial)
 
 
-@pytest.mark.parametrize("params", [VehicleParams(), WAVY], ids=["paper", "geometric+waves"])
+@pytest.mark.parametrize("params", [VehicleParams(), WAVY], ids=["blend", "geometric+waves"])
 def test_batch_on_two_threads_is_bit_identical_to_a_serial_loop(params):
     from mujoco import batch
 

@@ -48,14 +48,14 @@ def test_the_plugin_matches_the_python_fluid(terms):
 
 @pytest.mark.parametrize("name", ["pid", "backstepping", "robust"])
 def test_closed_loop_dive_and_takeoff_agree_bit_for_bit(name):
-    """The plugin evaluates the paper's body in the reference's arithmetic (hydro_paper.c), so
+    """The plugin evaluates the paper's body in the Python fluid's arithmetic (hydro_paper.c), so
     even robust backstepping, whose saturated allocation amplifies any rounding difference by
     about 10x a control period, gives the same logs."""
     logs = []
-    for compiled in (False, True):
+    for plugin in (False, True):
         sim = Simulation(
             controller=name,
-            compiled=compiled,
+            plugin=plugin,
             reference=lambda t: Reference((0.0, 0.0, -1.0 if t < 6.0 else 1.0)),
         )
         logs.append(sim.run(12.0))
@@ -222,11 +222,11 @@ def test_rotor_lag_is_a_first_order_filter_and_both_fluids_agree():
 def test_a_lagged_closed_loop_agrees_between_the_fluids():
     params = VehicleParams(rotor_lag_air=0.025, rotor_lag_water=0.1)
     logs = []
-    for compiled in (False, True):
+    for plugin in (False, True):
         sim = Simulation(
             params=params,
             controller="pid",
-            compiled=compiled,
+            plugin=plugin,
             reference=lambda t: Reference((0.0, 0.0, -1.0 if t < 4.0 else 1.0)),
         )
         logs.append(sim.run(8.0))
@@ -239,7 +239,7 @@ def test_lambda_has_a_phase(plugin):
     """Lambda(t) = s (b + a sin(f t + phase)), in the plugin and in the Python fluid alike;
     phase 0 is the paper's (the other tests' bit-for-bit logs)."""
     params = VehicleParams(uncertainty_phase=0.9, uncertainty_amplitude=0.3)
-    sim = Simulation(params=params, compiled=plugin)  # open loop: Lambda is logged alike
+    sim = Simulation(params=params, plugin=plugin)  # open loop: Lambda is logged alike
     log = sim.run(3.0, thrusts=(2.0,) * 8)
     t = log["t"]
     np.testing.assert_allclose(

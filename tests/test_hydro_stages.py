@@ -15,7 +15,7 @@ from huauv_mj.physics.model import load_model
 
 WAVY = VehicleParams(water=Water(immersion="geometric", waves=(Wave(0.2, 3.0, 0.4),)))
 CASES = [VehicleParams(), WAVY]
-IDS = ["paper", "geometric+waves"]
+IDS = ["blend", "geometric+waves"]
 CTRL = np.array([3.0, 2.5, 3.5, 3.0, 1.0, -1.0, 0.5, 0.0])
 
 

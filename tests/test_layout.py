@@ -2,7 +2,7 @@
 cycle, modules of one job and a bounded size, no reaching into another module's privates,
 and a package list that ships every subpackage.
 
-The layers, bottom to top (``docs/architecture.md``):
+The layers, bottom to top (``docs/index.md``):
 core -> controllers -> physics -> sim -> experiments -> suite -> gym -> training -> pictures
 -> bench -> cli.
 """

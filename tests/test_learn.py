@@ -28,6 +28,15 @@ pytestmark = requires(HAVE_SB3, "stable-baselines3 is not installed (the [rl] ex
 COMMITTED = sorted(baselines.BASELINES.glob("*/run.json"))
 
 
+@pytest.fixture(scope="module")
+def hover_air_run(tmp_path_factory):
+    """A 500-step PPO run on hover_air, trained once for the tests that only read it (a test
+    that changes it works on a copy)."""
+    out = tmp_path_factory.mktemp("learn") / "hover_air"
+    learn.train("hover_air", "ppo", 500, 0, out, progress=False)
+    return out
+
+
 def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path):
     out = tmp_path / "ppo"
     assert main(["suite", "train", "hover_air", "--steps", "2000", "--out", str(out),
@@ -48,9 +57,8 @@ def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path):
     assert action.shape == (8,)
 
 
-def test_a_policy_for_another_task_is_refused(tmp_path):
-    out = tmp_path / "p"
-    learn.train("hover_air", "ppo", 500, 0, out, progress=False)
+def test_a_policy_for_another_task_is_refused(hover_air_run):
+    out = hover_air_run
     with pytest.raises(ParameterError, match="trained for another task"):
         baselines.load_policy(out / "policy.zip", "hover_water")  # another observation space
     with pytest.raises(ParameterError, match="trained for 'hover_air', not for 'takeoff'"):
@@ -60,7 +68,7 @@ def test_a_policy_for_another_task_is_refused(tmp_path):
 
 
 def test_a_policy_of_another_observation_layout_is_refused(tmp_path):
-    """A policy saved for an older observation (the 22 values before the body-frame fields)."""
+    """A policy saved for a 22-value observation (without the body-frame fields)."""
     import gymnasium
 
     sb3 = baselines.sb3()  # imports SB3 as the package does (torch's triton kept out)
@@ -107,10 +115,11 @@ def test_each_committed_policy_scores_its_recorded_return(run_json: Path):
 
 
 def test_a_rerun_with_another_task_is_refused_and_resume_skips_a_checkpoint_without_stats(
-    tmp_path,
+    tmp_path, hover_air_run
 ):
-    out = tmp_path / "r"
-    learn.train("hover_air", "ppo", 500, 0, out, progress=False)
+    import shutil
+
+    out = shutil.copytree(hover_air_run, tmp_path / "r")
     with pytest.raises(ParameterError, match="holds a ppo run on 'hover_air', not sac on 'dive'"):
         learn.train("dive", "sac", 1000, 0, out, progress=False)
     default = learn.HYPERPARAMETERS["ppo"]["gamma"]
@@ -120,12 +129,11 @@ def test_a_rerun_with_another_task_is_refused_and_resume_skips_a_checkpoint_with
     assert learn._latest(out / "checkpoints")[0] < 999999
 
 
-def test_bench_policy_defaults_to_the_policys_own_task(tmp_path, capsys):
-    out = tmp_path / "b"
-    learn.train("takeoff", "ppo", 500, 0, out, progress=False)
-    assert main(["suite", "bench", "--episodes", "1", "--policy", str(out / "policy.zip")]) == 0
+def test_bench_policy_defaults_to_the_policys_own_task(hover_air_run, capsys):
+    policy = hover_air_run / "policy.zip"
+    assert main(["suite", "bench", "--episodes", "1", "--policy", str(policy)]) == 0
     table = capsys.readouterr().out
-    assert "| takeoff |" in table and "| dive |" not in table and "file" in table
+    assert "| hover_air |" in table and "| dive |" not in table and "file" in table
 
 
 def test_the_learner_gets_the_bonus_and_the_curve_records_the_tasks_reward(tmp_path):
@@ -181,7 +189,7 @@ def test_gamma_is_recorded_kept_on_resume_and_a_run_from_before_the_bonus_is_ref
     own.write_text(json.dumps({"task": "hover_air", "algo": "ppo", "observation": OBS_SIZE}))
     with pytest.raises(ParameterError, match="trained on the reward 'task'"):
         learn.train("hover_air", "ppo", 5000, 0, out, progress=False)
-    # a run from before the body-frame fields (training.json then had no observation size):
+    # a run of the 22-value observation (its training.json records no observation size):
     # refused by name, not by VecNormalize's shape check on loading its statistics
     del recorded["observation"]
     own.write_text(json.dumps(recorded))

@@ -91,8 +91,7 @@ def test_spin_directions_follow_eq4(raw):
 
 def test_the_mjcf_declares_the_paper_fluid_with_the_parameters_numbers():
     """models/octorotor/octorotor.xml's huauv.fluid attributes are fluid_config(VehicleParams()):
-    the same
-    numbers, compared as numbers."""
+    the same numbers, compared as numbers."""
     hydro.load_plugin()
     spec = mujoco.MjSpec.from_file(str(VEHICLE_XML))
     body = spec.body("huauv")

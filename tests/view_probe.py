@@ -1,6 +1,5 @@
 """Run by tests/test_view.py in a subprocess on an Xvfb display: ``huauv_mj.pictures.viewer.view``
-on
-hover-air, then one JSON line on stdout.
+on hover-air, then one JSON line on stdout.
 
     python tests/view_probe.py screenshot FBDIR   at t = 2 s: the screen with the vehicle, and
                                                   again with the vehicle hidden

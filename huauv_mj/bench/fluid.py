@@ -10,7 +10,7 @@ best of each is kept, so that the machine's drift hits all cases alike:
   a 0.5 m, 4 s wave; the Python fluid in ``mjcb_passive``;
   each at the hover keyframe (2 m up, in air) and floating at the surface, where every term
   and the geometric clipping work; the ratios to ``bare`` are at the surface, the worst case;
-* ``mujoco.batch``: 64 vehicles with the plugin (paper mode, at the surface, constant hover
+* ``mujoco.batch``: 64 vehicles with the plugin (blend mode, at the surface, constant hover
   commands) on 1 and on 2 threads, in steps per second.
 """
 
@@ -43,13 +43,13 @@ def _models() -> dict:
     from huauv_mj.core.water import Water, Wave
     from huauv_mj.physics.model import load_model
 
-    paper = VehicleParams()
-    waves = paper.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),)))
+    octorotor = VehicleParams()
+    waves = octorotor.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),)))
     models = {
-        "bare": load_model(params=paper, plugin=False),
-        "plugin_paper": load_model(params=paper),
+        "bare": load_model(params=octorotor, plugin=False),
+        "plugin_blend": load_model(params=octorotor),
         "plugin_geometric_waves": load_model(params=waves),
-        "python_paper": load_model(params=paper, plugin=False),
+        "python_blend": load_model(params=octorotor, plugin=False),
     }
     for model in models.values():
         model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
@@ -81,7 +81,7 @@ def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
                 best[where, name] = min(best[where, name], (time.perf_counter() - t) / steps * 1e6)
     for (where, name), value in best.items():
         out[f"{name}_{where}_us_per_step"] = value
-    for name in ("plugin_paper", "plugin_geometric_waves", "python_paper"):
+    for name in ("plugin_blend", "plugin_geometric_waves", "python_blend"):
         for where in ("air", "surface"):
             ratio = out[f"{name}_{where}_us_per_step"] / out[f"bare_{where}_us_per_step"]
             out[f"{name}_{where}_ratio"] = ratio
@@ -93,7 +93,7 @@ def batch_rates(nsim: int = 64, nstep: int = 1000, repeats: int = 5) -> dict:
     repeat times both, one after the other, and the best of each is kept."""
     from mujoco import batch as mjbatch
 
-    model = _models()["plugin_paper"]
+    model = _models()["plugin_blend"]
     out: dict = {"batch_nsim": nsim}
     batches = {threads: mjbatch.Batch(model, nsim, nthread=threads) for threads in (1, 2)}
     best = dict.fromkeys(batches, float("inf"))

@@ -1,10 +1,10 @@
 """``huauv bench``: what the simulator costs, in one table (or one JSON object).
 
 Every figure is measured in this run on this machine: bare ``mj_step`` for the vehicle scene
-and MuJoCo's share of our loop; the fluid (the plugin in paper and geometric modes, the
+and MuJoCo's share of our loop; the fluid (the plugin in blend and geometric modes, the
 Python fluid) and a ``mujoco.batch`` of 64 vehicles on 1 and 2 threads
 (:mod:`huauv_mj.bench.fluid`); closed loop with each controller at 100 Hz (compiled, and the
-Python fluid loop); one 3000 s mission per controller (one process, its wall time and
+Python control loop); one 3000 s mission per controller (one process, its wall time and
 real-time factor); rendering against a bare ``mujoco.Renderer`` at the same size; suite
 steps/s against dm_control's cartpole/swingup. Timings on a shared machine vary from run to
 run; each ratio is measured within one run.
@@ -224,9 +224,9 @@ def measure(
 def table(m: dict) -> str:
     rows = [("bare mj_step", f"{m['bare_us_per_step']:.2f} µs/step")]
     for name, what in (
-        ("plugin_paper", "huauv.fluid, paper (blend) mode"),
+        ("plugin_blend", "huauv.fluid, blend mode"),
         ("plugin_geometric_waves", "huauv.fluid, geometric with a 0.5 m 4 s wave"),
-        ("python_paper", "Python fluid (mjcb_passive)"),
+        ("python_blend", "Python fluid (mjcb_passive)"),
     ):
         for where in ("air", "surface"):
             us, bare = m[f"{name}_{where}_us_per_step"], m[f"bare_{where}_us_per_step"]

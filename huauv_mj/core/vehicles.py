@@ -2,8 +2,7 @@
 second vehicle's parameters.
 
 * ``octorotor``: the paper's two-layer vehicle, ``models/octorotor/octorotor.xml`` (Table 1: the
-defaults
-  of :class:`~huauv_mj.core.params.VehicleParams`);
+  defaults of :class:`~huauv_mj.core.params.VehicleParams`);
 * ``quadrotor``: ``models/quadrotor/``, a quadrotor whose four propellers work in air and in
   water with a thrust coefficient per medium (its model card, ``models/quadrotor/README.md``,
   gives every number below with its source).

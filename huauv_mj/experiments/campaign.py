@@ -14,8 +14,7 @@ Faults drawn per sample:
 * one weakened rotor, with probability 1/2: a random rotor of the layer the manoeuvre ends in
   delivers k u with k ~ U(0.6, 0.9);
 * first-order rotor lag, with probability 1/2: docs/paper-reading.md's realistic time constants
-(0.0125 s
-  aerial, 0.05 s screws) times U(0.5, 2), for every rotor.
+  (0.0125 s aerial, 0.05 s screws) times U(0.5, 2), for every rotor.
 
 The sea (off by default, absolute rather than relative, from a stream of its own so that
 switching it on changes none of the other draws): ``wave_height=H`` draws a linear wave of

@@ -1,10 +1,8 @@
 """``huauv claims``: the paper's claims as distributions over seeded draws, not single runs.
 
 docs/paper-reading.md lists the paper's claims; each is judged on the manoeuvres it speaks of, by
-one
-metric of :mod:`huauv_mj.experiments.metrics` (:data:`CLAIMS`). Every *draw* changes what a single
-run
-fixes by hand (:data:`SPREADS`, each ``--spread`` name):
+one metric of :mod:`huauv_mj.experiments.metrics` (:data:`CLAIMS`). Every *draw* changes what
+a single run fixes by hand (:data:`SPREADS`, each ``--spread`` name):
 
 * ``amplitude``: Lambda's amplitude times ``1 + s U(-1, 1)`` (default s = 0.2: U(0.8, 1.2));
 * ``phase``: the phase of Lambda's sine, U(0, s) rad (default 2 pi);

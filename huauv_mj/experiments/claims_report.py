@@ -5,8 +5,7 @@ the first-peak overshoot and the RMSE over the draws (a run that diverges or nev
 counts as +inf, so a percentile may be inf). Per challenger (robust backstepping and its
 anti-windup extension): the fraction of draws in which it beats PID, plain backstepping and
 both on the claim's metric (:data:`~huauv_mj.experiments.claims.RESOLUTION` decides ties), with a
-Wilson
-95 % interval:
+Wilson 95 % interval:
 
     p = (k + z^2/2) / (n + z^2) +- z sqrt(n) / (n + z^2) sqrt(p_hat (1 - p_hat) + z^2 / (4 n))
 

@@ -2,8 +2,7 @@
 
 The fluid is an engine plugin (:mod:`huauv_mj.physics.hydro`) and needs none of this; the callbacks
 serve the Python fluid (:mod:`huauv_mj.physics.python_fluid`), a user's own forces, and
-the
-control loop. MuJoCo has one ``mjcb_passive`` and one ``mjcb_control`` for the whole
+the control loop. MuJoCo has one ``mjcb_passive`` and one ``mjcb_control`` for the whole
 process. This module installs a dispatcher in each slot that looks the calling model up by
 identity and runs only the handlers registered for it. Any other model (a second
 simulation, a dm_control cartpole) gets nothing from us; if a foreign callback was

@@ -33,10 +33,9 @@ VEHICLE_XML = VEHICLES["octorotor"].vehicle
 def fluid_config(params: VehicleParams) -> dict[str, str]:
     """The vehicle's ``huauv.fluid`` attributes for ``params`` (and ``params.water``).
 
-    Blend immersion is the blend model, term for term as :mod:`huauv_mj.physics.python_fluid`:
-    eq. 5 at
-    the CoM, Table 1's volume, drag and centre of buoyancy, the rotors' media and gyroscopic
-    effect, and the matched uncertainty. Geometric immersion keeps the rotors and the
+    Blend immersion is the paper's model, term for term as :mod:`huauv_mj.physics.python_fluid`:
+    eq. 5 at the CoM, Table 1's volume, drag and centre of buoyancy, the rotors' media and
+    gyroscopic effect, and the matched uncertainty. Geometric immersion keeps the rotors and the
     uncertainty and takes everything else from the collision geoms: volume, centre of
     buoyancy, drag (C_d = 1 on their projected areas) and added mass.
     """

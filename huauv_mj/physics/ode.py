@@ -10,8 +10,7 @@ orientation quaternion (w, x, y, z) and the body angular velocity. With the roto
     q'     = q (x) (0, eta) / 2
 
 It is the rigid-body form of eqs. 1-2 with docs/paper-reading.md's corrections (buoyancy at the
-centre
-of buoyancy, real lever arms, torques without the stray I), true quadratic drag and classic
+centre of buoyancy, real lever arms, torques without the stray I), true quadratic drag and classic
 RK4. The MuJoCo simulation must agree with it: ``tests/test_reference_model.py``.
 """
 

@@ -202,7 +202,7 @@ def write_mp4(path: Path, clip: Iterator[np.ndarray], fps: int) -> Path:
 def render(
     scenario: str,
     controllers: Sequence[str] = ("robust",),
-    out: str | Path = "renders/clip.mp4",
+    out: str | Path = "results/renders/clip.mp4",
     duration: float | None = None,
     settings: RenderSettings | None = None,
     backend: str | None = None,

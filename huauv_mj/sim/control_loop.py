@@ -79,8 +79,7 @@ class ControlLoop:
     object with the :class:`~controllers.base.Controller` interface (run in Python, with a
     warning). ``fast``: None compiles where it can, False runs the same update in Python,
     True compiles or raises. ``fluid`` (a :class:`~huauv_mj.physics.python_fluid.PluginFluid`) says
-    where
-    the plugin keeps the log's fluid columns; without it they are filled by ``patch_row``.
+    where the plugin keeps the log's fluid columns; without it they are filled by ``patch_row``.
     """
 
     def __init__(
@@ -303,8 +302,7 @@ class ControlLoop:
         The update times are predicted as MuJoCo advances time, one ``+= timestep`` a step
         (``np.add.accumulate`` adds in order, as MuJoCo does). A reference with a
         ``constant_until(t)`` method (:class:`~huauv_mj.experiments.scenarios.StepReference`) is
-        called
-        once per stretch of constant set point; any other is called at every update.
+        called once per stretch of constant set point; any other is called at every update.
         ``times``: those predicted times, given (:meth:`update_times`).
         """
         k = min(periods, REF_MAX)

@@ -58,10 +58,9 @@ class Simulation:
     With ``controller`` (a name or an object) and ``reference`` (t -> Reference), the
     control loop runs at ``rate`` Hz inside ``mjcb_control``; without, rotor commands are
     given to :meth:`run` (open loop). Callbacks are registered for this model only, and only
-    while :meth:`run` (or :meth:`session`) is active. ``compiled`` picks the fluid: the
-    ``huauv.fluid`` engine plugin the model declares (None or True), or the Python fluid
-    in ``mjcb_passive`` on a model without it (False;
-    :func:`huauv_mj.physics.python_fluid.install`);
+    while :meth:`run` (or :meth:`session`) is active. ``plugin`` picks the fluid: the
+    ``huauv.fluid`` engine plugin the model declares (True), or the Python fluid in
+    ``mjcb_passive`` on a model without it (False; :func:`huauv_mj.physics.python_fluid.install`);
     ``fast`` the control loop's update (:class:`~huauv_mj.sim.control_loop.ControlLoop`: None =
     compiled with its law where it can be, False = the same update in Python, True =
     compiled or a ParameterError saying why not). ``delay`` holds each command back that
@@ -83,7 +82,7 @@ class Simulation:
         start: Start | None = None,
         model_path: str | None = None,
         world_limit: float = 100.0,
-        compiled: bool | None = None,
+        plugin: bool = True,
         delay: int = 0,
         fast: bool | None = None,
         sensors: bool = False,
@@ -91,9 +90,7 @@ class Simulation:
     ) -> None:
         self.params = params or VehicleParams()
         self.vehicle = info(self.params)
-        self.model = load_model(
-            model_path or self.vehicle.scene, self.params, plugin=compiled is not False
-        )
+        self.model = load_model(model_path or self.vehicle.scene, self.params, plugin=plugin)
         # a blow-up must be reported where it happens, not hidden by MuJoCo's reset to qpos0
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
         if not sensors:  # nothing here reads sensordata: the controllers read the state
@@ -103,16 +100,16 @@ class Simulation:
         self.rate = float(rate)
         self.steps = steps_per_period(rate, self.params.timestep)
         self.world_limit = world_limit
-        self.compiled = compiled
+        self.plugin = plugin
         self.start = start or Start()
         self.loop: ControlLoop | None = None
         if controller is not None:
             ctrl = make(controller) if isinstance(controller, str) else controller
             if reference is None:
                 raise ParameterError("a controller needs a reference (t -> Reference)")
-            plugin = None
-            if compiled is not False:
-                plugin = python_fluid.PluginFluid(
+            readout = None
+            if plugin:
+                readout = python_fluid.PluginFluid(
                     self.model, self.data, self.vehicle.body, self.vehicle.rotors
                 )
             self.loop = ControlLoop(
@@ -124,7 +121,7 @@ class Simulation:
                 seed,
                 delay=delay,
                 vehicle=self.vehicle,
-                fluid=plugin,
+                fluid=readout,
                 fast=fast,
             )
         joint = self.model.joint(self.vehicle.joint)
@@ -153,7 +150,7 @@ class Simulation:
         with contextlib.ExitStack() as stack:
             if not self.profiler:
                 stack.enter_context(native.profiler_suspended())
-            if self.compiled is False:
+            if not self.plugin:
                 self.fluid_model = stack.enter_context(
                     python_fluid.install(self.model, self.params)
                 )

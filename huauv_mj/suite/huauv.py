@@ -1,10 +1,9 @@
 """The huauv domain: hover, figure 8, dive, takeoff and cross-media tasks for dm_control.
 
 The model is ``models/octorotor/scene.xml`` with :class:`~huauv_mj.core.params.VehicleParams`
-applied; it
-carries its fluid (the ``huauv.fluid`` engine plugin), so copies and reloads of the physics
-keep it and no callback is installed: the agent writes ``ctrl`` through the action, between
-steps.
+applied; it carries its fluid (the ``huauv.fluid`` engine plugin), so copies and reloads of
+the physics keep it and no callback is installed: the agent writes ``ctrl`` through the
+action, between steps.
 
 Actions are eight rotor commands in [-1, 1], mapped linearly onto each rotor's thrust range
 (its ``ctrlrange``: ``VehicleParams.thrust_max_air`` for the aerial rotors, which only push,

@@ -12,14 +12,15 @@ reward alone: :class:`Bonus` wraps the environment *outside* SB3's ``Monitor``.
 
 Why: the task's reward is about 3e-4 at the typical 1 m start distance (it scores holding the
 target), so an exploring policy sees no gradient and PPO and SAC stay at the zero policy's
-return (the committed runs before this bonus: 2-5 % of the classical hover return). The
+return (trained without the bonus: 2-5 % of the classical hover return). The
 bonus is dense (it grows all the way in, 0.5 at 1 m, 1 on the target) and positive
 everywhere, so that staying in the world always pays and leaving it (which terminates the
 episode) never does; the spin term makes a calm vehicle pay more than a tumbling one.
 
 How it was found (PPO with :data:`~huauv_mj.training.train.HYPERPARAMETERS` but gamma 0.99, on the
-observation before its body-frame fields, hover_air, one seed, deterministic evaluation on the
-held-out seeds 1000-1002 every 0.1 M steps; ``/tmp`` scripts, not committed): a penalty
+22-value observation without its body-frame fields, hover_air, one seed, deterministic
+evaluation on the held-out seeds 1000-1002 every 0.1 M steps; the search scripts are not in
+the repository): a penalty
 ``0.5 - 0.3 d - 0.01 |w|`` turns negative beyond 1.7 m, so the learner ended its episodes
 sooner (return 10-20 after 0.4 M steps); potential-based shaping
 ``gamma Phi(s') - Phi(s)`` with ``Phi = 20 exp(-d)`` gives nothing for surviving far from the

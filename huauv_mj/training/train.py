@@ -117,7 +117,7 @@ def _owned(path: Path, resuming: bool, task: str, algo: str, gamma: float | None
                 "another directory"
             )
         gamma = kept
-        size = was.get("observation", 22)  # runs from before the body-frame fields
+        size = was.get("observation", 22)  # a run that records no size observed 22 values
         if size != OBS_SIZE:
             raise ParameterError(
                 f"--out {str(path)!r} holds a run on a {size}-value observation (an older "

@@ -84,8 +84,7 @@ void huauv_set_below(huauv_callback control, int foreign) {
   foreign_control = foreign;
 }
 
-/* The divider's phase: the next step it forwards and the last step it saw (ControlLoop's
-   _next_step and _last_step). set: write them; else read them. Returns -1 for no entry. */
+/* The divider's phase: the next step it forwards and the last step it saw (ControlLoop.phase). set: write them; else read them. Returns -1 for no entry. */
 int huauv_divider_phase(const mjModel* m, long* next_step, long* last_step, int set) {
   huauv_entry* e = find(m);
   if (!e) return -1;

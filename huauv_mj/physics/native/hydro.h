@@ -94,7 +94,7 @@ typedef struct {
   int instance, mode, terms;
   hydro_env env;
   double blend_width, rotor_blend, dist[5]; /* dist: bias, amplitude, frequency, scale, phase */
-  int paper;               /* the paper's kind of body: hydro_paper.c, the reference's bits */
+  int paper;               /* the paper's kind of body: hydro_paper.c, the Python fluid's bits */
   double paper_rot[9];     /* hydro_paper.c: this step's rotation, from qpos */
   double* paper_u;         /* hydro_paper.c: each rotor's thrust command at the passive stage */
   int nbody, nrotor;

@@ -1,4 +1,4 @@
-/* huauv.fluid's blend immersion for the paper's kind of body, in the reference's arithmetic.
+/* huauv.fluid's blend immersion for the paper's kind of body, in the Python fluid's arithmetic.
 
    Where an instance is one free body whose inertial frame is its body frame, in still water
    with equal drag coefficients in both media, its rotors on that body pushing along its z
@@ -9,7 +9,7 @@
    agree; tests/test_hydro_paper.py checks both, and that this path and the general one
    (hydro_forces.c, hydro_actuate.c) agree to 1e-10.
 
-   The rotors' media work as in the reference: the thrust a rotor's medium does not deliver,
+   The rotors' media work as in the Python fluid: the thrust a rotor's medium does not deliver,
    (e - 1) u, is taken off in the passive stage with the command of that moment, and the
    actuator stage adds (e - 1)(u_now - u_then) for a command written in between (by
    mjcb_control), so the step delivers e u_now. The actuator's own force stays u. */
