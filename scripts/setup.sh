@@ -34,7 +34,13 @@ fi
 if [ ! -x .venv/bin/python ]; then
     "$PYTHON" -m venv .venv
 fi
-.venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip
-.venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.lock
-.venv/bin/python -m pip install -q --disable-pip-version-check --no-deps -e .
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+pip_quietly() {  # pip's build warnings only if it fails
+    .venv/bin/python -m pip install -q --disable-pip-version-check "$@" >"$log" 2>&1 \
+        || { cat "$log" >&2; exit 1; }
+}
+pip_quietly --upgrade pip
+pip_quietly -r requirements.lock
+pip_quietly --no-deps -e .
 echo "setup: ready (.venv)" >&2

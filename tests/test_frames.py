@@ -49,6 +49,7 @@ def _segments(clip: clips.Clip, scale: int = 10):
                     yield model, body, float(log["pos"][i, 2]), seg, bare
 
 
+@pytest.mark.slow  # 20-45 s on 2 cores: run by CI with -m slow
 @needs_osmesa
 @pytest.mark.parametrize("clip", clips.CLIPS, ids=lambda c: c.name)
 def test_the_committed_clips_keep_the_vehicle_a_sixth_wide_and_the_surface_in_view(clip):

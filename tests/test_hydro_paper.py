@@ -157,7 +157,7 @@ def test_without_a_compiler_the_error_says_how_to_build_the_library(tmp_path):
     import sys
 
     code = (
-        "from huauv_mj import hydro\n"
+        "from huauv_mj.physics import hydro\n"
         "try:\n    hydro.load_plugin()\n"
         "except OSError as exc:\n    print(type(exc).__name__, exc)\n"
     )
@@ -175,7 +175,7 @@ def test_with_huauv_native_0_the_control_loop_runs_in_python():
     import sys
 
     code = (
-        "from huauv_mj import native; from huauv_mj.sim.simulation import Simulation\n"
+        "from huauv_mj.physics import native; from huauv_mj.sim.simulation import Simulation\n"
         "print(native.available())\n"
         "print(Simulation().run(0.1, thrusts=[3.67]*4+[0]*4)['pos'][-1, 2] > 1.9)\n"
     )

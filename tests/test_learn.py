@@ -166,7 +166,8 @@ def test_the_learner_gets_the_bonus_and_the_curve_records_the_tasks_reward(tmp_p
         venv.close()
 
 
-def test_gamma_is_recorded_kept_on_resume_and_a_run_from_before_the_bonus_is_refused(tmp_path):
+@pytest.mark.slow  # 20-45 s on 2 cores: run by CI with -m slow
+def test_gamma_is_recorded_kept_on_resume_and_a_run_on_another_reward_is_refused(tmp_path):
     from huauv_mj.training.bonus import DESCRIPTION
 
     out = tmp_path / "g"

@@ -100,6 +100,7 @@ def test_run_prints_metrics_and_writes_its_log(tmp_path, capsys):
     assert log.meta["scenario"] == "air-to-water"
 
 
+@pytest.mark.slow  # 20-45 s on 2 cores: run by CI with -m slow
 def test_bench_json_has_the_documented_keys(capsys):
     import json
 

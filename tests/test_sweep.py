@@ -76,6 +76,7 @@ def test_the_batch_backend_gives_exactly_the_process_pools_records(tmp_path):
     assert json.dumps(batched, sort_keys=True) == json.dumps(pooled, sort_keys=True)
 
 
+@pytest.mark.slow  # 20-45 s on 2 cores: run by CI with -m slow
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="Ray is not installed")
 def test_the_ray_backend_gives_exactly_the_batch_backends_records(tmp_path):
     batched = _campaign(tmp_path / "batch", 3)
