@@ -11,7 +11,7 @@ orientation quaternion (w, x, y, z) and the body angular velocity. With the roto
 
 It is the rigid-body form of eqs. 1-2 with docs/paper-reading.md's corrections (buoyancy at the
 centre of buoyancy, real lever arms, torques without the stray I), true quadratic drag and classic
-RK4. The MuJoCo simulation must agree with it: ``tests/test_reference_model.py``.
+RK4. The MuJoCo simulation must agree with it: ``tests/test_ode.py``.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 
 from huauv_mj.core.params import VehicleParams, density, medium_blend
 
-__all__ = ["ReferenceModel"]
+__all__ = ["PaperODE"]
 
 
 def _rotation(q: np.ndarray) -> np.ndarray:
@@ -34,7 +34,7 @@ def _rotation(q: np.ndarray) -> np.ndarray:
     )
 
 
-class ReferenceModel:
+class PaperODE:
     """RK4 integration of the HUAUV's rigid-body equations with the fluid terms."""
 
     def __init__(self, params: VehicleParams | None = None) -> None:

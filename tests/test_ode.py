@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from huauv_mj.core.params import VehicleParams
-from huauv_mj.physics.ode import ReferenceModel
+from huauv_mj.physics.ode import PaperODE
 from huauv_mj.sim.simulation import Simulation, Start
 
 # Tolerances over 5 s: MuJoCo's semi-implicit Euler at 1 ms against RK4.
@@ -20,12 +20,12 @@ CASES = {
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test_mujoco_agrees_with_the_reference_ode(name):
+def test_mujoco_agrees_with_the_papers_ode(name):
     pos, vel, thrusts = CASES[name]
     p = VehicleParams()
     log = Simulation(params=p, start=Start(pos=pos, vel=vel)).run(5.0, thrusts=thrusts)
     y0 = np.concatenate([pos, vel, [1, 0, 0, 0], [0, 0, 0]])
-    _, ys = ReferenceModel(p).simulate(y0, np.array(thrusts), 5.0, dt=1e-3)
+    _, ys = PaperODE(p).simulate(y0, np.array(thrusts), 5.0, dt=1e-3)
     n = len(log)
     np.testing.assert_allclose(log["pos"], ys[:n, :3], atol=POS_TOL)
     dots = np.abs(np.sum(log["quat"] * ys[:n, 6:10], axis=1))
