@@ -59,8 +59,10 @@ def test_a_push_from_the_viewer_is_recovered_under_the_controller(tmp_path):
     seen = got["seen_in_pause"]
     assert len(seen) > 20 and len(set(seen)) == 1 and seen[0] >= 8.0, seen[:5]
     assert got["resumed"]
-    # 12 s at 4x is 3 s, plus the pause; the clock held real time around it
-    assert 3.9 < got["wall_s"] < 4.8, got["wall_s"]
+    # 12 s at 4x is 3 s, plus the pause: the clock never ran ahead of real time, and it kept
+    # 4x within 2 s (a core shared with the other test worker can slow the drawing; 1x
+    # would take 13 s)
+    assert 3.9 < got["wall_s"] < 6.0, got["wall_s"]
 
 
 @needs_xvfb
