@@ -101,6 +101,7 @@ typedef struct {
   hydro_body* body;
   hydro_rotor* rotor;
   int* geoms;
+  unsigned char* hull;     /* per model geom: 1 = an open mesh, buoyant by its convex hull */
   double* full;            /* per selected geom: its whole volume and local centroid (4) */
   double* flow;            /* per body, this step: the water's velocity and acceleration (6) */
   int nadded;              /* bodies with added mass */
@@ -142,10 +143,16 @@ extern const int hydro_nattribute;
 
 /* hydro_shape.c: what a geom displaces, projects and adds as mass */
 int hydro_immersible(int type);
-double hydro_geom_volume(const mjModel* m, int g, double c[3]);
+double hydro_geom_volume(const mjModel* m, const unsigned char* hull, int g, double c[3]);
 double hydro_geom_extent(const mjModel* m, int g, const double n[3]);
-void hydro_body_shape(const mjModel* m, hydro_body* b, const int* geoms, double cd,
-                      double rho_water, double area[3], double adrag[3], double added[6]);
+void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b,
+                      const int* geoms, double cd, double rho_water, double area[3],
+                      double adrag[3], double added[6]);
+
+/* hydro_mesh.c: a mesh's open or non-manifold edges after welding (0: closed; -1: out of
+   memory), and its convex hull's faces in mesh_graph (NULL where MuJoCo made none) */
+int hydro_mesh_open_edges(const mjModel* m, int mesh);
+const int* hydro_mesh_hull(const mjModel* m, int mesh, int* nface);
 
 /* hydro_env.c: the water surface and the fluid's velocity */
 double hydro_surface(const hydro_env* e, double x, double y, double t, double grad[2]);
@@ -182,6 +189,8 @@ double hydro_clip_mesh(const float* vert, const int* face, int nface, const doub
                        double delta, double c[3]);
 double hydro_clip_cylinder(double r, double h, const double n[3], double delta, double c[3]);
 double hydro_clip_capsule(double r, double h, const double n[3], double delta, double c[3]);
-double hydro_clip_geom(const mjModel* m, int g, const double n[3], double delta, double c[3]);
+/* hull: per model geom, 1 for a mesh that displaces water by its convex hull (or NULL) */
+double hydro_clip_geom(const mjModel* m, const unsigned char* hull, int g, const double n[3],
+                       double delta, double c[3]);
 
 #endif

@@ -19,7 +19,7 @@ const char* const hydro_attributes[] = {
     "current_shear", "wind", "waves", "volume", "cob", "blend_width", "drag_coefficient",
     "drag_water", "drag_air", "angular_drag_water", "angular_drag_air", "added_mass",
     "added_inertia", "disturbance", "rotors", "rotor_air", "rotor_water", "rotor_blend",
-    "rotor_inertia", "rotor_thrust_coef"};
+    "rotor_inertia", "rotor_thrust_coef", "open_meshes"};
 const int hydro_nattribute = sizeof(hydro_attributes) / sizeof(hydro_attributes[0]);
 
 static const char* const term_names[] = {"buoyancy",   "linear_drag", "angular_drag",
@@ -140,6 +140,7 @@ void hydro_free(hydro_instance* h) {
   free(h->body);
   free(h->rotor);
   free(h->geoms);
+  free(h->hull);
   free(h->full);
   free(h->flow);
   free(h->paper_u);

@@ -24,13 +24,43 @@ static int selected(const mjModel* m, int g, const char* mode, const char* names
 }
 
 
+/* A mesh must be closed to displace water by its faces; open_meshes="hull" floats an open
+   one by its convex hull instead (MuJoCo's, in mesh_graph). */
+static void check_mesh(hydro_ctx* c, hydro_instance* h, int g, int use_hull) {
+  const mjModel* m = c->m;
+  if (m->geom_type[g] != mjGEOM_MESH) return;
+  int mesh = m->geom_dataid[g], open = hydro_mesh_open_edges(m, mesh), nface = 0;
+  if (open < 0) hydro_fail(c, "geoms", "out of memory");
+  if (!open) return;
+  const char* gname = mj_id2name(m, mjOBJ_GEOM, g);
+  const char* mname = mj_id2name(m, mjOBJ_MESH, mesh);
+  gname = gname ? gname : "(unnamed)";
+  mname = mname ? mname : "(unnamed)";
+  if (!use_hull) {
+    hydro_fail(c, "geoms", "geom '%s': mesh '%s' is not closed (%d open or non-manifold edges "
+                           "after welding), so its buoyancy would be wrong: close it, leave the "
+                           "geom out (geoms=...), or set open_meshes=\"hull\" to float it by "
+                           "its convex hull", gname, mname, open);
+  }
+  if (!hydro_mesh_hull(m, mesh, &nface) || nface < 4) {
+    hydro_fail(c, "open_meshes", "geom '%s': mesh '%s' has no convex hull in the model "
+                                 "(MuJoCo makes one for a mesh that collides or has "
+                                 "inertia=\"convex\")", gname, mname);
+  }
+  h->hull[g] = 1;
+}
+
 static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
   const mjModel* m = c->m;
   const char* sel = hydro_raw(c, "geoms");
   const char* mode = sel ? sel : "collision";
   const char* names = sel && strcmp(sel, "collision") && strcmp(sel, "all") ? sel : NULL;
   double cd = hydro_scalar(c, "drag_coefficient", 1.0, 0.0, 0), given[3];
-  int ng = 0, k = 0;
+  const char* open = hydro_raw(c, "open_meshes");
+  if (open && strcmp(open, "refuse") && strcmp(open, "hull")) {
+    hydro_fail(c, "open_meshes", "unknown value '%s' (known: refuse, hull)", open);
+  }
+  int use_hull = open && !strcmp(open, "hull"), ng = 0, k = 0;
   for (int b = 0; b < m->nbody; b++) {
     if (m->body_plugin[b] != h->instance) continue;
     hydro_body* body = h->body + k++;
@@ -47,11 +77,12 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
       if (selected(m, g, mode, names)) h->geoms[ng++] = g;
     }
     body->ngeom = ng - body->geomadr;
-    for (int k2 = body->geomadr; k2 < ng; k2++) {
-      h->full[4 * k2] = hydro_geom_volume(m, h->geoms[k2], h->full + 4 * k2 + 1);
-    }
     char nb[32];
     snprintf(c->who, sizeof(c->who), "body '%s'", hydro_body_name(m, b, nb, sizeof(nb)));
+    for (int k2 = body->geomadr; k2 < ng; k2++) check_mesh(c, h, h->geoms[k2], use_hull);
+    for (int k2 = body->geomadr; k2 < ng; k2++) {
+      h->full[4 * k2] = hydro_geom_volume(m, h->hull, h->geoms[k2], h->full + 4 * k2 + 1);
+    }
     if (m->body_mass[b] <= 0.0) {
       hydro_fail(c, "instance", "a body in the fluid needs a mass (its inertial or its geoms)");
     }
@@ -63,7 +94,7 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
       }
     }
     double area[3], adrag[3], added[6];
-    hydro_body_shape(m, body, h->geoms, cd, h->env.rho_water, area, adrag, added);
+    hydro_body_shape(m, h->hull, body, h->geoms, cd, h->env.rho_water, area, adrag, added);
     int blend = h->mode == HYDRO_BLEND, has_volume = hydro_raw(c, "volume") != NULL;
     if (!body->ngeom && (!blend || !has_volume)) {
       hydro_fail(c, "geoms", "no geoms to immerse (%s; immersible: sphere capsule ellipsoid "
@@ -138,9 +169,10 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->body = calloc(nbody, sizeof(hydro_body));
   h->rotor = calloc(h->nrotor ? h->nrotor : 1, sizeof(hydro_rotor));
   h->geoms = calloc(m->ngeom ? m->ngeom : 1, sizeof(int));
+  h->hull = calloc(m->ngeom ? m->ngeom : 1, 1);
   h->full = calloc(4 * (m->ngeom ? m->ngeom : 1), sizeof(double));
   h->flow = calloc(6 * (size_t)nbody, sizeof(double));
-  if (!h->body || !h->rotor || !h->geoms || !h->full || !h->flow) {
+  if (!h->body || !h->rotor || !h->geoms || !h->hull || !h->full || !h->flow) {
     hydro_fail(&c, "instance", "out of memory");
   }
   const char* mode = hydro_raw(&c, "immersion");

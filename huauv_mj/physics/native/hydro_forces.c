@@ -67,7 +67,7 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
         v = full[0];
         for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
       } else {
-        v = hydro_clip_geom(m, g, nl, delta, cl);
+        v = hydro_clip_geom(m, h->hull, g, nl, delta, cl);
       }
     }
     hv_mul(cw, gr, cl);

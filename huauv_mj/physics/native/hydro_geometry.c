@@ -178,13 +178,15 @@ static double clip_primitive(int type, const double size[3], const double n[3], 
   }
 }
 
-/* One geom of the model: its frame, its type and size (a mesh: its faces). */
-double hydro_clip_geom(const mjModel* m, int g, const double n[3], double delta, double c[3]) {
+/* One geom of the model: its frame, its type and size (a mesh: its faces, or its convex
+   hull's where hull[g] is set). */
+double hydro_clip_geom(const mjModel* m, const unsigned char* hull, int g, const double n[3],
+                       double delta, double c[3]) {
   if (m->geom_type[g] == mjGEOM_MESH) {
-    int id = m->geom_dataid[g];
-    return hydro_clip_mesh(m->mesh_vert + 3 * m->mesh_vertadr[id],
-                           m->mesh_face + 3 * m->mesh_faceadr[id], m->mesh_facenum[id], n,
-                           delta, c);
+    int id = m->geom_dataid[g], nface = m->mesh_facenum[id];
+    const int* face = m->mesh_face + 3 * m->mesh_faceadr[id];
+    if (hull && hull[g]) face = hydro_mesh_hull(m, id, &nface);
+    return hydro_clip_mesh(m->mesh_vert + 3 * m->mesh_vertadr[id], face, nface, n, delta, c);
   }
   double v = clip_primitive(m->geom_type[g], m->geom_size + 3 * g, n, delta, c);
   return v < 0.0 ? 0.0 : v;

@@ -61,14 +61,14 @@ double hydro_geom_extent(const mjModel* m, int g, const double n[3]) {
   }
 }
 
-double hydro_geom_volume(const mjModel* m, int g, double c[3]) {
+double hydro_geom_volume(const mjModel* m, const unsigned char* hull, int g, double c[3]) {
   double up[3] = {0.0, 0.0, 1.0}, top = m->geom_rbound[g] + 1.0;
   if (m->geom_type[g] == mjGEOM_MESH) {
     double half[3], centre[3];
     mesh_box(m, g, half, centre);
     top = centre[2] + half[2] + 1.0;
   }
-  return hydro_clip_geom(m, g, up, top, c);
+  return hydro_clip_geom(m, hull, g, up, top, c);
 }
 
 /* Carlson's symmetric elliptic integral R_D(x, y, z) (duplication; Numerical Recipes 6.11) */
@@ -113,9 +113,10 @@ static void lamb(const double s[3], double rho, double out[6]) {
 }
 
 /* the equivalent ellipsoid's semi-axes in the geom frame, and the geom's volume */
-static double equivalent_ellipsoid(const mjModel* m, int g, double s[3]) {
+static double equivalent_ellipsoid(const mjModel* m, const unsigned char* hull, int g,
+                                   double s[3]) {
   const mjtNum* size = m->geom_size + 3 * g;
-  double c[3], vol = hydro_geom_volume(m, g, c), half[3] = {size[0], size[0], size[0]};
+  double c[3], vol = hydro_geom_volume(m, hull, g, c), half[3] = {size[0], size[0], size[0]};
   switch (m->geom_type[g]) {
     case mjGEOM_ELLIPSOID:
     case mjGEOM_BOX:
@@ -178,7 +179,8 @@ static void extent_and_area(const mjModel* m, int g, const double u[3], double* 
   }
 }
 
-void hydro_body_shape(const mjModel* m, hydro_body* b, const int* geoms, double cd,
+void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b,
+                      const int* geoms, double cd,
                       double rho_water, double area[3], double adrag[3], double added[6]) {
   double ri[9], big[3] = {0.0, 0.0, 0.0}, mom[3] = {0.0, 0.0, 0.0};
   mju_quat2Mat(ri, m->body_iquat + 4 * b->id);
@@ -192,8 +194,8 @@ void hydro_body_shape(const mjModel* m, hydro_body* b, const int* geoms, double 
     mju_mulMatTMat(r, ri, rg, 3, 3, 3); /* geom axes in the inertial frame */
     for (int i = 0; i < 3; i++) rel[i] = m->geom_pos[3 * g + i] - ipos[i];
     hv_mult(off, ri, rel);
-    double vol = equivalent_ellipsoid(m, g, s);
-    hydro_geom_volume(m, g, cl);
+    double vol = equivalent_ellipsoid(m, hull, g, s);
+    hydro_geom_volume(m, hull, g, cl);
     hv_mul(cw, r, cl);
     b->volume += vol;
     lamb(s, rho_water, lm);

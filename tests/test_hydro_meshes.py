@@ -1,0 +1,117 @@
+"""Meshes that do not close: refused for buoyancy by name, or floated by their convex hull
+(``open_meshes="hull"``); a closed mesh stays closed when its vertices are split per face."""
+
+import ctypes
+
+import mujoco
+import numpy as np
+import pytest
+
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.physics import hydro, native
+
+BOX = 6
+CORNERS = np.array([(x, y, z) for z in (-0.1, 0.1) for y in (-0.1, 0.1) for x in (-0.1, 0.1)])
+FACES = [
+    (0, 2, 1),
+    (1, 2, 3),
+    (0, 1, 5),
+    (0, 5, 4),
+    (2, 6, 7),
+    (2, 7, 3),
+    (0, 4, 6),
+    (0, 6, 2),
+    (1, 3, 7),
+    (1, 7, 5),
+    (4, 5, 7),
+    (4, 7, 6),
+]  # fmt: skip  (outward; the last two: the lid)
+OPEN = FACES[:-2]  # the box without its lid: 4 edges with no opposite
+RHO, G = 1000.0, 9.81
+H = float(np.float32(0.1))  # MuJoCo keeps mesh vertices in float32
+VOLUME = (2.0 * H) ** 3
+
+
+def _model(faces, vertices=CORNERS, *, collide=True, convex=False, **config):
+    spec = mujoco.MjSpec()
+    spec.option.density = 0.0
+    mesh = spec.add_mesh(name="open_box", uservert=np.ravel(vertices).tolist(),
+                         userface=np.ravel(faces).tolist())  # fmt: skip
+    if convex:
+        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX
+    body = spec.worldbody.add_body(name="b", pos=(0.0, 0.0, -2.0))
+    body.add_freejoint()
+    body.add_geom(name="lidless", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="open_box", mass=1.0,
+                  contype=int(collide), conaffinity=int(collide))  # fmt: skip
+    hydro.attach(spec, "b", terms="buoyancy", **config)
+    return spec.compile()
+
+
+def _volume(model, z, quat=(1.0, 0.0, 0.0, 0.0)):
+    data = mujoco.MjData(model)
+    data.qpos[2], data.qpos[3:7] = z, quat
+    mujoco.mj_forward(model, data)
+    return hydro.Readout(model).body(data, "b").volume, data
+
+
+def _box_clip(data, half):
+    """The box primitive's own clip at the geom's pose (a second implementation)."""
+    hydro.load_plugin()
+    lib = native.library()
+    lib.huauv_hydro_clip.restype = ctypes.c_double
+    d3 = ctypes.c_double * 3
+    rot = data.geom_xmat[0].reshape(3, 3)
+    n_local = rot.T @ np.array([0.0, 0.0, 1.0])
+    delta = -float(data.geom_xpos[0][2])
+    return lib.huauv_hydro_clip(
+        BOX, d3(*map(float, half)), d3(*n_local), ctypes.c_double(delta), d3()
+    )
+
+
+def test_an_open_mesh_is_refused_naming_the_geom_and_the_mesh():
+    with pytest.raises(ValueError, match=r"geom 'lidless': mesh 'open_box' is not closed \(4 open"):
+        _model(OPEN)
+
+
+def test_a_closed_mesh_with_its_vertices_split_per_face_is_welded_and_floats_exactly():
+    split = CORNERS[np.ravel(FACES)]  # 36 vertices, as an OBJ with face normals gives
+    model = _model(np.arange(len(split)).reshape(-1, 3), split)
+    assert model.mesh_vertnum[0] == 36
+    volume, data = _volume(model, -2.0)
+    assert volume == pytest.approx(VOLUME, rel=1e-9)
+    assert data.qfrc_passive[2] == pytest.approx(RHO * G * VOLUME, rel=1e-9)
+
+
+def test_open_meshes_hull_floats_an_open_mesh_by_its_convex_hull():
+    model = _model(OPEN, open_meshes="hull")
+    volume, data = _volume(model, -2.0)
+    assert volume == pytest.approx(VOLUME, rel=1e-9)  # the hull closes the lid
+    assert data.qfrc_passive[2] == pytest.approx(RHO * G * VOLUME, rel=1e-9)
+    # partly submerged and tilted, the hull is a box: clip for clip the box primitive's. (An
+    # open mesh's own inertia is wrong; with inertia="convex" MuJoCo centres the mesh on its
+    # hull, and a brick's axes are its principal axes.)
+    brick = CORNERS * (1.0, 1.5, 2.0)
+    model = _model(OPEN, brick, convex=True, open_meshes="hull")
+    half = model.mesh_vert.max(0)
+    np.testing.assert_allclose(sorted(half), (0.1, 0.15, 0.2), rtol=1e-6)
+    np.testing.assert_allclose(model.mesh_vert.min(0), -half, rtol=1e-6)
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        quat = rng.normal(size=4)
+        volume, data = _volume(model, rng.uniform(-0.2, 0.2), quat / np.linalg.norm(quat))
+        assert volume == pytest.approx(_box_clip(data, half), rel=1e-9, abs=1e-12)
+    closed = _model(FACES, open_meshes="hull")  # a closed mesh keeps its own faces
+    assert _volume(closed, -2.0)[0] == pytest.approx(VOLUME, rel=1e-9)
+
+
+def test_a_visual_mesh_has_a_hull_once_its_inertia_is_convex():
+    with pytest.raises(ValueError, match="mesh 'open_box' has no convex hull in the model"):
+        _model(OPEN, collide=False, geoms="all", open_meshes="hull")
+    model = _model(OPEN, collide=False, convex=True, geoms="all", open_meshes="hull")
+    assert _volume(model, -2.0)[0] == pytest.approx(VOLUME, rel=1e-9)
+
+
+def test_an_unknown_open_meshes_value_is_refused():
+    with pytest.raises(ValueError, match=r"open_meshes': unknown value 'maybe' \(known: refuse"):
+        _model(FACES, open_meshes="maybe")
+    assert issubclass(ParameterError, ValueError)
