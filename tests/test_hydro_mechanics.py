@@ -124,6 +124,8 @@ def test_batch_on_two_threads_is_bit_identical_to_a_serial_loop(params):
 def test_a_dm_control_cartpole_in_the_same_process_gets_nothing():
     from dm_control import suite
 
+    densities = []
+
     def trajectory(vehicle):
         env = suite.load("cartpole", "swingup", task_kwargs={"random": 3})
         ts, out = env.reset(), []
@@ -132,6 +134,7 @@ def test_a_dm_control_cartpole_in_the_same_process_gets_nothing():
             out.append(ts.observation["position"].copy())
             if vehicle is not None:
                 mujoco.mj_step(*vehicle, nstep=5)
+                densities.append(float(vehicle[1].plugin_state[1]))
         assert env.physics.model.nplugin == 0
         return np.array(out)
 
@@ -141,7 +144,7 @@ def test_a_dm_control_cartpole_in_the_same_process_gets_nothing():
     _start(model, data)
     shared = trajectory((model, data))
     np.testing.assert_array_equal(shared, alone)
-    assert data.plugin_state[1] > 1.5  # the vehicle itself did get its fluid
+    assert max(densities) > 1.5  # the vehicle itself did get its fluid (it was in the water)
 
 
 def test_dm_control_physics_copy_and_reload_keep_the_fluid():

@@ -248,6 +248,7 @@ class BodyOutputs:
     buoyancy_centre: tuple[float, float, float]  # centroid of the submerged volume [m]
     disturbance: float  # the matched disturbance Lambda(t)
     surface: float  # water height above the body's CoM [m]
+    fraction_rate: float  # the submerged fraction's rate [1/s] (bodies with added mass)
 
 
 class Readout:
@@ -308,6 +309,7 @@ class Readout:
             (float(s[i + cb]), float(s[i + cb + 1]), float(s[i + cb + 2])),
             float(s[i + lay["disturbance"]]),
             float(s[i + lay["surface"]]),
+            float(s[i + lay["fraction_rate"]]),
         )
 
     def rotor(self, data: mujoco.MjData, actuator: int) -> tuple[float, float]:

@@ -46,6 +46,7 @@ enum {
   OUT_CB,           /* centre of buoyancy, world [m] (3 values) */
   OUT_DISTURBANCE = OUT_CB + 3, /* the matched disturbance Lambda(t) [m/s^2, rad/s^2] */
   OUT_SURFACE,      /* water height above the body's CoM [m] */
+  OUT_FRACTION_RATE, /* its rate of change along the body's motion [1/s] */
   OUT_BODY_WIDTH
 };
 enum {

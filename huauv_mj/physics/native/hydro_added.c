@@ -15,8 +15,20 @@
    as a heavier body. For a lone free body G is diagonal and this is closed-form per axis.
    C_A is evaluated at the step's midpoint velocity (one predictor pass), so that the energy
    it trades between the axes is conserved to second order. Contact and other constraint
-   forces, solved afterwards, do not see the added mass; the rate of change of added mass
-   with immersion (slamming) is not modelled. */
+   forces, solved afterwards, do not see the added mass.
+
+   Added mass that changes with immersion. The fluid's kinetic energy is
+   T_A = 1/2 nu' M_A nu; with M_A = phi(f) M_water changing at the rate dM_A/dt as the body
+   crosses the surface, the force -M_A nudot alone changes the energy of body and fluid by
+   1/2 nu' (dM_A/dt) nu: it creates energy on every entry (a body bobbing at the surface
+   climbs higher each cycle). The force -1/2 (dM_A/dt) nu cancels that term exactly, so that
+   with drag off the body's energy plus T_A plus the potentials is conserved; it is the
+   Kirchhoff-Lagrange force of an immersion-dependent added mass for motion across the
+   surface, and half of von Karman's water-entry (slamming) force d/dt(M_A nu) (Korotkin,
+   Added Masses of Ship Structures, 2009, ch. 1; von Karman, NACA TN 321, 1929). dM_A/dt is
+   (1 - rho_a / rho_w) M_water df/dt, with df/dt the submerged fraction's backward
+   difference over the last step (hydro_forces.c), evaluated at the step's midpoint velocity
+   like C_A. */
 
 #include <math.h>
 #include <string.h>
@@ -27,6 +39,13 @@
    there would make it first order */
 static double midpoint_step(const mjModel* m) {
   return m->opt.integrator == mjINT_RK4 ? 0.0 : 0.5 * m->opt.timestep;
+}
+
+/* 1/2 dphi/dt, phi = f + (1 - f) rho_a / rho_w the added mass's immersion factor: body i's
+   -1/2 dM_A/dt is -hr M_water */
+static double half_rate(const hydro_instance* h, const mjtNum* state, int i) {
+  double rate = state[i * OUT_BODY_WIDTH + OUT_FRACTION_RATE];
+  return 0.5 * (1.0 - h->env.rho_air / h->env.rho_water) * rate;
 }
 
 /* every smooth force but the added mass's, in joint space (bias: qfrc_bias) */
@@ -72,6 +91,7 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
     const double* fj = f + b->dof; /* the joint's generalized force: F (world), tau (body) */
     double frac = state[i * OUT_BODY_WIDTH + OUT_FRACTION];
     double phi = frac + (1.0 - frac) * h->env.rho_air / h->env.rho_water;
+    double hr = half_rate(h, state, i);
     double r[3] = {com[0] - org[0], com[1] - org[1], com[2] - org[2]};
     double w[3], alpha[3], t1[3], t2[3], t3[3], acom[3], vel[6], uw[3], aw[3], ti[3];
     /* without added mass: m a_com = F + m w x (w x r) - ... i.e. a_com = F/m + w x (w x r),
@@ -119,6 +139,7 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
       add[a] = phi * b->added[a];
       mid[a] = nu[a];
     }
+    double dt2 = midpoint_step(m);
     for (int pass = 0; pass < 2; pass++) {
       double* wm = mid + 3;
       for (int a = 0; a < 3; a++) {
@@ -129,13 +150,18 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
       hv_cross(c2, wm, mw);
       hv_cross(c3, mid, mv);
       for (int a = 0; a < 3; a++) {
-        fl[a] = -(add[a] * nudot[a] + c1[a]) / (1.0 + add[a] / mass[a]);
-        tl[a] = mass[3 + a] > 0.0 ? -(add[3 + a] * nudot[3 + a] + c2[a] + c3[a]) /
-                                        (1.0 + add[3 + a] / mass[3 + a])
+        /* -1/2 dM_A/dt nu at the midpoint: implicit while the added mass grows (entering, it
+           acts as a damper, stiff for a light flat body), explicit while it shrinks */
+        double kv = hr * b->added[a], kw = hr * b->added[3 + a];
+        double iv = kv > 0.0 ? kv * dt2 : 0.0, iw = kw > 0.0 ? kw * dt2 : 0.0;
+        double dv = kv > 0.0 ? kv * (nu[a] + dt2 * nudot[a]) : kv * mid[a];
+        double dw = kw > 0.0 ? kw * (nu[3 + a] + dt2 * nudot[3 + a]) : kw * wm[a];
+        fl[a] = -(add[a] * nudot[a] + c1[a] + dv) / (1.0 + (add[a] + iv) / mass[a]);
+        tl[a] = mass[3 + a] > 0.0 ? -(add[3 + a] * nudot[3 + a] + c2[a] + c3[a] + dw) /
+                                        (1.0 + (add[3 + a] + iw) / mass[3 + a])
                                   : 0.0;
       }
       if (pass) break;
-      double dt2 = midpoint_step(m);
       for (int a = 0; a < 3; a++) {
         mid[a] = nu[a] + dt2 * (nudot[a] + fl[a] / mass[a]);
         mid[3 + a] = nu[3 + a] + dt2 * (nudot[3 + a] + (mass[3 + a] > 0.0 ? tl[a] / mass[3 + a] : 0.0));
@@ -195,7 +221,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
   double* rhs = r + n6;
   double* y = rhs + n6;
   double* force = y + n6;
-  double* jp = force + n6; /* 3 x nv, then the jacobian derivative */
+  double* slam = force + n6; /* n6: 1/2 dM_A/dt per axis, the immersion's rate */
+  double* jp = slam + n6; /* 3 x nv, then the jacobian derivative */
   double* jr = jp + 3 * nv;
   double* bias = jr + 3 * nv;
   if (early) { /* in the passive stage MuJoCo has not computed qfrc_bias yet */
@@ -257,6 +284,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     for (int a = 0; a < 6; a++) {
       for (int col = 0; col < nv; col++) ak[a] += Ak[a * nv + col] * a0[col];
       add[6 * k + a] = phi * b->added[a];
+      slam[6 * k + a] = half_rate(h, state, i) * b->added[a];
       s[6 * k + a] = sqrt(add[6 * k + a]);
     }
     k++;
@@ -275,6 +303,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
   mju_cholFactor(Q, n6, 0.0);
   /* as for a lone body: C_A at the midpoint velocity, from one predictor pass */
   for (int kk = 0; kk < h->nadded; kk++) coriolis(add + 6 * kk, nu + 6 * kk, c + 6 * kk);
+  for (int a = 0; a < n6; a++) c[a] += slam[a] * nu[a];
   solve(n6, G, Q, s, add, acc0, c, r, rhs, y, force);
   double dt2 = midpoint_step(m);
   for (int a = 0; a < n6; a++) {
@@ -283,6 +312,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     rhs[a] = nu[a] + dt2 * (acc0[a] + gf); /* the midpoint velocity */
   }
   for (int kk = 0; kk < h->nadded; kk++) coriolis(add + 6 * kk, rhs + 6 * kk, c + 6 * kk);
+  for (int a = 0; a < n6; a++) c[a] += slam[a] * rhs[a];
   solve(n6, G, Q, s, add, acc0, c, r, rhs, y, force);
   k = 0;
   for (int i = 0; i < h->nbody && k < h->nadded; i++) {

@@ -35,27 +35,92 @@ static double rotor_input(const mjData* d, const hydro_rotor* r) {
   return u < r->lo ? r->lo : (u > r->hi ? r->hi : u);
 }
 
-/* submerged volume and its centroid (world) of body b's geoms */
+/* a pose p, R moved rigidly for s seconds at the velocity vel = [omega, v] of the point c:
+   p + s (v + omega x (p - c)), exp(s [omega]) R (Rodrigues) */
+static void moved(const double* p, const double* rot, const double c[3], const double vel[6],
+                  double s, double po[3], double ro[9]) {
+  double rel[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]}, wr[3];
+  hv_cross(wr, vel, rel);
+  for (int i = 0; i < 3; i++) po[i] = p[i] + s * (vel[3 + i] + wr[i]);
+  if (!rot) return;
+  double w = sqrt(vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]), th = w * s;
+  double k[3] = {0.0, 0.0, 0.0}, e[9];
+  if (w > 0.0) k[0] = vel[0] / w, k[1] = vel[1] / w, k[2] = vel[2] / w;
+  double sn = sin(th), cs = 1.0 - cos(th);
+  double kk[9] = {0.0, -k[2], k[1], k[2], 0.0, -k[0], -k[1], k[0], 0.0};
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) {
+      double k2 = 0.0;
+      for (int l = 0; l < 3; l++) k2 += kk[3 * i + l] * kk[3 * l + j];
+      e[3 * i + j] = (i == j) + sn * kk[3 * i + j] + cs * k2;
+    }
+  }
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) {
+      ro[3 * i + j] = e[3 * i] * rot[j] + e[3 * i + 1] * rot[3 + j] + e[3 * i + 2] * rot[6 + j];
+    }
+  }
+}
+
 static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
-                      const hydro_body* b, double eta_c, double cb[3]) {
+                      const hydro_body* b, double eta_c, double cb[3], const double* vel,
+                      double s);
+
+static int b_added(const hydro_body* b) {
+  int any = 0;
+  for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
+  return any;
+}
+
+/* df/dt, the submerged fraction's rate along the body's motion (the added mass's rate of
+   change) over this step: f with the body moved rigidly one step on at its velocity and the
+   surface one step later (blend: the CoM's band), less f now; a difference centred on the
+   step's midpoint, where the added mass takes its velocity */
+static double fraction_rate(const mjModel* m, const mjData* d, const hydro_instance* h,
+                            const hydro_body* b, double frac, double dt) {
+  double vel[6], cb[3], grad[2], c[3], next;
+  const mjtNum* com = d->xipos + 3 * b->id;
+  hydro_velocity(m, d, b, vel);
+  moved(com, NULL, com, vel, dt, c, NULL);
+  double eta = hydro_surface(&h->env, c[0], c[1], d->time + dt, grad);
+  if (h->mode == HYDRO_BLEND) {
+    double x = (h->blend_width - (c[2] - eta)) / (2.0 * h->blend_width);
+    next = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
+  } else {
+    double v = immerse(m, d, h, b, eta, cb, vel, dt);
+    next = b->volume > 0.0 ? fmin(v / b->volume, 1.0) : 0.0;
+  }
+  return (next - frac) / dt;
+}
+
+/* submerged volume and its centroid (world) of body b's geoms, with the body where it will
+   be s seconds on at its velocity vel ([omega, v] at the CoM; s = 0: where it is) */
+static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
+                      const hydro_body* b, double eta_c, double cb[3], const double* vel,
+                      double s) {
   const hydro_env* e = &h->env;
   const mjtNum* com = d->xipos + 3 * b->id;
-  double vol = 0.0, mom[3] = {0.0, 0.0, 0.0};
+  double vol = 0.0, mom[3] = {0.0, 0.0, 0.0}, t = d->time + s, pm[3], rm[9], c0[3];
+  for (int i = 0; i < 3; i++) c0[i] = com[i] + (s != 0.0 ? s * vel[3 + i] : 0.0);
   for (int k = 0; k < b->ngeom; k++) {
     int g = h->geoms[b->geomadr + k];
     const mjtNum* gp = d->geom_xpos + 3 * g;
     const mjtNum* gr = d->geom_xmat + 9 * g;
+    if (s != 0.0) {
+      moved(gp, gr, com, vel, s, pm, rm);
+      gp = pm, gr = rm;
+    }
     const double* full = h->full + 4 * (b->geomadr + k);
     double rb = m->geom_rbound[g], v, cl[3], cw[3];
     /* under the geom the surface is within slope * (its distance + rb) of eta at the CoM */
-    double up[3] = {gr[6], gr[7], gr[8]}, dx = gp[0] - com[0], dy = gp[1] - com[1];
+    double up[3] = {gr[6], gr[7], gr[8]}, dx = gp[0] - c0[0], dy = gp[1] - c0[1];
     double ez = hydro_geom_extent(m, g, up), near = e->slope * (sqrt(dx * dx + dy * dy) + rb);
     if (gp[2] - ez > eta_c + near + 1e-12) continue; /* wholly above the water */
     if (gp[2] + ez < eta_c - near - 1e-12) {         /* wholly below it */
       v = full[0];
       for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
     } else {
-      double grad[2], eta = hydro_surface(e, gp[0], gp[1], d->time, grad);
+      double grad[2], eta = hydro_surface(e, gp[0], gp[1], t, grad);
       double n[3] = {-grad[0], -grad[1], 1.0}, nl[3];
       mju_normalize3(n);
       double delta = n[2] * (eta - gp[2]);
@@ -181,7 +246,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
         for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
       }
     } else {
-      vsub = immerse(m, d, h, b, eta, cb);
+      vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0);
       frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
       if (h->terms & HYDRO_BUOYANCY) {
@@ -263,6 +328,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     }
     hydro_apply(m, d, b, force, torque, com, d->qfrc_passive);
     mjtNum* row = state + i * OUT_BODY_WIDTH;
+    row[OUT_FRACTION_RATE] = b_added(b) ? fraction_rate(m, d, h, b, frac, dt) : 0.0;
     row[OUT_BODY] = id;
     row[OUT_DENSITY] = rho;
     row[OUT_FRACTION] = frac;

@@ -107,7 +107,8 @@ static const struct {
               {"body", OUT_BODY},             {"density", OUT_DENSITY},
               {"fraction", OUT_FRACTION},     {"volume", OUT_VOLUME},
               {"buoyancy_centre", OUT_CB},    {"disturbance", OUT_DISTURBANCE},
-              {"surface", OUT_SURFACE},       {"actuator", OUT_ACTUATOR},
+              {"surface", OUT_SURFACE},       {"fraction_rate", OUT_FRACTION_RATE},
+              {"actuator", OUT_ACTUATOR},
               {"effectiveness", OUT_EFFECTIVENESS}, {"thrust", OUT_THRUST}};
 
 const char* huauv_hydro_layout(int i, int* value) {

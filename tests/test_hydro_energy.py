@@ -1,0 +1,149 @@
+"""Added mass that creates no energy: with drag off, a body crossing the surface keeps (or
+loses) its energy, counted as the rigid body's kinetic and potential energy, the buoyancy's
+potential and the fluid's kinetic energy T_A = 1/2 nu' M_A nu; and a box in pure heave turns
+at +-a with added mass on."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from huauv_mj.physics import hydro
+
+RHO, G, DT = 1000.0, 9.81, 0.001
+SHAPES = {  # geom attributes, and the height of the bottom below the centre [m]
+    "box": ('type="box" size="0.1 0.08 0.06"', 0.06),
+    "sphere": ('type="sphere" size="0.08"', 0.08),
+    "capsule": ('type="capsule" size="0.05 0.08" euler="0 90 0"', 0.05),
+}
+
+
+def _model(shape: str, z: float, terms: str, density: float = 300.0) -> mujoco.MjModel:
+    geom, _ = SHAPES[shape]
+    xml = f"""<mujoco><option timestep="{DT}" density="0"/><worldbody>
+      <body name="b" pos="0 0 {z}"><freejoint/><geom {geom} density="{density}"/></body>
+    </worldbody></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    hydro.attach(spec, "b", terms=terms, rho_air=0.0)
+    return spec.compile()
+
+
+def energy(
+    model: mujoco.MjModel, data: mujoco.MjData, body: str = "b", rho_air: float = 0.0
+) -> tuple[float, float]:
+    """(total, potential): the body's kinetic and gravitational energy, the buoyancy's
+    potential -g (rho_w V_sub z_sub + rho_a V_dry z_dry) (still water at z = 0) and T_A, in
+    joules."""
+    b = model.body(body).id
+    mass, inertia = float(model.body_mass[b]), model.body_inertia[b]
+    rot = data.ximat[b].reshape(3, 3)
+    vel = np.zeros(6)
+    mujoco.mj_objectVelocity(model, data, mujoco.mjtObj.mjOBJ_BODY, b, vel, 0)
+    w, v = rot.T @ vel[:3], rot.T @ vel[3:]  # inertial frame, at the CoM
+    out = hydro.Readout(model).body(data, body)
+    coef = hydro.coefficients(model, data, body)
+    phi = out.fraction + (1.0 - out.fraction) * rho_air / RHO
+    m_a = phi * np.array([*coef["added_mass"], *coef["added_inertia"]])
+    kinetic = 0.5 * (mass * v @ v + w @ (inertia * w)) + 0.5 * m_a @ np.concatenate([v, w]) ** 2
+    whole = (data.xipos[b] + rot @ np.array(coef["centre_of_buoyancy"]))[2] * coef["volume"]
+    dry = whole - out.volume * out.buoyancy_centre[2]  # V_dry z_dry
+    buoyancy = -G * (RHO * out.volume * out.buoyancy_centre[2] + rho_air * dry)
+    potential = mass * G * data.xipos[b][2] + buoyancy
+    return kinetic + potential, potential
+
+
+def _run(model, seconds, every=0.05, data=None, **how):
+    data = data or mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    totals, potentials = [], []
+    for _ in range(round(seconds / every)):
+        e, u = energy(model, data, **how)
+        totals.append(e)
+        potentials.append(u)
+        mujoco.mj_step(model, data, nstep=round(every / DT))
+    return data, np.array(totals), np.array(potentials)
+
+
+@pytest.mark.parametrize("start", ["half_submerged", "dropped_1m"])
+@pytest.mark.parametrize("shape", SHAPES)
+def test_with_drag_off_the_energy_never_grows(shape, start):
+    bottom = SHAPES[shape][1]
+    z = 0.0 if start == "half_submerged" else 1.0 + bottom
+    model = _model(shape, z, "buoyancy added_mass")
+    data, totals, potentials = _run(model, 60.0)
+    assert np.isfinite(data.qpos).all()
+    swing = potentials.max() - potentials.min()
+    assert swing > 0.1 * abs(totals[0] - potentials.min())  # it moved through the surface
+    assert totals[-1] <= totals[0] + 0.005 * swing, (totals[0], totals[-1], swing)
+    # and never on the way (the integrator's own first-order ripple is below 1 % of it)
+    assert totals.max() <= totals[0] + 0.02 * swing, (totals[0], totals.max(), swing)
+
+
+def test_a_box_in_pure_heave_turns_at_plus_minus_a_with_added_mass():
+    """A box of density 300 (at rest with 30 % submerged) released 5 cm above its rest
+    height, free: with the energy conserved it turns at +-5 cm about the rest
+    height, and its period is the linear one, 2 pi sqrt((m + M_A) / (rho g A_w))."""
+    half = (0.1, 0.1, 0.1)
+    rest = half[2] - 0.3 * 2 * half[2]  # the centre's height at rest
+    xml = f"""<mujoco><option timestep="{DT}" density="0"/><worldbody>
+      <body name="b" pos="0 0 {rest + 0.05}"><freejoint/>
+      <geom type="box" size="{half[0]} {half[1]} {half[2]}" density="300"/></body>
+    </worldbody></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    hydro.attach(spec, "b", terms="buoyancy added_mass", rho_air=0.0)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    zs = []
+    for _ in range(round(10.0 / DT)):
+        mujoco.mj_step(model, data)
+        zs.append(data.qpos[2] - rest)
+    zs = np.array(zs)
+    assert zs.max() == pytest.approx(0.05, abs=5e-4)
+    assert zs.min() == pytest.approx(-0.05, abs=5e-4)
+    ups = np.nonzero((zs[:-1] < 0) & (zs[1:] >= 0))[0] * DT
+    added = 0.3 * hydro.coefficients(model, data, "b")["added_mass"][2]  # blended by immersion
+    area = 4 * half[0] * half[1]
+    linear = 2 * math.pi * math.sqrt((model.body_mass[1] + added) / (RHO * G * area))
+    assert np.mean(np.diff(ups)) == pytest.approx(linear, rel=0.05)
+
+
+def test_the_fraction_rate_is_the_rate_of_immersion_along_the_motion():
+    """A box sinking at 0.5 m/s through still water: f = depth / height, so df/dt =
+    0.5 / 0.12 m; tilted and turning, the rate agrees with f one step on, less f now."""
+    model = _model("box", 0.0, "buoyancy added_mass")
+    data = mujoco.MjData(model)
+    data.qvel[2] = -0.5
+    mujoco.mj_forward(model, data)
+    out = hydro.Readout(model).body(data, "b")
+    assert out.fraction_rate == pytest.approx(0.5 / 0.12, rel=1e-9)
+    data.qpos[3:7] = (0.96, 0.2, 0.1, 0.16) / np.linalg.norm((0.96, 0.2, 0.1, 0.16))
+    data.qvel[:] = (0.1, 0.0, -0.3, 0.5, -0.4, 0.2)
+    mujoco.mj_forward(model, data)
+    rate = hydro.Readout(model).body(data, "b").fraction_rate
+    now = hydro.Readout(model).body(data, "b").fraction
+    mujoco.mj_step(model, data)  # one step on: the state the difference predicted, to O(dt^2)
+    mujoco.mj_forward(model, data)
+    later = hydro.Readout(model).body(data, "b").fraction
+    assert rate == pytest.approx((later - now) / DT, rel=0.05)
+
+
+@pytest.mark.parametrize("z", [0.0, 1.0])
+def test_the_octorotor_in_geometric_mode_gains_no_energy_crossing_the_surface(z):
+    """Its plates carry 236 kg of heave added mass on a 1.6 kg body: released at the surface
+    or dropped from 1 m, rotors off, drag off, it never gains energy."""
+    from huauv_mj.core.params import ForceTerms, VehicleParams
+    from huauv_mj.core.water import Water
+    from huauv_mj.physics.model import load_model
+
+    terms = ForceTerms(linear_drag=False, angular_drag=False, uncertainty=False)
+    params = VehicleParams(water=Water(immersion="geometric"), terms=terms)
+    model = load_model(params=params)
+    model.opt.timestep = DT
+    data = mujoco.MjData(model)
+    data.qpos[2] = z
+    _, totals, potentials = _run(model, 30.0, data=data, body="huauv", rho_air=1.225)
+    swing = potentials.max() - potentials.min()
+    assert swing > 1.0  # it fell through the surface
+    assert totals[-1] <= totals[0] + 0.005 * swing, (totals[0], totals[-1], swing)
+    assert totals.max() <= totals[0] + 0.02 * swing, (totals[0], totals.max(), swing)
