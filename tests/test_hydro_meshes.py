@@ -12,20 +12,9 @@ from huauv_mj.physics import hydro, native
 
 BOX = 6
 CORNERS = np.array([(x, y, z) for z in (-0.1, 0.1) for y in (-0.1, 0.1) for x in (-0.1, 0.1)])
-FACES = [
-    (0, 2, 1),
-    (1, 2, 3),
-    (0, 1, 5),
-    (0, 5, 4),
-    (2, 6, 7),
-    (2, 7, 3),
-    (0, 4, 6),
-    (0, 6, 2),
-    (1, 3, 7),
-    (1, 7, 5),
-    (4, 5, 7),
-    (4, 7, 6),
-]  # fmt: skip  (outward; the last two: the lid)
+# the box's twelve triangles, outward; the last two are its lid
+FACES = [(0, 2, 1), (1, 2, 3), (0, 1, 5), (0, 5, 4), (2, 6, 7), (2, 7, 3), (0, 4, 6), (0, 6, 2),
+         (1, 3, 7), (1, 7, 5), (4, 5, 7), (4, 7, 6)]  # fmt: skip
 OPEN = FACES[:-2]  # the box without its lid: 4 edges with no opposite
 RHO, G = 1000.0, 9.81
 H = float(np.float32(0.1))  # MuJoCo keeps mesh vertices in float32
