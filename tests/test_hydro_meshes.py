@@ -71,6 +71,13 @@ def test_a_closed_mesh_with_its_vertices_split_per_face_is_welded_and_floats_exa
     assert data.qfrc_passive[2] == pytest.approx(RHO * G * VOLUME, rel=1e-9)
 
 
+def test_a_face_that_welding_collapses_is_left_out_not_counted_open():
+    """A sliver (0, 8, 2) whose vertex 8 sits on vertex 0: no area once welded, no volume."""
+    vertices = np.vstack([CORNERS, CORNERS[:1]])
+    volume, _ = _volume(_model([*FACES, (0, 8, 2)], vertices), -2.0)
+    assert volume == pytest.approx(VOLUME, rel=1e-9)
+
+
 def test_open_meshes_hull_floats_an_open_mesh_by_its_convex_hull():
     model = _model(OPEN, open_meshes="hull")
     volume, data = _volume(model, -2.0)

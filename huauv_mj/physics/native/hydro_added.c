@@ -26,9 +26,10 @@
    Kirchhoff-Lagrange force of an immersion-dependent added mass for motion across the
    surface, and half of von Karman's water-entry (slamming) force d/dt(M_A nu) (Korotkin,
    Added Masses of Ship Structures, 2009, ch. 1; von Karman, NACA TN 321, 1929). dM_A/dt is
-   (1 - rho_a / rho_w) M_water df/dt, with df/dt the submerged fraction's backward
-   difference over the last step (hydro_forces.c), evaluated at the step's midpoint velocity
-   like C_A. */
+   (1 - rho_a / rho_w) M_water df/dt, with df/dt the submerged fraction one step on (the body
+   moved rigidly at its velocity) less its fraction now (hydro_forces.c), a difference centred
+   on the step's midpoint, where the term takes its velocity as C_A does. The lone-body solve
+   treats it implicitly while M_A grows; the coupled solve explicitly. */
 
 #include <math.h>
 #include <string.h>

@@ -36,13 +36,10 @@ static double rotor_input(const mjData* d, const hydro_rotor* r) {
 }
 
 /* a pose p, R moved rigidly for s seconds at the velocity vel = [omega, v] of the point c:
-   p + s (v + omega x (p - c)), exp(s [omega]) R (Rodrigues) */
+   the rotation E = exp(s [omega]) (Rodrigues) about c, which itself moves by s v:
+   p' = c + s v + E (p - c), R' = E R (R may be NULL) */
 static void moved(const double* p, const double* rot, const double c[3], const double vel[6],
                   double s, double po[3], double ro[9]) {
-  double rel[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]}, wr[3];
-  hv_cross(wr, vel, rel);
-  for (int i = 0; i < 3; i++) po[i] = p[i] + s * (vel[3 + i] + wr[i]);
-  if (!rot) return;
   double w = sqrt(vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]), th = w * s;
   double k[3] = {0.0, 0.0, 0.0}, e[9];
   if (w > 0.0) k[0] = vel[0] / w, k[1] = vel[1] / w, k[2] = vel[2] / w;
@@ -55,6 +52,10 @@ static void moved(const double* p, const double* rot, const double c[3], const d
       e[3 * i + j] = (i == j) + sn * kk[3 * i + j] + cs * k2;
     }
   }
+  double rel[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]}, er[3];
+  hv_mul(er, e, rel);
+  for (int i = 0; i < 3; i++) po[i] = c[i] + s * vel[3 + i] + er[i];
+  if (!rot) return;
   for (int i = 0; i < 3; i++) {
     for (int j = 0; j < 3; j++) {
       ro[3 * i + j] = e[3 * i] * rot[j] + e[3 * i + 1] * rot[3 + j] + e[3 * i + 2] * rot[6 + j];
@@ -66,7 +67,8 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
                       const hydro_body* b, double eta_c, double cb[3], const double* vel,
                       double s);
 
-static int b_added(const hydro_body* b) {
+static int b_added(const hydro_instance* h, const hydro_body* b) {
+  if (!(h->terms & HYDRO_ADDED_MASS)) return 0;
   int any = 0;
   for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
   return any;
@@ -328,7 +330,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     }
     hydro_apply(m, d, b, force, torque, com, d->qfrc_passive);
     mjtNum* row = state + i * OUT_BODY_WIDTH;
-    row[OUT_FRACTION_RATE] = b_added(b) ? fraction_rate(m, d, h, b, frac, dt) : 0.0;
+    row[OUT_FRACTION_RATE] = b_added(h, b) ? fraction_rate(m, d, h, b, frac, dt) : 0.0;
     row[OUT_BODY] = id;
     row[OUT_DENSITY] = rho;
     row[OUT_FRACTION] = frac;

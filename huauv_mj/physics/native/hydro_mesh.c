@@ -4,7 +4,8 @@
    closed, consistently oriented surface, silently wrong for any other. A mesh is closed here
    when, after welding vertices at the same position, every directed edge a->b of a face has
    exactly one opposite edge b->a in another face, and none is repeated: each edge is shared by
-   two faces that traverse it in opposite directions. MuJoCo keeps its convex hull in
+   two faces that traverse it in opposite directions. Faces that welding turns into a line or a
+   point (no area, no volume) are left out, as MuJoCo's own orientation check leaves them. MuJoCo keeps its convex hull in
    mesh_graph (for a mesh that collides, or whose inertia is "convex"), outward oriented. */
 
 #include <stdlib.h>
@@ -61,10 +62,10 @@ int hydro_mesh_open_edges(const mjModel* m, int mesh) {
   }
   int n = 0;
   for (int f = 0; f < nf; f++) {
-    for (int e = 0; e < 3; e++) {
-      long long a = root[face[3 * f + e]], b = root[face[3 * f + (e + 1) % 3]];
-      if (a != b) keys[n++] = a * nv + b;
-    }
+    long long v0 = root[face[3 * f]], v1 = root[face[3 * f + 1]], v2 = root[face[3 * f + 2]];
+    if (v0 == v1 || v1 == v2 || v2 == v0) continue; /* welded to a line or a point: no area */
+    long long v[3] = {v0, v1, v2};
+    for (int e = 0; e < 3; e++) keys[n++] = v[e] * nv + v[(e + 1) % 3];
   }
   qsort(keys, n, sizeof(long long), by_key);
   int open = 0;
