@@ -83,6 +83,23 @@ static double fraction_rate(const mjModel* m, const mjData* d, const hydro_insta
   double vel[6], cb[3], grad[2], c[3], next;
   const mjtNum* com = d->xipos + 3 * b->id;
   hydro_velocity(m, d, b, vel);
+  if (h->mode == HYDRO_GEOMETRIC && (frac <= 0.0 || frac >= 1.0)) {
+    /* wholly in one medium: it stays there for the step if its geoms' bounding spheres stay
+       clear of every height the surface can take */
+    double lo = INFINITY, hi = -INFINITY, rad = 0.0;
+    for (int k = 0; k < b->ngeom; k++) {
+      int g = h->geoms[b->geomadr + k];
+      const mjtNum* gp = d->geom_xpos + 3 * g;
+      double rb = m->geom_rbound[g], dx = gp[0] - com[0], dy = gp[1] - com[1], dz = gp[2] - com[2];
+      rad = fmax(rad, sqrt(dx * dx + dy * dy + dz * dz) + rb);
+      lo = fmin(lo, gp[2] - rb);
+      hi = fmax(hi, gp[2] + rb);
+    }
+    double w = sqrt(vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]);
+    double move = dt * (fabs(vel[5]) + w * rad) + 1e-9;
+    double top = h->env.surface + h->env.reach, bottom = h->env.surface - h->env.reach;
+    if (lo - move > top || hi + move < bottom) return 0.0;
+  }
   moved(com, NULL, com, vel, dt, c, NULL);
   double eta = hydro_surface(&h->env, c[0], c[1], d->time + dt, grad);
   if (h->mode == HYDRO_BLEND) {
