@@ -111,3 +111,33 @@ def test_an_unknown_open_meshes_value_is_refused():
     with pytest.raises(ValueError, match=r"open_meshes': unknown value 'maybe' \(known: refuse"):
         _model(FACES, open_meshes="maybe")
     assert issubclass(ParameterError, ValueError)
+
+
+def test_dm_controls_dog_open_skeleton_meshes_are_refused_by_name():
+    """dm_control's dog (installed with the package, nobody here wrote it): its visual skeleton
+    meshes are open, so selecting every geom is refused, naming the first; with the meshes'
+    inertia convex, open_meshes="hull" floats it by their hulls."""
+    from pathlib import Path
+
+    import dm_control
+
+    path = str(Path(dm_control.__file__).parent / "suite" / "dog.xml")
+
+    def dog(**config):
+        spec = mujoco.MjSpec.from_file(path)
+        spec.option.density = 0.0
+        if config.pop("convex", False):
+            for mesh in spec.meshes:
+                mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX
+        hydro.attach(spec, "torso", subtree=True, terms="buoyancy", **config)
+        return spec.compile()
+
+    with pytest.raises(ValueError, match=r"geom 'Ribcage': mesh 'Ribcage' is not closed"):
+        dog(geoms="all")
+    hulls = dog(geoms="all", open_meshes="hull", convex=True, surface=5.0)  # all under water
+    data = mujoco.MjData(hulls)
+    mujoco.mj_forward(hulls, data)
+    readout = hydro.Readout(hulls)
+    outputs = [readout.body(data, b) for b in readout.bodies()]
+    assert len(outputs) > 50 and all(o.fraction == 1.0 for o in outputs)  # the whole dog
+    assert sum(o.volume for o in outputs) > 0.01  # m^3: a dog of hulls displaces its volume
