@@ -43,9 +43,9 @@ def energy(
     w, v = rot.T @ vel[:3], rot.T @ vel[3:]  # inertial frame, at the CoM
     out = hydro.Readout(model).body(data, body)
     coef = hydro.coefficients(model, data, body)
-    phi = out.fraction + (1.0 - out.fraction) * rho_air / RHO
-    m_a = phi * np.array([*coef["added_mass"], *coef["added_inertia"]])
-    kinetic = 0.5 * (mass * v @ v + w @ (inertia * w)) + 0.5 * m_a @ np.concatenate([v, w]) ** 2
+    nu = np.concatenate([v, w])
+    m_a = hydro.added_mass_matrix(model, data, body)  # blended by the immersion found
+    kinetic = 0.5 * (mass * v @ v + w @ (inertia * w)) + 0.5 * nu @ m_a @ nu
     whole = (data.xipos[b] + rot @ np.array(coef["centre_of_buoyancy"]))[2] * coef["volume"]
     dry = whole - out.volume * out.buoyancy_centre[2]  # V_dry z_dry
     buoyancy = -G * (RHO * out.volume * out.buoyancy_centre[2] + rho_air * dry)

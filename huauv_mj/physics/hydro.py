@@ -46,6 +46,7 @@ __all__ = [
     "attach",
     "attributes",
     "coefficients",
+    "added_mass_matrix",
     "config_value",
     "detach",
     "layout",
@@ -179,7 +180,10 @@ def coefficients(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> dict[
     """The coefficients ``body`` is simulated with, its defaults filled in from its geoms:
     ``volume`` [m^3], ``centre_of_buoyancy`` (blend) or the volume's centroid (geometric) in
     the inertial frame [m], ``drag_water``/``drag_air`` [m^2], ``angular_drag_water``/
-    ``angular_drag_air`` [m^5], ``added_mass`` [kg] and ``added_inertia`` [kg m^2] (in water)."""
+    ``angular_drag_air`` [m^5], ``added_mass`` [kg] and ``added_inertia`` [kg m^2] (in water,
+    the diagonal of :func:`added_mass_matrix`), and whether the drag and the added mass work
+    geom by geom (``geom_drag``, ``geom_added_mass``: geometric immersion without the
+    explicit attributes) or with these per-axis numbers."""
     lib = _lib()
     lib.huauv_hydro_coefficients.argtypes = [
         ctypes.c_void_p,
@@ -189,7 +193,7 @@ def coefficients(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> dict[
     ]
     b = int(model.body(body).id)
     instance = int(model.body_plugin[b])
-    out = (ctypes.c_double * 22)()
+    out = (ctypes.c_double * 24)()
     if instance < 0 or lib.huauv_hydro_coefficients(data._address, instance, b, out) != 0:
         raise ParameterError(f"body {body!r} is not in the fluid")
     v = list(out)
@@ -202,7 +206,29 @@ def coefficients(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> dict[
         "angular_drag_air": tuple(v[13:16]),
         "added_mass": tuple(v[16:19]),
         "added_inertia": tuple(v[19:22]),
+        "geom_drag": bool(v[22]),
+        "geom_added_mass": bool(v[23]),
     }
+
+
+def added_mass_matrix(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> np.ndarray:
+    """``body``'s 6 x 6 added-mass matrix [kg, kg m, kg m^2] as the last step used it: in its
+    inertial frame, for its twist ``[v, omega]`` at the CoM, blended by the immersion then
+    found (geom by geom in geometric immersion; see the plugin's README). The fluid's kinetic
+    energy is ``0.5 * nu @ M_A @ nu``."""
+    lib = _lib()
+    lib.huauv_hydro_added_matrix.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_int,
+        ctypes.c_int,
+        ctypes.POINTER(ctypes.c_double),
+    ]
+    b = int(model.body(body).id)
+    instance = int(model.body_plugin[b])
+    out = (ctypes.c_double * 36)()
+    if instance < 0 or lib.huauv_hydro_added_matrix(data._address, instance, b, out) != 0:
+        raise ParameterError(f"body {body!r} is not in the fluid")
+    return np.array(out).reshape(6, 6)
 
 
 def _instance(model: mujoco.MjModel, body: str) -> int:

@@ -78,8 +78,30 @@ typedef struct {
   double cob[3];           /* blend mode: the centre of buoyancy, inertial frame [m] */
   double drag[2][3];       /* linear drag area C_d A per inertial axis [water, air] [m^2] */
   double adrag[2][3];      /* angular drag coefficient per inertial axis [m^5] */
-  double added[6];         /* added mass and inertia in water, inertial frame [kg, kg m^2] */
+  double added[6];         /* added mass and inertia in water, inertial frame [kg, kg m^2]:
+                              the diagonal of amat */
+  double amat[36];         /* the added-mass matrix in water, inertial frame, twist [v, omega]
+                              at the CoM: the sum of the geoms' (geomadded) or diag(added) */
+  int geomdrag;            /* 1: drag geom by geom (geometric, no explicit drag attribute) */
+  int geomadded;           /* 1: added mass geom by geom, each blended by its own immersion */
 } hydro_body;
+
+/* per selected geom, fixed when the mjData is made (hydro_shape.c) */
+enum {
+  GEOM_AXES = 0,           /* its axes in the body's inertial frame (9, columns) */
+  GEOM_OFFSET = 9,         /* its centre from the CoM, inertial frame [m] (3) */
+  GEOM_DRAG = 12,          /* C_d times its projected area along each of its axes [m^2] (3) */
+  GEOM_ADRAG = 15,         /* its own angular drag about each of its axes [m^5] (3) */
+  GEOM_ADDED = 18,         /* its added mass in water moved to the CoM, inertial frame (36) */
+  GEOM_WIDTH = 54
+};
+/* per selected geom, this step (hydro_forces.c): what the passive stage found */
+enum {
+  GNOW_FRACTION = 0,       /* its submerged fraction */
+  GNOW_RATE,               /* that fraction's rate along the body's motion [1/s] */
+  GNOW_CENTROID,           /* its submerged part's centroid, world [m] (3) */
+  GNOW_WIDTH = 5
+};
 
 typedef struct {
   int actuator, site, out;  /* out: index in actuator_force */
@@ -104,6 +126,8 @@ typedef struct {
   int* geoms;
   unsigned char* hull;     /* per model geom: 1 = an open mesh, buoyant by its convex hull */
   double* full;            /* per selected geom: its whole volume and local centroid (4) */
+  double* gshape;          /* per selected geom: GEOM_WIDTH numbers */
+  double* gnow;            /* per selected geom: GNOW_WIDTH numbers */
   double* flow;            /* per body, this step: the water's velocity and acceleration (6) */
   int nadded;              /* bodies with added mass */
   int passive_ran;         /* the passive stage ran since the last actuator stage */
@@ -148,7 +172,7 @@ double hydro_geom_volume(const mjModel* m, const unsigned char* hull, int g, dou
 double hydro_geom_extent(const mjModel* m, int g, const double n[3]);
 void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b,
                       const int* geoms, double cd, double rho_water, double area[3],
-                      double adrag[3], double added[6]);
+                      double adrag[3], double added[6], double* gshape);
 
 /* hydro_mesh.c: a mesh's open or non-manifold edges after welding (0: closed; -1: out of
    memory), and its convex hull's faces in mesh_graph (NULL where MuJoCo made none) */
@@ -165,6 +189,18 @@ double hydro_smoothstep(double x);
 void hydro_velocity(const mjModel* m, const mjData* d, const hydro_body* b, double vel[6]);
 void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double f[3],
                  const double t[3], const double* point, mjtNum* qfrc);
+
+/* hydro_drag.c: drag geom by geom, each geom's own shape, immersion and flow, summed onto
+   the body with their moments and integrated implicitly with the body's mass */
+void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
+                     const hydro_body* b, double frac, double force[3], double torque[3]);
+/* a x = b for a dense n x n a (both overwritten; x holds b on entry): 0, or -1 if singular */
+int hydro_solve(double* a, double* x, int n);
+
+/* hydro_added.c: the body's added-mass matrix in the inertial frame, blended by immersion
+   (phi), and half its rate split by sign, as the passive stage left them */
+void hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac, double rate,
+                        double ma[36], double* kpos, double* kneg);
 
 /* hydro_paper.c: blend immersion in the arithmetic of huauv_mj/physics/python_fluid.py */
 int hydro_paper_eligible(const mjModel* m, const hydro_instance* h);

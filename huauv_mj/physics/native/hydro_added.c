@@ -1,35 +1,42 @@
 /* huauv.fluid's added mass, solved in the actuator stage with the step's own acceleration.
 
-   Body j, with its diagonal added mass M_j blended by immersion
-   (M_j = (f + (1 - f) rho_a / rho_w) M_water), feels F_j = -M_j (nudot_j - a_fluid) -
-   C_A(nu_j) nu_j in its inertial frame, nu_j its velocity relative to the water and C_A the
-   Coriolis-centripetal matrix of added mass: force -omega x (M_v v), torque
-   -omega x (M_w omega) - v x (M_v v) (Fossen, Handbook of Marine Craft Hydrodynamics, 2011,
-   eq. 6.43). nudot_j = A_j qacc + beta_j is this step's acceleration: a force from the last
-   step's acceleration is unstable once M_j exceeds the body's mass (MuJoCo's own fluid model
-   leaves that term out for this reason), so the force is solved for together with qacc,
-   from M qacc = f + sum_j A_j' F_j with f every other smooth force:
-     (I + S G S) y = -S G r,  F = r + S y,  G = A M^-1 A',  S = M_A^(1/2),
-     r = -M_A (A M^-1 f + beta) - C.
-   That is exactly the body with its added mass in the mass matrix (M + A' M_A A), as stable
-   as a heavier body. For a lone free body G is diagonal and this is closed-form per axis.
-   C_A is evaluated at the step's midpoint velocity (one predictor pass), so that the energy
-   it trades between the axes is conserved to second order. Contact and other constraint
-   forces, solved afterwards, do not see the added mass.
+   Body j has a 6 x 6 added-mass matrix M_A in its inertial frame, twist nu = [v, omega] at
+   its CoM relative to the water: geom by geom (geometric immersion, the default), the sum of
+   its geoms' Lamb matrices moved to the CoM with their coupling terms, each blended by that
+   geom's own immersion, M_A = sum_k phi(f_k) M_k with phi(f) = f + (1 - f) rho_a / rho_w; or
+   the body's per-axis added_mass and added_inertia, diagonal, blended by its fraction. It
+   feels F = -M_A (nudot - a_fluid) - C_A(nu) nu - 1/2 (dM_A/dt) nu, with C_A the
+   Coriolis-centripetal term of added mass, p = M_A nu: force -omega x p_v, torque
+   -omega x p_omega - v x p_v (Kirchhoff's equations; Fossen, Handbook of Marine Craft
+   Hydrodynamics, 2011, eq. 6.43).
 
-   Added mass that changes with immersion. The fluid's kinetic energy is
-   T_A = 1/2 nu' M_A nu; with M_A = phi(f) M_water changing at the rate dM_A/dt as the body
-   crosses the surface, the force -M_A nudot alone changes the energy of body and fluid by
+   Its energy. The fluid's kinetic energy is T_A = 1/2 nu' M_A nu. With M_A changing as the
+   body crosses the surface, -M_A nudot - C_A nu alone changes the energy of body and fluid by
    1/2 nu' (dM_A/dt) nu: it creates energy on every entry (a body bobbing at the surface
    climbs higher each cycle). The force -1/2 (dM_A/dt) nu cancels that term exactly, so that
-   with drag off the body's energy plus T_A plus the potentials is conserved; it is the
-   Kirchhoff-Lagrange force of an immersion-dependent added mass for motion across the
-   surface, and half of von Karman's water-entry (slamming) force d/dt(M_A nu) (Korotkin,
-   Added Masses of Ship Structures, 2009, ch. 1; von Karman, NACA TN 321, 1929). dM_A/dt is
-   (1 - rho_a / rho_w) M_water df/dt, with df/dt the submerged fraction one step on (the body
-   moved rigidly at its velocity) less its fraction now (hydro_forces.c), a difference centred
-   on the step's midpoint, where the term takes its velocity as C_A does. The lone-body solve
-   treats it implicitly while M_A grows; the coupled solve explicitly. */
+   with drag off the body's energy plus T_A plus the potentials is conserved: the
+   Kirchhoff-Lagrange force of an immersion-dependent added mass (the Lagrangian
+   L = T + T_A - V with T_A depending on the position through the immersion), and half of
+   von Karman's water-entry (slamming) force d/dt(M_A nu) (Korotkin, Added Masses of Ship
+   Structures, 2009, ch. 1; von Karman, NACA TN 321, 1929). dM_A/dt is
+   sum_k (1 - rho_a / rho_w) M_k df_k/dt, with df_k/dt each geom's submerged fraction one step
+   on (the body moved rigidly at its velocity) less its fraction now (hydro_forces.c), a
+   difference centred on the step's midpoint.
+
+   The solve. nudot = A qacc + beta is this step's acceleration: a force from the last step's
+   acceleration is unstable once M_A exceeds the body's mass (MuJoCo's own fluid model leaves
+   that term out for this reason), so F is solved for together with qacc, from
+   M qacc = f + sum_j A_j' F_j with f every other smooth force:
+     (I + X G) F = -b,  G = A M^-1 A',  X = M_A + dt/2 K+,
+     b = X (A M^-1 f + beta) + C_A(nu_mid) nu_mid + K+ nu + K- nu_mid,
+   K+ and K- the parts of 1/2 dM_A/dt from geoms entering and leaving. That is the body with
+   its added mass in the mass matrix (M + A' M_A A), as stable as a heavier body; the
+   growing added mass's term is implicit (entering, it damps, stiff for a light flat body),
+   C_A and the shrinking part are at the step's midpoint velocity nu_mid from one predictor
+   pass, so the energy they trade is conserved to second order. For a lone free body G is
+   M^-1 and the solve is one 6 x 6 system. Contact and other constraint forces, solved
+   afterwards, do not see the added mass; the flow it is relative to is the water's at the
+   CoM (Kirchhoff's equations are for a uniform flow). */
 
 #include <math.h>
 #include <string.h>
@@ -40,13 +47,6 @@
    there would make it first order */
 static double midpoint_step(const mjModel* m) {
   return m->opt.integrator == mjINT_RK4 ? 0.0 : 0.5 * m->opt.timestep;
-}
-
-/* 1/2 dphi/dt, phi = f + (1 - f) rho_a / rho_w the added mass's immersion factor: body i's
-   -1/2 dM_A/dt is -hr M_water */
-static double half_rate(const hydro_instance* h, const mjtNum* state, int i) {
-  double rate = state[i * OUT_BODY_WIDTH + OUT_FRACTION_RATE];
-  return 0.5 * (1.0 - h->env.rho_air / h->env.rho_water) * rate;
 }
 
 /* every smooth force but the added mass's, in joint space (bias: qfrc_bias) */
@@ -74,9 +74,61 @@ static void smooth_force(const mjModel* m, mjData* d, const mjtNum* bias, double
   }
 }
 
-/* A lone free body (no children, no armature) has M = A' diag(m, m, m, I) A in its CoM
-   axes, so G is diagonal and the solve is closed-form per axis:
-   F_i = -(M_A,i nudot0_i + C_i) / (1 + M_A,i / M_i), nudot0 the acceleration without it. */
+void hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac, double rate,
+                        double ma[36], double* kpos, double* kneg) {
+  double ra = h->env.rho_air / h->env.rho_water;
+  memset(ma, 0, 36 * sizeof(double));
+  if (kpos) memset(kpos, 0, 36 * sizeof(double));
+  if (kneg) memset(kneg, 0, 36 * sizeof(double));
+  if (!b->geomadded) { /* the body's own per-axis coefficients, blended by its fraction */
+    double phi = frac + (1.0 - frac) * ra, hr = 0.5 * (1.0 - ra) * rate;
+    for (int j = 0; j < 6; j++) {
+      ma[7 * j] = phi * b->added[j];
+      double* k = hr > 0.0 ? kpos : kneg;
+      if (k) k[7 * j] = hr * b->added[j];
+    }
+    return;
+  }
+  for (int g = 0; g < b->ngeom; g++) { /* each geom's, blended by its own fraction */
+    const double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + g);
+    const double* mg = h->gshape + GEOM_WIDTH * (b->geomadr + g) + GEOM_ADDED;
+    double f = gn[GNOW_FRACTION], phi = f + (1.0 - f) * ra, hr = 0.5 * (1.0 - ra) * gn[GNOW_RATE];
+    double* k = hr > 0.0 ? kpos : kneg;
+    for (int j = 0; j < 36; j++) ma[j] += phi * mg[j];
+    if (k && hr != 0.0) {
+      for (int j = 0; j < 36; j++) k[j] += hr * mg[j];
+    }
+  }
+}
+
+/* the Coriolis-centripetal forces of added mass ma at body velocity nu = [v, w] (inertial
+   frame, relative to the water), p = ma nu: [w x p_v; w x p_w + v x p_v] */
+static void coriolis(const double* ma, const double* nu, double* c) {
+  double p[6], c3[3];
+  for (int i = 0; i < 6; i++) {
+    p[i] = 0.0;
+    for (int j = 0; j < 6; j++) p[i] += ma[6 * i + j] * nu[j];
+  }
+  hv_cross(c, nu + 3, p);
+  hv_cross(c + 3, nu + 3, p + 3);
+  hv_cross(c3, nu, p);
+  for (int a = 0; a < 3; a++) c[3 + a] += c3[a];
+}
+
+/* b = X acc0 + C(mid) + K+ nu + K- mid, the added-mass force's known part */
+static void known_part(const double* x, const double* acc0, const double* ma, const double* kp,
+                       const double* kn, const double* nu, const double* mid, double* b) {
+  coriolis(ma, mid, b);
+  for (int i = 0; i < 6; i++) {
+    for (int j = 0; j < 6; j++) {
+      b[i] += x[6 * i + j] * acc0[j] + kp[6 * i + j] * nu[j] + kn[6 * i + j] * mid[j];
+    }
+  }
+}
+
+/* A lone free body (no children, no armature) has M = diag(m, m, m, I) in its inertial
+   frame, so G = M^-1 and the solve is one 6 x 6 system: F = -M (M + X)^-1 b, with
+   X = M_A + dt/2 K+ and b its known part (nudot0 the acceleration without the added mass). */
 static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
                             const mjtNum* state, const double* f, mjtNum* target) {
   for (int i = 0; i < h->nbody; i++) {
@@ -91,8 +143,7 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
     const mjtNum* rb = d->xmat + 9 * id;
     const double* fj = f + b->dof; /* the joint's generalized force: F (world), tau (body) */
     double frac = state[i * OUT_BODY_WIDTH + OUT_FRACTION];
-    double phi = frac + (1.0 - frac) * h->env.rho_air / h->env.rho_water;
-    double hr = half_rate(h, state, i);
+    double rate = state[i * OUT_BODY_WIDTH + OUT_FRACTION_RATE];
     double r[3] = {com[0] - org[0], com[1] - org[1], com[2] - org[2]};
     double w[3], alpha[3], t1[3], t2[3], t3[3], acom[3], vel[6], uw[3], aw[3], ti[3];
     /* without added mass: m a_com = F + m w x (w x r) - ... i.e. a_com = F/m + w x (w x r),
@@ -112,7 +163,7 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
     for (int a = 0; a < 3; a++) acom[a] = fj[a] / m->body_mass[id] + t3[a];
     hydro_velocity(m, d, b, vel);
     for (int a = 0; a < 3; a++) uw[a] = h->flow[6 * i + a], aw[a] = h->flow[6 * i + 3 + a];
-    double wl[3], vl[3], ul[3], al[3], fl[3], tl[3], mv[3], mw[3], c1[3], c2[3], c3[3];
+    double wl[3], vl[3], ul[3], al[3], c1[3], c2[3];
     hv_mult(wl, ri, vel);
     hv_mult(vl, ri, vel + 3);
     hv_mult(ul, ri, uw);
@@ -127,103 +178,66 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
       nudot[a] = al[a] - c1[a] + c2[a];
     }
     hv_mult(nudot + 3, ri, alpha);
-    /* C_A at the step's midpoint velocity (one predictor pass): the Coriolis and Munk terms
-       trade energy between the axes, and evaluated at the step's start they would gain
-       energy at first order in the timestep (2.5 % in 5 s for a tumbling 6:2:1 ellipsoid,
-       against 0.1 % with this midpoint) */
-    double mass[6], add[6], mid[6];
+    /* C_A and the shrinking added mass's -1/2 dM_A/dt nu at the step's midpoint velocity
+       (one predictor pass): the Coriolis and Munk terms trade energy between the axes, and
+       evaluated at the step's start they would gain energy at first order in the timestep
+       (2.5 % in 5 s for a tumbling 6:2:1 ellipsoid, against 0.1 % with this midpoint); the
+       growing added mass's part implicitly (entering, it acts as a damper, stiff for a light
+       flat body) */
+    double mass[6], ma[36], kp[36], kn[36], x[36], sys[36], bk[6], fl[6], mid[6];
     for (int a = 0; a < 3; a++) {
       mass[a] = m->body_mass[id];
       mass[3 + a] = m->body_inertia[3 * id + a];
     }
-    for (int a = 0; a < 6; a++) {
-      add[a] = phi * b->added[a];
-      mid[a] = nu[a];
-    }
+    hydro_added_matrix(h, b, frac, rate, ma, kp, kn);
     double dt2 = midpoint_step(m);
+    for (int a = 0; a < 36; a++) x[a] = ma[a] + dt2 * kp[a];
+    for (int a = 0; a < 6; a++) mid[a] = nu[a];
     for (int pass = 0; pass < 2; pass++) {
-      double* wm = mid + 3;
-      for (int a = 0; a < 3; a++) {
-        mv[a] = add[a] * mid[a];
-        mw[a] = add[3 + a] * wm[a];
+      known_part(x, nudot, ma, kp, kn, nu, mid, bk);
+      for (int a = 0; a < 36; a++) sys[a] = x[a];
+      for (int a = 0; a < 6; a++) {
+        sys[7 * a] += mass[a];
+        if (sys[7 * a] == 0.0) sys[7 * a] = 1.0; /* an axis without inertia or added mass */
+        fl[a] = bk[a];
       }
-      hv_cross(c1, wm, mv);
-      hv_cross(c2, wm, mw);
-      hv_cross(c3, mid, mv);
-      for (int a = 0; a < 3; a++) {
-        /* -1/2 dM_A/dt nu at the midpoint: implicit while the added mass grows (entering, it
-           acts as a damper, stiff for a light flat body), explicit while it shrinks */
-        double kv = hr * b->added[a], kw = hr * b->added[3 + a];
-        double iv = kv > 0.0 ? kv * dt2 : 0.0, iw = kw > 0.0 ? kw * dt2 : 0.0;
-        double dv = kv > 0.0 ? kv * (nu[a] + dt2 * nudot[a]) : kv * mid[a];
-        double dw = kw > 0.0 ? kw * (nu[3 + a] + dt2 * nudot[3 + a]) : kw * wm[a];
-        fl[a] = -(add[a] * nudot[a] + c1[a] + dv) / (1.0 + (add[a] + iv) / mass[a]);
-        tl[a] = mass[3 + a] > 0.0 ? -(add[3 + a] * nudot[3 + a] + c2[a] + c3[a] + dw) /
-                                        (1.0 + (add[3 + a] + iw) / mass[3 + a])
-                                  : 0.0;
-      }
+      if (hydro_solve(sys, fl, 6)) break;
+      for (int a = 0; a < 6; a++) fl[a] = -mass[a] * fl[a];
       if (pass) break;
-      for (int a = 0; a < 3; a++) {
-        mid[a] = nu[a] + dt2 * (nudot[a] + fl[a] / mass[a]);
-        mid[3 + a] = nu[3 + a] + dt2 * (nudot[3 + a] + (mass[3 + a] > 0.0 ? tl[a] / mass[3 + a] : 0.0));
+      for (int a = 0; a < 6; a++) {
+        mid[a] = nu[a] + dt2 * (nudot[a] + (mass[a] > 0.0 ? fl[a] / mass[a] : 0.0));
       }
     }
     double fw[3], tw[3];
     hv_mul(fw, ri, fl);
-    hv_mul(tw, ri, tl);
+    hv_mul(tw, ri, fl + 3);
     hydro_apply(m, d, b, fw, tw, com, target);
   }
 }
 
-/* the Coriolis-centripetal forces of added mass at body velocity nu = [v, w] (inertial
-   frame, relative to the water): [w x (M_v v); w x (M_w w) + v x (M_v v)] */
-static void coriolis(const double* add, const double* nu, double* c) {
-  double mv[3], mw[3], c3[3];
-  for (int a = 0; a < 3; a++) {
-    mv[a] = add[a] * nu[a];
-    mw[a] = add[3 + a] * nu[3 + a];
-  }
-  hv_cross(c, nu + 3, mv);
-  hv_cross(c + 3, nu + 3, mw);
-  hv_cross(c3, nu, mv);
-  for (int a = 0; a < 3; a++) c[3 + a] += c3[a];
-}
-
-/* F = r + S y with (I + S G S) y = -S G r and r = -M_A acc0 - C (Q holds the factor) */
-static void solve(int n6, const double* G, const double* Q, const double* s, const double* add,
-                  const double* acc0, const double* c, double* r, double* rhs, double* y,
-                  double* force) {
-  for (int a = 0; a < n6; a++) r[a] = -add[a] * acc0[a] - c[a];
-  for (int a = 0; a < n6; a++) {
-    double gr = 0.0;
-    for (int b = 0; b < n6; b++) gr += G[a * n6 + b] * r[b];
-    rhs[a] = -s[a] * gr;
-  }
-  mju_cholSolve(y, Q, rhs, n6);
-  for (int a = 0; a < n6; a++) force[a] = r[a] + s[a] * y[a];
-}
-
-/* the general case: bodies coupled through the mass matrix (articulated, or with armature) */
+/* the general case: bodies coupled through the mass matrix (articulated, or with armature):
+   (I + X G) F = -b, X = M_A + dt/2 K+ block by block, b the known part */
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtNum* state,
                       int early, mjtNum* target) {
   int nv = m->nv, n6 = 6 * h->nadded;
   double* A = h->work;     /* n6 x nv: nudot = A qacc + beta */
   double* Y = A + n6 * nv; /* n6 x nv: M^-1 A' */
   double* G = Y + n6 * nv; /* n6 x n6: A M^-1 A' */
-  double* Q = G + n6 * n6; /* n6 x n6: I + S G S, then its Cholesky factor */
-  double* f = Q + n6 * n6;
+  double* Q = G + n6 * n6; /* n6 x n6: I + X G */
+  double* Qf = Q + n6 * n6; /* n6 x n6: its copy, eliminated */
+  double* f = Qf + n6 * n6;
   double* a0 = f + nv;
   double* acc0 = a0 + nv; /* n6 each from here */
   double* nu = acc0 + n6;
-  double* add = nu + n6;
-  double* s = add + n6;
-  double* c = s + n6;
-  double* r = c + n6;
-  double* rhs = r + n6;
-  double* y = rhs + n6;
-  double* force = y + n6;
-  double* slam = force + n6; /* n6: 1/2 dM_A/dt per axis, the immersion's rate */
-  double* jp = slam + n6; /* 3 x nv, then the jacobian derivative */
+  double* mid = nu + n6;
+  double* bk = mid + n6;
+  double* force = bk + n6;
+  double* gf = force + n6;
+  double* ma = gf + n6; /* 6 x n6 each: the bodies' 6 x 6 blocks */
+  double* kp = ma + 6 * n6;
+  double* kn = kp + 6 * n6;
+  double* xm = kn + 6 * n6;
+  double* jp = xm + 6 * n6; /* 3 x nv, then the jacobian derivative */
   double* jr = jp + 3 * nv;
   double* bias = jr + 3 * nv;
   if (early) { /* in the passive stage MuJoCo has not computed qfrc_bias yet */
@@ -237,6 +251,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     return;
   }
   mj_solveM(m, d, a0, f, 1);
+  double dt2 = midpoint_step(m);
   int k = 0;
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
@@ -246,7 +261,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     const mjtNum* com = d->xipos + 3 * b->id;
     const mjtNum* rot = d->ximat + 9 * b->id;
     double frac = state[i * OUT_BODY_WIDTH + OUT_FRACTION];
-    double phi = frac + (1.0 - frac) * h->env.rho_air / h->env.rho_water;
+    double rate = state[i * OUT_BODY_WIDTH + OUT_FRACTION_RATE];
     double* Ak = A + 6 * k * nv;
     mj_jac(m, d, jp, jr, com, b->id);
     for (int col = 0; col < nv; col++) { /* rows: R' jacp, R' jacr */
@@ -284,10 +299,9 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     }
     for (int a = 0; a < 6; a++) {
       for (int col = 0; col < nv; col++) ak[a] += Ak[a * nv + col] * a0[col];
-      add[6 * k + a] = phi * b->added[a];
-      slam[6 * k + a] = half_rate(h, state, i) * b->added[a];
-      s[6 * k + a] = sqrt(add[6 * k + a]);
     }
+    hydro_added_matrix(h, b, frac, rate, ma + 36 * k, kp + 36 * k, kn + 36 * k);
+    for (int a = 0; a < 36; a++) xm[36 * k + a] = ma[36 * k + a] + dt2 * kp[36 * k + a];
     k++;
   }
   mj_solveM(m, d, Y, A, n6);
@@ -298,23 +312,33 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
       G[a * n6 + b] = g;
     }
   }
-  for (int a = 0; a < n6; a++) {
-    for (int b = 0; b < n6; b++) Q[a * n6 + b] = s[a] * G[a * n6 + b] * s[b] + (a == b);
+  for (int a = 0; a < n6; a++) { /* Q = I + X G, X block diagonal */
+    const double* xa = xm + 36 * (a / 6) + 6 * (a % 6);
+    int base = 6 * (a / 6);
+    for (int b = 0; b < n6; b++) {
+      double q = a == b;
+      for (int l = 0; l < 6; l++) q += xa[l] * G[(base + l) * n6 + b];
+      Q[a * n6 + b] = q;
+    }
   }
-  mju_cholFactor(Q, n6, 0.0);
-  /* as for a lone body: C_A at the midpoint velocity, from one predictor pass */
-  for (int kk = 0; kk < h->nadded; kk++) coriolis(add + 6 * kk, nu + 6 * kk, c + 6 * kk);
-  for (int a = 0; a < n6; a++) c[a] += slam[a] * nu[a];
-  solve(n6, G, Q, s, add, acc0, c, r, rhs, y, force);
-  double dt2 = midpoint_step(m);
-  for (int a = 0; a < n6; a++) {
-    double gf = 0.0;
-    for (int b = 0; b < n6; b++) gf += G[a * n6 + b] * force[b];
-    rhs[a] = nu[a] + dt2 * (acc0[a] + gf); /* the midpoint velocity */
+  memcpy(mid, nu, sizeof(double) * n6);
+  for (int pass = 0; pass < 2; pass++) {
+    for (int kk = 0; kk < h->nadded; kk++) {
+      int o = 6 * kk;
+      known_part(xm + 36 * kk, acc0 + o, ma + 36 * kk, kp + 36 * kk, kn + 36 * kk, nu + o,
+                 mid + o, bk + o);
+    }
+    for (int a = 0; a < n6; a++) force[a] = -bk[a];
+    memcpy(Qf, Q, sizeof(double) * n6 * n6);
+    if (hydro_solve(Qf, force, n6)) return;
+    if (pass) break;
+    for (int a = 0; a < n6; a++) { /* the midpoint velocity */
+      double g = 0.0;
+      for (int b = 0; b < n6; b++) g += G[a * n6 + b] * force[b];
+      gf[a] = g;
+      mid[a] = nu[a] + dt2 * (acc0[a] + g);
+    }
   }
-  for (int kk = 0; kk < h->nadded; kk++) coriolis(add + 6 * kk, rhs + 6 * kk, c + 6 * kk);
-  for (int a = 0; a < n6; a++) c[a] += slam[a] * rhs[a];
-  solve(n6, G, Q, s, add, acc0, c, r, rhs, y, force);
   k = 0;
   for (int i = 0; i < h->nbody && k < h->nadded; i++) {
     const hydro_body* b = h->body + i;

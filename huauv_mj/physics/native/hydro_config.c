@@ -142,6 +142,8 @@ void hydro_free(hydro_instance* h) {
   free(h->geoms);
   free(h->hull);
   free(h->full);
+  free(h->gshape);
+  free(h->gnow);
   free(h->flow);
   free(h->paper_u);
   free(h->contrib);

@@ -94,7 +94,8 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
       }
     }
     double area[3], adrag[3], added[6];
-    hydro_body_shape(m, h->hull, body, h->geoms, cd, h->env.rho_water, area, adrag, added);
+    hydro_body_shape(m, h->hull, body, h->geoms, cd, h->env.rho_water, area, adrag, added,
+                     h->gshape);
     int blend = h->mode == HYDRO_BLEND, has_volume = hydro_raw(c, "volume") != NULL;
     if (!body->ngeom && (!blend || !has_volume)) {
       hydro_fail(c, "geoms", "no geoms to immerse (%s; immersible: sphere capsule ellipsoid "
@@ -115,6 +116,22 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
     if (blend) memset(added, 0, sizeof(added));
     hydro_vec(c, "added_mass", body->added, 3, added, 0.0, 0);
     hydro_vec(c, "added_inertia", body->added + 3, 3, added + 3, 0.0, 0);
+    /* geometric immersion works geom by geom unless the body's coefficients are given: any
+       drag attribute makes the whole drag the body's per-axis one, any added-mass attribute
+       the added mass (README: "Per geom, or per body") */
+    body->geomdrag = !blend && !hydro_raw(c, "drag_water") && !hydro_raw(c, "drag_air") &&
+                     !hydro_raw(c, "angular_drag_water") && !hydro_raw(c, "angular_drag_air");
+    body->geomadded = !blend && !hydro_raw(c, "added_mass") && !hydro_raw(c, "added_inertia");
+    memset(body->amat, 0, sizeof(body->amat));
+    if (body->geomadded) {
+      for (int k2 = body->geomadr; k2 < ng; k2++) {
+        const double* ma = h->gshape + GEOM_WIDTH * k2 + GEOM_ADDED;
+        for (int j = 0; j < 36; j++) body->amat[j] += ma[j];
+      }
+      for (int j = 0; j < 6; j++) body->added[j] = body->amat[7 * j];
+    } else {
+      for (int j = 0; j < 6; j++) body->amat[7 * j] = body->added[j];
+    }
     int any = 0;
     for (int i = 0; i < 6; i++) any |= body->added[i] > 0.0;
     h->nadded += any && (h->terms & HYDRO_ADDED_MASS);
@@ -171,8 +188,11 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->geoms = calloc(m->ngeom ? m->ngeom : 1, sizeof(int));
   h->hull = calloc(m->ngeom ? m->ngeom : 1, 1);
   h->full = calloc(4 * (m->ngeom ? m->ngeom : 1), sizeof(double));
+  h->gshape = calloc(GEOM_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));
+  h->gnow = calloc(GNOW_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));
   h->flow = calloc(6 * (size_t)nbody, sizeof(double));
-  if (!h->body || !h->rotor || !h->geoms || !h->hull || !h->full || !h->flow) {
+  if (!h->body || !h->rotor || !h->geoms || !h->hull || !h->full || !h->flow || !h->gshape ||
+      !h->gnow) {
     hydro_fail(&c, "instance", "out of memory");
   }
   const char* mode = hydro_raw(&c, "immersion");
@@ -206,7 +226,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->paper = hydro_paper_eligible(m, h);
   if (h->nadded) {
     int n6 = 6 * h->nadded, nv = m->nv;
-    size_t n = (size_t)2 * n6 * nv + (size_t)2 * n6 * n6 + 10 * (size_t)n6 + 9 * (size_t)nv;
+    size_t n = (size_t)2 * n6 * nv + (size_t)3 * n6 * n6 + 32 * (size_t)n6 + 9 * (size_t)nv;
     h->work = calloc(n, sizeof(double));
     if (!h->work) hydro_fail(&c, "added_mass", "out of memory");
   }

@@ -65,9 +65,10 @@ static void moved(const double* p, const double* rot, const double c[3], const d
 
 static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
                       const hydro_body* b, double eta_c, double cb[3], const double* vel,
-                      double s);
+                      double s, double* rec);
 
 static int b_added(const hydro_instance* h, const hydro_body* b) {
+  /* (added is the diagonal of amat, which is positive definite where any is non-zero) */
   if (!(h->terms & HYDRO_ADDED_MASS)) return 0;
   int any = 0;
   for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
@@ -78,7 +79,7 @@ static int b_added(const hydro_instance* h, const hydro_body* b) {
    change) over this step: f with the body moved rigidly one step on at its velocity and the
    surface one step later (blend: the CoM's band), less f now; a difference centred on the
    step's midpoint, where the added mass takes its velocity */
-static double fraction_rate(const mjModel* m, const mjData* d, const hydro_instance* h,
+static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h,
                             const hydro_body* b, double frac, double dt) {
   double vel[6], cb[3], grad[2], c[3], next;
   const mjtNum* com = d->xipos + 3 * b->id;
@@ -98,7 +99,12 @@ static double fraction_rate(const mjModel* m, const mjData* d, const hydro_insta
     double w = sqrt(vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]);
     double move = dt * (fabs(vel[5]) + w * rad) + 1e-9;
     double top = h->env.surface + h->env.reach, bottom = h->env.surface - h->env.reach;
-    if (lo - move > top || hi + move < bottom) return 0.0;
+    if (lo - move > top || hi + move < bottom) {
+      for (int k = 0; b->geomadded && k < b->ngeom; k++) {
+        h->gnow[GNOW_WIDTH * (b->geomadr + k) + GNOW_RATE] = 0.0;
+      }
+      return 0.0;
+    }
   }
   moved(com, NULL, com, vel, dt, c, NULL);
   double eta = hydro_surface(&h->env, c[0], c[1], d->time + dt, grad);
@@ -106,17 +112,24 @@ static double fraction_rate(const mjModel* m, const mjData* d, const hydro_insta
     double x = (h->blend_width - (c[2] - eta)) / (2.0 * h->blend_width);
     next = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
   } else {
-    double v = immerse(m, d, h, b, eta, cb, vel, dt);
+    double* rec = b->geomadded ? h->gnow + GNOW_WIDTH * b->geomadr : NULL;
+    double v = immerse(m, d, h, b, eta, cb, vel, dt, rec);
     next = b->volume > 0.0 ? fmin(v / b->volume, 1.0) : 0.0;
+    for (int k = 0; rec && k < b->ngeom; k++) { /* each geom's own rate */
+      double* gk = rec + GNOW_WIDTH * k;
+      gk[GNOW_RATE] = (gk[GNOW_RATE] - gk[GNOW_FRACTION]) / dt;
+    }
   }
   return (next - frac) / dt;
 }
 
 /* submerged volume and its centroid (world) of body b's geoms, with the body where it will
-   be s seconds on at its velocity vel ([omega, v] at the CoM; s = 0: where it is) */
+   be s seconds on at its velocity vel ([omega, v] at the CoM; s = 0: where it is). rec (or
+   NULL), the body's rows of gnow: s = 0 records each geom's fraction and submerged centroid,
+   s > 0 its fraction then in the GNOW_RATE slot */
 static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
                       const hydro_body* b, double eta_c, double cb[3], const double* vel,
-                      double s) {
+                      double s, double* rec) {
   const hydro_env* e = &h->env;
   const mjtNum* com = d->xipos + 3 * b->id;
   double vol = 0.0, mom[3] = {0.0, 0.0, 0.0}, t = d->time + s, pm[3], rm[9], c0[3];
@@ -134,6 +147,12 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
     /* under the geom the surface is within slope * (its distance + rb) of eta at the CoM */
     double up[3] = {gr[6], gr[7], gr[8]}, dx = gp[0] - c0[0], dy = gp[1] - c0[1];
     double ez = hydro_geom_extent(m, g, up), near = e->slope * (sqrt(dx * dx + dy * dy) + rb);
+    double* out = rec ? rec + GNOW_WIDTH * k : NULL;
+    if (out) out[s != 0.0 ? GNOW_RATE : GNOW_FRACTION] = 0.0;
+    if (out && s == 0.0) hv_mul(out + GNOW_CENTROID, gr, full + 1);
+    if (out && s == 0.0) {
+      for (int i = 0; i < 3; i++) out[GNOW_CENTROID + i] += gp[i];
+    }
     if (gp[2] - ez > eta_c + near + 1e-12) continue; /* wholly above the water */
     if (gp[2] + ez < eta_c - near - 1e-12) {         /* wholly below it */
       v = full[0];
@@ -157,6 +176,12 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
     hv_mul(cw, gr, cl);
     vol += v;
     for (int i = 0; i < 3; i++) mom[i] += v * (gp[i] + cw[i]);
+    if (out) {
+      out[s != 0.0 ? GNOW_RATE : GNOW_FRACTION] = full[0] > 0.0 ? fmin(v / full[0], 1.0) : 0.0;
+      if (s == 0.0 && v > 0.0) {
+        for (int i = 0; i < 3; i++) out[GNOW_CENTROID + i] = gp[i] + cw[i];
+      }
+    }
   }
   for (int i = 0; i < 3; i++) cb[i] = vol > 0.0 ? mom[i] / vol : 0.0;
   return vol;
@@ -265,7 +290,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
         for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
       }
     } else {
-      vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0);
+      vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, h->gnow + GNOW_WIDTH * b->geomadr);
       frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
       if (h->terms & HYDRO_BUOYANCY) {
@@ -300,7 +325,8 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     double blendm = frac + (1.0 - frac) * env->rho_air / env->rho_water;
     int am = (h->terms & HYDRO_ADDED_MASS) != 0;
     const double rhos[2] = {env->rho_water * frac, env->rho_air * (1.0 - frac)};
-    if (h->terms & HYDRO_LINEAR_DRAG) {
+    if (b->geomdrag) hydro_geom_drag(m, d, h, b, frac, force, torque);
+    if ((h->terms & HYDRO_LINEAR_DRAG) && !b->geomdrag) {
       double speed[2], fl[3], fw[3];
       for (int j = 0; j < 3; j++) {
         rel[0][j] = vel[3 + j] - uw[j];
@@ -323,7 +349,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       hv_mul(fw, rot, fl);
       for (int q_ = 0; q_ < 3; q_++) force[q_] += fw[q_];
     }
-    if (h->terms & HYDRO_ANGULAR_DRAG) {
+    if ((h->terms & HYDRO_ANGULAR_DRAG) && !b->geomdrag) {
       double tl[3], tw[3], spin = hv_norm(vel);
       hv_mult(wl, rot, vel);
       for (int j = 0; j < 3; j++) {

@@ -36,6 +36,7 @@ static void copy(mjData* dest, const mjModel* m, const mjData* src, int instance
   memcpy(to->paper_rot, from->paper_rot, sizeof(to->paper_rot));
   memcpy(to->paper_u, from->paper_u, sizeof(double) * (from->nrotor ? from->nrotor : 1));
   memcpy(to->flow, from->flow, sizeof(double) * 6 * from->nbody);
+  memcpy(to->gnow, from->gnow, sizeof(double) * GNOW_WIDTH * (m->ngeom ? m->ngeom : 1));
   memcpy(to->contrib, from->contrib, sizeof(double) * (m->nv ? m->nv : 1));
   to->passive_ran = from->passive_ran;
   to->contributed = from->contributed;
@@ -129,7 +130,8 @@ int huauv_hydro_slot(void) {
 
 /* a body's coefficients as the instance uses them (defaults filled in from the geometry):
    volume, cob[3], drag[water, air][3], angular drag[water, air][3], added mass and inertia
-   [6]: 22 numbers. Returns 0, or -1 for no such instance or body. */
+   [6], and whether drag and added mass work geom by geom (1) or per body (0): 24 numbers.
+   Returns 0, or -1 for no such instance or body. */
 int huauv_hydro_coefficients(const mjData* d, int instance, int body, double* out) {
   int slot = -1;
   if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
@@ -148,6 +150,8 @@ int huauv_hydro_coefficients(const mjData* d, int instance, int body, double* ou
       for (int j = 0; j < 3; j++) out[k++] = b->adrag[md][j];
     }
     for (int j = 0; j < 6; j++) out[k++] = b->added[j];
+    out[k++] = b->geomdrag;
+    out[k++] = b->geomadded;
     return 0;
   }
   return -1;
@@ -171,4 +175,22 @@ int huauv_hydro_surface(const mjData* d, int instance, int n, const double* xy, 
     }
   }
   return 0;
+}
+
+/* a body's added-mass matrix as the last step used it: 6 x 6, its inertial frame, twist
+   [v, omega] at the CoM, blended by the immersion the passive stage found (geom by geom, or
+   the body's fraction). Returns 0, or -1 for no such instance or body. */
+int huauv_hydro_added_matrix(const mjData* d, int instance, int body, double* out) {
+  int slot = -1;
+  if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
+  if (!mjp_getPlugin(HYDRO_NAME, &slot) || d->plugin[instance] != slot) return -1;
+  const hydro_instance* h = (const hydro_instance*)d->plugin_data[instance];
+  const mjtNum* state = d->plugin_state + h->model->plugin_stateadr[instance];
+  for (int i = 0; i < h->nbody; i++) {
+    if (h->body[i].id != body) continue;
+    double frac = state[i * OUT_BODY_WIDTH + OUT_FRACTION];
+    hydro_added_matrix(h, h->body + i, frac, 0.0, out, NULL, NULL);
+    return 0;
+  }
+  return -1;
 }

@@ -13,8 +13,14 @@
    * added mass and inertia: Lamb's coefficients for each geom's equivalent ellipsoid (the
      geom itself for spheres and ellipsoids; for other shapes the ellipsoid with the same
      half extents, scaled to the same volume), rotated into the inertial frame with the
-     off-diagonal terms dropped, plus a parallel-axis term for geoms away from the CoM.
-     Sphere: m_a = rho V / 2, no added inertia. Lamb, Hydrodynamics (1932), sections 373-374. */
+     off-diagonal terms dropped, plus a parallel-axis term for geoms away from the CoM
+     (the per-axis defaults of the explicit attributes). Sphere: m_a = rho V / 2, no added
+     inertia. Lamb, Hydrodynamics (1932), sections 373-374.
+
+   Per geom (geometric immersion's geom-by-geom forces, GEOM_* in hydro.h): its axes and
+   centre in the inertial frame, C_d times its projected area along each of its axes, its
+   own strip estimate of angular drag on its half extents, and its Lamb added mass moved to
+   the CoM with its coupling terms (the body's added-mass matrix is their sum). */
 
 #include <math.h>
 
@@ -179,9 +185,47 @@ static void extent_and_area(const mjModel* m, int g, const double u[3], double* 
   }
 }
 
+/* geom k's own numbers (GEOM_* in hydro.h): r its axes and off its centre in the inertial
+   frame, lm its Lamb coefficients; its added mass moves to the CoM as J' diag(lm) J, with
+   J = [r', -r' [off]x; 0, r'] the map from the body's twist [v, omega] at the CoM to the
+   geom's own (so the coupling terms of a geom away from the CoM are kept) */
+static void geom_shape(const mjModel* m, int g, double cd, const double r[9],
+                       const double off[3], const double lm[6], double* out) {
+  double jac[36] = {0.0}, ox[9] = {0.0, -off[2], off[1], off[2], 0.0, -off[0], -off[1], off[0], 0.0};
+  for (int i = 0; i < 9; i++) out[GEOM_AXES + i] = r[i];
+  for (int i = 0; i < 3; i++) out[GEOM_OFFSET + i] = off[i];
+  double ext[3];
+  for (int j = 0; j < 3; j++) {
+    double u[3] = {j == 0, j == 1, j == 2}, a;
+    extent_and_area(m, g, u, ext + j, &a);
+    out[GEOM_DRAG + j] = cd * a;
+  }
+  for (int j = 0; j < 3; j++) {
+    int p = (j + 1) % 3, q = (j + 2) % 3;
+    out[GEOM_ADRAG + j] = cd * ext[j] * (pow(ext[p], 4) + pow(ext[q], 4));
+  }
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) {
+      double rt = r[3 * j + i], rox = 0.0; /* (r')_ij and (-r' [off]x)_ij */
+      for (int l = 0; l < 3; l++) rox -= r[3 * l + i] * ox[3 * l + j];
+      jac[6 * i + j] = rt;
+      jac[6 * i + 3 + j] = rox;
+      jac[6 * (3 + i) + 3 + j] = rt;
+    }
+  }
+  double* ma = out + GEOM_ADDED;
+  for (int i = 0; i < 6; i++) {
+    for (int j = 0; j < 6; j++) {
+      double s = 0.0;
+      for (int l = 0; l < 6; l++) s += jac[6 * l + i] * lm[l] * jac[6 * l + j];
+      ma[6 * i + j] = s;
+    }
+  }
+}
+
 void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b,
-                      const int* geoms, double cd,
-                      double rho_water, double area[3], double adrag[3], double added[6]) {
+                      const int* geoms, double cd, double rho_water, double area[3],
+                      double adrag[3], double added[6], double* gshape) {
   double ri[9], big[3] = {0.0, 0.0, 0.0}, mom[3] = {0.0, 0.0, 0.0};
   mju_quat2Mat(ri, m->body_iquat + 4 * b->id);
   const mjtNum* ipos = m->body_ipos + 3 * b->id;
@@ -199,6 +243,7 @@ void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b
     hv_mul(cw, r, cl);
     b->volume += vol;
     lamb(s, rho_water, lm);
+    geom_shape(m, g, cd, r, off, lm, gshape + GEOM_WIDTH * (b->geomadr + k));
     double dm[3] = {0.0, 0.0, 0.0}, dj[3] = {0.0, 0.0, 0.0};
     for (int j = 0; j < 3; j++) {
       double u[3] = {r[3 * j], r[3 * j + 1], r[3 * j + 2]}, ext, a;

@@ -1,0 +1,211 @@
+/* huauv.fluid's drag geom by geom (geometric immersion, no explicit drag attribute).
+
+   Each selected geom k, its submerged fraction f_k from this step's clip, feels in each
+   medium the quadratic drag of its own shape along its own axes, at the point and with the
+   flow where that medium wets it:
+
+   * water, at the centroid c_k of its submerged part, on the velocity relative to the water
+     there (current, shear, the waves' orbital velocity at that depth): per geom axis j,
+     F_j = -1/2 rho_w f_k C_d A_k,j |v_rel| v_rel,j, with A_k,j the geom's projected area
+     along its axis j;
+   * air, at the centroid of its dry part, on the velocity relative to the wind, with
+     rho_a (1 - f_k);
+   * its own rotation: tau_j = -1/2 rho D_k,j |omega| omega_j about its axes, D_k the strip
+     estimate C_d E_j (E_p^4 + E_q^4) on its own half extents E, shared by the media as f_k.
+
+   The forces are summed onto the body at the CoM with their moments, so a body's turning is
+   damped by its geoms' translation as much as by their spin, and a part in the air is
+   damped by the air only. The sum is integrated implicitly, as the per-axis drag's exact
+   decay is: with D = sum_k J_k' K_k J_k the drag's 6 x 6 damping at the CoM (J_k the map
+   from the body's twist to the point's velocity, K_k the geom's coefficients) and M_b the
+   body's spatial inertia with its blended added mass, the applied wrench is
+   W = M_b (M_b + dt D)^-1 W_0, W_0 the wrench above: one implicit-Euler step of the drag
+   with its speed frozen, which never reverses a velocity however light the body. For one
+   geom along its axes this is the per-axis form -k v / (1 + k dt / m). */
+
+#include <math.h>
+#include <string.h>
+
+#include "hydro.h"
+
+int hydro_solve(double* a, double* x, int n) {
+  for (int c = 0; c < n; c++) {
+    int p = c;
+    for (int r = c + 1; r < n; r++) {
+      if (fabs(a[r * n + c]) > fabs(a[p * n + c])) p = r;
+    }
+    if (a[p * n + c] == 0.0) return -1;
+    if (p != c) {
+      for (int j = 0; j < n; j++) {
+        double t = a[c * n + j];
+        a[c * n + j] = a[p * n + j], a[p * n + j] = t;
+      }
+      double t = x[c];
+      x[c] = x[p], x[p] = t;
+    }
+    for (int r = c + 1; r < n; r++) {
+      double f = a[r * n + c] / a[c * n + c];
+      if (f == 0.0) continue;
+      for (int j = c; j < n; j++) a[r * n + j] -= f * a[c * n + j];
+      x[r] -= f * x[c];
+    }
+  }
+  for (int c = n - 1; c >= 0; c--) {
+    double s = x[c];
+    for (int j = c + 1; j < n; j++) s -= a[c * n + j] * x[j];
+    x[c] = s / a[c * n + c];
+  }
+  return 0;
+}
+
+/* D += the damping of a point at r from the CoM with coefficient matrix p (world, 3 x 3):
+   J' p J with J = [I, -[r]x], the blocks [p, -p [r]x; [r]x p, -[r]x p [r]x] */
+static void add_point(double* dmat, const double p[9], const double r[3]) {
+  double rx[9] = {0.0, -r[2], r[1], r[2], 0.0, -r[0], -r[1], r[0], 0.0}, pr[9], rp[9];
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) {
+      double a = 0.0, b = 0.0;
+      for (int l = 0; l < 3; l++) {
+        a += p[3 * i + l] * rx[3 * l + j];
+        b += rx[3 * i + l] * p[3 * l + j];
+      }
+      pr[3 * i + j] = a, rp[3 * i + j] = b;
+    }
+  }
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) {
+      double c = 0.0;
+      for (int l = 0; l < 3; l++) c += rp[3 * i + l] * rx[3 * l + j];
+      dmat[6 * i + j] += p[3 * i + j];
+      dmat[6 * i + 3 + j] -= pr[3 * i + j];
+      dmat[6 * (3 + i) + j] += rp[3 * i + j];
+      dmat[6 * (3 + i) + 3 + j] -= c;
+    }
+  }
+}
+
+/* rot diag(k) rot' into p */
+static void axes_diag(double p[9], const mjtNum* rot, const double k[3]) {
+  for (int i = 0; i < 3; i++) {
+    for (int j = 0; j < 3; j++) {
+      p[3 * i + j] = rot[3 * i] * k[0] * rot[3 * j] + rot[3 * i + 1] * k[1] * rot[3 * j + 1] +
+                     rot[3 * i + 2] * k[2] * rot[3 * j + 2];
+    }
+  }
+}
+
+void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
+                     const hydro_body* b, double frac, double force[3], double torque[3]) {
+  const hydro_env* env = &h->env;
+  int lin = (h->terms & HYDRO_LINEAR_DRAG) != 0, ang = (h->terms & HYDRO_ANGULAR_DRAG) != 0;
+  if (!lin && !ang) return;
+  const mjtNum* com = d->xipos + 3 * b->id;
+  double vel[6], dmat[36], w0[6] = {0.0}, t = d->time, dt = m->opt.timestep;
+  memset(dmat, 0, sizeof(dmat));
+  hydro_velocity(m, d, b, vel); /* [omega, v] at the CoM, world */
+  double spin = hv_norm(vel);
+  for (int k = 0; k < b->ngeom; k++) {
+    int idx = b->geomadr + k, g = h->geoms[idx];
+    const double* gs = h->gshape + GEOM_WIDTH * idx;
+    const double* gn = h->gnow + GNOW_WIDTH * idx;
+    const double* full = h->full + 4 * idx;
+    const mjtNum* gp = d->geom_xpos + 3 * g;
+    const mjtNum* gr = d->geom_xmat + 9 * g;
+    double f = gn[GNOW_FRACTION], whole[3];
+    hv_mul(whole, gr, full + 1);
+    for (int i = 0; i < 3; i++) whole[i] += gp[i];
+    for (int md = 0; md < 2; md++) {
+      double rho = md == 0 ? env->rho_water * f : env->rho_air * (1.0 - f), p[3], r[3];
+      if (rho <= 0.0) continue;
+      for (int i = 0; i < 3; i++) {
+        p[i] = md == 0 ? gn[GNOW_CENTROID + i]
+                       : (f <= 0.0 ? whole[i] : (whole[i] - f * gn[GNOW_CENTROID + i]) / (1.0 - f));
+        r[i] = p[i] - com[i];
+      }
+      if (lin) {
+        double u[3], wr[3], rel[3], loc[3], kk[3], fl[3], fw[3], tq[3], pm[9];
+        if (md == 0) hydro_water_motion(env, p, t, u, NULL);
+        else u[0] = env->wind[0], u[1] = env->wind[1], u[2] = env->wind[2];
+        hv_cross(wr, vel, r);
+        for (int i = 0; i < 3; i++) rel[i] = vel[3 + i] + wr[i] - u[i];
+        double speed = hv_norm(rel);
+        if (speed > 0.0) {
+          hv_mult(loc, gr, rel);
+          for (int j = 0; j < 3; j++) {
+            kk[j] = 0.5 * rho * gs[GEOM_DRAG + j] * speed;
+            fl[j] = -kk[j] * loc[j];
+          }
+          hv_mul(fw, gr, fl);
+          hv_cross(tq, r, fw);
+          for (int i = 0; i < 3; i++) w0[i] += fw[i], w0[3 + i] += tq[i];
+          axes_diag(pm, gr, kk);
+          add_point(dmat, pm, r);
+        }
+      }
+      if (ang && spin > 0.0) {
+        double wl[3], kk[3], tl[3], tw[3], pm[9];
+        hv_mult(wl, gr, vel);
+        for (int j = 0; j < 3; j++) {
+          kk[j] = 0.5 * rho * gs[GEOM_ADRAG + j] * spin;
+          tl[j] = -kk[j] * wl[j];
+        }
+        hv_mul(tw, gr, tl);
+        axes_diag(pm, gr, kk);
+        for (int i = 0; i < 3; i++) {
+          w0[3 + i] += tw[i];
+          for (int j = 0; j < 3; j++) dmat[6 * (3 + i) + 3 + j] += pm[3 * i + j];
+        }
+      }
+    }
+  }
+  /* M_b: the body's mass and inertia with its blended added mass, world frame at the CoM */
+  double mb[36], ma[36], sys[36], x[6];
+  const mjtNum* ri = d->ximat + 9 * b->id;
+  memset(mb, 0, sizeof(mb));
+  const mjtNum* inertia = m->body_inertia + 3 * b->id;
+  for (int i = 0; i < 3; i++) {
+    mb[7 * i] = m->body_mass[b->id];
+    for (int j = 0; j < 3; j++) {
+      double s = 0.0;
+      for (int l = 0; l < 3; l++) s += ri[3 * i + l] * inertia[l] * ri[3 * j + l];
+      mb[6 * (3 + i) + 3 + j] = s;
+    }
+  }
+  if (h->terms & HYDRO_ADDED_MASS) {
+    hydro_added_matrix(h, b, frac, 0.0, ma, NULL, NULL);
+    for (int bi = 0; bi < 2; bi++) { /* each 3 x 3 block A_ij to world: R A_ij R' */
+      for (int bj = 0; bj < 2; bj++) {
+        double blk[9], tmp[9];
+        for (int i = 0; i < 3; i++) {
+          for (int j = 0; j < 3; j++) blk[3 * i + j] = ma[6 * (3 * bi + i) + 3 * bj + j];
+        }
+        for (int i = 0; i < 3; i++) {
+          for (int j = 0; j < 3; j++) {
+            double s = 0.0;
+            for (int l = 0; l < 3; l++) s += ri[3 * i + l] * blk[3 * l + j];
+            tmp[3 * i + j] = s;
+          }
+        }
+        for (int i = 0; i < 3; i++) {
+          for (int j = 0; j < 3; j++) {
+            double s = 0.0;
+            for (int l = 0; l < 3; l++) s += tmp[3 * i + l] * ri[3 * j + l];
+            mb[6 * (3 * bi + i) + 3 * bj + j] += s;
+          }
+        }
+      }
+    }
+  }
+  for (int i = 0; i < 36; i++) sys[i] = mb[i] + dt * dmat[i];
+  for (int i = 0; i < 6; i++) {
+    if (sys[7 * i] == 0.0) sys[7 * i] = 1.0; /* an axis without inertia: no drag on it */
+    x[i] = w0[i];
+  }
+  if (hydro_solve(sys, x, 6)) return;
+  for (int i = 0; i < 6; i++) {
+    double s = 0.0;
+    for (int j = 0; j < 6; j++) s += mb[6 * i + j] * x[j];
+    if (i < 3) force[i] += s;
+    else torque[i - 3] += s;
+  }
+}
