@@ -95,6 +95,8 @@ enum {
   GEOM_ADDED = 18,         /* its added mass in water moved to the CoM, inertial frame (36) */
   GEOM_WIDTH = 54
 };
+#define AMIX_WIDTH 109
+
 /* per selected geom, this step (hydro_forces.c): what the passive stage found */
 enum {
   GNOW_FRACTION = 0,       /* its submerged fraction */
@@ -128,6 +130,10 @@ typedef struct {
   double* full;            /* per selected geom: its whole volume and local centroid (4) */
   double* gshape;          /* per selected geom: GEOM_WIDTH numbers */
   double* gnow;            /* per selected geom: GNOW_WIDTH numbers */
+  double* amix;            /* per body, this step (AMIX_WIDTH): its blended added-mass matrix,
+                              the parts of half its rate from geoms entering and leaving (3 x 36,
+                              inertial frame; hydro_added_matrix), and 1 where that rate is not
+                              zero, for both stages */
   double* flow;            /* per body, this step: the water's velocity and acceleration (6) */
   int nadded;              /* bodies with added mass */
   int passive_ran;         /* the passive stage ran since the last actuator stage */
@@ -193,14 +199,14 @@ void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double 
 /* hydro_drag.c: drag geom by geom, each geom's own shape, immersion and flow, summed onto
    the body with their moments and integrated implicitly with the body's mass */
 void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
-                     const hydro_body* b, double frac, double force[3], double torque[3]);
+                     const hydro_body* b, double force[3], double torque[3]);
 /* a x = b for a dense n x n a (both overwritten; x holds b on entry): 0, or -1 if singular */
 int hydro_solve(double* a, double* x, int n);
 
 /* hydro_added.c: the body's added-mass matrix in the inertial frame, blended by immersion
-   (phi), and half its rate split by sign, as the passive stage left them */
-void hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac, double rate,
-                        double ma[36], double* kpos, double* kneg);
+   (phi), and half its rate split by sign (may be NULL); returns 1 if that rate is not zero */
+int hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac, double rate,
+                       double ma[36], double* kpos, double* kneg);
 
 /* hydro_paper.c: blend immersion in the arithmetic of huauv_mj/physics/python_fluid.py */
 int hydro_paper_eligible(const mjModel* m, const hydro_instance* h);
@@ -214,9 +220,9 @@ void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtN
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 int hydro_actuator_stage_runs(const mjModel* m);
 int hydro_fluid_on(const mjModel* m);
-void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtNum* state,
-                      int early, mjtNum* target);
-void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
+                      mjtNum* target);
+void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h);
 
 /* hydro_geometry.c, hydro_round.c: one primitive in its own frame, water {n.x < delta} */
 double hydro_clip_sphere(double r, const double n[3], double delta, double c[3]);

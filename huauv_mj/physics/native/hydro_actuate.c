@@ -53,7 +53,7 @@ void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     if (h->nadded) {
       double* added = h->contrib + m->nv;
       mju_zero(added, m->nv);
-      hydro_added_mass(m, d, h, state, 0, added);
+      hydro_added_mass(m, d, h, 0, added);
       for (int i = 0; i < m->nv; i++) {
         d->qfrc_passive[i] += added[i];
         h->contrib[i] += added[i];
@@ -70,6 +70,6 @@ int hydro_actuator_stage_runs(const mjModel* m) {
   return m->nactuator > 0 && !(m->opt.disableflags & mjDSBL_ACTUATION);
 }
 
-void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
-  if (h->nadded && !h->paper) hydro_added_mass(m, d, h, state, 1, d->qfrc_passive);
+void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h) {
+  if (h->nadded && !h->paper) hydro_added_mass(m, d, h, 1, d->qfrc_passive);
 }

@@ -74,31 +74,41 @@ static void smooth_force(const mjModel* m, mjData* d, const mjtNum* bias, double
   }
 }
 
-void hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac, double rate,
-                        double ma[36], double* kpos, double* kneg) {
+int hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac, double rate,
+                       double ma[36], double* kpos, double* kneg) {
   double ra = h->env.rho_air / h->env.rho_water;
-  memset(ma, 0, 36 * sizeof(double));
+  int rates = 0;
   if (kpos) memset(kpos, 0, 36 * sizeof(double));
   if (kneg) memset(kneg, 0, 36 * sizeof(double));
   if (!b->geomadded) { /* the body's own per-axis coefficients, blended by its fraction */
     double phi = frac + (1.0 - frac) * ra, hr = 0.5 * (1.0 - ra) * rate;
+    memset(ma, 0, 36 * sizeof(double));
     for (int j = 0; j < 6; j++) {
       ma[7 * j] = phi * b->added[j];
       double* k = hr > 0.0 ? kpos : kneg;
       if (k) k[7 * j] = hr * b->added[j];
     }
-    return;
+    return hr != 0.0;
   }
-  for (int g = 0; g < b->ngeom; g++) { /* each geom's, blended by its own fraction */
+  /* each geom's, blended by its own fraction: phi_k = ra + (1 - ra) f_k, so the air's share
+     is ra times the sum, and only the wet geoms add */
+  for (int j = 0; j < 36; j++) ma[j] = ra * b->amat[j];
+  for (int g = 0; g < b->ngeom; g++) {
     const double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + g);
+    double f = gn[GNOW_FRACTION], hr = 0.5 * (1.0 - ra) * gn[GNOW_RATE];
+    if (f == 0.0 && hr == 0.0) continue;
     const double* mg = h->gshape + GEOM_WIDTH * (b->geomadr + g) + GEOM_ADDED;
-    double f = gn[GNOW_FRACTION], phi = f + (1.0 - f) * ra, hr = 0.5 * (1.0 - ra) * gn[GNOW_RATE];
+    double w = (1.0 - ra) * f;
+    if (w != 0.0) {
+      for (int j = 0; j < 36; j++) ma[j] += w * mg[j];
+    }
     double* k = hr > 0.0 ? kpos : kneg;
-    for (int j = 0; j < 36; j++) ma[j] += phi * mg[j];
     if (k && hr != 0.0) {
       for (int j = 0; j < 36; j++) k[j] += hr * mg[j];
+      rates = 1;
     }
   }
+  return rates;
 }
 
 /* the Coriolis-centripetal forces of added mass ma at body velocity nu = [v, w] (inertial
@@ -115,22 +125,32 @@ static void coriolis(const double* ma, const double* nu, double* c) {
   for (int a = 0; a < 3; a++) c[3 + a] += c3[a];
 }
 
-/* b = X acc0 + C(mid) + K+ nu + K- mid, the added-mass force's known part */
-static void known_part(const double* x, const double* acc0, const double* ma, const double* kp,
-                       const double* kn, const double* nu, const double* mid, double* b) {
+/* the added-mass force's known part b = X acc0 + K+ nu + C(mid) + K- mid: fixed holds the
+   first two (the same in both passes) */
+static void fixed_part(const double* x, const double* acc0, const double* kp, const double* nu,
+                       int rates, double* fixed) {
+  for (int i = 0; i < 6; i++) {
+    double s = 0.0;
+    for (int j = 0; j < 6; j++) s += x[6 * i + j] * acc0[j] + (rates ? kp[6 * i + j] * nu[j] : 0.0);
+    fixed[i] = s;
+  }
+}
+
+static void known_part(const double* fixed, const double* ma, const double* kn,
+                       const double* mid, int rates, double* b) {
   coriolis(ma, mid, b);
   for (int i = 0; i < 6; i++) {
-    for (int j = 0; j < 6; j++) {
-      b[i] += x[6 * i + j] * acc0[j] + kp[6 * i + j] * nu[j] + kn[6 * i + j] * mid[j];
-    }
+    b[i] += fixed[i];
+    if (!rates) continue;
+    for (int j = 0; j < 6; j++) b[i] += kn[6 * i + j] * mid[j];
   }
 }
 
 /* A lone free body (no children, no armature) has M = diag(m, m, m, I) in its inertial
    frame, so G = M^-1 and the solve is one 6 x 6 system: F = -M (M + X)^-1 b, with
    X = M_A + dt/2 K+ and b its known part (nudot0 the acceleration without the added mass). */
-static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
-                            const mjtNum* state, const double* f, mjtNum* target) {
+static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, const double* f,
+                            mjtNum* target) {
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
     int any = 0;
@@ -142,8 +162,6 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
     const mjtNum* ri = d->ximat + 9 * id;
     const mjtNum* rb = d->xmat + 9 * id;
     const double* fj = f + b->dof; /* the joint's generalized force: F (world), tau (body) */
-    double frac = state[i * OUT_BODY_WIDTH + OUT_FRACTION];
-    double rate = state[i * OUT_BODY_WIDTH + OUT_FRACTION_RATE];
     double r[3] = {com[0] - org[0], com[1] - org[1], com[2] - org[2]};
     double w[3], alpha[3], t1[3], t2[3], t3[3], acom[3], vel[6], uw[3], aw[3], ti[3];
     /* without added mass: m a_com = F + m w x (w x r) - ... i.e. a_com = F/m + w x (w x r),
@@ -184,24 +202,27 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
        (2.5 % in 5 s for a tumbling 6:2:1 ellipsoid, against 0.1 % with this midpoint); the
        growing added mass's part implicitly (entering, it acts as a damper, stiff for a light
        flat body) */
-    double mass[6], ma[36], kp[36], kn[36], x[36], sys[36], bk[6], fl[6], mid[6];
+    double mass[6], x[36], sys[36], bk[6], fl[6], mid[6];
+    const double* ma = h->amix + AMIX_WIDTH * i;
+    const double *kp = ma + 36, *kn = ma + 72;
+    int rates = ma[108] != 0.0;
     for (int a = 0; a < 3; a++) {
       mass[a] = m->body_mass[id];
       mass[3 + a] = m->body_inertia[3 * id + a];
     }
-    hydro_added_matrix(h, b, frac, rate, ma, kp, kn);
     double dt2 = midpoint_step(m);
-    for (int a = 0; a < 36; a++) x[a] = ma[a] + dt2 * kp[a];
-    for (int a = 0; a < 6; a++) mid[a] = nu[a];
+    for (int a = 0; a < 36; a++) x[a] = sys[a] = ma[a] + (rates ? dt2 * kp[a] : 0.0);
+    for (int a = 0; a < 6; a++) {
+      mid[a] = nu[a];
+      sys[7 * a] += mass[a];
+      if (sys[7 * a] == 0.0) sys[7 * a] = 1.0; /* an axis without inertia or added mass */
+    }
+    if (mju_cholFactor(sys, 6, 0.0) < 6) continue;
+    double fixed[6];
+    fixed_part(x, nudot, kp, nu, rates, fixed);
     for (int pass = 0; pass < 2; pass++) {
-      known_part(x, nudot, ma, kp, kn, nu, mid, bk);
-      for (int a = 0; a < 36; a++) sys[a] = x[a];
-      for (int a = 0; a < 6; a++) {
-        sys[7 * a] += mass[a];
-        if (sys[7 * a] == 0.0) sys[7 * a] = 1.0; /* an axis without inertia or added mass */
-        fl[a] = bk[a];
-      }
-      if (hydro_solve(sys, fl, 6)) break;
+      known_part(fixed, ma, kn, mid, rates, bk);
+      mju_cholSolve(fl, sys, bk, 6);
       for (int a = 0; a < 6; a++) fl[a] = -mass[a] * fl[a];
       if (pass) break;
       for (int a = 0; a < 6; a++) {
@@ -217,8 +238,8 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h,
 
 /* the general case: bodies coupled through the mass matrix (articulated, or with armature):
    (I + X G) F = -b, X = M_A + dt/2 K+ block by block, b the known part */
-void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtNum* state,
-                      int early, mjtNum* target) {
+void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
+                      mjtNum* target) {
   int nv = m->nv, n6 = 6 * h->nadded;
   double* A = h->work;     /* n6 x nv: nudot = A qacc + beta */
   double* Y = A + n6 * nv; /* n6 x nv: M^-1 A' */
@@ -247,7 +268,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     smooth_force(m, d, d->qfrc_bias, f);
   }
   if (h->all_lone) {
-    added_mass_lone(m, d, h, state, f, target);
+    added_mass_lone(m, d, h, f, target);
     return;
   }
   mj_solveM(m, d, a0, f, 1);
@@ -260,8 +281,6 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     if (!any) continue;
     const mjtNum* com = d->xipos + 3 * b->id;
     const mjtNum* rot = d->ximat + 9 * b->id;
-    double frac = state[i * OUT_BODY_WIDTH + OUT_FRACTION];
-    double rate = state[i * OUT_BODY_WIDTH + OUT_FRACTION_RATE];
     double* Ak = A + 6 * k * nv;
     mj_jac(m, d, jp, jr, com, b->id);
     for (int col = 0; col < nv; col++) { /* rows: R' jacp, R' jacr */
@@ -300,7 +319,10 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     for (int a = 0; a < 6; a++) {
       for (int col = 0; col < nv; col++) ak[a] += Ak[a * nv + col] * a0[col];
     }
-    hydro_added_matrix(h, b, frac, rate, ma + 36 * k, kp + 36 * k, kn + 36 * k);
+    const double* mix = h->amix + AMIX_WIDTH * i;
+    memcpy(ma + 36 * k, mix, 36 * sizeof(double));
+    memcpy(kp + 36 * k, mix + 36, 36 * sizeof(double));
+    memcpy(kn + 36 * k, mix + 72, 36 * sizeof(double));
     for (int a = 0; a < 36; a++) xm[36 * k + a] = ma[36 * k + a] + dt2 * kp[36 * k + a];
     k++;
   }
@@ -322,11 +344,13 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     }
   }
   memcpy(mid, nu, sizeof(double) * n6);
+  for (int kk = 0; kk < h->nadded; kk++) { /* the pass-invariant part, in gf for now */
+    fixed_part(xm + 36 * kk, acc0 + 6 * kk, kp + 36 * kk, nu + 6 * kk, 1, gf + 6 * kk);
+  }
   for (int pass = 0; pass < 2; pass++) {
     for (int kk = 0; kk < h->nadded; kk++) {
       int o = 6 * kk;
-      known_part(xm + 36 * kk, acc0 + o, ma + 36 * kk, kp + 36 * kk, kn + 36 * kk, nu + o,
-                 mid + o, bk + o);
+      known_part(gf + o, ma + 36 * kk, kn + 36 * kk, mid + o, 1, bk + o);
     }
     for (int a = 0; a < n6; a++) force[a] = -bk[a];
     memcpy(Qf, Q, sizeof(double) * n6 * n6);
@@ -335,7 +359,6 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, const mjtN
     for (int a = 0; a < n6; a++) { /* the midpoint velocity */
       double g = 0.0;
       for (int b = 0; b < n6; b++) g += G[a * n6 + b] * force[b];
-      gf[a] = g;
       mid[a] = nu[a] + dt2 * (acc0[a] + g);
     }
   }

@@ -144,6 +144,7 @@ void hydro_free(hydro_instance* h) {
   free(h->full);
   free(h->gshape);
   free(h->gnow);
+  free(h->amix);
   free(h->flow);
   free(h->paper_u);
   free(h->contrib);

@@ -191,8 +191,9 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->gshape = calloc(GEOM_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));
   h->gnow = calloc(GNOW_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));
   h->flow = calloc(6 * (size_t)nbody, sizeof(double));
+  h->amix = calloc(AMIX_WIDTH * (size_t)nbody, sizeof(double));
   if (!h->body || !h->rotor || !h->geoms || !h->hull || !h->full || !h->flow || !h->gshape ||
-      !h->gnow) {
+      !h->gnow || !h->amix) {
     hydro_fail(&c, "instance", "out of memory");
   }
   const char* mode = hydro_raw(&c, "immersion");

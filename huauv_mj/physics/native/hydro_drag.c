@@ -9,14 +9,15 @@
      F_j = -1/2 rho_w f_k C_d A_k,j |v_rel| v_rel,j, with A_k,j the geom's projected area
      along its axis j;
    * air, at the centroid of its dry part, on the velocity relative to the wind, with
-     rho_a (1 - f_k);
+     rho_a (1 - f_k) (explicit: air drag is never stiff for a rigid body, k dt / m < 2 for any
+     area-to-mass ratio below 300 m^2/kg at 10 m/s and 1 ms);
    * its own rotation: tau_j = -1/2 rho D_k,j |omega| omega_j about its axes, D_k the strip
      estimate C_d E_j (E_p^4 + E_q^4) on its own half extents E, shared by the media as f_k.
 
    The forces are summed onto the body at the CoM with their moments, so a body's turning is
    damped by its geoms' translation as much as by their spin, and a part in the air is
    damped by the air only. The sum is integrated implicitly, as the per-axis drag's exact
-   decay is: with D = sum_k J_k' K_k J_k the drag's 6 x 6 damping at the CoM (J_k the map
+   decay is: with D = sum_k J_k' K_k J_k the water drag's 6 x 6 damping at the CoM (J_k the map
    from the body's twist to the point's velocity, K_k the geom's coefficients) and M_b the
    body's spatial inertia with its blended added mass, the applied wrench is
    W = M_b (M_b + dt D)^-1 W_0, W_0 the wrench above: one implicit-Euler step of the drag
@@ -58,34 +59,34 @@ int hydro_solve(double* a, double* x, int n) {
   return 0;
 }
 
-/* D += the damping of a point at r from the CoM with coefficient matrix p (world, 3 x 3):
-   J' p J with J = [I, -[r]x], the blocks [p, -p [r]x; [r]x p, -[r]x p [r]x] */
+/* D += the damping of a point at r from the CoM with coefficient matrix p (symmetric,
+   3 x 3): J' p J with J = [I, -[r]x], the blocks [p, -p [r]x; [r]x p, -[r]x p [r]x], with
+   [r]x p = -(p [r]x)' for a symmetric p */
 static void add_point(double* dmat, const double p[9], const double r[3]) {
-  double rx[9] = {0.0, -r[2], r[1], r[2], 0.0, -r[0], -r[1], r[0], 0.0}, pr[9], rp[9];
+  double pr[9], c[9]; /* pr = p [r]x, c = [r]x pr */
   for (int i = 0; i < 3; i++) {
-    for (int j = 0; j < 3; j++) {
-      double a = 0.0, b = 0.0;
-      for (int l = 0; l < 3; l++) {
-        a += p[3 * i + l] * rx[3 * l + j];
-        b += rx[3 * i + l] * p[3 * l + j];
-      }
-      pr[3 * i + j] = a, rp[3 * i + j] = b;
-    }
+    const double* q = p + 3 * i;
+    pr[3 * i] = q[1] * r[2] - q[2] * r[1];
+    pr[3 * i + 1] = q[2] * r[0] - q[0] * r[2];
+    pr[3 * i + 2] = q[0] * r[1] - q[1] * r[0];
+  }
+  for (int j = 0; j < 3; j++) {
+    c[j] = r[1] * pr[6 + j] - r[2] * pr[3 + j];
+    c[3 + j] = r[2] * pr[j] - r[0] * pr[6 + j];
+    c[6 + j] = r[0] * pr[3 + j] - r[1] * pr[j];
   }
   for (int i = 0; i < 3; i++) {
     for (int j = 0; j < 3; j++) {
-      double c = 0.0;
-      for (int l = 0; l < 3; l++) c += rp[3 * i + l] * rx[3 * l + j];
       dmat[6 * i + j] += p[3 * i + j];
       dmat[6 * i + 3 + j] -= pr[3 * i + j];
-      dmat[6 * (3 + i) + j] += rp[3 * i + j];
-      dmat[6 * (3 + i) + 3 + j] -= c;
+      dmat[6 * (3 + i) + j] -= pr[3 * j + i];
+      dmat[6 * (3 + i) + 3 + j] -= c[3 * i + j];
     }
   }
 }
 
 /* rot diag(k) rot' into p */
-static void axes_diag(double p[9], const mjtNum* rot, const double k[3]) {
+static void axes_diag(double p[9], const double* rot, const double k[3]) {
   for (int i = 0; i < 3; i++) {
     for (int j = 0; j < 3; j++) {
       p[3 * i + j] = rot[3 * i] * k[0] * rot[3 * j] + rot[3 * i + 1] * k[1] * rot[3 * j + 1] +
@@ -95,7 +96,7 @@ static void axes_diag(double p[9], const mjtNum* rot, const double k[3]) {
 }
 
 void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
-                     const hydro_body* b, double frac, double force[3], double torque[3]) {
+                     const hydro_body* b, double force[3], double torque[3]) {
   const hydro_env* env = &h->env;
   int lin = (h->terms & HYDRO_LINEAR_DRAG) != 0, ang = (h->terms & HYDRO_ANGULAR_DRAG) != 0;
   if (!lin && !ang) return;
@@ -104,6 +105,8 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
   memset(dmat, 0, sizeof(dmat));
   hydro_velocity(m, d, b, vel); /* [omega, v] at the CoM, world */
   double spin = hv_norm(vel);
+  const mjtNum* ri = d->ximat + 9 * b->id;
+  int wet = 0;
   for (int k = 0; k < b->ngeom; k++) {
     int idx = b->geomadr + k, g = h->geoms[idx];
     const double* gs = h->gshape + GEOM_WIDTH * idx;
@@ -138,8 +141,13 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
           hv_mul(fw, gr, fl);
           hv_cross(tq, r, fw);
           for (int i = 0; i < 3; i++) w0[i] += fw[i], w0[3 + i] += tq[i];
-          axes_diag(pm, gr, kk);
-          add_point(dmat, pm, r);
+          if (md == 0) { /* the air's drag is explicit: never stiff for a rigid body */
+            double rl[3];
+            hv_mult(rl, ri, r);
+            axes_diag(pm, gs + GEOM_AXES, kk); /* D in the inertial frame */
+            add_point(dmat, pm, rl);
+            wet = 1;
+          }
         }
       }
       if (ang && spin > 0.0) {
@@ -150,62 +158,45 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
           tl[j] = -kk[j] * wl[j];
         }
         hv_mul(tw, gr, tl);
-        axes_diag(pm, gr, kk);
-        for (int i = 0; i < 3; i++) {
-          w0[3 + i] += tw[i];
-          for (int j = 0; j < 3; j++) dmat[6 * (3 + i) + 3 + j] += pm[3 * i + j];
+        for (int i = 0; i < 3; i++) w0[3 + i] += tw[i];
+        if (md == 0) {
+          axes_diag(pm, gs + GEOM_AXES, kk);
+          for (int i = 0; i < 3; i++) {
+            for (int j = 0; j < 3; j++) dmat[6 * (3 + i) + 3 + j] += pm[3 * i + j];
+          }
+          wet = 1;
         }
       }
     }
   }
-  /* M_b: the body's mass and inertia with its blended added mass, world frame at the CoM */
-  double mb[36], ma[36], sys[36], x[6];
-  const mjtNum* ri = d->ximat + 9 * b->id;
-  memset(mb, 0, sizeof(mb));
-  const mjtNum* inertia = m->body_inertia + 3 * b->id;
+  if (!wet) {
+    for (int i = 0; i < 3; i++) force[i] += w0[i], torque[i] += w0[3 + i];
+    return;
+  }
+  /* M_b: the body's mass and inertia with its blended added mass, inertial frame at the CoM,
+   where the implicit step is solved */
+  double mb[36], sys[36], x[6], wl[6];
+  if (h->terms & HYDRO_ADDED_MASS) memcpy(mb, h->amix + AMIX_WIDTH * (b - h->body), sizeof(mb));
+  else memset(mb, 0, sizeof(mb));
   for (int i = 0; i < 3; i++) {
-    mb[7 * i] = m->body_mass[b->id];
-    for (int j = 0; j < 3; j++) {
-      double s = 0.0;
-      for (int l = 0; l < 3; l++) s += ri[3 * i + l] * inertia[l] * ri[3 * j + l];
-      mb[6 * (3 + i) + 3 + j] = s;
-    }
-  }
-  if (h->terms & HYDRO_ADDED_MASS) {
-    hydro_added_matrix(h, b, frac, 0.0, ma, NULL, NULL);
-    for (int bi = 0; bi < 2; bi++) { /* each 3 x 3 block A_ij to world: R A_ij R' */
-      for (int bj = 0; bj < 2; bj++) {
-        double blk[9], tmp[9];
-        for (int i = 0; i < 3; i++) {
-          for (int j = 0; j < 3; j++) blk[3 * i + j] = ma[6 * (3 * bi + i) + 3 * bj + j];
-        }
-        for (int i = 0; i < 3; i++) {
-          for (int j = 0; j < 3; j++) {
-            double s = 0.0;
-            for (int l = 0; l < 3; l++) s += ri[3 * i + l] * blk[3 * l + j];
-            tmp[3 * i + j] = s;
-          }
-        }
-        for (int i = 0; i < 3; i++) {
-          for (int j = 0; j < 3; j++) {
-            double s = 0.0;
-            for (int l = 0; l < 3; l++) s += tmp[3 * i + l] * ri[3 * j + l];
-            mb[6 * (3 * bi + i) + 3 * bj + j] += s;
-          }
-        }
-      }
-    }
+    mb[7 * i] += m->body_mass[b->id];
+    mb[7 * (3 + i)] += m->body_inertia[3 * b->id + i];
   }
   for (int i = 0; i < 36; i++) sys[i] = mb[i] + dt * dmat[i];
   for (int i = 0; i < 6; i++) {
     if (sys[7 * i] == 0.0) sys[7 * i] = 1.0; /* an axis without inertia: no drag on it */
-    x[i] = w0[i];
   }
-  if (hydro_solve(sys, x, 6)) return;
+  hv_mult(x, ri, w0);
+  hv_mult(x + 3, ri, w0 + 3);
+  if (mju_cholFactor(sys, 6, 0.0) < 6) return;
+  mju_cholSolve(x, sys, x, 6);
   for (int i = 0; i < 6; i++) {
     double s = 0.0;
     for (int j = 0; j < 6; j++) s += mb[6 * i + j] * x[j];
-    if (i < 3) force[i] += s;
-    else torque[i - 3] += s;
+    wl[i] = s;
   }
+  double fw[3], tw[3];
+  hv_mul(fw, ri, wl);
+  hv_mul(tw, ri, wl + 3);
+  for (int i = 0; i < 3; i++) force[i] += fw[i], torque[i] += tw[i];
 }

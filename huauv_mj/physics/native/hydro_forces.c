@@ -35,23 +35,25 @@ static double rotor_input(const mjData* d, const hydro_rotor* r) {
   return u < r->lo ? r->lo : (u > r->hi ? r->hi : u);
 }
 
-/* a pose p, R moved rigidly for s seconds at the velocity vel = [omega, v] of the point c:
-   the rotation E = exp(s [omega]) (Rodrigues) about c, which itself moves by s v:
-   p' = c + s v + E (p - c), R' = E R (R may be NULL) */
-static void moved(const double* p, const double* rot, const double c[3], const double vel[6],
-                  double s, double po[3], double ro[9]) {
-  double w = sqrt(vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]), th = w * s;
-  double k[3] = {0.0, 0.0, 0.0}, e[9];
-  if (w > 0.0) k[0] = vel[0] / w, k[1] = vel[1] / w, k[2] = vel[2] / w;
+/* the rotation E = exp(s [omega]) over s seconds at angular velocity omega (Rodrigues):
+   E = I + sin(th) K + (1 - cos(th)) K^2, K = [k]x, k = omega / |omega|, th = |omega| s */
+static void rotation(const double omega[3], double s, double e[9]) {
+  double w = hv_norm(omega), th = w * s, k[3] = {0.0, 0.0, 0.0};
+  if (w > 0.0) k[0] = omega[0] / w, k[1] = omega[1] / w, k[2] = omega[2] / w;
   double sn = sin(th), cs = 1.0 - cos(th);
-  double kk[9] = {0.0, -k[2], k[1], k[2], 0.0, -k[0], -k[1], k[0], 0.0};
-  for (int i = 0; i < 3; i++) {
-    for (int j = 0; j < 3; j++) {
-      double k2 = 0.0;
-      for (int l = 0; l < 3; l++) k2 += kk[3 * i + l] * kk[3 * l + j];
-      e[3 * i + j] = (i == j) + sn * kk[3 * i + j] + cs * k2;
-    }
-  }
+  /* K^2 = k k' - I */
+  e[0] = 1.0 + cs * (k[0] * k[0] - 1.0), e[4] = 1.0 + cs * (k[1] * k[1] - 1.0);
+  e[8] = 1.0 + cs * (k[2] * k[2] - 1.0);
+  e[1] = -sn * k[2] + cs * k[0] * k[1], e[3] = sn * k[2] + cs * k[0] * k[1];
+  e[2] = sn * k[1] + cs * k[0] * k[2], e[6] = -sn * k[1] + cs * k[0] * k[2];
+  e[5] = -sn * k[0] + cs * k[1] * k[2], e[7] = sn * k[0] + cs * k[1] * k[2];
+}
+
+/* a pose p, R moved rigidly for s seconds at the velocity vel = [omega, v] of the point c,
+   e = rotation(omega, s) about c, which itself moves by s v: p' = c + s v + E (p - c),
+   R' = E R (R may be NULL) */
+static void moved(const double* p, const double* rot, const double c[3], const double vel[6],
+                  const double e[9], double s, double po[3], double ro[9]) {
   double rel[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]}, er[3];
   hv_mul(er, e, rel);
   for (int i = 0; i < 3; i++) po[i] = c[i] + s * vel[3 + i] + er[i];
@@ -106,7 +108,7 @@ static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h
       return 0.0;
     }
   }
-  moved(com, NULL, com, vel, dt, c, NULL);
+  for (int i = 0; i < 3; i++) c[i] = com[i] + dt * vel[3 + i]; /* the CoM one step on */
   double eta = hydro_surface(&h->env, c[0], c[1], d->time + dt, grad);
   if (h->mode == HYDRO_BLEND) {
     double x = (h->blend_width - (c[2] - eta)) / (2.0 * h->blend_width);
@@ -133,13 +135,15 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
   const hydro_env* e = &h->env;
   const mjtNum* com = d->xipos + 3 * b->id;
   double vol = 0.0, mom[3] = {0.0, 0.0, 0.0}, t = d->time + s, pm[3], rm[9], c0[3];
+  double erot[9];
   for (int i = 0; i < 3; i++) c0[i] = com[i] + (s != 0.0 ? s * vel[3 + i] : 0.0);
+  if (s != 0.0) rotation(vel, s, erot);
   for (int k = 0; k < b->ngeom; k++) {
     int g = h->geoms[b->geomadr + k];
     const mjtNum* gp = d->geom_xpos + 3 * g;
     const mjtNum* gr = d->geom_xmat + 9 * g;
     if (s != 0.0) {
-      moved(gp, gr, com, vel, s, pm, rm);
+      moved(gp, gr, com, vel, erot, s, pm, rm);
       gp = pm, gr = rm;
     }
     const double* full = h->full + 4 * (b->geomadr + k);
@@ -316,6 +320,12 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
         }
       }
     }
+    /* the added mass of this step and its rate, for the drag's mass and the actuator stage */
+    double rate = b_added(h, b) ? fraction_rate(m, d, h, b, frac, dt) : 0.0;
+    if (b_added(h, b)) {
+      double* mix = h->amix + AMIX_WIDTH * i;
+      mix[108] = hydro_added_matrix(h, b, frac, rate, mix, mix + 36, mix + 72);
+    }
     double vel[6], rel[2][3], loc[2][3], wl[3];
     double* uw = h->flow + 6 * i; /* kept for the actuator stage of this step */
     hydro_velocity(m, d, b, vel); /* [omega, v] at the CoM, world */
@@ -325,7 +335,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     double blendm = frac + (1.0 - frac) * env->rho_air / env->rho_water;
     int am = (h->terms & HYDRO_ADDED_MASS) != 0;
     const double rhos[2] = {env->rho_water * frac, env->rho_air * (1.0 - frac)};
-    if (b->geomdrag) hydro_geom_drag(m, d, h, b, frac, force, torque);
+    if (b->geomdrag) hydro_geom_drag(m, d, h, b, force, torque);
     if ((h->terms & HYDRO_LINEAR_DRAG) && !b->geomdrag) {
       double speed[2], fl[3], fw[3];
       for (int j = 0; j < 3; j++) {
@@ -373,7 +383,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     }
     hydro_apply(m, d, b, force, torque, com, d->qfrc_passive);
     mjtNum* row = state + i * OUT_BODY_WIDTH;
-    row[OUT_FRACTION_RATE] = b_added(h, b) ? fraction_rate(m, d, h, b, frac, dt) : 0.0;
+    row[OUT_FRACTION_RATE] = rate;
     row[OUT_BODY] = id;
     row[OUT_DENSITY] = rho;
     row[OUT_FRACTION] = frac;

@@ -36,6 +36,7 @@ static void copy(mjData* dest, const mjModel* m, const mjData* src, int instance
   memcpy(to->paper_rot, from->paper_rot, sizeof(to->paper_rot));
   memcpy(to->paper_u, from->paper_u, sizeof(double) * (from->nrotor ? from->nrotor : 1));
   memcpy(to->flow, from->flow, sizeof(double) * 6 * from->nbody);
+  memcpy(to->amix, from->amix, sizeof(double) * AMIX_WIDTH * from->nbody);
   memcpy(to->gnow, from->gnow, sizeof(double) * GNOW_WIDTH * (m->ngeom ? m->ngeom : 1));
   memcpy(to->contrib, from->contrib, sizeof(double) * (m->nv ? m->nv : 1));
   to->passive_ran = from->passive_ran;
@@ -76,7 +77,7 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability) {
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
   if (capability == mjPLUGIN_PASSIVE) {
     hydro_passive(m, d, h, state);
-    if (!hydro_actuator_stage_runs(m)) hydro_actuate_early(m, d, h, state);
+    if (!hydro_actuator_stage_runs(m)) hydro_actuate_early(m, d, h);
     /* (MuJoCo calls this stage only when springs or dampers are enabled: hydro_fluid_on) */
   } else if (capability == mjPLUGIN_ACTUATOR) {
     hydro_actuate(m, d, h, state);
@@ -185,11 +186,9 @@ int huauv_hydro_added_matrix(const mjData* d, int instance, int body, double* ou
   if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
   if (!mjp_getPlugin(HYDRO_NAME, &slot) || d->plugin[instance] != slot) return -1;
   const hydro_instance* h = (const hydro_instance*)d->plugin_data[instance];
-  const mjtNum* state = d->plugin_state + h->model->plugin_stateadr[instance];
   for (int i = 0; i < h->nbody; i++) {
     if (h->body[i].id != body) continue;
-    double frac = state[i * OUT_BODY_WIDTH + OUT_FRACTION];
-    hydro_added_matrix(h, h->body + i, frac, 0.0, out, NULL, NULL);
+    memcpy(out, h->amix + AMIX_WIDTH * i, 36 * sizeof(double));
     return 0;
   }
   return -1;

@@ -1,0 +1,224 @@
+"""Is a model ready for the water? ``huauv fluid-check MODEL.xml BODY`` puts BODY and every
+body below it in ``huauv.fluid`` (geometric immersion, still water at z = 0, MuJoCo's own
+fluid and contacts off) and checks, against sources that are not the plugin's:
+
+* volume: the plugin's displaced volume against MuJoCo's own (its mass of each selected geom
+  at density 1, meshes included);
+* buoyancy: fully submerged, the net buoyancy equals rho_w g V;
+* partial immersion at tilted poses against points sampled inside the geoms
+  (:mod:`huauv_mj.experiments.fluid_sampling`);
+* a drop from 1 m: it floats or sinks as its mass against rho_w V says, and a floater comes
+  to rest at Archimedes' volume;
+* energy: with drag off, released half submerged and dropped from 1 m, the total energy
+  (MuJoCo's kinetic and potential, the buoyancy's potential, the fluid's T_A) never ends
+  above its start by more than 0.5 % of its potential swing;
+* no MuJoCo warning in any of it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from huauv_mj.core.errors import ParameterError
+from huauv_mj.experiments import fluid_sampling
+from huauv_mj.experiments.fluid_runs import Check, Runs
+from huauv_mj.physics import hydro
+
+__all__ = ["Check", "CheckSettings", "Report", "check_model"]
+
+G = 9.81
+IMMERSIBLE = {int(t) for t in (fluid_sampling.SPHERE, fluid_sampling.CAPSULE, fluid_sampling.ELLIPSOID, fluid_sampling.CYLINDER, fluid_sampling.BOX, fluid_sampling.MESH)}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class CheckSettings:
+    """How the model is put in the water, and for how long each run lasts [s]."""
+
+    geoms: str = "collision"  # the plugin's ``geoms``: collision, all, or names
+    open_meshes: str = "refuse"  # or "hull"
+    rho_water: float = 1000.0  # [kg/m^3]
+    contacts: bool = False  # keep the model's contacts (a floor at z = 0 would hold it)
+    settle: float = 30.0  # the drop's length [s]
+    energy: float = 60.0  # each energy run's length [s]
+    samples: int = 20000  # points per geom for the independent immersion
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Report:
+    model: str
+    body: str
+    bodies: int
+    geoms: int
+    volume: float  # [m^3]
+    mass: float  # [kg]
+    checks: tuple[Check, ...]
+    notes: tuple[str, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        return all(c.ok for c in self.checks)
+
+    def table(self) -> str:
+        head = (
+            f"{self.model}, body {self.body!r}: {self.bodies} bodies in the water, "
+            f"{self.geoms} geoms displace {self.volume * 1e3:.4g} L; mass {self.mass:.4g} kg\n"
+        )
+        head += "".join(f"- {n}\n" for n in self.notes) + "\n"
+        rows = ["| check | expected | found | |", "|---|---|---|---|"]
+        rows += [f"| {c.name} | {c.expected} | {c.found} | {'ok' if c.ok else 'FAIL'} |" for c in self.checks]  # fmt: skip
+        verdict = "ready for the water" if self.ok else "NOT ready for the water"
+        return head + "\n".join(rows) + f"\n\n{verdict}\n"
+
+    def as_dict(self) -> dict:
+        return asdict(self) | {"ok": self.ok}
+
+
+class _Model:
+    """The user's model with the fluid attached, recompiled per run's terms."""
+
+    def __init__(self, path: Path, body: str, settings: CheckSettings) -> None:
+        self.path, self.body, self.settings = path, body, settings
+        if not path.is_file():
+            raise ParameterError(f"model {str(path)!r}: no such file")
+        spec = self._spec()
+        names = [b.name for b in spec.bodies if b.name]
+        if spec.body(body) is None:
+            raise ParameterError(f"no body {body!r} in {str(path)!r} (bodies: {', '.join(names[1:])})")  # fmt: skip
+        self.notes = self._notes(spec)
+        self.model = self.compile("all")
+        b = self.model.body(body).id
+        j = self.model.body_jntadr[b]
+        if self.model.body_jntnum[b] < 1 or self.model.jnt_type[j] != mujoco.mjtJoint.mjJNT_FREE:
+            raise ParameterError(f"body {body!r} has no free joint: the check releases it in the water")  # fmt: skip
+        self.root, self.qadr = b, int(self.model.jnt_qposadr[j])
+        self.bodies = [i for i in range(self.model.nbody) if self.model.body_plugin[i] >= 0]
+
+    def _notes(self, spec: mujoco.MjSpec) -> tuple[str, ...]:
+        """What the check changes in the model, said in the report."""
+        notes = []
+        if spec.option.disableflags & int(mujoco.mjtDisableBit.mjDSBL_GRAVITY):
+            notes.append("gravity, off in the model, is on for the check")
+        if spec.option.density or spec.option.viscosity:
+            notes.append(f"MuJoCo's own fluid (density {spec.option.density:g}, viscosity {spec.option.viscosity:g}) is off")  # fmt: skip
+        if not self.settings.contacts:
+            notes.append("contacts are off (--contacts keeps them)")
+        others = len(spec.bodies) - 1 - len(_subtree(spec.body(self.body)))
+        if others:
+            notes.append(f"{others} bodies outside {self.body!r}'s subtree are held by gravity compensation")  # fmt: skip
+        return tuple(notes)
+
+    def _spec(self) -> mujoco.MjSpec:
+        try:
+            return mujoco.MjSpec.from_file(str(self.path))
+        except Exception as exc:  # MuJoCo raises ValueError for a parse or a missing asset
+            raise ParameterError(f"model {str(self.path)!r} does not load: {exc}") from exc
+
+    def compile(self, terms: str) -> mujoco.MjModel:
+        s = self.settings
+        spec = self._spec()
+        spec.option.density = spec.option.viscosity = 0.0
+        spec.option.wind = [0.0, 0.0, 0.0]
+        spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
+        spec.option.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_GRAVITY)
+        for i, b in enumerate(spec.bodies):  # names, to tell the subtree's bodies apart
+            b.name = b.name or f"huauv-check-body-{i}"
+        inside = {b.name for b in _subtree(spec.body(self.body))}
+        for b in spec.bodies[1:]:  # the rest of the model stays where it is
+            if b.name not in inside:
+                b.gravcomp = 1.0
+        if not s.contacts:
+            spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        config = {"geoms": s.geoms, "open_meshes": s.open_meshes, "rho_water": s.rho_water}
+        hydro.attach(spec, self.body, subtree=True, terms=terms, rho_air=0.0, **config)
+        try:
+            return spec.compile()
+        except ValueError as exc:
+            raise ParameterError(f"model {str(self.path)!r} does not compile in the fluid: {exc}") from exc  # fmt: skip
+
+    def mujoco_volumes(self) -> dict[int, float]:
+        """Each selected geom's volume as MuJoCo computes its mass: the geom alone on a free
+        body, at density 1 (a mesh from the compiled vertices and faces; by its convex hull
+        where ``open_meshes="hull"`` floats it so)."""
+        out: dict[int, float] = {}
+        for g in self.selected():
+            probe = mujoco.MjSpec()
+            probe.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_TRUE
+            out[g] = self._geom_volume(g, probe)
+        return out
+
+    def _geom_volume(self, g: int, probe: mujoco.MjSpec) -> float:
+        m = self.model
+        body = probe.worldbody.add_body()
+        body.add_freejoint()
+        kind = m.geom_type[g]
+        geom = body.add_geom(type=kind, size=m.geom_size[g], density=1.0)
+        if kind == fluid_sampling.MESH:
+            vert, face = fluid_sampling.mesh_arrays(m, g)
+            probe.add_mesh(name="m", uservert=vert.ravel().tolist(), userface=face.ravel().tolist())
+            if self.settings.open_meshes == "hull" and fluid_sampling.mesh_is_open(m, g):
+                probe.meshes[0].inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX
+            geom.meshname = "m"
+        return float(probe.compile().body_mass[1])
+
+    def selected(self) -> list[int]:
+        m, how = self.model, self.settings.geoms
+        names = set(how.replace(",", " ").split()) - {"collision", "all"}
+        out = []
+        for b in self.bodies:
+            for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
+                if int(m.geom_type[g]) not in IMMERSIBLE:
+                    continue
+                if names:
+                    keep = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) in names
+                else:
+                    keep = how == "all" or bool(m.geom_contype[g] or m.geom_conaffinity[g])
+                out.append(g) if keep else None
+        return out
+
+
+def _subtree(body: mujoco.MjsBody) -> list[mujoco.MjsBody]:
+    out, todo = [], [body]
+    while todo:
+        b = todo.pop()
+        out.append(b)
+        todo.extend(b.bodies)
+    return out
+
+
+def check_model(path: str | Path, body: str, settings: CheckSettings | None = None) -> Report:
+    """Run every check on ``body`` of the model at ``path``; raises ParameterError for a
+    missing file, an unknown body, a model that does not compile in the fluid."""
+    s = settings or CheckSettings()
+    fm = _Model(Path(path), body, s)
+    m = fm.model
+    data = mujoco.MjData(m)
+    mujoco.mj_forward(m, data)
+    coef = [hydro.coefficients(m, data, b) for b in fm.bodies]
+    volume = sum(c["volume"] for c in coef)
+    mass = float(m.body_subtreemass[fm.root])
+    geoms = fm.selected()
+    own = fm.mujoco_volumes()
+    v_mj = sum(own.values())
+    checks = [
+        Check(
+            "volume (MuJoCo's own)", f"{v_mj * 1e3:.6g} L", f"{volume * 1e3:.6g} L",
+            math.isclose(volume, v_mj, rel_tol=1e-6),
+        )  # fmt: skip
+    ]
+    runs = Runs(fm, s)
+    checks.append(runs.full_buoyancy(v_mj))
+    checks.append(runs.partial(geoms, own))
+    floats = mass < s.rho_water * volume
+    checks.append(runs.drop(floats, mass / s.rho_water, volume))
+    for start in ("half_submerged", "dropped_1m"):
+        checks.append(runs.energy(start))
+    checks.append(runs.warnings())
+    return Report(str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), fm.notes)
+
+
