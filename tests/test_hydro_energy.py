@@ -147,3 +147,44 @@ def test_the_octorotor_in_geometric_mode_gains_no_energy_crossing_the_surface(z)
     assert swing > 1.0  # it fell through the surface
     assert totals[-1] <= totals[0] + 0.005 * swing, (totals[0], totals[-1], swing)
     assert totals.max() <= totals[0] + 0.02 * swing, (totals[0], totals.max(), swing)
+
+
+@pytest.mark.parametrize("start", ["half_submerged", "dropped_1m"])
+@pytest.mark.parametrize("shape", SHAPES)
+def test_with_every_term_on_a_floater_comes_to_rest_at_archimedes_volume(shape, start):
+    """Drag and the heave radiation damping on (the default): within 30 s it is at rest,
+    |qvel| < 1e-2, its mean submerged volume over the last 5 s within 1 % of m / rho_w."""
+    bottom = SHAPES[shape][1]
+    model = _model(shape, 0.0 if start == "half_submerged" else 1.0 + bottom, "all")
+    data = mujoco.MjData(model)
+    read, vols = hydro.Readout(model), []
+    for i in range(round(30.0 / DT)):
+        mujoco.mj_step(model, data)
+        if i >= round(25.0 / DT):
+            vols.append(read.body(data, "b").volume)
+    archimedes = model.body_mass[1] / RHO
+    assert np.abs(data.qvel).max() < 1e-2
+    assert abs(np.mean(vols) - archimedes) <= 0.01 * archimedes
+
+
+def test_the_radiation_damping_is_haskinds_long_wave_estimate_for_a_box():
+    """A box floating at draft T, heaving at w_z, terms buoyancy and radiation: the vertical
+    force beyond buoyancy is -B w_z / (1 + B dt / m), B = rho w^3 A^2 exp(-2 k T) / (2 g),
+    w^2 = rho g A / m, k = w^2 / g, with A its exact waterplane 2a x 2b."""
+    a, b, c, draft, w_z = 0.1, 0.08, 0.06, 0.04, 0.3
+    geom = f'<geom type="box" size="{a} {b} {c}" density="300"/>'
+    xml = f"""<mujoco><option timestep="{DT}" density="0"/><worldbody>
+      <body name="b" pos="0 0 {c - draft}"><freejoint/>{geom}</body>
+    </worldbody></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    hydro.attach(spec, "b", terms="buoyancy radiation", rho_air=0.0)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.qvel[2] = w_z
+    mujoco.mj_forward(model, data)
+    area, mass = 4 * a * b, float(model.body_mass[1])
+    buoyancy = RHO * G * area * draft
+    w2 = RHO * G * area / mass
+    damp = RHO * w2**1.5 * area**2 * math.exp(-2 * w2 / G * draft) / (2 * G)
+    want = -damp * w_z / (1 + damp * DT / mass)
+    np.testing.assert_allclose(data.qfrc_passive[2] - buoyancy, want, rtol=1e-4)

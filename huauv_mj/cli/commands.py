@@ -8,8 +8,8 @@ from pathlib import Path
 
 from huauv_mj.cli.args import CONTROLLER_NAMES, water
 
-__all__ = ["cmd_bench", "cmd_list", "cmd_mission", "cmd_render", "cmd_run", "cmd_suite_bench",
-           "cmd_suite_list", "cmd_sweep"]  # fmt: skip
+__all__ = ["cmd_bench", "cmd_fluid_check", "cmd_list", "cmd_mission", "cmd_render", "cmd_run",
+           "cmd_suite_bench", "cmd_suite_list", "cmd_sweep"]  # fmt: skip
 
 
 def cmd_list(_args: argparse.Namespace) -> int:
@@ -213,6 +213,29 @@ def cmd_suite_train(args: argparse.Namespace) -> int:
                          progress=not args.quiet, command=command, gamma=args.gamma)  # fmt: skip
     print(f"policy: {policy} (curve.csv, run.json, checkpoints/ beside it)")
     return 0
+
+
+def cmd_fluid_check(args: argparse.Namespace) -> int:
+    import json
+
+    from huauv_mj.experiments.fluid_check import CheckSettings, check_model
+
+    settings = CheckSettings(
+        geoms=args.geoms,
+        open_meshes=args.open_meshes,
+        rho_water=args.rho_water,
+        contacts=args.contacts,
+        settle=args.settle,
+        energy=args.energy,
+        samples=args.samples,
+        timestep=args.timestep,
+    )
+    report = check_model(args.model, args.body, settings)
+    print(
+        json.dumps(report.as_dict(), indent=1) if args.json else report.table(),
+        end="\n" if args.json else "",
+    )
+    return 0 if report.ok else 1
 
 
 def cmd_bench(args: argparse.Namespace) -> int:

@@ -148,6 +148,22 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p_benchmark.set_defaults(func=commands.cmd_bench)
 
+    p_check = sub.add_parser(
+        "fluid-check", help="is a model ready for the water? checks and a table (exit 1: not)"
+    )
+    p_check.add_argument("model", help="an MJCF file")
+    p_check.add_argument("body", help="the free body to put in the water, with its subtree")
+    p_check.add_argument("--geoms", default="collision", help="collision (default), all, or names")
+    p_check.add_argument("--open-meshes", choices=("refuse", "hull"), default="refuse")
+    p_check.add_argument("--rho-water", type=argtypes.positive, default=1000.0, help="kg/m^3")
+    p_check.add_argument("--contacts", action="store_true", help="keep the model's contacts")
+    p_check.add_argument("--settle", type=argtypes.positive, default=30.0, help="drop length, s")
+    p_check.add_argument("--energy", type=argtypes.positive, default=60.0, help="energy runs, s")
+    p_check.add_argument("--samples", type=argtypes.count, default=20000, help="points per geom")
+    p_check.add_argument("--timestep", type=argtypes.positive, default=None, help="s (the model's)")
+    p_check.add_argument("--json", action="store_true", help="one JSON object")
+    p_check.set_defaults(func=commands.cmd_fluid_check)
+
     p_suite = sub.add_parser("suite", help="the dm_control tasks: list, bench")
     suite_sub = p_suite.add_subparsers(dest="suite_command", required=True)
     suite_sub.add_parser("list", help="list the tasks").set_defaults(func=commands.cmd_suite_list)

@@ -22,7 +22,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import mujoco
-import numpy as np
 
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.experiments import fluid_sampling
@@ -32,7 +31,17 @@ from huauv_mj.physics import hydro
 __all__ = ["Check", "CheckSettings", "Report", "check_model"]
 
 G = 9.81
-IMMERSIBLE = {int(t) for t in (fluid_sampling.SPHERE, fluid_sampling.CAPSULE, fluid_sampling.ELLIPSOID, fluid_sampling.CYLINDER, fluid_sampling.BOX, fluid_sampling.MESH)}  # fmt: skip
+IMMERSIBLE = {
+    int(t)
+    for t in (
+        fluid_sampling.SPHERE,
+        fluid_sampling.CAPSULE,
+        fluid_sampling.ELLIPSOID,
+        fluid_sampling.CYLINDER,
+        fluid_sampling.BOX,
+        fluid_sampling.MESH,
+    )
+}
 
 
 @dataclass(frozen=True)
@@ -46,6 +55,7 @@ class CheckSettings:
     settle: float = 30.0  # the drop's length [s]
     energy: float = 60.0  # each energy run's length [s]
     samples: int = 20000  # points per geom for the independent immersion
+    timestep: float | None = None  # [s]; None: the model's own
     seed: int = 0
 
 
@@ -71,7 +81,10 @@ class Report:
         )
         head += "".join(f"- {n}\n" for n in self.notes) + "\n"
         rows = ["| check | expected | found | |", "|---|---|---|---|"]
-        rows += [f"| {c.name} | {c.expected} | {c.found} | {'ok' if c.ok else 'FAIL'} |" for c in self.checks]  # fmt: skip
+        rows += [
+            f"| {c.name} | {c.expected} | {c.found} | {'ok' if c.ok else 'FAIL'} |"
+            for c in self.checks
+        ]
         verdict = "ready for the water" if self.ok else "NOT ready for the water"
         return head + "\n".join(rows) + f"\n\n{verdict}\n"
 
@@ -89,13 +102,17 @@ class _Model:
         spec = self._spec()
         names = [b.name for b in spec.bodies if b.name]
         if spec.body(body) is None:
-            raise ParameterError(f"no body {body!r} in {str(path)!r} (bodies: {', '.join(names[1:])})")  # fmt: skip
+            raise ParameterError(
+                f"no body {body!r} in {str(path)!r} (bodies: {', '.join(names[1:])})"
+            )
         self.notes = self._notes(spec)
         self.model = self.compile("all")
         b = self.model.body(body).id
         j = self.model.body_jntadr[b]
         if self.model.body_jntnum[b] < 1 or self.model.jnt_type[j] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ParameterError(f"body {body!r} has no free joint: the check releases it in the water")  # fmt: skip
+            raise ParameterError(
+                f"body {body!r} has no free joint: the check releases it in the water"
+            )
         self.root, self.qadr = b, int(self.model.jnt_qposadr[j])
         self.bodies = [i for i in range(self.model.nbody) if self.model.body_plugin[i] >= 0]
 
@@ -105,12 +122,21 @@ class _Model:
         if spec.option.disableflags & int(mujoco.mjtDisableBit.mjDSBL_GRAVITY):
             notes.append("gravity, off in the model, is on for the check")
         if spec.option.density or spec.option.viscosity:
-            notes.append(f"MuJoCo's own fluid (density {spec.option.density:g}, viscosity {spec.option.viscosity:g}) is off")  # fmt: skip
+            o = spec.option
+            notes.append(
+                f"MuJoCo's own fluid (density {o.density:g}, viscosity {o.viscosity:g}) is off"
+            )
         if not self.settings.contacts:
             notes.append("contacts are off (--contacts keeps them)")
+        if self.settings.timestep is not None:
+            notes.append(
+                f"timestep {self.settings.timestep:g} s (the model's: {spec.option.timestep:g} s)"
+            )
         others = len(spec.bodies) - 1 - len(_subtree(spec.body(self.body)))
         if others:
-            notes.append(f"{others} bodies outside {self.body!r}'s subtree are held by gravity compensation")  # fmt: skip
+            notes.append(
+                f"{others} bodies outside {self.body!r}'s subtree are held by gravity compensation"
+            )
         return tuple(notes)
 
     def _spec(self) -> mujoco.MjSpec:
@@ -119,10 +145,16 @@ class _Model:
         except Exception as exc:  # MuJoCo raises ValueError for a parse or a missing asset
             raise ParameterError(f"model {str(self.path)!r} does not load: {exc}") from exc
 
-    def compile(self, terms: str) -> mujoco.MjModel:
+    def compile(self, terms: str, actuation: bool = True) -> mujoco.MjModel:
+        """The model in the fluid with these ``terms``; ``actuation=False`` turns its actuators
+        off (a servo's spring holds energy that MuJoCo's energy does not count)."""
         s = self.settings
         spec = self._spec()
+        if not actuation:
+            spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_ACTUATION)
         spec.option.density = spec.option.viscosity = 0.0
+        if s.timestep is not None:
+            spec.option.timestep = s.timestep
         spec.option.wind = [0.0, 0.0, 0.0]
         spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
         spec.option.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_GRAVITY)
@@ -135,11 +167,32 @@ class _Model:
         if not s.contacts:
             spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         config = {"geoms": s.geoms, "open_meshes": s.open_meshes, "rho_water": s.rho_water}
-        hydro.attach(spec, self.body, subtree=True, terms=terms, rho_air=0.0, **config)
+        wet = [
+            b for b in _subtree(spec.body(self.body)) if any(self._displaces(g) for g in b.geoms)
+        ]
+        if not wet:
+            raise ParameterError(
+                f"no geom of {self.body!r} or below it displaces water (geoms={s.geoms})"
+            )
+        plugin = hydro.attach(spec, wet[0].name, terms=terms, rho_air=0.0, **config)
+        for b in wet[1:]:  # the bodies without such a geom stay out of the water
+            b.plugin = plugin
         try:
             return spec.compile()
         except ValueError as exc:
-            raise ParameterError(f"model {str(self.path)!r} does not compile in the fluid: {exc}") from exc  # fmt: skip
+            raise ParameterError(
+                f"model {str(self.path)!r} does not compile in the fluid: {exc}"
+            ) from exc
+
+    def _displaces(self, geom: mujoco.MjsGeom) -> bool:
+        """The plugin's ``geoms`` selection, on the spec's geoms."""
+        how = self.settings.geoms
+        names = set(how.replace(",", " ").split()) - {"collision", "all"}
+        if int(geom.type) not in IMMERSIBLE:
+            return False
+        if names:
+            return geom.name in names
+        return how == "all" or bool(geom.contype or geom.conaffinity)
 
     def mujoco_volumes(self) -> dict[int, float]:
         """Each selected geom's volume as MuJoCo computes its mass: the geom alone on a free
@@ -207,9 +260,11 @@ def check_model(path: str | Path, body: str, settings: CheckSettings | None = No
     v_mj = sum(own.values())
     checks = [
         Check(
-            "volume (MuJoCo's own)", f"{v_mj * 1e3:.6g} L", f"{volume * 1e3:.6g} L",
+            "volume (MuJoCo's own)",
+            f"{v_mj * 1e3:.6g} L",
+            f"{volume * 1e3:.6g} L",
             math.isclose(volume, v_mj, rel_tol=1e-6),
-        )  # fmt: skip
+        )
     ]
     runs = Runs(fm, s)
     checks.append(runs.full_buoyancy(v_mj))
@@ -219,6 +274,6 @@ def check_model(path: str | Path, body: str, settings: CheckSettings | None = No
     for start in ("half_submerged", "dropped_1m"):
         checks.append(runs.energy(start))
     checks.append(runs.warnings())
-    return Report(str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), fm.notes)
-
-
+    return Report(
+        str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), fm.notes
+    )

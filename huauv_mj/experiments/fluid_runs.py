@@ -28,6 +28,9 @@ class Check:
     found: str
     ok: bool
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ok", bool(self.ok))  # numpy's bool, as JSON's
+
 
 def place(model: mujoco.MjModel, data: mujoco.MjData, qadr: int, z_of: str, height: float) -> None:
     """Shift the free root (its qpos at ``qadr``) vertically so that the geoms' lowest point
@@ -44,7 +47,9 @@ def place(model: mujoco.MjModel, data: mujoco.MjData, qadr: int, z_of: str, heig
     mujoco.mj_forward(model, data)
 
 
-def total_energy(model: mujoco.MjModel, data: mujoco.MjData, bodies: list[int], rho: float) -> tuple[float, float]:  # fmt: skip
+def total_energy(
+    model: mujoco.MjModel, data: mujoco.MjData, bodies: list[int], rho: float
+) -> tuple[float, float]:
     """(total, potential) [J]: MuJoCo's kinetic and gravitational energy (mjENBL_ENERGY),
     the buoyancy's potential -g rho_w sum V_sub z_sub (still water at z = 0, no air) and the
     fluid's kinetic energy sum 1/2 nu' M_A nu, each body's twist in its inertial frame."""
@@ -91,7 +96,7 @@ class Runs:
         want = self.s.rho_water * -model.opt.gravity[2] * volume
         self._count(data)
         ok = abs(force - want) <= 1e-6 * max(want, 1e-12)
-        return Check("buoyancy, fully submerged", f"rho_w g V = {want:.6g} N", f"{force:.6g} N", ok)  # fmt: skip
+        return Check("buoyancy, fully submerged", f"rho_w g V = {want:.6g} N", f"{force:.6g} N", ok)
 
     def partial(self, geoms: list[int], volumes: dict[int, float]) -> Check:
         """At four tilts with the whole's CoM at the surface: the plugin's submerged volume
@@ -99,7 +104,12 @@ class Runs:
         model = self.fm.compile("buoyancy")
         rng = np.random.default_rng(self.s.seed)
         hull = self.s.open_meshes == "hull"
-        samples = [fluid_sampling.sample_geom(model, g, self.s.samples, rng, hull=hull and fluid_sampling.mesh_is_open(model, g)) for g in geoms]  # fmt: skip
+        samples = [
+            fluid_sampling.sample_geom(
+                model, g, self.s.samples, rng, hull=hull and fluid_sampling.mesh_is_open(model, g)
+            )
+            for g in geoms
+        ]
         read = hydro.Readout(model)
         worst, ok = 0.0, True
         total = sum(volumes.values())
@@ -111,13 +121,18 @@ class Runs:
             place(model, data, self.fm.qadr, "com", 0.0)
             found = sum(read.body(data, b).volume for b in self.fm.bodies)
             want = fluid_sampling.submerged(data, samples, volumes, 0.0)
-            sigma = np.sqrt(sum(volumes[s.geom] ** 2 * 0.25 / max(len(s.points), 1) for s in samples))  # fmt: skip
+            sigma = np.sqrt(
+                sum(volumes[s.geom] ** 2 * 0.25 / max(len(s.points), 1) for s in samples)
+            )
             worst = max(worst, abs(found - want) / total)
             ok &= abs(found - want) <= max(4.0 * sigma, 5e-3 * total)
             self._count(data)
         return Check(
-            "partial immersion, 4 tilts", "sampled points (4 sigma)", f"worst {100 * worst:.2f} % of V", ok
-        )  # fmt: skip
+            "partial immersion, 4 tilts",
+            "sampled points (4 sigma)",
+            f"worst {100 * worst:.2f} % of V",
+            ok,
+        )
 
     def drop(self, floats: bool, archimedes: float, volume: float) -> Check:
         """Every term on, released 1 m above the water: a floater is at rest (|qvel| < 1e-2
@@ -135,21 +150,39 @@ class Runs:
             if i >= steps - tail:
                 vols.append(sum(read.body(data, b).volume for b in self.fm.bodies))
         self._count(data)
-        dofs = [v for b in self.fm.bodies for v in range(model.body_dofadr[b], model.body_dofadr[b] + model.body_dofnum[b])]  # fmt: skip
+        dofs = [
+            v
+            for b in self.fm.bodies
+            for v in range(model.body_dofadr[b], model.body_dofadr[b] + model.body_dofnum[b])
+        ]
         speed = float(np.abs(data.qvel[dofs]).max())
         mean = float(np.mean(vols))
         if floats:
             err = (mean - archimedes) / archimedes
             ok = speed < 1e-2 and abs(err) <= 0.01 and np.isfinite(data.qpos).all()
             found = f"max qvel {speed:.3g}, V_sub {100 * err:+.2f} % off"
-            return Check(f"drop 1 m: floats, at rest in {self.s.settle:g} s", "max qvel < 0.01, V_sub = m / rho_w", found, ok)  # fmt: skip
-        ok = mean >= 0.999 * volume and data.qvel[model.jnt_dofadr[model.body_jntadr[self.fm.root]] + 2] < 0  # fmt: skip
-        return Check("drop 1 m: sinks", "wholly under, going down", f"V_sub {mean / volume:.3f} V", bool(ok))  # fmt: skip
+            return Check(
+                f"drop 1 m: floats, at rest in {self.s.settle:g} s",
+                "max qvel < 0.01, V_sub = m / rho_w",
+                found,
+                ok,
+            )
+        end = vols[-1]
+        ok = (
+            end >= 0.999 * volume
+            and data.qvel[model.jnt_dofadr[model.body_jntadr[self.fm.root]] + 2] < 0
+        )
+        return Check(
+            "drop 1 m: sinks",
+            "wholly under, going down",
+            f"V_sub {end / volume:.3f} V at the end",
+            bool(ok),
+        )
 
     def energy(self, start: str) -> Check:
-        """Drag off (buoyancy and added mass), from rest: the energy at the end is at most
-        its start plus 0.5 % of its potential swing."""
-        model = self.fm.compile("buoyancy added_mass")
+        """Drag off (buoyancy and added mass), actuators off, from rest: the energy at the end
+        is at most its start plus 0.5 % of its potential swing."""
+        model = self.fm.compile("buoyancy added_mass", actuation=False)
         data = self._data(model)
         if start == "half_submerged":
             place(model, data, self.fm.qadr, "com", 0.0)
@@ -167,8 +200,13 @@ class Runs:
         gain = totals[-1] - totals[0]
         ok = bool(np.isfinite(totals).all()) and gain <= 0.005 * swing
         label = "released half submerged" if start == "half_submerged" else "dropped from 1 m"
-        found = f"{gain:+.4g} J ({100 * gain / swing:+.2f} % of swing)" if swing > 0 else f"{gain:+.4g} J"
-        return Check(f"energy, drag off, {label}", "end <= start + 0.5 % swing", found, ok)
+        found = (
+            f"{gain:+.4g} J ({100 * gain / swing:+.2f} % of swing)"
+            if swing > 0
+            else f"{gain:+.4g} J"
+        )
+        name = f"energy, drag and actuators off, {label}"
+        return Check(name, "end <= start + 0.5 % swing", found, ok)
 
     def warnings(self) -> Check:
         seen = ", ".join(f"{k} x{v}" for k, v in sorted(self.warnings_seen.items())) or "none"

@@ -10,8 +10,16 @@ import numpy as np
 
 __all__ = ["GeomSamples", "mesh_arrays", "mesh_is_open", "sample_geom", "submerged"]
 
-SPHERE, CAPSULE, ELLIPSOID = mujoco.mjtGeom.mjGEOM_SPHERE, mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_ELLIPSOID  # fmt: skip
-CYLINDER, BOX, MESH = mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_BOX, mujoco.mjtGeom.mjGEOM_MESH  # fmt: skip
+SPHERE, CAPSULE, ELLIPSOID = (
+    mujoco.mjtGeom.mjGEOM_SPHERE,
+    mujoco.mjtGeom.mjGEOM_CAPSULE,
+    mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+)
+CYLINDER, BOX, MESH = (
+    mujoco.mjtGeom.mjGEOM_CYLINDER,
+    mujoco.mjtGeom.mjGEOM_BOX,
+    mujoco.mjtGeom.mjGEOM_MESH,
+)
 
 
 class GeomSamples:
@@ -58,7 +66,9 @@ def _inside_hull(points: np.ndarray, vert: np.ndarray) -> np.ndarray:
     return Delaunay(vert).find_simplex(points) >= 0
 
 
-def _inside(model: mujoco.MjModel, g: int, p: np.ndarray, hull: bool) -> tuple[np.ndarray, np.ndarray]:
+def _inside(
+    model: mujoco.MjModel, g: int, p: np.ndarray, hull: bool
+) -> tuple[np.ndarray, np.ndarray]:
     """Which of p (geom frame) lie inside geom g, and the half extents of its bounding box."""
     s, kind = model.geom_size[g], model.geom_type[g]
     if kind == SPHERE:

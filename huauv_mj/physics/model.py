@@ -37,7 +37,8 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
     eq. 5 at the CoM, Table 1's volume, drag and centre of buoyancy, the rotors' media and
     gyroscopic effect, and the matched uncertainty. Geometric immersion keeps the rotors and the
     uncertainty and takes everything else from the collision geoms: volume, centre of
-    buoyancy, drag (C_d = 1 on their projected areas) and added mass.
+    buoyancy, drag (C_d = 1 on their projected areas, geom by geom), added mass and the heave
+    radiation damping.
     """
     p, t, w = params, params.terms, params.water
     terms = [
@@ -47,6 +48,7 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
             ("linear_drag", t.linear_drag),
             ("angular_drag", t.angular_drag),
             ("added_mass", w.immersion == "geometric"),
+            ("radiation", w.immersion == "geometric"),
             ("gyroscopic", t.gyroscopic),
             ("medium", t.medium),
             ("disturbance", t.uncertainty),

@@ -34,7 +34,8 @@ enum {
   HYDRO_GYROSCOPIC = 1 << 4,
   HYDRO_MEDIUM = 1 << 5,
   HYDRO_DISTURBANCE = 1 << 6,
-  HYDRO_ALL_TERMS = (1 << 7) - 1
+  HYDRO_RADIATION = 1 << 7,
+  HYDRO_ALL_TERMS = (1 << 8) - 1
 };
 
 /* plugin_state: one row per body, then one row per rotor */

@@ -49,10 +49,15 @@ static double midpoint_step(const mjModel* m) {
   return m->opt.integrator == mjINT_RK4 ? 0.0 : 0.5 * m->opt.timestep;
 }
 
-/* every smooth force but the added mass's, in joint space (bias: qfrc_bias) */
+/* every force but the added mass's, in joint space (bias: qfrc_bias): the smooth ones, and
+   the constraint force of the last step (MuJoCo solves this step's after the added mass; a
+   limb resting on its joint limit or a foot on the ground then does not accelerate the added
+   mass, which would push the rest of the body) */
 static void smooth_force(const mjModel* m, mjData* d, const mjtNum* bias, double* f) {
   int nv = m->nv;
-  for (int i = 0; i < nv; i++) f[i] = d->qfrc_passive[i] + d->qfrc_applied[i] - bias[i];
+  for (int i = 0; i < nv; i++) {
+    f[i] = d->qfrc_passive[i] + d->qfrc_applied[i] - bias[i] + d->qfrc_constraint[i];
+  }
   for (int a = 0; a < m->nactuator; a++) {
     for (int o = m->actuator_outadr[a]; o < m->actuator_outadr[a] + m->actuator_outnum[a]; o++) {
       double force = d->actuator_force[o];

@@ -24,7 +24,7 @@ const int hydro_nattribute = sizeof(hydro_attributes) / sizeof(hydro_attributes[
 
 static const char* const term_names[] = {"buoyancy",   "linear_drag", "angular_drag",
                                          "added_mass", "gyroscopic",  "medium",
-                                         "disturbance"};
+                                         "disturbance", "radiation"};
 
 void hydro_fail(hydro_ctx* c, const char* key, const char* fmt, ...) {
   char why[400];
@@ -104,12 +104,13 @@ int hydro_parse_terms(hydro_ctx* c) {
     const char* name = tok + neg;
     if (!strcmp(name, "all")) bit = HYDRO_ALL_TERMS;
     if (!strcmp(name, "none")) bit = 0;
-    for (int i = 0; i < 7 && bit < 0; i++) {
+    for (int i = 0; i < (int)(sizeof(term_names) / sizeof(term_names[0])) && bit < 0; i++) {
       if (!strcmp(name, term_names[i])) bit = 1 << i;
     }
     if (bit < 0) {
       hydro_fail(c, "terms", "unknown term '%s' (known: all none buoyancy linear_drag angular_drag "
-                       "added_mass gyroscopic medium disturbance, each may be negated with -)",
+                       "added_mass gyroscopic medium disturbance radiation, each may be negated "
+                       "with -)",
            name);
     }
     if (neg && first) terms = HYDRO_ALL_TERMS;

@@ -67,7 +67,7 @@ static void moved(const double* p, const double* rot, const double c[3], const d
 
 static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
                       const hydro_body* b, double eta_c, double cb[3], const double* vel,
-                      double s, double* rec);
+                      double s, double lift, double* rec);
 
 static int b_added(const hydro_instance* h, const hydro_body* b) {
   /* (added is the diagonal of amat, which is positive definite where any is non-zero) */
@@ -115,7 +115,7 @@ static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h
     next = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
   } else {
     double* rec = b->geomadded ? h->gnow + GNOW_WIDTH * b->geomadr : NULL;
-    double v = immerse(m, d, h, b, eta, cb, vel, dt, rec);
+    double v = immerse(m, d, h, b, eta, cb, vel, dt, 0.0, rec);
     next = b->volume > 0.0 ? fmin(v / b->volume, 1.0) : 0.0;
     for (int k = 0; rec && k < b->ngeom; k++) { /* each geom's own rate */
       double* gk = rec + GNOW_WIDTH * k;
@@ -128,14 +128,15 @@ static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h
 /* submerged volume and its centroid (world) of body b's geoms, with the body where it will
    be s seconds on at its velocity vel ([omega, v] at the CoM; s = 0: where it is). rec (or
    NULL), the body's rows of gnow: s = 0 records each geom's fraction and submerged centroid,
-   s > 0 its fraction then in the GNOW_RATE slot */
+   s > 0 its fraction then in the GNOW_RATE slot; lift raises the whole surface [m] */
 static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
                       const hydro_body* b, double eta_c, double cb[3], const double* vel,
-                      double s, double* rec) {
+                      double s, double lift, double* rec) {
   const hydro_env* e = &h->env;
   const mjtNum* com = d->xipos + 3 * b->id;
   double vol = 0.0, mom[3] = {0.0, 0.0, 0.0}, t = d->time + s, pm[3], rm[9], c0[3];
   double erot[9];
+  eta_c += lift;
   for (int i = 0; i < 3; i++) c0[i] = com[i] + (s != 0.0 ? s * vel[3 + i] : 0.0);
   if (s != 0.0) rotation(vel, s, erot);
   for (int k = 0; k < b->ngeom; k++) {
@@ -162,7 +163,7 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
       v = full[0];
       for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
     } else {
-      double grad[2], eta = hydro_surface(e, gp[0], gp[1], t, grad);
+      double grad[2], eta = hydro_surface(e, gp[0], gp[1], t, grad) + lift;
       double n[3] = {-grad[0], -grad[1], 1.0}, nl[3];
       mju_normalize3(n);
       double delta = n[2] * (eta - gp[2]);
@@ -259,6 +260,43 @@ static void medium(const mjData* d, const hydro_instance* h, mjtNum* state) {
   }
 }
 
+/* heave radiation damping of a body that pierces the surface: the waves it makes carry its
+   heave energy away. B = rho w^3 A^2 exp(-2 k T) / (2 g) at its heave natural frequency
+   w^2 = rho g A / (m + a33), k = w^2 / g, A its waterplane area (dV_sub/d eta, the volume's
+   change with the surface raised by 1e-5 m), T = V_sub / A its mean draft: the Haskind
+   relation B33 = k |X3|^2 / (4 rho g c_g) in deep water (Newman, Marine Hydrodynamics, 1977,
+   sec. 6.18) with the long-wave exciting force X3 = rho g A exp(-k T). The force
+   -B (v_z - w_z), v_z the body's vertical velocity at its centre of buoyancy and w_z the
+   water's there, acts at that centre, in the exact-decay form. */
+static void radiation(const mjModel* m, const mjData* d, const hydro_instance* h,
+                      const hydro_body* b, int row, double eta, double vsub, const double cb[3],
+                      const double* g, double force[3], double torque[3]) {
+  const double lift = 1e-5, rho = h->env.rho_water;
+  double cbl[3], gz = -g[2], vel[6], u[3], r[3], wr[3];
+  if (gz <= 0.0 || vsub <= 0.0) return;
+  double area = (immerse(m, d, h, b, eta, cbl, NULL, 0.0, lift, NULL) - vsub) / lift;
+  if (area <= 0.0) return;
+  const mjtNum* ri = d->ximat + 9 * b->id;
+  const mjtNum* com = d->xipos + 3 * b->id;
+  double a33 = 0.0, mass = m->body_mass[b->id];
+  if (h->terms & HYDRO_ADDED_MASS) { /* world z in the inertial frame: ri's third row */
+    const double* ma = h->amix + AMIX_WIDTH * row;
+    for (int i = 0; i < 3; i++) {
+      for (int j = 0; j < 3; j++) a33 += ri[6 + i] * ma[6 * i + j] * ri[6 + j];
+    }
+  }
+  double w2 = rho * gz * area / (mass + a33), w = sqrt(w2), k = w2 / gz;
+  double damp = rho * w2 * w * area * area * exp(-2.0 * k * vsub / area) / (2.0 * gz);
+  hydro_velocity(m, d, b, vel);
+  for (int i = 0; i < 3; i++) r[i] = cb[i] - com[i];
+  hv_cross(wr, vel, r);
+  hydro_water_motion(&h->env, cb, d->time, u, NULL);
+  double rel = vel[5] + wr[2] - u[2];
+  double f[3] = {0.0, 0.0, -damp * rel / (1.0 + damp * m->opt.timestep / (mass + a33))}, tq[3];
+  hv_cross(tq, r, f);
+  for (int i = 0; i < 3; i++) force[i] += f[i], torque[i] += tq[i];
+}
+
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
   h->passive_ran = 1;
   if (h->paper) {
@@ -294,7 +332,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
         for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
       }
     } else {
-      vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, h->gnow + GNOW_WIDTH * b->geomadr);
+      vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, 0.0, h->gnow + GNOW_WIDTH * b->geomadr);
       frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
       if (h->terms & HYDRO_BUOYANCY) {
@@ -336,6 +374,9 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     int am = (h->terms & HYDRO_ADDED_MASS) != 0;
     const double rhos[2] = {env->rho_water * frac, env->rho_air * (1.0 - frac)};
     if (b->geomdrag) hydro_geom_drag(m, d, h, b, force, torque);
+    if ((h->terms & HYDRO_RADIATION) && h->mode == HYDRO_GEOMETRIC && frac > 0.0 && frac < 1.0) {
+      radiation(m, d, h, b, i, eta, vsub, cb, g, force, torque);
+    }
     if ((h->terms & HYDRO_LINEAR_DRAG) && !b->geomdrag) {
       double speed[2], fl[3], fw[3];
       for (int j = 0; j < 3; j++) {

@@ -1,0 +1,101 @@
+"""``huauv fluid-check``: a user's model in the water, checked against sources that are not
+the plugin's, on public models nobody here wrote (dm_control's suite, installed with it) and
+on bad input."""
+
+import json
+import os
+from pathlib import Path
+
+import dm_control
+import pytest
+
+from huauv_mj.cli import main
+from huauv_mj.experiments.fluid_check import CheckSettings, check_model
+
+SUITE = Path(os.path.dirname(dm_control.__file__)) / "suite"
+BOX = """<mujoco><option timestep="0.001"/><worldbody>
+  <body name="b" pos="0 0 1"><freejoint/>
+    <geom type="box" size="0.1 0.08 0.06" density="300"/></body>
+</worldbody></mujoco>"""
+
+
+def _write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_a_floating_box_is_ready_and_the_table_says_why(tmp_path, capsys):
+    path = _write(tmp_path, "box.xml", BOX)
+    assert main(["fluid-check", str(path), "b", "--energy", "20", "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert got["ok"] and got["bodies"] == 1 and got["geoms"] == 1
+    assert got["volume"] == pytest.approx(0.2 * 0.16 * 0.12, rel=1e-12)
+    names = [c["name"] for c in got["checks"]]
+    assert names[0].startswith("volume") and names[-1] == "MuJoCo warnings"
+    assert main(["fluid-check", str(path), "b", "--energy", "5"]) == 0
+    assert "ready for the water" in capsys.readouterr().out
+
+
+def test_a_check_that_fails_is_reported_and_exits_1(tmp_path, capsys):
+    """A sinker dropped for 5 s: it sinks as its mass says (ok), and the floater's criteria
+    are not applied; with the water 10 times lighter, a density-300 box sinks."""
+    path = _write(tmp_path, "box.xml", BOX)
+    code = main(
+        ["fluid-check", str(path), "b", "--rho-water", "100", "--settle", "5", "--energy", "5"]
+    )
+    out = capsys.readouterr().out
+    assert code == 0 and "drop 1 m: sinks" in out
+    heavy = _write(tmp_path, "heavy.xml", BOX.replace('density="300"', 'density="300" mass="1e-4"'))
+    code = main(["fluid-check", str(heavy), "b", "--settle", "2", "--energy", "2"])
+    out = capsys.readouterr().out
+    assert code == 1 and "FAIL" in out and "NOT ready" in out  # a 0.1 g box is not at rest in 2 s
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["/nonexistent/model.xml", "b"], ["/nonexistent/model.xml", "no such file"]),
+        (["{box}", "nobody"], ["no body 'nobody'", "bodies: b"]),
+        (["{bad}", "b"], ["does not load"]),
+        (["{fixed}", "b"], ["no free joint"]),
+        (["{open}", "b"], ["geom 'g'", "mesh 'm'", "not closed"]),
+    ],
+)
+def test_bad_input_exits_2_and_names_it(tmp_path, capsys, args, words):
+    files = {
+        "box": _write(tmp_path, "box.xml", BOX),
+        "bad": _write(tmp_path, "bad.xml", "<mujoco><worldbody><body></worldbody></mujoco>"),
+        "fixed": _write(tmp_path, "fixed.xml", BOX.replace("<freejoint/>", "")),
+        "open": _write(
+            tmp_path,
+            "open.xml",
+            """<mujoco><asset><mesh name="m" vertex="0 0 0 1 0 0 0 1 0 0 0 1"
+              face="0 2 1 0 1 3 0 3 2"/></asset><worldbody><body name="b"><freejoint/>
+              <geom name="g" type="mesh" mesh="m"/></body></worldbody></mujoco>""",
+        ),
+    }
+    argv = ["fluid-check"] + [a.format(**{k: str(v) for k, v in files.items()}) for a in args]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    for w in words:
+        assert w in err, err
+
+
+def test_the_fish_of_dm_control_is_ready_for_the_water():
+    """dm_control's fish (5 bodies, ellipsoid fins, gravity off in its own model): volume,
+    buoyancy, tilted immersion, the drop (it floats: 34 g in 0.18 L) and the energy."""
+    report = check_model(SUITE / "fish.xml", "torso", CheckSettings(energy=20.0))
+    assert report.bodies == 5
+    assert any("gravity" in n for n in report.notes)
+    assert report.ok, report.table()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["fish", "quadruped", "humanoid"])
+def test_dm_control_models_are_ready_for_the_water(model):
+    """The full check (30 s drop, 60 s energy runs) on dm_control's fish (floats),
+    quadruped (17 bodies, floats; its ball held in place) and humanoid (16 bodies, as dense
+    as water: it sinks) at their own timesteps."""
+    report = check_model(SUITE / f"{model}.xml", "torso")
+    assert report.ok, report.table()
