@@ -188,3 +188,28 @@ def test_the_radiation_damping_is_haskinds_long_wave_estimate_for_a_box():
     damp = RHO * w2**1.5 * area**2 * math.exp(-2 * w2 / G * draft) / (2 * G)
     want = -damp * w_z / (1 + damp * DT / mass)
     np.testing.assert_allclose(data.qfrc_passive[2] - buoyancy, want, rtol=1e-4)
+
+
+@pytest.mark.parametrize("z", [0.0, 1.0])
+def test_the_octorotor_in_geometric_mode_comes_to_rest_on_its_plates(z):
+    """Rotors off, every term on: at rest within 30 s, floating at Archimedes' volume with
+    the air's buoyancy on its dry part, V_sub = (m - rho_a V) / (rho_w - rho_a)."""
+    from huauv_mj.core.params import ForceTerms, VehicleParams
+    from huauv_mj.core.water import Water
+    from huauv_mj.physics.model import load_model
+
+    params = VehicleParams(water=Water(immersion="geometric"), terms=ForceTerms(uncertainty=False))
+    model = load_model(params=params)
+    model.opt.timestep = DT
+    data = mujoco.MjData(model)
+    data.qpos[2] = z
+    read, vols = hydro.Readout(model), []
+    for i in range(round(30.0 / DT)):
+        mujoco.mj_step(model, data)
+        if i >= round(25.0 / DT):
+            vols.append(read.body(data, "huauv").volume)
+    volume = hydro.coefficients(model, data, "huauv")["volume"]
+    rho_air = params.rho_air
+    want = (model.body_subtreemass[1] - rho_air * volume) / (RHO - rho_air)
+    assert np.abs(data.qvel).max() < 1e-2
+    assert abs(np.mean(vols) - want) <= 0.01 * want, (np.mean(vols), want)

@@ -109,7 +109,8 @@ def test_bench_json_has_the_documented_keys(capsys):
     for key in ("bare_us_per_step", "closed_loop_us_per_step", "closed_loop_ratio",
                 "mission_wall_s", "render_ratio", "render_waves_ratio",
                 "render_1280x720_ms_per_frame", "suite_ratio", "plugin_blend_surface_ratio",
-                "plugin_geometric_waves_surface_ratio", "batch_thread_speedup",
+                "plugin_geometric_waves_surface_ratio", "quadruped_geometric_ratio",
+                "batch_thread_speedup",
                 "closed_loop_floor_ratio", "batch_steps_per_s", "batch_thread_scaling",
                 "sweep_1_wall_s", "sweep_floor_ratio", "vector_env_steps_per_s",
                 "async_vector_env_steps_per_s", "single_env_steps_per_s"):  # fmt: skip

@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import time
 
-__all__ = ["batch_rates", "fluid_costs"]
+__all__ = ["batch_rates", "fluid_costs", "public_costs"]
+
+PUBLIC = ("quadruped", "torso")  # dm_control's suite model and its free body
 
 
 class _nothing:
@@ -112,3 +114,34 @@ def batch_rates(nsim: int = 64, nstep: int = 1000, repeats: int = 5) -> dict:
         out["batch_2_thread_steps_per_s"] / out["batch_1_thread_steps_per_s"]
     )
     return out
+
+
+def public_costs(steps: int = 5000, repeats: int = 5) -> dict:
+    """µs per step of a public model nobody here wrote, dm_control's quadruped (17 bodies),
+    bare and with ``huauv.fluid`` in geometric immersion, every term on, its CoM at the
+    surface (as ``huauv fluid-check`` runs it: contacts off), best of ``repeats``."""
+    import os
+
+    import dm_control
+    import mujoco
+
+    from huauv_mj.experiments.fluid_check import in_the_water
+    from huauv_mj.experiments.fluid_runs import place
+
+    path = os.path.join(os.path.dirname(dm_control.__file__), "suite", f"{PUBLIC[0]}.xml")
+    wet, qadr = in_the_water(path, PUBLIC[1])
+    bare, _ = in_the_water(path, PUBLIC[1], terms="none")
+    best = {"bare": float("inf"), "geometric": float("inf")}
+    for _ in range(repeats):
+        for name, model in (("bare", bare), ("geometric", wet)):
+            data = mujoco.MjData(model)
+            place(model, data, qadr, "com", 0.0)
+            t = time.perf_counter()
+            mujoco.mj_step(model, data, nstep=steps)
+            best[name] = min(best[name], (time.perf_counter() - t) / steps * 1e6)
+    name = PUBLIC[0]
+    return {
+        f"{name}_bare_us_per_step": best["bare"],
+        f"{name}_geometric_us_per_step": best["geometric"],
+        f"{name}_geometric_ratio": best["geometric"] / best["bare"],
+    }

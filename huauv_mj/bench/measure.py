@@ -209,6 +209,7 @@ def measure(
 
     out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
     out.update(bench_fluid.fluid_costs(max(steps // 5, 200)))
+    out.update(bench_fluid.public_costs(max(steps // 10, 200)))
     out.update(bench_fluid.batch_rates(nstep=max(steps // 50, 20)))
     out.update(step_costs(steps))
     out.update(bench_batch.batch_rates(duration=max(0.1, round(steps / 25000, 1))))
@@ -232,6 +233,11 @@ def table(m: dict) -> str:
             us, bare = m[f"{name}_{where}_us_per_step"], m[f"bare_{where}_us_per_step"]
             rows.append((f"{what}, {where}", f"{us:.2f} vs bare {bare:.2f} µs/step "
                          f"({m[f'{name}_{where}_ratio']:.2f}x)"))  # fmt: skip
+    rows.append((
+        "dm_control's quadruped in huauv.fluid, geometric, at the surface",
+        f"{m['quadruped_geometric_us_per_step']:.2f} vs bare "
+        f"{m['quadruped_bare_us_per_step']:.2f} µs/step ({m['quadruped_geometric_ratio']:.2f}x)",
+    ))  # fmt: skip
     rows.append((
         f"mujoco.batch of {m['batch_nsim']} vehicles, 1 vs 2 threads",
         f"{m['batch_1_thread_steps_per_s']:.0f} vs {m['batch_2_thread_steps_per_s']:.0f} "

@@ -28,7 +28,7 @@ from huauv_mj.experiments import fluid_sampling
 from huauv_mj.experiments.fluid_runs import Check, Runs
 from huauv_mj.physics import hydro
 
-__all__ = ["Check", "CheckSettings", "Report", "check_model"]
+__all__ = ["Check", "CheckSettings", "Report", "check_model", "in_the_water"]
 
 G = 9.81
 IMMERSIBLE = {
@@ -277,3 +277,12 @@ def check_model(path: str | Path, body: str, settings: CheckSettings | None = No
     return Report(
         str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), fm.notes
     )
+
+
+def in_the_water(
+    path: str | Path, body: str, settings: CheckSettings | None = None, terms: str = "all"
+) -> tuple[mujoco.MjModel, int]:
+    """The model at ``path`` as the check runs it (``body`` and its subtree in the fluid with
+    ``terms``), and the qpos address of ``body``'s free joint."""
+    fm = _Model(Path(path), body, settings or CheckSettings())
+    return fm.compile(terms), fm.qadr

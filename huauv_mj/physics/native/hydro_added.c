@@ -26,15 +26,17 @@
    The solve. nudot = A qacc + beta is this step's acceleration: a force from the last step's
    acceleration is unstable once M_A exceeds the body's mass (MuJoCo's own fluid model leaves
    that term out for this reason), so F is solved for together with qacc, from
-   M qacc = f + sum_j A_j' F_j with f every other smooth force:
-     (I + X G) F = -b,  G = A M^-1 A',  X = M_A + dt/2 K+,
-     b = X (A M^-1 f + beta) + C_A(nu_mid) nu_mid + K+ nu + K- nu_mid,
+   M qacc = f + sum_j A_j' F_j with f every other force (the smooth ones, and the last step's
+   constraint force, as this step's is solved after):
+     (M + sum_j A_j' X_j A_j) qacc = f - sum_j A_j' (X_j beta_j + c_j),
+     F_j = -(X_j (A_j qacc + beta_j) + c_j),  X = M_A + dt/2 K+,
+     c = C_A(nu_mid) nu_mid + K+ nu + K- nu_mid,
    K+ and K- the parts of 1/2 dM_A/dt from geoms entering and leaving. That is the body with
    its added mass in the mass matrix (M + A' M_A A), as stable as a heavier body; the
    growing added mass's term is implicit (entering, it damps, stiff for a light flat body),
    C_A and the shrinking part are at the step's midpoint velocity nu_mid from one predictor
-   pass, so the energy they trade is conserved to second order. For a lone free body G is
-   M^-1 and the solve is one 6 x 6 system. Contact and other constraint forces, solved
+   pass, so the energy they trade is conserved to second order. For a lone free body the
+   solve is one 6 x 6 system. This step's contact and other constraint forces, solved
    afterwards, do not see the added mass; the flow it is relative to is the water's at the
    CoM (Kirchhoff's equations are for a uniform flow). */
 
@@ -241,25 +243,28 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
   }
 }
 
-/* the general case: bodies coupled through the mass matrix (articulated, or with armature):
-   (I + X G) F = -b, X = M_A + dt/2 K+ block by block, b the known part */
+/* the general case: bodies coupled through the mass matrix (articulated, or with armature),
+   solved in joint space, with the added mass in the mass matrix:
+     (M + sum_k A_k' X_k A_k) qacc = f - sum_k A_k' (X_k beta_k + c_k),
+     F_k = -(X_k (A_k qacc + beta_k) + c_k),
+   X_k = M_A,k + dt/2 K+_k, c_k = C_A(nu_mid) nu_mid + K+ nu + K- nu_mid: the same as
+   (I + X G) F = -b, at the cost of an nv x nv factorization, once for both passes. */
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
                       mjtNum* target) {
   int nv = m->nv, n6 = 6 * h->nadded;
-  double* A = h->work;     /* n6 x nv: nudot = A qacc + beta */
-  double* Y = A + n6 * nv; /* n6 x nv: M^-1 A' */
-  double* G = Y + n6 * nv; /* n6 x n6: A M^-1 A' */
-  double* Q = G + n6 * n6; /* n6 x n6: I + X G */
-  double* Qf = Q + n6 * n6; /* n6 x n6: its copy, eliminated */
-  double* f = Qf + n6 * n6;
-  double* a0 = f + nv;
-  double* acc0 = a0 + nv; /* n6 each from here */
-  double* nu = acc0 + n6;
+  double* A = h->work;      /* n6 x nv: nudot = A qacc + beta */
+  double* H = A + n6 * nv;  /* nv x nv: M + A' X A, then its Cholesky factor */
+  double* AX = H + nv * nv; /* 6 x nv: A_k' X_k, transposed */
+  double* f = AX + 6 * nv;
+  double* rhs = f + nv;
+  double* qacc = rhs + nv;
+  double* beta = qacc + nv; /* n6 each from here */
+  double* nu = beta + n6;
   double* mid = nu + n6;
-  double* bk = mid + n6;
-  double* force = bk + n6;
-  double* gf = force + n6;
-  double* ma = gf + n6; /* 6 x n6 each: the bodies' 6 x 6 blocks */
+  double* ck = mid + n6;
+  double* force = ck + n6;
+  double* fixed = force + n6;
+  double* ma = fixed + n6; /* 6 x n6 each: the bodies' 6 x 6 blocks */
   double* kp = ma + 6 * n6;
   double* kn = kp + 6 * n6;
   double* xm = kn + 6 * n6;
@@ -276,8 +281,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     added_mass_lone(m, d, h, f, target);
     return;
   }
-  mj_solveM(m, d, a0, f, 1);
   double dt2 = midpoint_step(m);
+  mj_fullM(m, d, H);
   int k = 0;
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
@@ -314,57 +319,68 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     hv_mult(br, rot, dr);
     hv_cross(x1, vel, vel + 3); /* d/dt (R' v) = R' a - omega x (R' v) */
     hv_cross(x2, vel, ul);      /* and the water's: d/dt (R' u) = R' du/dt - omega x (R' u) */
-    double* ak = acc0 + 6 * k;
+    double* bk = beta + 6 * k;
     for (int a = 0; a < 3; a++) {
-      ak[a] = bl[a] - x1[a] - al[a] + x2[a];
-      ak[3 + a] = br[a];
+      bk[a] = bl[a] - x1[a] - al[a] + x2[a];
+      bk[3 + a] = br[a];
       nu[6 * k + a] = vel[3 + a] - ul[a];
       nu[6 * k + 3 + a] = vel[a];
     }
-    for (int a = 0; a < 6; a++) {
-      for (int col = 0; col < nv; col++) ak[a] += Ak[a * nv + col] * a0[col];
-    }
     const double* mix = h->amix + AMIX_WIDTH * i;
+    double* x = xm + 36 * k;
     memcpy(ma + 36 * k, mix, 36 * sizeof(double));
     memcpy(kp + 36 * k, mix + 36, 36 * sizeof(double));
     memcpy(kn + 36 * k, mix + 72, 36 * sizeof(double));
-    for (int a = 0; a < 36; a++) xm[36 * k + a] = ma[36 * k + a] + dt2 * kp[36 * k + a];
+    for (int a = 0; a < 36; a++) x[a] = mix[a] + dt2 * mix[36 + a];
+    /* H += A_k' X_k A_k, by AX = (X_k A_k) (6 x nv) */
+    for (int a = 0; a < 6; a++) {
+      for (int col = 0; col < nv; col++) {
+        double sum = 0.0;
+        for (int l = 0; l < 6; l++) sum += x[6 * a + l] * Ak[l * nv + col];
+        AX[a * nv + col] = sum;
+      }
+    }
+    for (int r = 0; r < nv; r++) {
+      for (int col = 0; col < nv; col++) {
+        double sum = 0.0;
+        for (int a = 0; a < 6; a++) sum += Ak[a * nv + r] * AX[a * nv + col];
+        H[r * nv + col] += sum;
+      }
+    }
+    fixed_part(x, bk, kp + 36 * k, nu + 6 * k, 1, fixed + 6 * k); /* X beta + K+ nu */
     k++;
   }
-  mj_solveM(m, d, Y, A, n6);
-  for (int a = 0; a < n6; a++) {
-    for (int b = 0; b < n6; b++) {
-      double g = 0.0;
-      for (int v = 0; v < nv; v++) g += A[a * nv + v] * Y[b * nv + v];
-      G[a * n6 + b] = g;
-    }
-  }
-  for (int a = 0; a < n6; a++) { /* Q = I + X G, X block diagonal */
-    const double* xa = xm + 36 * (a / 6) + 6 * (a % 6);
-    int base = 6 * (a / 6);
-    for (int b = 0; b < n6; b++) {
-      double q = a == b;
-      for (int l = 0; l < 6; l++) q += xa[l] * G[(base + l) * n6 + b];
-      Q[a * n6 + b] = q;
-    }
-  }
+  if (mju_cholFactor(H, nv, 0.0) < nv) return;
   memcpy(mid, nu, sizeof(double) * n6);
-  for (int kk = 0; kk < h->nadded; kk++) { /* the pass-invariant part, in gf for now */
-    fixed_part(xm + 36 * kk, acc0 + 6 * kk, kp + 36 * kk, nu + 6 * kk, 1, gf + 6 * kk);
-  }
   for (int pass = 0; pass < 2; pass++) {
+    memcpy(rhs, f, sizeof(double) * nv);
     for (int kk = 0; kk < h->nadded; kk++) {
       int o = 6 * kk;
-      known_part(gf + o, ma + 36 * kk, kn + 36 * kk, mid + o, 1, bk + o);
+      known_part(fixed + o, ma + 36 * kk, kn + 36 * kk, mid + o, 1, ck + o); /* X beta + c */
+      const double* Ak = A + 6 * kk * nv;
+      for (int col = 0; col < nv; col++) {
+        double sum = 0.0;
+        for (int a = 0; a < 6; a++) sum += Ak[a * nv + col] * ck[o + a];
+        rhs[col] -= sum;
+      }
     }
-    for (int a = 0; a < n6; a++) force[a] = -bk[a];
-    memcpy(Qf, Q, sizeof(double) * n6 * n6);
-    if (hydro_solve(Qf, force, n6)) return;
-    if (pass) break;
-    for (int a = 0; a < n6; a++) { /* the midpoint velocity */
-      double g = 0.0;
-      for (int b = 0; b < n6; b++) g += G[a * n6 + b] * force[b];
-      mid[a] = nu[a] + dt2 * (acc0[a] + g);
+    mju_cholSolve(qacc, H, rhs, nv);
+    for (int kk = 0; kk < h->nadded; kk++) { /* F = -(X (A qacc) + X beta + c) */
+      int o = 6 * kk;
+      const double* Ak = A + 6 * kk * nv;
+      const double* x = xm + 36 * kk;
+      double aq[6];
+      for (int a = 0; a < 6; a++) {
+        double sum = 0.0;
+        for (int col = 0; col < nv; col++) sum += Ak[a * nv + col] * qacc[col];
+        aq[a] = sum;
+      }
+      for (int a = 0; a < 6; a++) {
+        double sum = ck[o + a];
+        for (int l = 0; l < 6; l++) sum += x[6 * a + l] * aq[l];
+        force[o + a] = -sum;
+        if (!pass) mid[o + a] = nu[o + a] + dt2 * (aq[a] + beta[o + a]); /* the midpoint */
+      }
     }
   }
   k = 0;

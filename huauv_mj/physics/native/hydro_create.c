@@ -227,7 +227,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->paper = hydro_paper_eligible(m, h);
   if (h->nadded) {
     int n6 = 6 * h->nadded, nv = m->nv;
-    size_t n = (size_t)2 * n6 * nv + (size_t)3 * n6 * n6 + 32 * (size_t)n6 + 9 * (size_t)nv;
+    size_t n = (size_t)n6 * nv + (size_t)nv * nv + 32 * (size_t)n6 + 18 * (size_t)nv;
     h->work = calloc(n, sizeof(double));
     if (!h->work) hydro_fail(&c, "added_mass", "out of memory");
   }
