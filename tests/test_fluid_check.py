@@ -92,10 +92,12 @@ def test_the_fish_of_dm_control_is_ready_for_the_water():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("model", ["fish", "quadruped", "humanoid"])
+@pytest.mark.parametrize("model", ["fish", "quadruped", "humanoid", "dog"])
 def test_dm_control_models_are_ready_for_the_water(model):
     """The full check (30 s drop, 60 s energy runs) on dm_control's fish (floats),
-    quadruped (17 bodies, floats; its ball held in place) and humanoid (16 bodies, as dense
-    as water: it sinks) at their own timesteps."""
-    report = check_model(SUITE / f"{model}.xml", "torso")
+    quadruped (17 bodies, floats; its ball held in place), humanoid (16 bodies, as dense as
+    water: it sinks) and dog (57 bodies, its open skeleton meshes floated by their convex
+    hulls; floats) at their own timesteps."""
+    hull = {"open_meshes": "hull", "samples": 5000} if model == "dog" else {}
+    report = check_model(SUITE / f"{model}.xml", "torso", CheckSettings(**hull))
     assert report.ok, report.table()
