@@ -67,7 +67,7 @@ static void moved(const double* p, const double* rot, const double c[3], const d
 
 static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
                       const hydro_body* b, double eta_c, double cb[3], const double* vel,
-                      double s, double lift, double* rec);
+                      double s, double* area, double* rec);
 
 static int b_added(const hydro_instance* h, const hydro_body* b) {
   /* (added is the diagonal of amat, which is positive definite where any is non-zero) */
@@ -115,7 +115,7 @@ static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h
     next = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
   } else {
     double* rec = b->geomadded ? h->gnow + GNOW_WIDTH * b->geomadr : NULL;
-    double v = immerse(m, d, h, b, eta, cb, vel, dt, 0.0, rec);
+    double v = immerse(m, d, h, b, eta, cb, vel, dt, NULL, rec);
     next = b->volume > 0.0 ? fmin(v / b->volume, 1.0) : 0.0;
     for (int k = 0; rec && k < b->ngeom; k++) { /* each geom's own rate */
       double* gk = rec + GNOW_WIDTH * k;
@@ -128,15 +128,18 @@ static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h
 /* submerged volume and its centroid (world) of body b's geoms, with the body where it will
    be s seconds on at its velocity vel ([omega, v] at the CoM; s = 0: where it is). rec (or
    NULL), the body's rows of gnow: s = 0 records each geom's fraction and submerged centroid,
-   s > 0 its fraction then in the GNOW_RATE slot; lift raises the whole surface [m] */
+   s > 0 its fraction then in the GNOW_RATE slot. area (or NULL) gets the waterplane area
+   [m^2]: each cut geom's submerged volume with the surface 10 um higher, less its own, over
+   10 um */
 static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h,
                       const hydro_body* b, double eta_c, double cb[3], const double* vel,
-                      double s, double lift, double* rec) {
+                      double s, double* area, double* rec) {
   const hydro_env* e = &h->env;
   const mjtNum* com = d->xipos + 3 * b->id;
   double vol = 0.0, mom[3] = {0.0, 0.0, 0.0}, t = d->time + s, pm[3], rm[9], c0[3];
   double erot[9];
-  eta_c += lift;
+  const double lift = 1e-5;
+  if (area) *area = 0.0;
   for (int i = 0; i < 3; i++) c0[i] = com[i] + (s != 0.0 ? s * vel[3 + i] : 0.0);
   if (s != 0.0) rotation(vel, s, erot);
   for (int k = 0; k < b->ngeom; k++) {
@@ -163,7 +166,7 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
       v = full[0];
       for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
     } else {
-      double grad[2], eta = hydro_surface(e, gp[0], gp[1], t, grad) + lift;
+      double grad[2], eta = hydro_surface(e, gp[0], gp[1], t, grad);
       double n[3] = {-grad[0], -grad[1], 1.0}, nl[3];
       mju_normalize3(n);
       double delta = n[2] * (eta - gp[2]);
@@ -176,6 +179,10 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
         for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
       } else {
         v = hydro_clip_geom(m, h->hull, g, nl, delta, cl);
+        if (area) {
+          double c2[3];
+          *area += (hydro_clip_geom(m, h->hull, g, nl, delta + n[2] * lift, c2) - v) / lift;
+        }
       }
     }
     hv_mul(cw, gr, cl);
@@ -269,13 +276,11 @@ static void medium(const mjData* d, const hydro_instance* h, mjtNum* state) {
    -B (v_z - w_z), v_z the body's vertical velocity at its centre of buoyancy and w_z the
    water's there, acts at that centre, in the exact-decay form. */
 static void radiation(const mjModel* m, const mjData* d, const hydro_instance* h,
-                      const hydro_body* b, int row, double eta, double vsub, const double cb[3],
+                      const hydro_body* b, int row, double area, double vsub, const double cb[3],
                       const double* g, double force[3], double torque[3]) {
-  const double lift = 1e-5, rho = h->env.rho_water;
-  double cbl[3], gz = -g[2], vel[6], u[3], r[3], wr[3];
-  if (gz <= 0.0 || vsub <= 0.0) return;
-  double area = (immerse(m, d, h, b, eta, cbl, NULL, 0.0, lift, NULL) - vsub) / lift;
-  if (area <= 0.0) return;
+  const double rho = h->env.rho_water;
+  double gz = -g[2], vel[6], u[3], r[3], wr[3];
+  if (gz <= 0.0 || vsub <= 0.0 || area <= 0.0) return;
   const mjtNum* ri = d->ximat + 9 * b->id;
   const mjtNum* com = d->xipos + 3 * b->id;
   double a33 = 0.0, mass = m->body_mass[b->id];
@@ -315,7 +320,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     const mjtNum* rot = d->ximat + 9 * id;
     double grad[2], eta = hydro_surface(env, com[0], com[1], t, grad);
     double force[3] = {0.0, 0.0, 0.0}, torque[3] = {0.0, 0.0, 0.0}, arm[3], fb[3], tq[3];
-    double frac, rho, vsub, cb[3];
+    double frac, rho, vsub, cb[3], area = 0.0;
     if (h->mode == HYDRO_BLEND) {
       double s = (h->blend_width - (com[2] - eta)) / (2.0 * h->blend_width);
       s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
@@ -332,7 +337,8 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
         for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
       }
     } else {
-      vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, 0.0, h->gnow + GNOW_WIDTH * b->geomadr);
+      double* wp = (h->terms & HYDRO_RADIATION) ? &area : NULL;
+      vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, wp, h->gnow + GNOW_WIDTH * b->geomadr);
       frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
       if (h->terms & HYDRO_BUOYANCY) {
@@ -375,7 +381,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     const double rhos[2] = {env->rho_water * frac, env->rho_air * (1.0 - frac)};
     if (b->geomdrag) hydro_geom_drag(m, d, h, b, force, torque);
     if ((h->terms & HYDRO_RADIATION) && h->mode == HYDRO_GEOMETRIC && frac > 0.0 && frac < 1.0) {
-      radiation(m, d, h, b, i, eta, vsub, cb, g, force, torque);
+      radiation(m, d, h, b, i, area, vsub, cb, g, force, torque);
     }
     if ((h->terms & HYDRO_LINEAR_DRAG) && !b->geomdrag) {
       double speed[2], fl[3], fw[3];
