@@ -229,6 +229,8 @@ void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h);
 double hydro_clip_sphere(double r, const double n[3], double delta, double c[3]);
 double hydro_clip_ellipsoid(const double s[3], const double n[3], double delta, double c[3]);
 double hydro_clip_box(const double e[3], const double n[3], double delta, double c[3]);
+double hydro_clip_box_cap(const double e[3], const double n[3], double delta, double c[3],
+                          double* cap);
 double hydro_clip_mesh(const float* vert, const int* face, int nface, const double n[3],
                        double delta, double c[3]);
 double hydro_clip_cylinder(double r, double h, const double n[3], double delta, double c[3]);

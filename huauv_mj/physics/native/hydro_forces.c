@@ -178,8 +178,14 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
         v = full[0];
         for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
       } else {
-        v = hydro_clip_geom(m, h->hull, g, nl, delta, cl);
-        if (area) {
+        if (area && m->geom_type[g] == mjGEOM_BOX) { /* its cut's area, times n_z */
+          double cap;
+          v = hydro_clip_box_cap(m->geom_size + 3 * g, nl, delta, cl, &cap);
+          *area += cap * n[2];
+        } else {
+          v = hydro_clip_geom(m, h->hull, g, nl, delta, cl);
+        }
+        if (area && m->geom_type[g] != mjGEOM_BOX) {
           double c2[3];
           *area += (hydro_clip_geom(m, h->hull, g, nl, delta + n[2] * lift, c2) - v) / lift;
         }

@@ -94,8 +94,13 @@ static double polyacc_result(const polyacc* a, double c[3]) {
    by the water's line on it, its area A and centroid c come from the shoelace formula, and
    it adds the pyramid from p0 over it: volume A (c - p0).n_face / 3, centroid
    p0 + 3/4 (c - p0). Exact, as the 3-D clip, and a few times cheaper. */
-double hydro_clip_box(const double e[3], const double n[3], double delta, double c[3]) {
+/* the box's submerged volume and centroid, and (cap, or NULL) the area of its cut by the
+   plane: by the divergence theorem the cut's area vector balances the clipped faces', so
+   cap = -sum over them of area sign n_ax */
+double hydro_clip_box_cap(const double e[3], const double n[3], double delta, double c[3],
+                          double* cap) {
   double p0[3] = {delta * n[0], delta * n[1], delta * n[2]}, vol = 0.0, mom[3] = {0, 0, 0};
+  double cut = 0.0, whole = 0.0;
   static const double corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
   for (int ax = 0; ax < 3; ax++) {
     int b = (ax + 1) % 3, cc = (ax + 2) % 3;
@@ -131,6 +136,8 @@ double hydro_clip_box(const double e[3], const double n[3], double delta, double
       }
       area *= 0.5;
       if (area <= 0.0) continue;
+      cut -= area * sign * n[ax];
+      whole += area;
       double cf[3];
       cf[ax] = sign * e[ax];
       cf[b] = cu / (6.0 * area);
@@ -141,7 +148,12 @@ double hydro_clip_box(const double e[3], const double n[3], double delta, double
     }
   }
   for (int i = 0; i < 3; i++) c[i] = vol > 0.0 ? mom[i] / vol : 0.0;
+  if (cap) *cap = whole > 0.0 && cut > 0.0 ? cut : 0.0;
   return vol > 0.0 ? vol : 0.0;
+}
+
+double hydro_clip_box(const double e[3], const double n[3], double delta, double c[3]) {
+  return hydro_clip_box_cap(e, n, delta, c, NULL);
 }
 
 double hydro_clip_mesh(const float* vert, const int* face, int nface, const double n[3],
