@@ -110,6 +110,23 @@ def waves(value: str) -> tuple[float, float, float]:
     return height, period, direction
 
 
+def sea(value: str) -> tuple[float, ...]:
+    """``HS,TP[,GAMMA[,DIRECTION[,SPREAD]]]``: a JONSWAP sea (:class:`~huauv_mj.core.water.Sea`):
+    significant height [m], peak period [s], peakedness (3.3), mean direction of travel [deg
+    from +x towards +y] (0), cos-2s spreading exponent (0: long-crested). Each range is
+    checked, and a bad value named."""
+    from huauv_mj.core.errors import ParameterError
+    from huauv_mj.core.water import Sea
+
+    numbers = _numbers(value, 2, 5, "--sea HS,TP[,GAMMA[,DIRECTION[,SPREAD]]]")
+    hs, tp, gamma, direction, spread = (*numbers, *(3.3, 0.0, 0.0)[len(numbers) - 2 :])
+    try:
+        Sea(hs, tp, gamma, direction, spread)
+    except ParameterError as exc:
+        raise argparse.ArgumentTypeError(f"--sea {value!r}: {exc}") from exc
+    return hs, tp, gamma, direction, spread
+
+
 def current(value: str) -> tuple[float, float, float]:
     """``VX,VY[,SHEAR]``: the surface current [m/s] and how much it weakens per metre of
     depth [1/s, along its own direction]."""
@@ -128,23 +145,34 @@ def fluid_alias(value: str) -> str:
 
 
 def water(
-    immersion: str | None, wave: tuple | None, flow: tuple | None, vehicle: str = "octorotor"
+    immersion: str | None,
+    wave: tuple | None,
+    flow: tuple | None,
+    vehicle: str = "octorotor",
+    sea_: tuple | None = None,
+    seed: int = 0,
 ):
-    """The :class:`~huauv_mj.core.water.Water` of the ``--immersion``, ``--waves`` and
-    ``--current`` options (``immersion`` None: the vehicle's own). None where none is given:
-    the vehicle's own still water."""
+    """The :class:`~huauv_mj.core.water.Water` of the ``--immersion``, ``--waves``, ``--sea``
+    and ``--current`` options (``immersion`` None: the vehicle's own; the sea's phases and
+    directions from ``seed``). None where none is given: the vehicle's own still water."""
     import math
 
+    from huauv_mj.core.errors import ParameterError
     from huauv_mj.core.vehicles import params_for
-    from huauv_mj.core.water import Water, Wave
+    from huauv_mj.core.water import Sea, Water, Wave
 
-    if immersion is None and wave is None and flow is None:
+    if immersion is None and wave is None and flow is None and sea_ is None:
         return None
+    if wave is not None and sea_ is not None:
+        raise ParameterError("give --waves or --sea, not both")
     if immersion is None:
         immersion = params_for(vehicle).water.immersion
-    waves_ = ()
+    waves_: tuple = ()
     if wave is not None and wave[0] > 0:
         waves_ = (Wave(wave[0] / 2, wave[1], math.radians(wave[2])),)
+    if sea_ is not None and sea_[0] > 0:
+        hs, tp, gamma, direction, spread = sea_
+        waves_ = Sea(hs, tp, gamma, math.radians(direction), spread, seed=seed).waves()
     vel = shear = (0.0, 0.0, 0.0)
     if flow is not None:
         vx, vy, rate = flow

@@ -44,6 +44,14 @@ def _water(p: argparse.ArgumentParser) -> None:
         help="a linear deep-water wave: height m, period s, direction deg",
     )
     p.add_argument(
+        "--sea",
+        type=argtypes.sea,
+        default=None,
+        metavar="HS,TP[,GAMMA[,DIR[,SPREAD]]]",
+        help="a seeded JONSWAP sea of 64 components: significant height m, peak period s, "
+        "peakedness (3.3), direction deg (0), cos-2s spreading exponent 0-100 (0)",
+    )
+    p.add_argument(
         "--current",
         type=argtypes.current,
         default=None,

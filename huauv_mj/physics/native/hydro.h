@@ -21,7 +21,7 @@
 #include <mujoco/mujoco.h>
 
 #define HYDRO_NAME "huauv.fluid"
-#define HYDRO_MAX_WAVES 32
+#define HYDRO_MAX_WAVES 512
 
 enum { HYDRO_BLEND = 0, HYDRO_GEOMETRIC = 1 };
 
