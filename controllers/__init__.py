@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from controllers.allocation import Allocator
 from controllers.backstepping import Backstepping, RobustAntiWindup, RobustBackstepping
-from controllers.base import Controller, ControllerError, Reference, State, Wrench
+from controllers.base import Controller, ControllerError, Reference, State, Wrench, checked_wrench
 from controllers.pid import PID
 from huauv_mj.core.params import VehicleParams
 
@@ -28,6 +28,7 @@ __all__ = [
     "RobustBackstepping",
     "State",
     "Wrench",
+    "checked_wrench",
     "make",
 ]
 

@@ -20,6 +20,7 @@ __all__ = [
     "State",
     "Wrench",
     "check_gain",
+    "checked_wrench",
     "euler_rates",
     "py_max",
     "py_min",
@@ -62,6 +63,31 @@ class Wrench(NamedTuple):
 
     thrust: float
     moments: Vec3
+
+
+def checked_wrench(controller: object, w: object, t: float) -> tuple[float, tuple[float, ...]]:
+    """A Python controller's output as (thrust, moments), or a ControllerError that names the
+    controller, the time and what it returned (not a wrench, or a non-finite field)."""
+    name = f"{getattr(controller, 'name', '?')!r} ({type(controller).__name__})"
+    try:
+        thrust, moments = float(w.thrust), tuple(float(x) for x in w.moments)
+    except (AttributeError, TypeError, ValueError):
+        raise ControllerError(
+            f"controller {name}: update at t = {t:.6g} s returned {w!r}, not a "
+            "Wrench(thrust, moments)"
+        ) from None
+    if len(moments) != 3:
+        raise ControllerError(
+            f"controller {name}: update at t = {t:.6g} s returned {len(moments)} moments, not 3"
+        )
+    fields = ("thrust", "moments[0]", "moments[1]", "moments[2]")
+    for field, value in zip(fields, (thrust, *moments), strict=True):
+        if not math.isfinite(value):
+            raise ControllerError(
+                f"controller {name}: update at t = {t:.6g} s returned a non-finite {field} "
+                f"({value})"
+            )
+    return thrust, moments
 
 
 # The records a law reads and writes (see controllers.law): the measured state, the

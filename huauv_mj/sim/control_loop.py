@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from controllers import Allocator, Controller, ControllerError, Reference, Wrench
-from controllers.base import OUTPUT, REFERENCE, STATE, State, records
+from controllers.base import OUTPUT, REFERENCE, STATE, State, checked_wrench, records
 from controllers.law import LawController
 from controllers.nominal import MAX_ROTORS, NominalModel
 from huauv_mj.core import jit
@@ -65,8 +65,9 @@ def _python_law(controller: Controller) -> Callable[..., None]:
         ref = Reference(tuple(r.pos.tolist()), tuple(r.vel.tolist()), tuple(r.acc.tolist()),
                         float(r.yaw))  # fmt: skip
         w = controller.update(state, ref, float(t))
-        out.thrust = w.thrust
-        out.moments[:] = w.moments
+        thrust, moments = checked_wrench(controller, w, float(t))
+        out.thrust = thrust
+        out.moments[:] = moments
         out.attitude_ref[:] = getattr(controller, "last_attitude_ref", (math.nan,) * 3)
 
     return law
