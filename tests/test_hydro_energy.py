@@ -213,3 +213,39 @@ def test_the_octorotor_in_geometric_mode_comes_to_rest_on_its_plates(z):
     want = (model.body_subtreemass[1] - rho_air * volume) / (RHO - rho_air)
     assert np.abs(data.qvel).max() < 1e-2
     assert abs(np.mean(vols) - want) <= 0.01 * want, (np.mean(vols), want)
+
+
+def _warnings(data: mujoco.MjData) -> int:
+    return sum(int(data.warning[i].number) for i in range(int(mujoco.mjtWarning.mjNWARNING)))
+
+
+@pytest.mark.parametrize("terms", ["all", "buoyancy added_mass"])
+@pytest.mark.parametrize("how", ["dropped_2m", "up_at_3m_s", "down_at_3m_s"])
+@pytest.mark.parametrize("shape", SHAPES)
+def test_entry_and_exit_at_speed_stay_finite_without_a_warning(shape, how, terms):
+    """Dropped from 2 m, or pushed through the surface at 3 m/s from 0.5 m below or above
+    (with drag, and without it): 10 s later the state is finite and MuJoCo has warned of
+    nothing; without drag the energy has not grown (0.5 % of the potential swing)."""
+    z, vz = {"dropped_2m": (2.0, 0.0), "up_at_3m_s": (-0.5, 3.0), "down_at_3m_s": (0.5, -3.0)}[how]
+    model = _model(shape, z, terms)
+    data = mujoco.MjData(model)
+    data.qvel[2] = vz
+    data, totals, potentials = _run(model, 10.0, data=data)
+    assert np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()
+    assert _warnings(data) == 0
+    if terms != "all":
+        swing = potentials.max() - potentials.min()
+        assert totals[-1] <= totals[0] + 0.005 * swing
+
+
+def test_the_octorotor_takes_off_from_the_water_in_geometric_mode_without_a_warning():
+    """Robust backstepping's water-to-air takeoff with the geometric fluid (every term, the
+    plates' 236 kg of heave added mass): finite, no MuJoCo warning, and it leaves the water."""
+    from huauv_mj.core.water import Water
+    from huauv_mj.experiments import runs
+
+    _, sim = runs.simulation("water-to-air", "robust", 8.0, 0, True, False, Water("geometric"))
+    sim.run(8.0)
+    z = sim.data.qpos[2]
+    assert np.isfinite(sim.data.qpos).all() and z > 0.5, z
+    assert _warnings(sim.data) == 0
