@@ -55,9 +55,14 @@ def test_a_push_from_the_viewer_is_recovered_under_the_controller(tmp_path):
     assert got["error_max"] > 2.0  # it was pushed well away ...
     assert got["error_end"] < 0.01  # ... and came back within 8.5 s
     assert got["t_end"] == pytest.approx(11.99, abs=1e-9)
-    # the space bar paused it: for a second of wall time nothing was stepped
+    # the space bar paused it: nothing was stepped until the second press (the key reaches
+    # the viewer's thread asynchronously, later on a loaded machine: the pause holds from
+    # then on, for more than 20 frames, at or after t = 8 s)
     seen = got["seen_in_pause"]
-    assert len(seen) > 20 and len(set(seen)) == 1 and seen[0] >= 8.0, seen[:5]
+    paused = seen[-1]
+    held = len(seen) - seen.index(paused)
+    assert held > 20 and paused >= 8.0 and set(seen[-held:]) == {paused}, seen[:5]
+    assert sorted(seen) == seen  # time never ran backwards
     assert got["resumed"]
     # 12 s at 4x is 3 s, plus the pause: the clock never ran ahead of real time, and it kept
     # 4x within 2 s (a core shared with the other test worker can slow the drawing; 1x
