@@ -117,6 +117,14 @@ def test_with_per_axis_coefficients_the_tilted_axes_push_it_sideways():
     assert np.hypot(path[-1, 0] - path[0, 0], path[-1, 1] - path[0, 1]) > 1e-3
 
 
+def _added_matrix(body: str) -> np.ndarray:
+    """Body b's added-mass matrix at its pose, after a forward pass."""
+    model = _compile(body)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    return hydro.added_mass_matrix(model, data, "b")
+
+
 def _lamb_sphere(r: float) -> float:
     return 0.5 * RHO * 4.0 / 3.0 * math.pi * r**3
 
@@ -127,11 +135,7 @@ def test_the_added_mass_matrix_is_the_sum_of_the_geoms_moved_to_the_com():
     M[v_z, w_y] = -m_a L (its velocity is v + w x r)."""
     r, L = 0.05, 0.2
     sphere = f'<geom type="sphere" size="{r}" pos="{L} 0 0"/>'
-    body = _free(sphere, -2.0, 2.0, 0.1)
-    model = _compile(body)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    ma, m_a = hydro.added_mass_matrix(model, data, "b"), _lamb_sphere(r)
+    ma, m_a = _added_matrix(_free(sphere, -2.0, 2.0, 0.1)), _lamb_sphere(r)
     want = np.zeros((6, 6))
     want[:3, :3] = m_a * np.eye(3)
     want[1, 5] = want[5, 1] = m_a * L
@@ -139,11 +143,9 @@ def test_the_added_mass_matrix_is_the_sum_of_the_geoms_moved_to_the_com():
     want[4, 4] = want[5, 5] = m_a * L**2
     np.testing.assert_allclose(ma, want, atol=1e-9 * m_a)
     # two of them, at +-L: the couplings cancel
-    body = _free(sphere + f'<geom type="sphere" size="{r}" pos="{-L} 0 0"/>', -2.0, 2.0, 0.1)
-    model = _compile(body)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    ma = hydro.added_mass_matrix(model, data, "b")
+    ma = _added_matrix(
+        _free(sphere + f'<geom type="sphere" size="{r}" pos="{-L} 0 0"/>', -2.0, 2.0, 0.1)
+    )
     want = np.diag([2 * m_a] * 3 + [0, 2 * m_a * L**2, 2 * m_a * L**2])
     np.testing.assert_allclose(ma, want, atol=1e-9 * m_a)
 
@@ -154,11 +156,7 @@ def test_each_geom_is_blended_by_its_own_immersion():
     r, L = 0.05, 0.2
     spheres = f'<geom type="sphere" size="{r}" pos="0 0 {-L}"/>'
     spheres += f'<geom type="sphere" size="{r}" pos="0 0 {L}"/>'
-    body = _free(spheres, 0.0, 2.0, 0.1)
-    model = _compile(body)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    ma, m_a = hydro.added_mass_matrix(model, data, "b"), _lamb_sphere(r)
+    ma, m_a = _added_matrix(_free(spheres, 0.0, 2.0, 0.1)), _lamb_sphere(r)
     want = np.zeros((6, 6))
     want[:3, :3] = m_a * np.eye(3)
     want[3, 3] = want[4, 4] = m_a * L**2

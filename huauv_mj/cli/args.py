@@ -180,3 +180,10 @@ def water(
         vel = (vx, vy, 0.0)
         shear = (rate * vx / speed, rate * vy / speed, 0.0) if speed > 0 else (0.0, 0.0, 0.0)
     return Water(immersion=immersion, waves=waves_, current=vel, current_shear=shear)
+
+
+def water_of(args: argparse.Namespace):
+    """:func:`water` from a command's parsed ``--immersion``, ``--waves``, ``--current``,
+    ``--vehicle``, ``--sea`` and ``--seed`` (0 where the command has none)."""
+    seed = getattr(args, "seed", 0)
+    return water(args.immersion, args.waves, args.current, args.vehicle, args.sea, seed)

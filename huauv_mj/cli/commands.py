@@ -6,7 +6,7 @@ import argparse
 import signal
 from pathlib import Path
 
-from huauv_mj.cli.args import CONTROLLER_NAMES, water
+from huauv_mj.cli.args import CONTROLLER_NAMES, water_of
 
 __all__ = ["cmd_bench", "cmd_fluid_check", "cmd_list", "cmd_mission", "cmd_render", "cmd_run",
            "cmd_suite_bench", "cmd_suite_list", "cmd_sweep"]  # fmt: skip
@@ -42,7 +42,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         uncertainty=not args.no_uncertainty,
         smooth=args.smooth,
         progress=not args.quiet,
-        water=water(args.immersion, args.waves, args.current, args.vehicle, args.sea, args.seed),
+        water=water_of(args),
         vehicle=args.vehicle,
     )
     print(metrics.to_markdown(result.metrics), end="")
@@ -64,7 +64,7 @@ def cmd_mission(args: argparse.Namespace) -> int:
         smooth=args.smooth,
         progress=not args.quiet,
         jobs=args.jobs,
-        water=water(args.immersion, args.waves, args.current, args.vehicle, args.sea, args.seed),
+        water=water_of(args),
         vehicle=args.vehicle,
     )
     print(metrics.to_markdown(table), end="")
@@ -89,14 +89,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         settings=settings,
         backend=args.gl,
         uncertainty=not args.no_uncertainty,
-        water=water(
-            args.immersion,
-            args.waves,
-            args.current,
-            args.vehicle,
-            args.sea,
-            getattr(args, "seed", 0),
-        ),
+        water=water_of(args),
         vehicle=args.vehicle,
     )
     print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB)")
@@ -124,14 +117,7 @@ def cmd_view(args: argparse.Namespace) -> int:
         args.controller,
         duration=args.duration,
         speed=args.speed,
-        water=water(
-            args.immersion,
-            args.waves,
-            args.current,
-            args.vehicle,
-            args.sea,
-            getattr(args, "seed", 0),
-        ),
+        water=water_of(args),
         vehicle=args.vehicle,
         uncertainty=not args.no_uncertainty,
         show_ui=args.ui,

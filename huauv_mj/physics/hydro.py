@@ -184,19 +184,7 @@ def coefficients(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> dict[
     the diagonal of :func:`added_mass_matrix`), and whether the drag and the added mass work
     geom by geom (``geom_drag``, ``geom_added_mass``: geometric immersion without the
     explicit attributes) or with these per-axis numbers."""
-    lib = _lib()
-    lib.huauv_hydro_coefficients.argtypes = [
-        ctypes.c_void_p,
-        ctypes.c_int,
-        ctypes.c_int,
-        ctypes.POINTER(ctypes.c_double),
-    ]
-    b = int(model.body(body).id)
-    instance = int(model.body_plugin[b])
-    out = (ctypes.c_double * 24)()
-    if instance < 0 or lib.huauv_hydro_coefficients(data._address, instance, b, out) != 0:
-        raise ParameterError(f"body {body!r} is not in the fluid")
-    v = list(out)
+    v = _body_numbers("huauv_hydro_coefficients", model, data, body, 24)
     return {
         "volume": v[0],
         "centre_of_buoyancy": tuple(v[1:4]),
@@ -216,19 +204,21 @@ def added_mass_matrix(model: mujoco.MjModel, data: mujoco.MjData, body: str) -> 
     inertial frame, for its twist ``[v, omega]`` at the CoM, blended by the immersion then
     found (geom by geom in geometric immersion; see the plugin's README). The fluid's kinetic
     energy is ``0.5 * nu @ M_A @ nu``."""
-    lib = _lib()
-    lib.huauv_hydro_added_matrix.argtypes = [
-        ctypes.c_void_p,
-        ctypes.c_int,
-        ctypes.c_int,
-        ctypes.POINTER(ctypes.c_double),
-    ]
+    return np.array(_body_numbers("huauv_hydro_added_matrix", model, data, body, 36)).reshape(6, 6)
+
+
+def _body_numbers(
+    name: str, model: mujoco.MjModel, data: mujoco.MjData, body: str | int, n: int
+) -> list[float]:
+    """The ``n`` numbers the library's ``name(data, instance, body, out)`` gives for ``body``."""
+    fn = getattr(_lib(), name)
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.POINTER(ctypes.c_double)]
     b = int(model.body(body).id)
     instance = int(model.body_plugin[b])
-    out = (ctypes.c_double * 36)()
-    if instance < 0 or lib.huauv_hydro_added_matrix(data._address, instance, b, out) != 0:
+    out = (ctypes.c_double * n)()
+    if instance < 0 or fn(data._address, instance, b, out) != 0:
         raise ParameterError(f"body {body!r} is not in the fluid")
-    return np.array(out).reshape(6, 6)
+    return list(out)
 
 
 def _instance(model: mujoco.MjModel, body: str) -> int:

@@ -198,9 +198,11 @@ void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double 
                  const double t[3], const double* point, mjtNum* qfrc);
 
 /* hydro_drag.c: drag geom by geom, each geom's own shape, immersion and flow, summed onto
-   the body with their moments and integrated implicitly with the body's mass */
+   the body with their moments and integrated implicitly with the body's mass (vel: the
+   body's [omega, v] at its CoM, world) */
 void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
-                     const hydro_body* b, double force[3], double torque[3]);
+                     const hydro_body* b, const double vel[6], double force[3],
+                     double torque[3]);
 /* a x = b for a dense n x n a (both overwritten; x holds b on entry): 0, or -1 if singular */
 int hydro_solve(double* a, double* x, int n);
 

@@ -96,14 +96,14 @@ static void axes_diag(double p[9], const double* rot, const double k[3]) {
 }
 
 void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
-                     const hydro_body* b, double force[3], double torque[3]) {
+                     const hydro_body* b, const double vel[6], double force[3],
+                     double torque[3]) {
   const hydro_env* env = &h->env;
   int lin = (h->terms & HYDRO_LINEAR_DRAG) != 0, ang = (h->terms & HYDRO_ANGULAR_DRAG) != 0;
   if (!lin && !ang) return;
   const mjtNum* com = d->xipos + 3 * b->id;
-  double vel[6], dmat[36], w0[6] = {0.0}, t = d->time, dt = m->opt.timestep;
+  double dmat[36], w0[6] = {0.0}, t = d->time, dt = m->opt.timestep;
   memset(dmat, 0, sizeof(dmat));
-  hydro_velocity(m, d, b, vel); /* [omega, v] at the CoM, world */
   double spin = hv_norm(vel);
   const mjtNum* ri = d->ximat + 9 * b->id;
   int wet = 0;

@@ -82,10 +82,9 @@ static int b_added(const hydro_instance* h, const hydro_body* b) {
    surface one step later (blend: the CoM's band), less f now; a difference centred on the
    step's midpoint, where the added mass takes its velocity */
 static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h,
-                            const hydro_body* b, double frac, double dt) {
-  double vel[6], cb[3], grad[2], c[3], next;
+                            const hydro_body* b, const double vel[6], double frac, double dt) {
+  double cb[3], grad[2], c[3], next;
   const mjtNum* com = d->xipos + 3 * b->id;
-  hydro_velocity(m, d, b, vel);
   if (h->mode == HYDRO_GEOMETRIC && (frac <= 0.0 || frac >= 1.0)) {
     /* wholly in one medium: it stays there for the step if its geoms' bounding spheres stay
        clear of every height the surface can take */
@@ -282,10 +281,11 @@ static void medium(const mjData* d, const hydro_instance* h, mjtNum* state) {
    -B (v_z - w_z), v_z the body's vertical velocity at its centre of buoyancy and w_z the
    water's there, acts at that centre, in the exact-decay form. */
 static void radiation(const mjModel* m, const mjData* d, const hydro_instance* h,
-                      const hydro_body* b, int row, double area, double vsub, const double cb[3],
-                      const double* g, double force[3], double torque[3]) {
+                      const hydro_body* b, int row, const double vel[6], double area,
+                      double vsub, const double cb[3], const double* g, double force[3],
+                      double torque[3]) {
   const double rho = h->env.rho_water;
-  double gz = -g[2], vel[6], u[3], r[3], wr[3];
+  double gz = -g[2], u[3], r[3], wr[3];
   if (gz <= 0.0 || vsub <= 0.0 || area <= 0.0) return;
   const mjtNum* ri = d->ximat + 9 * b->id;
   const mjtNum* com = d->xipos + 3 * b->id;
@@ -298,7 +298,6 @@ static void radiation(const mjModel* m, const mjData* d, const hydro_instance* h
   }
   double w2 = rho * gz * area / (mass + a33), w = sqrt(w2), k = w2 / gz;
   double damp = rho * w2 * w * area * area * exp(-2.0 * k * vsub / area) / (2.0 * gz);
-  hydro_velocity(m, d, b, vel);
   for (int i = 0; i < 3; i++) r[i] = cb[i] - com[i];
   hv_cross(wr, vel, r);
   hydro_water_motion(&h->env, cb, d->time, u, NULL);
@@ -370,24 +369,25 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
         }
       }
     }
+    double vel[6], rel[2][3], loc[2][3], wl[3];
+    hydro_velocity(m, d, b, vel); /* [omega, v] at the CoM, world */
     /* the added mass of this step and its rate, for the drag's mass and the actuator stage */
-    double rate = b_added(h, b) ? fraction_rate(m, d, h, b, frac, dt) : 0.0;
-    if (b_added(h, b)) {
+    int added = b_added(h, b);
+    double rate = added ? fraction_rate(m, d, h, b, vel, frac, dt) : 0.0;
+    if (added) {
       double* mix = h->amix + AMIX_WIDTH * i;
       mix[108] = hydro_added_matrix(h, b, frac, rate, mix, mix + 36, mix + 72);
     }
-    double vel[6], rel[2][3], loc[2][3], wl[3];
     double* uw = h->flow + 6 * i; /* kept for the actuator stage of this step */
-    hydro_velocity(m, d, b, vel); /* [omega, v] at the CoM, world */
     int moving = h->nadded || frac > 0.0;
     if (moving) hydro_water_motion(env, com, t, uw, h->nadded ? uw + 3 : NULL);
     else uw[0] = uw[1] = uw[2] = uw[3] = uw[4] = uw[5] = 0.0;
     double blendm = frac + (1.0 - frac) * env->rho_air / env->rho_water;
     int am = (h->terms & HYDRO_ADDED_MASS) != 0;
     const double rhos[2] = {env->rho_water * frac, env->rho_air * (1.0 - frac)};
-    if (b->geomdrag) hydro_geom_drag(m, d, h, b, force, torque);
+    if (b->geomdrag) hydro_geom_drag(m, d, h, b, vel, force, torque);
     if ((h->terms & HYDRO_RADIATION) && h->mode == HYDRO_GEOMETRIC && frac > 0.0 && frac < 1.0) {
-      radiation(m, d, h, b, i, area, vsub, cb, g, force, torque);
+      radiation(m, d, h, b, i, vel, area, vsub, cb, g, force, torque);
     }
     if ((h->terms & HYDRO_LINEAR_DRAG) && !b->geomdrag) {
       double speed[2], fl[3], fw[3];

@@ -129,15 +129,21 @@ int huauv_hydro_slot(void) {
   return mjp_getPlugin(HYDRO_NAME, &slot) ? slot : -1;
 }
 
+/* instance of d if it is huauv.fluid's, else NULL */
+static const hydro_instance* ours(const mjData* d, int instance) {
+  int slot = -1;
+  if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return NULL;
+  if (!mjp_getPlugin(HYDRO_NAME, &slot) || d->plugin[instance] != slot) return NULL;
+  return (const hydro_instance*)d->plugin_data[instance];
+}
+
 /* a body's coefficients as the instance uses them (defaults filled in from the geometry):
    volume, cob[3], drag[water, air][3], angular drag[water, air][3], added mass and inertia
    [6], and whether drag and added mass work geom by geom (1) or per body (0): 24 numbers.
    Returns 0, or -1 for no such instance or body. */
 int huauv_hydro_coefficients(const mjData* d, int instance, int body, double* out) {
-  int slot = -1;
-  if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
-  if (!mjp_getPlugin(HYDRO_NAME, &slot) || d->plugin[instance] != slot) return -1;
-  const hydro_instance* h = (const hydro_instance*)d->plugin_data[instance];
+  const hydro_instance* h = ours(d, instance);
+  if (!h) return -1;
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
     if (b->id != body) continue;
@@ -163,10 +169,8 @@ int huauv_hydro_coefficients(const mjData* d, int instance, int body, double* ou
    For renderers: one formula, the plugin's. Returns 0, or -1 for no such instance. */
 int huauv_hydro_surface(const mjData* d, int instance, int n, const double* xy, double t,
                         double* eta, double* grad) {
-  int slot = -1;
-  if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
-  if (!mjp_getPlugin(HYDRO_NAME, &slot) || d->plugin[instance] != slot) return -1;
-  const hydro_instance* h = (const hydro_instance*)d->plugin_data[instance];
+  const hydro_instance* h = ours(d, instance);
+  if (!h) return -1;
   for (int i = 0; i < n; i++) {
     double g[2];
     eta[i] = hydro_surface(&h->env, xy[2 * i], xy[2 * i + 1], t, g);
@@ -182,10 +186,8 @@ int huauv_hydro_surface(const mjData* d, int instance, int n, const double* xy, 
    [v, omega] at the CoM, blended by the immersion the passive stage found (geom by geom, or
    the body's fraction). Returns 0, or -1 for no such instance or body. */
 int huauv_hydro_added_matrix(const mjData* d, int instance, int body, double* out) {
-  int slot = -1;
-  if (instance < 0 || instance >= d->nplugin || !d->plugin_data[instance]) return -1;
-  if (!mjp_getPlugin(HYDRO_NAME, &slot) || d->plugin[instance] != slot) return -1;
-  const hydro_instance* h = (const hydro_instance*)d->plugin_data[instance];
+  const hydro_instance* h = ours(d, instance);
+  if (!h) return -1;
   for (int i = 0; i < h->nbody; i++) {
     if (h->body[i].id != body) continue;
     memcpy(out, h->amix + AMIX_WIDTH * i, 36 * sizeof(double));
