@@ -101,3 +101,27 @@ def test_dm_control_models_are_ready_for_the_water(model):
     hull = {"open_meshes": "hull", "samples": 5000} if model == "dog" else {}
     report = check_model(SUITE / f"{model}.xml", "torso", CheckSettings(**hull))
     assert report.ok, report.table()
+
+
+def test_the_checks_immersible_types_are_the_plugins():
+    """fluid_check's list of immersible geom types against the plugin's own: a named geom of
+    each type is accepted by the plugin exactly where the list has it."""
+    import mujoco
+
+    from huauv_mj.experiments.fluid_check import IMMERSIBLE
+    from huauv_mj.physics import hydro
+
+    sizes = {"sphere": ".1", "capsule": ".05 .1", "ellipsoid": ".1 .1 .05", "cylinder": ".05 .1",
+             "box": ".1 .1 .1", "plane": "1 1 .1"}  # fmt: skip
+    for kind, size in sizes.items():
+        xml = f"""<mujoco><worldbody><body name="b"><freejoint/>
+          <geom name="g" type="{kind}" size="{size}" mass="1"/>
+          <geom type="sphere" size=".1"/></body></worldbody></mujoco>"""
+        spec = mujoco.MjSpec.from_string(xml)
+        hydro.attach(spec, "b", geoms="g")
+        try:
+            spec.compile()
+            accepted = True
+        except ValueError:
+            accepted = False
+        assert accepted == (int(getattr(mujoco.mjtGeom, f"mjGEOM_{kind.upper()}")) in IMMERSIBLE)
