@@ -8,6 +8,7 @@ from controllers import PID, Reference
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.params import VehicleParams
 from huauv_mj.experiments import scenarios
+from huauv_mj.sim import batch
 from huauv_mj.sim.batch import BatchSimulation, Vehicle, fleet
 from huauv_mj.sim.sensing import SensorNoise
 from huauv_mj.sim.simulation import Simulation, SimulationDiverged, Start
@@ -48,11 +49,17 @@ VEHICLES = [
 ]
 
 
+@pytest.mark.parametrize("where", ["inside", "between"])
 @pytest.mark.parametrize("nthread", [1, 2])
-def test_each_batch_vehicles_log_is_the_single_vehicle_log_bit_for_bit(nthread):
+def test_each_batch_vehicles_log_is_the_single_vehicle_log_bit_for_bit(nthread, where, monkeypatch):
     """Three laws, faults (noise, delay, a weak and a lagged rotor: a second MjData layout),
-    other plants and durations, in one batch."""
-    out = BatchSimulation(VEHICLES, nthread=nthread).run()
+    other plants and durations, in one batch: the updates inside the batch's steps (the rate
+    divider), and without the divider between them."""
+    if where == "between":
+        monkeypatch.setattr(batch.native, "layer", lambda: None)
+    sim = BatchSimulation(VEHICLES, nthread=nthread)
+    assert (sim.inside is not None) == (where == "inside")
+    out = sim.run()
     assert len(out) == len(VEHICLES)
     for v, o in zip(VEHICLES, out):
         single, cause, _ = _single(v)

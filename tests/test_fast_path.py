@@ -135,18 +135,18 @@ def test_who_runs_compiled_and_who_runs_in_python():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         duck = Simulation(controller=Duck(), reference=ref)
-    assert duck.loop.fast and duck.loop.native_entry(duck.data) is not None
+    assert duck.loop.fast and duck.loop.native_entry(duck.model) is not None
     assert np.isfinite(duck.run(0.2)["pos"]).all()
     assert Simulation(controller=Duck(), reference=ref, fast=True).loop.fast
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         plain = Simulation(controller="pid", reference=ref, fast=False)  # asked: no warning
-    assert not plain.loop.fast and plain.loop.native_entry(plain.data) is None
+    assert not plain.loop.fast and plain.loop.native_entry(plain.model) is None
     python_fluid = Simulation(controller="pid", reference=ref, plugin=False)
     with python_fluid.session():  # its hooks must see every update: no C entry
-        assert python_fluid.loop.native_entry(python_fluid.data) is None
+        assert python_fluid.loop.native_entry(python_fluid.model) is None
     stock = Simulation(controller="pid", reference=ref)
-    assert stock.loop.native_entry(stock.data) is not None
+    assert stock.loop.native_entry(stock.model) is not None
     with stock.session():  # stepping by hand: each update tabulates its own reference
         mujoco.mj_step(stock.model, stock.data, nstep=100)
     assert stock.loop.calls == 10

@@ -115,6 +115,7 @@ def load_model(
     params: VehicleParams | None = None,
     plugin: bool = True,
     textures: bool = True,
+    userdata: int = 0,
 ) -> mujoco.MjModel:
     """Compile the scene (default: the vehicle's, ``models/octorotor/scene.xml`` for the octorotor).
 
@@ -124,10 +125,13 @@ def load_model(
     the plugin out, for the Python fluid (:func:`huauv_mj.physics.python_fluid.install`).
     ``textures=False`` leaves the textures out (materials keep their colours): the same
     physics, compiled in well under a millisecond instead of about 17 ms, and 24 kB instead
-    of 5 MB, for headless batches.
+    of 5 MB, for headless batches. ``userdata``: that many more ``userdata`` slots in
+    MjData (zero at reset; MuJoCo's physics never reads them).
     """
     if not isinstance(plugin, bool):
         raise ParameterError(f"plugin must be True or False, got {plugin!r}")
+    if isinstance(userdata, bool) or not isinstance(userdata, int) or userdata < 0:
+        raise ParameterError(f"userdata must be a whole number of slots >= 0, got {userdata!r}")
     if path is None:
         path = info(params).scene if params is not None else SCENE_XML
     path = Path(path)
@@ -140,6 +144,7 @@ def load_model(
             _spec_params(spec, params)
         if not plugin:
             hydro.detach(spec)
+        spec.nuserdata += int(userdata)
         if not textures:
             for texture in list(spec.textures):
                 spec.delete(texture)

@@ -22,6 +22,7 @@ cause and time; the others go on.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import math
@@ -71,8 +72,10 @@ class Vehicle:
 
 def plant_model(params: VehicleParams) -> mujoco.MjModel:
     """The model Simulation compiles for ``params``, with the flags it sets (its physics:
-    the batch renders nothing, so the textures are left out)."""
-    model = load_model(info(params).scene, params, textures=False)
+    the batch renders nothing, so the textures are left out), and two userdata slots that
+    name each vehicle's update to the rate divider
+    (:class:`~huauv_mj.physics.native.BatchVehicle`)."""
+    model = load_model(info(params).scene, params, textures=False, userdata=2)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
     return model
@@ -157,6 +160,13 @@ class BatchSimulation:
         self.steps = steps_per_period(rate, self.timestep)
         datas = {id(m): mujoco.MjData(m) for m in cache.values()}
         self.loops = [self._loop(i, v, fast, datas) for i, v in enumerate(vehicles)]
+        # every update compiled: each runs inside the steps (their entries for the divider);
+        # else all between steps, with mjcb_control left empty (with a callback there, a
+        # step did not continue from the stages computed before the update: the logs moved
+        # from Simulation's by 1e-12 m)
+        lay = native.layer()
+        entries = [loop.native_entry(m) for loop, m in zip(self.loops, self.models)] if lay else []
+        self.inside = entries if entries and None not in entries else None
         parts: dict[tuple[int, ...], list[int]] = {}
         for i, m in enumerate(self.models):
             parts.setdefault((shard[i], *layout_key(m)), []).append(i)
@@ -203,7 +213,9 @@ class BatchSimulation:
 
         outcomes: dict[int, Outcome] = {}
         start = time.perf_counter()
-        with native.profiler_suspended():
+        lay = native.layer()
+        inside = lay.batch_control() if lay and self.inside else contextlib.nullcontext()
+        with native.profiler_suspended(), inside:
             if self.shards == 1:
                 outcomes.update(run_shard(0))
             else:

@@ -1,9 +1,17 @@
-"""How :class:`~huauv_mj.sim.batch.BatchSimulation` steps its vehicles: the loops of one law
-stacked into arrays (:class:`Group`), and the vehicles whose models share an MjData layout
-in one persistent ``mujoco.batch`` (:class:`Part`), run from their starts to their ends."""
+"""How :class:`~huauv_mj.sim.batch.BatchSimulation` steps its vehicles: the vehicles whose
+models share an MjData layout in one persistent ``mujoco.batch`` (:class:`Part`), run from
+their starts to their ends.
+
+A vehicle whose update is compiled runs it inside the batch's steps, in ``mjcb_control``,
+as :class:`~huauv_mj.sim.simulation.Simulation` does: the rate divider finds it from its
+data (:class:`~huauv_mj.physics.native.BatchVehicle`), so a call steps every such vehicle
+through up to :data:`~huauv_mj.sim.control_loop.REF_MAX` control periods with no Python in
+between. The others (a Python controller, a law run in Python, no compiled divider) are
+stacked per law (:class:`Group`) and updated between steps, one call per group and period."""
 
 from __future__ import annotations
 
+import ctypes
 import math
 import time
 from dataclasses import dataclass
@@ -14,9 +22,10 @@ import numpy as np
 from mujoco import batch as mj_batch
 
 from huauv_mj.core.vehicles import info
+from huauv_mj.physics import native
 from huauv_mj.sim import control_update, python_law
 from huauv_mj.sim.contact_gate import ContactGate
-from huauv_mj.sim.control_loop import REF_MAX, ControlLoop
+from huauv_mj.sim.control_loop import REF_MAX, ControlLoop, ControlLoopError
 from huauv_mj.sim.log import Log
 from huauv_mj.sim.run_loops import divergence
 
@@ -87,9 +96,18 @@ class Part:
         self.batch = mj_batch.Batch(models[0], len(ids), nthread, persistent=True)
         self.batch.set_models(models)
         self.loops = [owner.loops[i] for i in ids]
+        # the vehicles whose compiled updates run inside the steps, and their entries
+        self.entries = (native.BatchVehicle * len(ids))()
+        self.native: list[int] = []
         groups: dict[Any, list[int]] = {}
-        for j, loop in enumerate(self.loops):
-            groups.setdefault((loop.law, loop.fast), []).append(j)
+        for j, i in enumerate(ids):
+            entry = owner.inside[i] if owner.inside else None
+            if entry is None:
+                groups.setdefault((self.loops[j].law, self.loops[j].fast), []).append(j)
+                continue
+            self.entries[j].update, self.entries[j].context = entry
+            self.entries[j].period = owner.steps
+            self.native.append(j)
         self.groups = [Group([self.loops[j] for j in js], js) for js in groups.values()]
         self.models = models
         unique = {id(m): m for m in models}
@@ -142,6 +160,14 @@ class Part:
             qpos[j, qa : qa + 7] = (*v.start.pos, *(q / np.linalg.norm(q)))
             qvel[j, va : va + 6] = (*v.start.vel, *v.start.omega)
             self.loops[j].reset()
+        userdata = b.bind("userdata")
+        for j in self.native:  # the divider's schedule from the start, as Simulation's
+            e = self.entries[j]
+            e.next_step, e.last_step, e.failed, e.seconds = 0, -1, 0, 0.0
+            e.timed = int(self.owner.profile is not None)
+            address = ctypes.addressof(e)
+            assert address < 2**53  # exact in a double
+            userdata[j, -2:] = (float(address), native.TAG)
         # the stages a step's passive forces come from, before the first command is written
         b.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
 
@@ -153,9 +179,11 @@ class Part:
                 gate.restore()
 
     def _run(self, every: int) -> dict[int, Outcome]:
-        self._reset()
-        owner, b, n = self.owner, self.batch, len(self.ids)
         clock, spent = time.perf_counter, dict.fromkeys(_CLOCKS, 0.0)
+        t0 = clock()
+        self._reset()
+        spent["compile"] += clock() - t0  # the set-up, as the models' compiles
+        owner, b, n = self.owner, self.batch, len(self.ids)
         periods = np.array([round(owner.vehicles[i].duration * owner.rate) for i in self.ids])
         done = np.zeros(n, dtype=np.int64)
         alive = np.ones(n, dtype=bool)
@@ -167,6 +195,8 @@ class Part:
         data = [b.bind(k) for k in ("qpos", "qvel", "ctrl", "act", "plugin_state", "time")]
         times = data[-1]
         masks = [np.zeros(len(g.loops), dtype=np.bool_) for g in self.groups]
+        # with only compiled updates, a call runs k periods; else one, the groups between
+        whole = not self.groups
         while alive.any():
             if owner.stopping.is_set():  # another shard failed: its error ends the run
                 break
@@ -187,7 +217,11 @@ class Part:
             t2 = clock()
             spent["references"] += t1 - t0
             spent["compile"] += t2 - t1
-            for _ in range(k):
+            if whole:
+                t1 = clock()
+                b.step(ids, nstep=k * owner.steps)
+                spent["physics"] += clock() - t1
+            for _ in range(0 if whole else k):
                 t0 = clock()
                 for g, mask in zip(self.groups, masks):
                     if mask.any():
@@ -197,6 +231,7 @@ class Part:
                 b.step(ids, nstep=owner.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
                 spent["control"] += t1 - t0
                 spent["physics"] += clock() - t1
+            self._raise_native(alive)
             done[live] += k
             for j in live:
                 t0 = clock()
@@ -222,10 +257,27 @@ class Part:
                 outcomes[i] = Outcome(owner.log(i, tables[j]), why, t)
                 spent["checks"] += t1 - t0
                 spent["logs"] += clock() - t1
+        inside = sum(self.entries[j].seconds for j in self.native)  # in the steps' clock
+        spent["control"] += inside
+        spent["physics"] -= inside
         if owner.profile is not None:
             for key, seconds in spent.items():
                 owner.profile.add(key, seconds)
         return outcomes
+
+    def _raise_native(self, alive: np.ndarray) -> None:
+        """Raise where an update inside the steps could not run (the divider held that
+        vehicle's command from then on): what a Python controller raised, or a reference
+        or noise draw not prepared for it (a bug of the tabulation, not bad input)."""
+        for j in self.native:
+            e = self.entries[j]
+            if alive[j] and e.failed:
+                lp = self.loops[j].lps[0]
+                if lp.error == 4:
+                    self.loops[j].raise_failure()
+                why = control_update.ERRORS.get(int(lp.error), "unknown error")
+                t = (e.failed - 1) * self.owner.timestep
+                raise ControlLoopError(f"control update at t = {t:.6f} s: {why}")
 
     def _final(self, i: int, qpos: np.ndarray, qvel: np.ndarray) -> str | None:
         """Why vehicle i's last state is a divergence (Simulation checks it at the end)."""

@@ -119,14 +119,14 @@ class ControlLoop:
         self._dims = np.zeros(control_update.N_DIMS, dtype=np.int64)
         self._context: Any = None
 
-    def native_entry(self, data: Any) -> tuple[int, int] | None:
+    def native_entry(self, model: Any) -> tuple[int, int] | None:
         """(address of the compiled update as a C function, address of its context) for
-        stepping ``data``: the rate divider calls it in ``mjcb_control``; None where the
-        update is Python or the loop must see each update (a Python fluid's hooks)."""
+        stepping data of ``model``: the rate divider calls it in ``mjcb_control``; None where
+        the update is Python or the loop must see each update (a Python fluid's hooks)."""
         if self._entry is None or self.on_command is not None or self.patch_row is not None:
             return None
-        d, m = data, self.log.shape
-        sizes = (d.qpos.size, d.qvel.size, d.ctrl.size, d.act.size, d.plugin_state.size)
+        m = self.log.shape
+        sizes = (model.nq, model.nv, model.nu, model.na, model.npluginstate)
         self._dims[:] = (REF_MAX, self.pending.shape[0], m[0], m[1], *sizes)
         recs, arrays = self._pre[:5], self._pre[5:10]
         scratch, work = self._pre[10:13], self._pre[13]

@@ -23,8 +23,10 @@ __all__ = ["CATEGORIES", "Profile", "timed"]
 CATEGORIES = {
     "compile": "the vehicles' set-up, model compiles and mujoco.batch's set_models (also the "
     "contact gate's)",
-    "physics": "mujoco.batch's steps (shard threads; the batch's own threads inside them)",
-    "control": "the control updates, every vehicle's law in one compiled call per period",
+    "physics": "mujoco.batch's steps (shard threads; the batch's own threads inside them), "
+    "less the control updates run inside them",
+    "control": "the control updates: compiled ones inside the steps (timed by the rate "
+    "divider), the others one call per law and period between them",
     "references": "the reference tables and update times, tabulated ahead in Python",
     "checks": "the log rows taken and checked for divergence, per vehicle",
     "logs": "each run's log assembled from its rows",

@@ -169,7 +169,7 @@ class Simulation:
                         self.loop.control,
                         label="control_loop",
                         period=self.loop.steps,
-                        update=self.loop.native_entry(self.data),
+                        update=self.loop.native_entry(self.model),
                     )
                 )
                 self._share_phase(stack)

@@ -24,9 +24,11 @@ import ctypes
 import glob
 import hashlib
 import os
+import re
 import shutil
 import subprocess
 import tempfile
+import threading
 import warnings
 from collections.abc import Iterator
 from pathlib import Path
@@ -36,6 +38,8 @@ import mujoco
 from huauv_mj.core.files import umask
 
 __all__ = [
+    "TAG",
+    "BatchVehicle",
     "BuildError",
     "available",
     "layer",
@@ -52,6 +56,28 @@ _HOW = (
     "a C compiler on first use: install one (Debian: sudo apt-get install gcc) or point $CC "
     "at one, then call huauv_mj.physics.hydro.load_plugin() again"
 )
+
+
+# what marks a mujoco.batch vehicle's data (huauv_native.c's HUAUV_TAG, read from there)
+TAG = float(re.search(r"#define HUAUV_TAG (\S+)", (_HERE / "huauv_native.c").read_text())[1])
+
+
+class BatchVehicle(ctypes.Structure):
+    """A vehicle of a ``mujoco.batch`` for the rate divider (``huauv_native.c``'s
+    ``huauv_vehicle``): its compiled update and context, its schedule, the first step whose
+    update could not run (``failed``, 1 + step; 0: none), and with ``timed`` the seconds its
+    updates took. Its data's last two userdata hold its address and :data:`TAG`."""
+
+    _fields_ = [
+        ("update", ctypes.c_void_p),
+        ("context", ctypes.c_void_p),
+        ("period", ctypes.c_long),
+        ("next_step", ctypes.c_long),
+        ("last_step", ctypes.c_long),
+        ("failed", ctypes.c_long),
+        ("timed", ctypes.c_long),
+        ("seconds", ctypes.c_double),
+    ]
 
 
 class BuildError(OSError):
@@ -146,6 +172,11 @@ class _Layer:
         ]
         lib.huauv_divider_phase.restype = ctypes.c_int
         lib.huauv_set_below.argtypes = [ctypes.c_void_p, ctypes.c_int]
+        lib.huauv_vehicle_size.restype = ctypes.c_long
+        if lib.huauv_vehicle_size() != ctypes.sizeof(BatchVehicle):
+            raise BuildError("huauv_vehicle's layout differs from BatchVehicle's")
+        self._batches = 0  # batch_control blocks open, over all threads
+        self._lock = threading.Lock()
 
     def wrap(self, foreign: bool) -> None:
         """Put the native control callback on top of whatever holds the slot now.
@@ -165,6 +196,26 @@ class _Layer:
             self._slot.value = self._below
         self._below, self._foreign = None, False
         self.lib.huauv_set_below(None, 0)
+
+    @contextlib.contextmanager
+    def batch_control(self) -> Iterator[None]:
+        """The native callback in the ``mjcb_control`` slot for the ``with`` block, so that a
+        ``mujoco.batch``'s tagged vehicles (:class:`BatchVehicle`) run their updates in its
+        steps; what held the slot comes back after the last block."""
+        with self._lock:
+            if self._batches == 0 and self._slot.value != self._own:
+                self.wrap(foreign=self._slot.value is not None)
+                self._unwrap = True
+            elif self._batches == 0:
+                self._unwrap = False
+            self._batches += 1
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._batches -= 1
+                if self._batches == 0 and self._unwrap:
+                    self.unwrap()
 
     def configure(
         self, model: mujoco.MjModel, period: int, update: tuple[int, int] | None = None

@@ -9,12 +9,21 @@
    reference was prepared for it: the Python loop then prepares one and runs it). It
    decides when and what to call, nothing else.
 
+   A vehicle of a mujoco.batch (huauv_mj.sim.batch_shards) is found from its data instead:
+   many vehicles share one model there, each with its own update, context and schedule, in a
+   huauv_vehicle whose address its data's last two userdata hold (with HUAUV_TAG beside it).
+   The batch steps them on threads that hold no Python lock, so Python is never entered for
+   them: an update that cannot run records the step, and the caller raises after the call.
+
    Whatever a model has beside these (Python handlers, other models, foreign callbacks) is
    passed on to the callback that held the slot before: huauv_mj.physics.dispatch installs its
    Python dispatcher first, through the bindings, and puts this function on top of it. */
 
+#define _POSIX_C_SOURCE 199309L
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
+#include <time.h>
 
 #include <mujoco/mujoco.h>
 
@@ -31,6 +40,21 @@ typedef struct {
   long period;         /* control steps per call; 0: no divider (forward every step) */
   long next_step, last_step;
 } huauv_entry;
+
+/* A vehicle of a batch: its data's userdata[nuserdata - 2] holds this struct's address (an
+   integer below 2^53, exact in a double) and userdata[nuserdata - 1] HUAUV_TAG. Its layout is
+   huauv_mj.physics.native.BatchVehicle's. */
+#define HUAUV_TAG 1213546837.0 /* "HUAU" as an integer */
+
+typedef struct {
+  huauv_update update;
+  void** context;
+  long period;     /* control steps per update */
+  long next_step, last_step;
+  long failed;     /* 1 + the step of the first update that could not run; 0: none */
+  long timed;      /* 1: add each update's wall time to seconds */
+  double seconds;
+} huauv_vehicle;
 
 typedef void (*huauv_callback)(const mjModel*, mjData*);
 
@@ -79,6 +103,8 @@ void huauv_forget(const mjModel* m) {
   }
 }
 
+long huauv_vehicle_size(void) { return (long)sizeof(huauv_vehicle); }
+
 void huauv_set_below(huauv_callback control, int foreign) {
   below_control = control;
   foreign_control = foreign;
@@ -98,7 +124,29 @@ int huauv_divider_phase(const mjModel* m, long* next_step, long* last_step, int 
   return 0;
 }
 
+static double now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void vehicle_control(const mjModel* m, mjData* d, huauv_vehicle* v) {
+  long k = (long)nearbyint(d->time / m->opt.timestep);
+  if (k < v->last_step) v->next_step = k; /* time went backwards: the data was reset */
+  v->last_step = k;
+  if (k < v->next_step || v->failed) return; /* after a failure the command is held */
+  v->next_step = k + v->period;
+  double start = v->timed ? now() : 0.0;
+  int done = v->update(v->context, d->time, d->qpos, d->qvel, d->ctrl, d->act, d->plugin_state);
+  if (v->timed) v->seconds += now() - start;
+  if (!done && !v->failed) v->failed = 1 + k;
+}
+
 void huauv_control(const mjModel* m, mjData* d) {
+  if (m->nuserdata >= 2 && d->userdata[m->nuserdata - 1] == HUAUV_TAG) {
+    vehicle_control(m, d, (huauv_vehicle*)(uintptr_t)d->userdata[m->nuserdata - 2]);
+    return;
+  }
   huauv_entry* e = find(m);
   if (!e) {
     if (foreign_control && below_control) below_control(m, d);
