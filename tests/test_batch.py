@@ -161,9 +161,9 @@ def test_a_contact_gate_toggle_mid_run_keeps_the_batch_bit_identical():
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
 
 
-def test_the_shards_get_each_kind_of_run_alike():
-    """A campaign's period (a sample's laws x manoeuvres): dealt i % 2, one shard would get
-    every takeoff from under water and the other every takeoff from the surface. Each shard
+def test_the_pieces_get_each_kind_of_run_alike():
+    """A campaign's period (a sample's laws x manoeuvres): dealt i % 2, one piece would get
+    every takeoff from under water and the other every takeoff from the surface. Each piece
     gets half of each kind."""
     from collections import Counter
 
@@ -174,6 +174,6 @@ def test_the_shards_get_each_kind_of_run_alike():
             for i in range(6) for c in ("pid", "robust")
             for m in ("water-to-air", "surface-to-air")]  # fmt: skip
     vehicles = [campaign.vehicle(j) for j in jobs]
-    shards = _deal(vehicles, 2)
-    kinds = Counter((j.controller, j.manoeuvre, s) for j, s in zip(jobs, shards))
-    assert set(kinds.values()) == {3}  # 6 of each kind: 3 on each shard
+    pieces = _deal(vehicles, 2)
+    kinds = Counter((j.controller, j.manoeuvre, s) for j, s in zip(jobs, pieces))
+    assert set(kinds.values()) == {3}  # 6 of each kind: 3 in each piece

@@ -34,13 +34,13 @@ def test_the_categories_account_for_the_wall_and_change_no_record(tmp_path):
     assert report["seconds"]["physics"] > report["seconds"]["control"]
 
 
-def test_a_shard_that_finishes_early_idles_until_the_last_does():
+def test_a_thread_that_finishes_early_idles_until_the_last_does():
     prof = Profile(2)
-    prof.shards(2.0, [2.0, 0.5])
-    assert prof.seconds["idle_shards"] == 1.5 and prof.parallel == 2.0
+    prof.threads(2.0, [2.0, 0.5])
+    assert prof.seconds["idle_threads"] == 1.5 and prof.parallel == 2.0
     one = Profile(2)
-    one.shards(1.0, [1.0])  # one shard on two cores: the other core idles throughout
-    assert one.seconds["idle_shards"] == 1.0
+    one.threads(1.0, [1.0])  # one thread on two cores: the other core idles throughout
+    assert one.seconds["idle_threads"] == 1.0
     with pytest.raises(ValueError, match="'gil'"):
         prof.add("gil", 1.0)
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from huauv_mj.experiments import seas
-from huauv_mj.sim.batch_shards import Outcome
+from huauv_mj.sim.batch_parts import Outcome
 
 
 def test_the_peak_period_is_pierson_moskowitz_fully_developed_sea():

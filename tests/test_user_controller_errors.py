@@ -131,10 +131,12 @@ def test_a_good_wrench_passes_as_floats():
         checked_wrench(object(), None, 0.0)
 
 
-def test_a_failing_vehicle_stops_the_other_shards_of_the_batch_too():
-    vs = [Vehicle("pid", _reference, 60.0), Vehicle(_Raises(0.1, None), _reference, 60.0)]
+def test_a_failing_vehicle_stops_the_other_parts_of_the_batch_too():
+    """The other thread's part stops at its next stretch (REF_MAX periods) once the failing
+    part has raised, long before its own end."""
+    vs = [Vehicle("pid", _reference, 150.0), Vehicle(_Raises(0.1, None), _reference, 150.0)]
     sim = BatchSimulation(vs, nthread=2)
-    assert sim.shards == 2  # one vehicle a shard
+    assert sim.threads == 2 and len(sim.parts) == 2  # one vehicle a part
     with pytest.raises(ZeroDivisionError):
         sim.run()
-    assert sim.loops[0].calls < 6000 / 2  # stopped long before its 60 s (6000 updates)
+    assert sim.loops[0].calls < 15000 / 2  # stopped long before its 150 s (15000 updates)

@@ -54,9 +54,11 @@ __all__ = [
     "SEA_SPREADS",
     "Job",
     "Sample",
+    "batch_of",
     "draw",
     "parse_spreads",
     "record",
+    "records_of",
     "spread_items",
     "run_job",
     "run_jobs",
@@ -300,8 +302,17 @@ def run_job(job: Job) -> dict:
 def run_jobs(jobs: list[Job], nthread: int = 0, profile: Profile | None = None) -> list[dict]:
     """Run ``jobs`` together on :class:`~huauv_mj.sim.batch.BatchSimulation`; their records,
     in order (each the record :func:`run_job` gives). ``profile`` takes the run's clocks."""
+    return records_of(jobs, batch_of(jobs, nthread, profile).run(), profile)
+
+
+def batch_of(jobs: list[Job], nthread: int = 0, profile: Profile | None = None) -> BatchSimulation:
+    """The :class:`~huauv_mj.sim.batch.BatchSimulation` that runs ``jobs`` together."""
     with timed(profile, "compile"):
         vehicles = [vehicle(job) for job in jobs]
-    outcomes = BatchSimulation(vehicles, nthread=nthread, profile=profile).run()
+    return BatchSimulation(vehicles, nthread=nthread, profile=profile)
+
+
+def records_of(jobs: list[Job], outcomes: list, profile: Profile | None = None) -> list[dict]:
+    """The records of ``jobs`` from their batch's outcomes, in order."""
     with timed(profile, "metrics"):
         return [record(job, o.log, o.cause, o.time) for job, o in zip(jobs, outcomes)]

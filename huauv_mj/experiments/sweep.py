@@ -79,7 +79,7 @@ def _local(jobs: list[campaign.Job], workers: int) -> Iterable[dict]:
             raise
 
 
-BATCH = 256  # jobs per batch: what a resumed campaign can lose at most is one batch
+BATCH = 256  # jobs per batch: a resumed campaign loses at most the two batches in flight
 
 
 def _batches(jobs: list[campaign.Job], size: int) -> list[list[campaign.Job]]:
@@ -87,8 +87,25 @@ def _batches(jobs: list[campaign.Job], size: int) -> list[list[campaign.Job]]:
 
 
 def _batch(jobs: list[campaign.Job], workers: int, profile: Profile | None) -> Iterable[dict]:
-    for chunk in _batches(jobs, BATCH):
-        yield from campaign.run_jobs(chunk, nthread=workers, profile=profile)
+    """The batches in turn, each run on a thread of its own while this one sets up the next
+    and turns the last one's outcomes into records: the cores are not left idle while one
+    thread compiles models and computes metrics."""
+    chunks = _batches(jobs, BATCH)
+    if not chunks:
+        return
+    sim = campaign.batch_of(chunks[0], workers, profile)
+    with concurrent.futures.ThreadPoolExecutor(1) as runner:
+        try:
+            running = runner.submit(sim.run)
+            for i, chunk in enumerate(chunks):
+                last = i + 1 == len(chunks)
+                ahead = None if last else campaign.batch_of(chunks[i + 1], workers, profile)
+                outcomes = running.result()
+                if ahead is not None:
+                    sim, running = ahead, runner.submit(ahead.run)
+                yield from campaign.records_of(chunk, outcomes, profile)
+        finally:  # interrupted (or a batch failed): the one still running stops too
+            sim.stopping.set()
 
 
 def _ray(jobs: list[campaign.Job], address: str | None, workers: int) -> Iterable[dict]:

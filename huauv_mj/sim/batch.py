@@ -29,6 +29,7 @@ import math
 import os
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -45,7 +46,7 @@ from huauv_mj.physics import native
 from huauv_mj.physics.model import load_model
 from huauv_mj.physics.python_fluid import PluginFluid
 from huauv_mj.sim import control_update
-from huauv_mj.sim.batch_shards import Outcome, Part
+from huauv_mj.sim.batch_parts import Outcome, Part
 from huauv_mj.sim.control_loop import ControlLoop, steps_per_period
 from huauv_mj.sim.log import Log
 from huauv_mj.sim.profile import Profile
@@ -90,11 +91,14 @@ def layout_key(model: mujoco.MjModel) -> tuple[int, ...]:
     return tuple(int(getattr(model, f, 0)) for f in _LAYOUT)
 
 
-def _deal(vehicles: list[Vehicle], shards: int) -> list[int]:
-    """Each vehicle's shard: round-robin within each kind of run (its law, its duration and
-    the metre it starts at), the kinds one after the other. A campaign's jobs come in a
-    period (a sample's controllers x manoeuvres), so dealing i % shards would give a shard
-    all of some manoeuvres, whose physics costs differ."""
+PIECES = 4  # parts per thread: what a thread done first can take from the others' share
+
+
+def _deal(vehicles: list[Vehicle], pieces: int) -> list[int]:
+    """Each vehicle's piece: round-robin within each kind of run (its law, its duration and
+    the metre it starts at), the kinds one after the other, so that the pieces are alike. A
+    campaign's jobs come in a period (a sample's controllers x manoeuvres), so dealing
+    i % pieces would give a piece all of some manoeuvres, whose physics costs differ."""
 
     def kind(i: int) -> tuple:
         v = vehicles[i]
@@ -103,21 +107,23 @@ def _deal(vehicles: list[Vehicle], shards: int) -> list[int]:
 
     out = [0] * len(vehicles)
     for r, i in enumerate(sorted(range(len(vehicles)), key=lambda i: (kind(i), i))):
-        out[i] = r % shards
+        out[i] = r % pieces
     return out
 
 
 class BatchSimulation:
     """Many vehicles in ``mujoco.batch`` on ``nthread`` threads (0: all CPUs).
 
-    The vehicles are dealt into ``nthread`` shards, each a ``mujoco.batch`` of its own
-    stepped with its laws on its own thread (the physics and the compiled laws release
-    Python's lock), so that each core runs its vehicles' physics and control end to end,
-    with nothing to wait for at each step. Within a shard, plants whose models lay out
-    MjData differently (a rotor lag adds actuator states) run in separate batches, one
-    after the other. All vehicles share the control ``rate`` and the physics timestep of
-    their plants (which must agree). ``fast`` is as for
-    :class:`~huauv_mj.sim.simulation.Simulation`.
+    The vehicles are dealt into :data:`PIECES` pieces a thread, and each piece's plants of
+    one MjData layout (a rotor lag adds actuator states) into a part: a persistent
+    ``mujoco.batch`` of its own, single-threaded (:class:`~huauv_mj.sim.batch_parts.Part`).
+    ``nthread`` threads take the parts in turn from one queue and step each by a stretch
+    of control periods (the physics and the compiled laws release Python's lock), so that
+    each core runs physics and control with nothing to wait for at each step, and a thread
+    that is slower (its parts' physics, or a busy core) takes fewer turns: at the end the
+    threads finish within one part's stretch of each other. All vehicles share the control
+    ``rate`` and the physics timestep of their plants (which must agree). ``fast`` is as
+    for :class:`~huauv_mj.sim.simulation.Simulation`.
     """
 
     def __init__(
@@ -144,14 +150,15 @@ class BatchSimulation:
         self.vehicles = list(vehicles)
         self.world_limit = world_limit
         threads = nthread or os.cpu_count() or 1
-        self.shards = min(threads, len(vehicles))
-        shard = _deal(self.vehicles, self.shards)
-        # a model per plant and shard: a shard's contact gate edits its models' flags
+        self.threads = min(threads, len(vehicles))
+        pieces = 1 if self.threads == 1 else min(len(vehicles), PIECES * self.threads)
+        piece = _deal(self.vehicles, pieces)
+        # a model per plant and piece: a part's contact gate edits its models' flags
         cache: dict[tuple[int, VehicleParams], mujoco.MjModel] = {}
         for i, v in enumerate(vehicles):
-            if (shard[i], v.params) not in cache:
-                cache[shard[i], v.params] = plant_model(v.params)
-        self.models = [cache[shard[i], v.params] for i, v in enumerate(vehicles)]
+            if (piece[i], v.params) not in cache:
+                cache[piece[i], v.params] = plant_model(v.params)
+        self.models = [cache[piece[i], v.params] for i, v in enumerate(vehicles)]
         timesteps = {float(m.opt.timestep) for m in self.models}
         if len(timesteps) != 1:
             raise ParameterError(f"the plants' timesteps differ: {sorted(timesteps)}")
@@ -169,10 +176,9 @@ class BatchSimulation:
         self.inside = entries if entries and None not in entries else None
         parts: dict[tuple[int, ...], list[int]] = {}
         for i, m in enumerate(self.models):
-            parts.setdefault((shard[i], *layout_key(m)), []).append(i)
-        inner = max(1, threads // self.shards)  # mujoco.batch's own threads, per shard
-        self.parts = [(key[0], Part(self, ids, inner)) for key, ids in parts.items()]
-        self.stopping = threading.Event()  # set when a shard fails, so that the others stop
+            parts.setdefault((piece[i], *layout_key(m)), []).append(i)
+        self.parts = [Part(self, ids) for ids in parts.values()]
+        self.stopping = threading.Event()  # set when a part fails, so that the others stop
         self.profile = profile  # where the run's clocks go (huauv_mj.sim.profile), or None
         if profile is not None:
             profile.add("compile", time.perf_counter() - start)
@@ -194,17 +200,28 @@ class BatchSimulation:
         every = log_every(self.rate, log_rate)
 
         self.stopping.clear()
+        queue = deque(part.run(every) for part in self.parts)  # each part's stretches
+        lock = threading.Lock()
+        busy = [0.0] * self.threads
 
-        busy = [0.0] * self.shards
-
-        def run_shard(k: int) -> dict[int, Outcome]:
+        def work(k: int) -> dict[int, Outcome]:
+            """Thread k: a stretch of the part first in the queue, then back it goes."""
             out: dict[int, Outcome] = {}
             start = time.perf_counter()
             try:
-                for shard, part in self.parts:
-                    if shard == k:
-                        out.update(part.run(every))
-            except BaseException:  # a controller raised: the other shards stop too
+                while not self.stopping.is_set():
+                    with lock:
+                        if not queue:
+                            break
+                        stretches = queue.popleft()
+                    try:
+                        next(stretches)
+                    except StopIteration as done:  # the part's vehicles are all through
+                        out.update(done.value)
+                        continue
+                    with lock:
+                        queue.append(stretches)
+            except BaseException:  # a controller raised: the other threads stop too
                 self.stopping.set()
                 raise
             finally:
@@ -215,15 +232,19 @@ class BatchSimulation:
         start = time.perf_counter()
         lay = native.layer()
         inside = lay.batch_control() if lay and self.inside else contextlib.nullcontext()
-        with native.profiler_suspended(), inside:
-            if self.shards == 1:
-                outcomes.update(run_shard(0))
-            else:
-                with ThreadPoolExecutor(self.shards) as pool:
-                    for out in pool.map(run_shard, range(self.shards)):
-                        outcomes.update(out)
+        try:
+            with native.profiler_suspended(), inside:
+                if self.threads == 1:
+                    outcomes.update(work(0))
+                else:
+                    with ThreadPoolExecutor(self.threads) as pool:
+                        for out in pool.map(work, range(self.threads)):
+                            outcomes.update(out)
+        finally:
+            for stretches in queue:  # after a failure: the parts left put their gates back
+                stretches.close()
         if self.profile is not None:
-            self.profile.shards(time.perf_counter() - start, busy)
+            self.profile.threads(time.perf_counter() - start, busy)
         return [outcomes[i] for i in range(self.nsim)]
 
     def log(self, i: int, tables: list[np.ndarray]) -> Log:

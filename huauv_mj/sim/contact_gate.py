@@ -6,7 +6,7 @@ collider is the seabed, a horizontal plane, so contact is impossible while the v
 bounding sphere is more than a margin above it, with room for twice its speed over the time
 ahead. :class:`ContactGate` switches ``mjDSBL_CONTACT`` on there and off near the floor:
 once per log row in an open-loop run, once per table of control updates in a closed-loop
-run (:func:`huauv_mj.sim.run_loops.loop_rows`), per shard and table in a batch. No contact is
+run (:func:`huauv_mj.sim.run_loops.loop_rows`), per part and table in a batch. No contact is
 ever missed (``tests/test_hydro_paper.py``: sinking from -8 m, the vehicle comes to rest on
 the seabed). For any other scene (obstacles, tilted planes, a second collidable body) the
 gate stays open and never touches the flag.

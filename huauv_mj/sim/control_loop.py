@@ -30,7 +30,7 @@ from huauv_mj.sim.sensing import SensorNoise
 __all__ = ["ControlLoop", "ControlLoopError", "REF_MAX", "steps_per_period"]
 
 ReferenceFn = Callable[[float], Reference]
-REF_MAX = 256  # updates tabulated at once
+REF_MAX = 1024  # updates tabulated at once (a batch steps that many periods a call)
 
 
 class ControlLoopError(RuntimeError):

@@ -2,10 +2,10 @@
 
 A machine of ``lanes`` cores offers ``lanes x wall`` thread-seconds. A :class:`Profile`
 counts each category's seconds on the thread that spent them: the main thread's serial work
-(model compiles, metrics, records and I/O) and each shard thread's stepping
-(:mod:`huauv_mj.sim.batch_shards`: physics, control updates, reference tables, row checks).
+(model compiles, metrics, records and I/O) and each batch thread's stepping
+(:mod:`huauv_mj.sim.batch_parts`: physics, control updates, reference tables, row checks).
 What no thread spends is idle: while the main thread works alone, ``lanes - 1`` cores idle;
-while the shards run, a shard that finished early idles until the last one does. The rest,
+while the batch's threads run, a thread that finished early idles until the last one does. The rest,
 ``lanes x wall`` minus all of these, is what no clock saw (``other``): the accounting
 holds where it is small.
 """
@@ -23,22 +23,24 @@ __all__ = ["CATEGORIES", "Profile", "timed"]
 CATEGORIES = {
     "compile": "the vehicles' set-up, model compiles and mujoco.batch's set_models (also the "
     "contact gate's)",
-    "physics": "mujoco.batch's steps (shard threads; the batch's own threads inside them), "
-    "less the control updates run inside them",
+    "physics": "mujoco.batch's steps (the CPU time of the batch's threads), less the "
+    "control updates run inside them",
     "control": "the control updates: compiled ones inside the steps (timed by the rate "
     "divider), the others one call per law and period between them",
+    "waiting": "a batch thread's step call waiting, not computing: for Python's lock as it "
+    "returns, or for a core another thread holds (its wall less its CPU time)",
     "references": "the reference tables and update times, tabulated ahead in Python",
     "checks": "the log rows taken and checked for divergence, per vehicle",
     "logs": "each run's log assembled from its rows",
     "metrics": "each run's metrics and record, from its log",
     "records": "the records written (JSON lines, fsync) and the summary read and written",
     "idle_serial": "cores with nothing to run beside the main thread's serial work",
-    "idle_shards": "a shard thread done before the others, and cores beyond the shards",
+    "idle_threads": "a batch thread done before the others, and cores beyond the threads",
 }
 
 
 class Profile:
-    """Seconds per category, summed over threads, and the shard phases' lane accounting."""
+    """Seconds per category, summed over threads, and the batch phases' lane accounting."""
 
     def __init__(self, lanes: int) -> None:
         if lanes < 1:
@@ -47,8 +49,8 @@ class Profile:
         self.seconds: dict[str, float] = defaultdict(float)
         self._lock = threading.Lock()
         self._start = time.perf_counter()
-        self.parallel = 0.0  # the shard phases' wall
-        self.shard_busy = 0.0  # the shard threads' own walls, summed
+        self.parallel = 0.0  # the batch phases' wall
+        self.busy = 0.0  # the batch threads' own walls, summed
 
     def add(self, category: str, seconds: float) -> None:
         if category not in CATEGORIES:
@@ -64,13 +66,13 @@ class Profile:
         finally:
             self.add(category, time.perf_counter() - start)
 
-    def shards(self, wall: float, busy: list[float]) -> None:
-        """A shard phase of ``wall`` seconds whose threads ran ``busy`` seconds each."""
+    def threads(self, wall: float, busy: list[float]) -> None:
+        """A batch phase of ``wall`` seconds whose threads ran ``busy`` seconds each."""
         with self._lock:
             self.parallel += wall
-            self.shard_busy += sum(busy)
-            self.seconds["idle_shards"] += sum(max(0.0, wall - b) for b in busy)
-            self.seconds["idle_shards"] += (self.lanes - len(busy)) * wall
+            self.busy += sum(busy)
+            self.seconds["idle_threads"] += sum(max(0.0, wall - b) for b in busy)
+            self.seconds["idle_threads"] += (self.lanes - len(busy)) * wall
 
     def report(self) -> dict:
         """The wall, each category's thread-seconds and share of ``lanes x wall``, and the

@@ -14,6 +14,7 @@ from __future__ import annotations
 import ctypes
 import math
 import time
+from collections.abc import Generator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -34,9 +35,9 @@ if TYPE_CHECKING:
 
 __all__ = ["Group", "Outcome", "Part"]
 
-# a shard's clocks (huauv_mj.sim.profile.CATEGORIES): the contact gate's set_models is
+# a part's clocks (huauv_mj.sim.profile.CATEGORIES): the contact gate's set_models is
 # "compile", what it spends between the steps is its own
-_CLOCKS = ("compile", "references", "control", "physics", "checks", "logs")
+_CLOCKS = ("compile", "references", "control", "physics", "waiting", "checks", "logs")
 
 
 @dataclass
@@ -90,10 +91,10 @@ class Part:
     """The vehicles ``ids`` of a :class:`BatchSimulation` whose models share a layout, in one
     persistent ``mujoco.batch``."""
 
-    def __init__(self, owner: BatchSimulation, ids: list[int], nthread: int) -> None:
+    def __init__(self, owner: BatchSimulation, ids: list[int]) -> None:
         self.owner, self.ids = owner, ids
         models = [owner.models[i] for i in ids]
-        self.batch = mj_batch.Batch(models[0], len(ids), nthread, persistent=True)
+        self.batch = mj_batch.Batch(models[0], len(ids), 1, persistent=True)
         self.batch.set_models(models)
         self.loops = [owner.loops[i] for i in ids]
         # the vehicles whose compiled updates run inside the steps, and their entries
@@ -171,15 +172,21 @@ class Part:
         # the stages a step's passive forces come from, before the first command is written
         b.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
 
-    def run(self, every: int) -> dict[int, Outcome]:
+    def run(self, every: int) -> Generator[None, None, dict[int, Outcome]]:
+        """Run the vehicles from their starts, a stretch of control periods each time the
+        generator is advanced; it returns their outcomes, by vehicle index."""
         try:
-            return self._run(every)
+            return (yield from self._run(every))
         finally:
             for gate in self.gates.values():
                 gate.restore()
 
-    def _run(self, every: int) -> dict[int, Outcome]:
+    def _run(self, every: int) -> Generator[None, None, dict[int, Outcome]]:
         clock, spent = time.perf_counter, dict.fromkeys(_CLOCKS, 0.0)
+        # the physics in this thread's CPU time (the batch steps on its caller's thread); the
+        # rest of a step call's wall is waiting: for Python's lock as the call returns, or
+        # for a core another thread holds
+        cpu = time.thread_time
         t0 = clock()
         self._reset()
         spent["compile"] += clock() - t0  # the set-up, as the models' compiles
@@ -198,8 +205,6 @@ class Part:
         # with only compiled updates, a call runs k periods; else one, the groups between
         whole = not self.groups
         while alive.any():
-            if owner.stopping.is_set():  # another shard failed: its error ends the run
-                break
             t0 = clock()
             live = np.flatnonzero(alive)
             k = int(min((periods - done)[live].min(), REF_MAX))
@@ -218,19 +223,23 @@ class Part:
             spent["references"] += t1 - t0
             spent["compile"] += t2 - t1
             if whole:
-                t1 = clock()
+                t1, c1 = clock(), cpu()
                 b.step(ids, nstep=k * owner.steps)
-                spent["physics"] += clock() - t1
+                c2, t2 = cpu(), clock()
+                spent["physics"] += c2 - c1
+                spent["waiting"] += (t2 - t1) - (c2 - c1)
             for _ in range(0 if whole else k):
                 t0 = clock()
                 for g, mask in zip(self.groups, masks):
                     if mask.any():
                         g.many(*g.args, *data, g.sims, mask)
                         g.raise_failure()
-                t1 = clock()
+                t1, c1 = clock(), cpu()
                 b.step(ids, nstep=owner.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
+                c2, t2 = cpu(), clock()
                 spent["control"] += t1 - t0
-                spent["physics"] += clock() - t1
+                spent["physics"] += c2 - c1
+                spent["waiting"] += (t2 - t1) - (c2 - c1)
             self._raise_native(alive)
             done[live] += k
             for j in live:
@@ -257,6 +266,8 @@ class Part:
                 outcomes[i] = Outcome(owner.log(i, tables[j]), why, t)
                 spent["checks"] += t1 - t0
                 spent["logs"] += clock() - t1
+            if alive.any():
+                yield  # a stretch done: the thread takes the next part's turn
         inside = sum(self.entries[j].seconds for j in self.native)  # in the steps' clock
         spent["control"] += inside
         spent["physics"] -= inside
@@ -291,9 +302,9 @@ class Part:
         limit = self.owner.world_limit
         check = table[1:] if first else table
         state = check[:, 1:17]
+        if np.isfinite(state).all() and np.abs(check[:, 1:4]).max(initial=0.0) <= limit:
+            return None  # the common case, in two passes
         bad = ~np.isfinite(state).all(axis=1) | (np.abs(check[:, 1:4]) > limit).any(axis=1)
-        if not bad.any():
-            return None
         row = int(np.argmax(bad)) + (1 if first else 0)
         s = table[row, 1:17]
         return row, str(divergence(bool(np.isfinite(s).all()), s[:3].tolist(), limit))
