@@ -14,11 +14,15 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
   ``seas.md`` and ``seas.csv`` of a ``huauv seas`` run (``--seas DIR``, whose ``seas.png``
   is copied to docs/figures/);
 * ``learning`` (docs/learning.md): ``scripts/learning_table.py``'s table (``--learning``,
-  which scores the classical controllers now, about a minute).
+  which scores the classical controllers now, about a minute);
+* ``profile`` (docs/performance.md), and ``profile_headline`` (README.md: the campaign's
+  physics share), from :data:`PROFILE`, the report of ``huauv bench --profile sweep --json``
+  (committed; ``--profile FILE`` takes another and writes it there).
 
 Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--claims DIR] [--sweep DIR]
 [--seas DIR] [--learning]``.
-Without a source option only the blocks made from code alone (cli, observation) are written.
+Without a source option only the blocks made from code and committed files (cli,
+observation, profile) are written.
 ``--check`` writes nothing and exits 1 if a block differs, naming it.
 """
 
@@ -35,7 +39,9 @@ sys.path.insert(0, str(ROOT))  # this checkout's huauv_mj, whichever is installe
 PAGES = {"cli": "docs/cli.md", "observation": "docs/suite.md", "mission": "docs/results.md",
          "claims": "docs/results.md", "headline": "README.md",
          "sweep": "docs/campaigns.md", "learning": "docs/learning.md", "seas": "docs/results.md",
-         "seas_headline": "README.md"}  # fmt: skip
+         "seas_headline": "README.md", "profile": "docs/performance.md",
+         "profile_headline": "README.md"}  # fmt: skip
+PROFILE = ROOT / "docs" / "figures" / "profile_sweep.json"
 
 
 def block(text: str, name: str) -> str:
@@ -102,6 +108,29 @@ def _seas_figure(src: Path) -> None:
     shutil.copyfile(src / "seas.png", ROOT / "docs" / "figures" / "seas.png")
 
 
+def profile() -> str:
+    """The campaign's profile table (:func:`huauv_mj.bench.profile.table`)."""
+    import json
+
+    from huauv_mj.bench.profile import table
+
+    return table(json.loads(PROFILE.read_text())) + "\n"
+
+
+def profile_headline() -> str:
+    """The README's line: where the campaign's two cores went."""
+    import json
+
+    r = json.loads(PROFILE.read_text())
+    share = r["shares"]
+    rest = 100 * (1 - share["physics"] - share["control"])
+    return (f"**Speed:** `huauv sweep --samples {r['samples']}` ({r['runs']} runs) ran "
+            f"{r['wall_s']:.0f} s on {r['lanes']} cores: {100 * share['physics']:.1f} % of "
+            f"their time in MuJoCo's steps, {100 * share['control']:.1f} % in the laws, "
+            f"{rest:.1f} % [elsewhere](docs/performance.md#the-campaign) "
+            f"(`huauv bench --profile sweep`).\n")  # fmt: skip
+
+
 def learning() -> str:
     import subprocess
 
@@ -111,7 +140,9 @@ def learning() -> str:
 
 
 def sources(args: argparse.Namespace) -> dict[str, Callable[[], str]]:
-    out: dict[str, Callable[[], str]] = {"cli": cli, "observation": observation}
+    out: dict[str, Callable[[], str]] = {"cli": cli, "observation": observation,
+                                         "profile": profile,
+                                         "profile_headline": profile_headline}  # fmt: skip
     if args.mission:
         out["mission"] = lambda: _table(Path(args.mission) / "metrics.md")
     if args.claims:
@@ -135,7 +166,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sweep", metavar="DIR", help="a huauv sweep --samples 200 output folder")
     parser.add_argument("--seas", metavar="DIR", help="a huauv seas output folder")
     parser.add_argument("--learning", action="store_true", help="run scripts/learning_table.py")
+    parser.add_argument("--profile", metavar="FILE", help="a huauv bench --profile sweep --json")
     args = parser.parse_args(argv)
+    if args.profile and not args.check:
+        PROFILE.write_text(Path(args.profile).read_text())
     if args.seas and not args.check:
         _seas_figure(Path(args.seas))
     stale = []

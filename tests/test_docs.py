@@ -25,11 +25,11 @@ def _docs_script():
     return module
 
 
-@pytest.mark.parametrize("name", ["cli", "observation"])
+@pytest.mark.parametrize("name", ["cli", "observation", "profile", "profile_headline"])
 def test_the_blocks_made_from_code_are_current(name):
     docs = _docs_script()
     page = (ROOT / docs.PAGES[name]).read_text()
-    fresh = {"cli": docs.cli, "observation": docs.observation}[name]()
+    fresh = getattr(docs, name)()
     assert docs.block(page, name) == fresh, f"run scripts/docs.py: {name} is stale"
 
 

@@ -4,6 +4,8 @@ the profile changes no record, and an unknown target exits 2 naming it."""
 import json
 import subprocess
 import sys
+import threading
+import time
 
 import pytest
 
@@ -35,14 +37,39 @@ def test_the_categories_account_for_the_wall_and_change_no_record(tmp_path):
 
 
 def test_a_thread_that_finishes_early_idles_until_the_last_does():
+    """A batch phase of two threads on two cores, one computing 0.3 s, the other done at once:
+    0.3 s of CPU and 0.3 s of a core idle; the main thread's 0.2 s alone idles the other."""
+
+    def spin(seconds: float) -> None:
+        end = time.thread_time() + seconds
+        while time.thread_time() < end:
+            pass
+
     prof = Profile(2)
-    prof.threads(2.0, [2.0, 0.5])
-    assert prof.seconds["idle_threads"] == 1.5 and prof.parallel == 2.0
-    one = Profile(2)
-    one.threads(1.0, [1.0])  # one thread on two cores: the other core idles throughout
-    assert one.seconds["idle_threads"] == 1.0
+    with prof.timed("compile"):
+        spin(0.2)
+    start = time.perf_counter()
+    worker = threading.Thread(target=lambda: prof.add("physics", _spun(spin, 0.3)))
+    worker.start()
+    worker.join()
+    prof.threads(time.perf_counter() - start)
+    report = prof.report()
+    s = report["seconds"]
+    assert s["compile"] == pytest.approx(0.2, abs=0.02)
+    assert s["physics"] == pytest.approx(0.3, abs=0.02)
+    assert s["idle_serial"] == pytest.approx(0.2, abs=0.05)  # the other core, while compiling
+    assert s["idle_threads"] == pytest.approx(0.3, abs=0.05)  # the core with no thread
+    assert abs(report["other_share"]) < 0.05
     with pytest.raises(ValueError, match="'gil'"):
         prof.add("gil", 1.0)
+    with pytest.raises(ValueError, match="'idle_serial'"):  # idle is what no thread computed
+        prof.add("idle_serial", 1.0)
+
+
+def _spun(spin, seconds: float) -> float:
+    start = time.thread_time()
+    spin(seconds)
+    return time.thread_time() - start
 
 
 def test_an_unknown_profile_target_exits_2_and_names_it():

@@ -48,11 +48,12 @@ def batch_rates(
 
 def sweep_wall(samples: int = 200, floor_us_per_step: float | None = None) -> dict:
     """Wall time of the campaign on the batch backend and on the process pool, and its ratio
-    to the plants' own floor: the seconds its own ``mujoco.batch`` steps took on each core,
-    measured inside the same run (:mod:`huauv_mj.sim.profile`'s physics, over the cores),
-    the shares of the rest beside it; with ``floor_us_per_step``, its ratio to the two-core
-    floor without the fluid (its physics steps times MuJoCo's share of a step, over two
-    cores)."""
+    to the plants' own floor: the CPU seconds its own ``mujoco.batch`` steps took on each
+    core, measured inside the same run (:mod:`huauv_mj.sim.profile`'s physics, over the
+    cores), the shares of the rest beside it, and that floor over the pool's wall (the
+    backend ratio of a batch with nothing but its physics); with ``floor_us_per_step``,
+    its ratio to the two-core floor without the fluid (its physics steps times MuJoCo's
+    share of a step, over two cores)."""
     import os
 
     from huauv_mj.experiments import campaign, sweep
@@ -77,6 +78,8 @@ def sweep_wall(samples: int = 200, floor_us_per_step: float | None = None) -> di
     floor = report["seconds"]["physics"] / report["lanes"]
     out["sweep_plant_floor_s"] = floor
     out["sweep_plant_floor_ratio"] = wall / floor
+    # the backend ratio a batch that spent nothing beyond its plants' steps would reach
+    out["sweep_backend_bound"] = floor / walls["local"]
     out |= {f"sweep_share_{k}": v for k, v in report["shares"].items()}
     out["sweep_share_other"] = report["other_share"]
     if floor_us_per_step is not None:

@@ -322,7 +322,8 @@ def table(m: dict) -> str:
                      f"({m['sweep_plant_floor_ratio']:.2f}x)"))  # fmt: skip
         rows.append(("the same, batch vs process pool (--backend local)",
                      f"{wall:.1f} vs {m['sweep_local_wall_s']:.1f} s "
-                     f"({m['sweep_backend_ratio']:.2f}x)"))  # fmt: skip
+                     f"({m['sweep_backend_ratio']:.2f}x; the plants' own steps alone "
+                     f"{m['sweep_backend_bound']:.2f}x)"))  # fmt: skip
     for k, v in m["mission_wall_s"].items():
         rtf = m["mission_real_time_factor"][k]
         rows.append((f"{m['mission_s']:g} s mission, {k}", f"{v:.1f} s wall (RTF {rtf:.0f})"))

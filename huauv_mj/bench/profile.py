@@ -52,5 +52,6 @@ def table(report: dict) -> str:
         s, share = report["seconds"][key], report["shares"][key]
         lines.append(f"| {key} | {s:.1f} | {100 * share:.1f} % | {what} |")
     other = report["other_share"]
-    lines.append(f"| other | {other * lanes * wall:.1f} | {100 * other:.1f} % | no clock saw it |")
+    lines.append(f"| other | {other * lanes * wall:.1f} | {100 * other:.1f} % "
+                 "| CPU the process spent where no clock was |")  # fmt: skip
     return "\n".join(lines)

@@ -135,7 +135,7 @@ class BatchSimulation:
         fast: bool | None = None,
         profile: Profile | None = None,
     ) -> None:
-        start = time.perf_counter()
+        start = time.thread_time()  # the profile's clocks are CPU time
         if isinstance(vehicles, Vehicle) or not isinstance(vehicles, Sequence):
             raise ParameterError(f"vehicles must be a sequence of Vehicle, got {vehicles!r}")
         if len(vehicles) <= 0:
@@ -181,7 +181,7 @@ class BatchSimulation:
         self.stopping = threading.Event()  # set when a part fails, so that the others stop
         self.profile = profile  # where the run's clocks go (huauv_mj.sim.profile), or None
         if profile is not None:
-            profile.add("compile", time.perf_counter() - start)
+            profile.add("compile", time.thread_time() - start)
 
     def _loop(self, i: int, v: Vehicle, fast: bool | None, datas: dict) -> ControlLoop:
         ctrl = make(v.controller) if isinstance(v.controller, str) else copy.deepcopy(v.controller)
@@ -202,12 +202,10 @@ class BatchSimulation:
         self.stopping.clear()
         queue = deque(part.run(every) for part in self.parts)  # each part's stretches
         lock = threading.Lock()
-        busy = [0.0] * self.threads
 
         def work(k: int) -> dict[int, Outcome]:
             """Thread k: a stretch of the part first in the queue, then back it goes."""
             out: dict[int, Outcome] = {}
-            start = time.perf_counter()
             try:
                 while not self.stopping.is_set():
                     with lock:
@@ -224,8 +222,6 @@ class BatchSimulation:
             except BaseException:  # a controller raised: the other threads stop too
                 self.stopping.set()
                 raise
-            finally:
-                busy[k] = time.perf_counter() - start
             return out
 
         outcomes: dict[int, Outcome] = {}
@@ -244,7 +240,7 @@ class BatchSimulation:
             for stretches in queue:  # after a failure: the parts left put their gates back
                 stretches.close()
         if self.profile is not None:
-            self.profile.threads(time.perf_counter() - start, busy)
+            self.profile.threads(time.perf_counter() - start)
         return [outcomes[i] for i in range(self.nsim)]
 
     def log(self, i: int, tables: list[np.ndarray]) -> Log:

@@ -37,7 +37,7 @@ __all__ = ["Group", "Outcome", "Part"]
 
 # a part's clocks (huauv_mj.sim.profile.CATEGORIES): the contact gate's set_models is
 # "compile", what it spends between the steps is its own
-_CLOCKS = ("compile", "references", "control", "physics", "waiting", "checks", "logs")
+_CLOCKS = ("compile", "references", "control", "physics", "checks", "logs")
 
 
 @dataclass
@@ -182,11 +182,9 @@ class Part:
                 gate.restore()
 
     def _run(self, every: int) -> Generator[None, None, dict[int, Outcome]]:
-        clock, spent = time.perf_counter, dict.fromkeys(_CLOCKS, 0.0)
-        # the physics in this thread's CPU time (the batch steps on its caller's thread); the
-        # rest of a step call's wall is waiting: for Python's lock as the call returns, or
-        # for a core another thread holds
-        cpu = time.thread_time
+        # CPU time on this thread (huauv_mj.sim.profile; the batch steps on its caller's
+        # thread): what the part computes, not what it waits for
+        clock, spent = time.thread_time, dict.fromkeys(_CLOCKS, 0.0)
         t0 = clock()
         self._reset()
         spent["compile"] += clock() - t0  # the set-up, as the models' compiles
@@ -223,23 +221,19 @@ class Part:
             spent["references"] += t1 - t0
             spent["compile"] += t2 - t1
             if whole:
-                t1, c1 = clock(), cpu()
+                t1 = clock()
                 b.step(ids, nstep=k * owner.steps)
-                c2, t2 = cpu(), clock()
-                spent["physics"] += c2 - c1
-                spent["waiting"] += (t2 - t1) - (c2 - c1)
+                spent["physics"] += clock() - t1
             for _ in range(0 if whole else k):
                 t0 = clock()
                 for g, mask in zip(self.groups, masks):
                     if mask.any():
                         g.many(*g.args, *data, g.sims, mask)
                         g.raise_failure()
-                t1, c1 = clock(), cpu()
+                t1 = clock()
                 b.step(ids, nstep=owner.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
-                c2, t2 = cpu(), clock()
                 spent["control"] += t1 - t0
-                spent["physics"] += c2 - c1
-                spent["waiting"] += (t2 - t1) - (c2 - c1)
+                spent["physics"] += clock() - t1
             self._raise_native(alive)
             done[live] += k
             for j in live:

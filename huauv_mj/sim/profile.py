@@ -1,13 +1,14 @@
 """Where a batch campaign's wall goes: thread-seconds by category (``huauv bench --profile``).
 
 A machine of ``lanes`` cores offers ``lanes x wall`` thread-seconds. A :class:`Profile`
-counts each category's seconds on the thread that spent them: the main thread's serial work
-(model compiles, metrics, records and I/O) and each batch thread's stepping
-(:mod:`huauv_mj.sim.batch_parts`: physics, control updates, reference tables, row checks).
-What no thread spends is idle: while the main thread works alone, ``lanes - 1`` cores idle;
-while the batch's threads run, a thread that finished early idles until the last one does. The rest,
-``lanes x wall`` minus all of these, is what no clock saw (``other``): the accounting
-holds where it is small.
+counts each category's CPU seconds on the thread that spent them (``time.thread_time``):
+the main thread's serial work (model compiles, metrics, records and I/O) and each batch
+thread's stepping (:mod:`huauv_mj.sim.batch_parts`: physics, control updates, reference
+tables, row checks). The rest of the machine is not computing: ``idle_serial`` while the
+main thread works alone (``lanes - 1`` cores), and ``idle_threads`` the remainder while the
+batch runs (a thread done before the others, a thread waiting for Python's lock or for
+I/O). What the process computed outside every clock is ``other``: the accounting holds
+where it is small. The categories, the idle and ``other`` sum to ``lanes x wall``.
 """
 
 from __future__ import annotations
@@ -27,20 +28,19 @@ CATEGORIES = {
     "control updates run inside them",
     "control": "the control updates: compiled ones inside the steps (timed by the rate "
     "divider), the others one call per law and period between them",
-    "waiting": "a batch thread's step call waiting, not computing: for Python's lock as it "
-    "returns, or for a core another thread holds (its wall less its CPU time)",
     "references": "the reference tables and update times, tabulated ahead in Python",
     "checks": "the log rows taken and checked for divergence, per vehicle",
     "logs": "each run's log assembled from its rows",
     "metrics": "each run's metrics and record, from its log",
     "records": "the records written (JSON lines, fsync) and the summary read and written",
     "idle_serial": "cores with nothing to run beside the main thread's serial work",
-    "idle_threads": "a batch thread done before the others, and cores beyond the threads",
+    "idle_threads": "cores not computing while the batch runs: a thread done before the "
+    "others, or waiting for Python's lock or for I/O",
 }
 
 
 class Profile:
-    """Seconds per category, summed over threads, and the batch phases' lane accounting."""
+    """CPU seconds per category, summed over threads, and the batch phases' walls."""
 
     def __init__(self, lanes: int) -> None:
         if lanes < 1:
@@ -49,39 +49,39 @@ class Profile:
         self.seconds: dict[str, float] = defaultdict(float)
         self._lock = threading.Lock()
         self._start = time.perf_counter()
+        self._cpu = time.process_time()
         self.parallel = 0.0  # the batch phases' wall
-        self.busy = 0.0  # the batch threads' own walls, summed
 
     def add(self, category: str, seconds: float) -> None:
-        if category not in CATEGORIES:
+        if category not in CATEGORIES or category.startswith("idle"):
             raise ValueError(f"unknown profile category {category!r}")
         with self._lock:
             self.seconds[category] += seconds
 
     @contextmanager
     def timed(self, category: str) -> Iterator[None]:
-        start = time.perf_counter()
+        """The ``with`` block's CPU time on this thread, as ``category``."""
+        start = time.thread_time()
         try:
             yield
         finally:
-            self.add(category, time.perf_counter() - start)
+            self.add(category, time.thread_time() - start)
 
-    def threads(self, wall: float, busy: list[float]) -> None:
-        """A batch phase of ``wall`` seconds whose threads ran ``busy`` seconds each."""
+    def threads(self, wall: float) -> None:
+        """A batch phase of ``wall`` seconds (its threads' clocks are their own)."""
         with self._lock:
             self.parallel += wall
-            self.busy += sum(busy)
-            self.seconds["idle_threads"] += sum(max(0.0, wall - b) for b in busy)
-            self.seconds["idle_threads"] += (self.lanes - len(busy)) * wall
 
     def report(self) -> dict:
-        """The wall, each category's thread-seconds and share of ``lanes x wall``, and the
-        share no clock saw (``other``)."""
+        """The wall, each category's thread-seconds and share of ``lanes x wall`` (the
+        computing ones, the idle ones), and the share of the process's CPU no clock saw
+        (``other``)."""
         wall = time.perf_counter() - self._start
+        computed = time.process_time() - self._cpu  # every thread of the process
         seconds = {k: self.seconds.get(k, 0.0) for k in CATEGORIES}
-        serial = wall - self.parallel  # the main thread alone: the other lanes idle
-        seconds["idle_serial"] += (self.lanes - 1) * max(0.0, serial)
         budget = self.lanes * wall
+        seconds["idle_serial"] = (self.lanes - 1) * max(0.0, wall - self.parallel)
+        seconds["idle_threads"] = max(0.0, budget - computed - seconds["idle_serial"])
         other = budget - sum(seconds.values())
         return {
             "wall_s": wall,
