@@ -177,3 +177,33 @@ def test_the_pieces_get_each_kind_of_run_alike():
     pieces = _deal(vehicles, 2)
     kinds = Counter((j.controller, j.manoeuvre, s) for j, s in zip(jobs, pieces))
     assert set(kinds.values()) == {3}  # 6 of each kind: 3 in each piece
+
+
+def test_a_stop_set_before_the_run_ends_that_run_only_and_no_tag_outlives_it():
+    """The campaign's pipeline may stop a batch before its thread starts running it: that
+    run stops with an error saying so, and the next runs in full; no vehicle's tag (the
+    address of its divider entry) stays in its data after a run."""
+    sim = BatchSimulation(VEHICLES[:2], nthread=2)
+    sim.stopping.set()
+    with pytest.raises(RuntimeError, match="stopped with 0 of 2 vehicles"):
+        sim.run()
+    out = sim.run()
+    assert [o.cause for o in out] == [None, None]
+    for part in sim.parts:
+        assert not part.batch.bind("userdata")[:, -2:].any()
+
+
+def test_updates_that_the_divider_never_ran_stop_the_run(monkeypatch):
+    """With mjcb_control emptied under it (as another thread's Simulation ending could do),
+    the vehicles' updates would silently not run: the batch counts them and says so."""
+    import contextlib
+
+    from huauv_mj.physics import native
+
+    sim = BatchSimulation(VEHICLES[:1], nthread=1)
+    assert sim.inside is not None
+    monkeypatch.setattr(
+        type(native.layer()), "batch_control", lambda self: contextlib.nullcontext()
+    )
+    with pytest.raises(RuntimeError, match=r"0 control updates in \d+ periods"):
+        sim.run()

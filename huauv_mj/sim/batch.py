@@ -1,10 +1,11 @@
-"""N vehicles at once on ``mujoco.batch``: the control laws for all of them between steps.
+"""N vehicles at once on ``mujoco.batch``, each under its own controller at a fixed rate.
 
 :class:`BatchSimulation` runs many :class:`Vehicle` s, each with its own start, reference,
-controller (and its state), seeded sensor noise, faults and plant parameters, in one
-``mujoco.batch.Batch`` on a thread pool. At each control update the laws of all vehicles
-are evaluated at once (:mod:`huauv_mj.sim.control_update`'s loop over vehicles, compiled with each
-law), then ``step()`` runs every live simulation to the next update.
+controller (and its state), seeded sensor noise, faults and plant parameters, in
+single-threaded ``mujoco.batch.Batch`` es (:mod:`huauv_mj.sim.batch_parts`) that a pool of
+threads steps in turns. Each vehicle's compiled update (:mod:`huauv_mj.sim.control_update`)
+runs inside the steps, in ``mjcb_control``, from the rate divider; without it, the laws of
+a batch's vehicles are evaluated between steps, one call per law and period.
 
 Plant parameters: every vehicle runs on the model :class:`~huauv_mj.sim.simulation.Simulation`
 would compile for its parameters (``set_models``; each distinct plant compiled once). That
@@ -13,11 +14,11 @@ the uncertainty, which the ``huauv.fluid`` plugin reads at compile time; and it 
 vehicle's physics the single-vehicle model's, number for number.
 
 Each vehicle's log is the one ``Simulation`` gives for the same seed and parameters, bit
-for bit (``tests/test_batch.py``): the same model, the same update in the same order, and a
-persistent batch whose step continues from the velocity stage computed at the end of the
-last one, so that the passive forces of a step see the command as they do when the update
-runs inside ``mjcb_control``. A vehicle that diverges is stopped and recorded with its
-cause and time; the others go on.
+for bit (``tests/test_batch.py``): the same model and the same update at the same point of
+the step (between steps, a persistent batch's step continues from the velocity stage
+computed at the end of the last one, so that the passive forces of a step see the command
+as they do when the update runs inside ``mjcb_control``). A vehicle that diverges is
+stopped and recorded with its cause and time; the others go on.
 """
 
 from __future__ import annotations
@@ -120,8 +121,9 @@ class BatchSimulation:
     ``nthread`` threads take the parts in turn from one queue and step each by a stretch
     of control periods (the physics and the compiled laws release Python's lock), so that
     each core runs physics and control with nothing to wait for at each step, and a thread
-    that is slower (its parts' physics, or a busy core) takes fewer turns: at the end the
-    threads finish within one part's stretch of each other. All vehicles share the control
+    that is slower (its parts' physics, or a busy core) takes fewer turns, and the threads
+    finish close together (a part with stretches left runs them alone). ``stopping``, set
+    from any thread, stops a run at its parts' next stretches. All vehicles share the control
     ``rate`` and the physics timestep of their plants (which must agree). ``fast`` is as
     for :class:`~huauv_mj.sim.simulation.Simulation`.
     """
@@ -201,7 +203,6 @@ class BatchSimulation:
         the vehicles' order."""
         every = log_every(self.rate, log_rate)
 
-        self.stopping.clear()
         queue = deque(part.run(every) for part in self.parts)  # each part's stretches
         lock = threading.Lock()
 
@@ -236,13 +237,24 @@ class BatchSimulation:
                     outcomes.update(work(0))
                 else:
                     with ThreadPoolExecutor(self.threads) as pool:
-                        for out in pool.map(work, range(self.threads)):
-                            outcomes.update(out)
+                        try:
+                            for out in pool.map(work, range(self.threads)):
+                                outcomes.update(out)
+                        except BaseException:  # (an interrupt too) the threads stop first
+                            self.stopping.set()
+                            raise
         finally:
-            for stretches in queue:  # after a failure: the parts left put their gates back
+            with lock:  # the parts left put their gates back (none is running by now)
+                left = list(queue)
+                queue.clear()
+            for stretches in left:
                 stretches.close()
-        if self.profile is not None:
-            self.profile.threads(time.perf_counter() - start)
+            self.stopping.clear()  # a stop ends one run, the one it met
+            if self.profile is not None:
+                self.profile.threads(time.perf_counter() - start)
+        if len(outcomes) < self.nsim:  # stopped from outside (stopping), before the end
+            raise RuntimeError(f"the batch was stopped with {len(outcomes)} of {self.nsim} "
+                               "vehicles through")  # fmt: skip
         return [outcomes[i] for i in range(self.nsim)]
 
     def log(self, i: int, tables: list[np.ndarray]) -> Log:

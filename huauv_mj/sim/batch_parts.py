@@ -180,6 +180,7 @@ class Part:
         finally:
             for gate in self.gates.values():
                 gate.restore()
+            self.batch.bind("userdata")[:, -2:] = 0.0  # no tag outlives the run
 
     def _run(self, every: int) -> Generator[None, None, dict[int, Outcome]]:
         # CPU time on this thread (huauv_mj.sim.profile; the batch steps on its caller's
@@ -234,8 +235,8 @@ class Part:
                 b.step(ids, nstep=owner.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
                 spent["control"] += t1 - t0
                 spent["physics"] += clock() - t1
-            self._raise_native(alive)
             done[live] += k
+            self._raise_native(alive, done)
             for j in live:
                 t0 = clock()
                 i = self.ids[j]
@@ -270,12 +271,19 @@ class Part:
                 owner.profile.add(key, seconds)
         return outcomes
 
-    def _raise_native(self, alive: np.ndarray) -> None:
+    def _raise_native(self, alive: np.ndarray, done: np.ndarray) -> None:
         """Raise where an update inside the steps could not run (the divider held that
         vehicle's command from then on): what a Python controller raised, or a reference
-        or noise draw not prepared for it (a bug of the tabulation, not bad input)."""
+        or noise draw not prepared for it (a bug of the tabulation, not bad input); or
+        where fewer updates ran than periods went by (the divider was not called)."""
         for j in self.native:
             e = self.entries[j]
+            if alive[j] and not e.failed and self.loops[j].calls != done[j]:
+                raise RuntimeError(
+                    f"vehicle {self.ids[j]}: {self.loops[j].calls} control updates in "
+                    f"{done[j]} periods: mjcb_control lost the rate divider while the batch "
+                    "ran (a Simulation on another thread took the slot back?)"
+                )
             if alive[j] and e.failed:
                 lp = self.loops[j].lps[0]
                 if lp.error == 4:

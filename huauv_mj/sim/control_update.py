@@ -1,8 +1,9 @@
 """One control update of the fixed-rate loop, for one vehicle or many, written once.
 
 :func:`make` builds, for a law (:mod:`controllers.law`), the update that
-:class:`~huauv_mj.sim.control_loop.ControlLoop` runs in one vehicle's ``mjcb_control`` and that
-:mod:`huauv_mj.sim.batch` runs for N vehicles between ``mujoco.batch`` steps: it reads the state
+:class:`~huauv_mj.sim.control_loop.ControlLoop` runs in a vehicle's ``mjcb_control`` (alone, or
+in a ``mujoco.batch``) and, without the rate divider, that :mod:`huauv_mj.sim.batch` runs for N
+vehicles between ``mujoco.batch`` steps: it reads the state
 (with the sensor noise drawn ahead), evaluates the law, the nominal model's rotor
 effectiveness and the allocator, holds the command back by the delay fault, writes ``ctrl``
 and logs a row (:data:`huauv_mj.sim.log.ROW`). With numba it is compiled with the law

@@ -9,11 +9,12 @@
    reference was prepared for it: the Python loop then prepares one and runs it). It
    decides when and what to call, nothing else.
 
-   A vehicle of a mujoco.batch (huauv_mj.sim.batch_shards) is found from its data instead:
+   A vehicle of a mujoco.batch (huauv_mj.sim.batch_parts) is found from its data instead:
    many vehicles share one model there, each with its own update, context and schedule, in a
    huauv_vehicle whose address its data's last two userdata hold (with HUAUV_TAG beside it).
-   The batch steps them on threads that hold no Python lock, so Python is never entered for
-   them: an update that cannot run records the step, and the caller raises after the call.
+   The batch steps them on threads that hold no Python lock, so nothing is passed down to
+   Python for them (a Python controller's compiled update takes the lock itself to call its
+   update): an update that cannot run records the step, and the caller raises after the call.
 
    Whatever a model has beside these (Python handlers, other models, foreign callbacks) is
    passed on to the callback that held the slot before: huauv_mj.physics.dispatch installs its
@@ -52,7 +53,8 @@ typedef struct {
   long period;     /* control steps per update */
   long next_step, last_step;
   long failed;     /* 1 + the step of the first update that could not run; 0: none */
-  long timed;      /* 1: add each update's wall time to seconds */
+  long timed;      /* 1: add each update's time to seconds (a monotonic clock: an update of a
+                      microsecond is seldom preempted, and a thread's CPU clock costs more) */
   double seconds;
 } huauv_vehicle;
 
