@@ -100,3 +100,12 @@ def test_nothing_cites_a_file_outside_the_repository():
             if "../shared" in line or re.search(r"(?<![-\w])READING\.md", line):
                 hits.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()}")
     assert hits == []
+
+
+def test_the_docs_stretch_of_control_periods_is_the_codes():
+    """The batch's stretch (control periods a mujoco.batch call steps) is REF_MAX."""
+    from huauv_mj.sim.control_loop import REF_MAX
+
+    said = [int(n) for page in PAGES
+            for n in re.findall(r"up to (\d+) control periods", page.read_text())]  # fmt: skip
+    assert len(said) >= 3 and set(said) == {REF_MAX}

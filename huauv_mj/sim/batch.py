@@ -170,11 +170,10 @@ class BatchSimulation:
         datas = {id(m): mujoco.MjData(m) for m in cache.values()}
         self.loops = [self._loop(i, v, fast, datas) for i, v in enumerate(vehicles)]
         # every update compiled: each runs inside the steps (their entries for the divider;
-        # a Python controller's too, its update one call per vehicle and period: 64 of them
-        # for 5 s took 0.70 s so, 0.92 s between the steps in one call per period); else
-        # all between steps, with mjcb_control left empty (with a callback there, a step
-        # did not continue from the stages computed before the update: the logs moved from
-        # Simulation's by 1e-12 m)
+        # a Python controller's too, one call per vehicle and period, the faster way:
+        # docs/performance.md); else all between steps, with mjcb_control left empty (with
+        # a callback there, a step did not continue from the stages computed before the
+        # update: the logs moved from Simulation's by 1e-12 m)
         lay = native.layer()
         entries = [loop.native_entry(m) for loop, m in zip(self.loops, self.models)] if lay else []
         self.inside = entries if entries and None not in entries else None

@@ -6,8 +6,8 @@ A vehicle whose update is compiled runs it inside the batch's steps, in ``mjcb_c
 as :class:`~huauv_mj.sim.simulation.Simulation` does: the rate divider finds it from its
 data (:class:`~huauv_mj.physics.native.BatchVehicle`), so a call steps every such vehicle
 through up to :data:`~huauv_mj.sim.control_loop.REF_MAX` control periods with no Python in
-between. The others (a Python controller, a law run in Python, no compiled divider) are
-stacked per law (:class:`Group`) and updated between steps, one call per group and period."""
+between. Without it (a law run in Python, or no compiled divider) the vehicles are stacked
+per law (:class:`Group`) and updated between steps, one call per group and period."""
 
 from __future__ import annotations
 
@@ -155,8 +155,7 @@ class Part:
         qpos, qvel = b.bind("qpos"), b.bind("qvel")
         for j, i in enumerate(self.ids):
             v = self.owner.vehicles[i]
-            joint = self.owner.models[i].joint(info(v.params).joint)
-            qa, va = int(joint.qposadr[0]), int(joint.dofadr[0])
+            qa, va = self._joints[j]
             q = np.asarray(v.start.quat, dtype=float)
             qpos[j, qa : qa + 7] = (*v.start.pos, *(q / np.linalg.norm(q)))
             qvel[j, va : va + 6] = (*v.start.vel, *v.start.omega)
@@ -254,7 +253,7 @@ class Part:
                     tables[j].append(table[:row])
                     t = float(table[row, 0])
                 else:
-                    why = self._final(i, data[0][j], data[1][j])
+                    why = self._final(j, data[0][j], data[1][j])
                     t = float(times[j]) if why is not None else None
                 alive[j] = False
                 t1 = clock()
@@ -292,12 +291,12 @@ class Part:
                 t = (e.failed - 1) * self.owner.timestep
                 raise ControlLoopError(f"control update at t = {t:.6f} s: {why}")
 
-    def _final(self, i: int, qpos: np.ndarray, qvel: np.ndarray) -> str | None:
-        """Why vehicle i's last state is a divergence (Simulation checks it at the end)."""
-        owner = self.owner
-        qa = int(owner.models[i].joint(info(owner.vehicles[i].params).joint).qposadr[0])
+    def _final(self, j: int, qpos: np.ndarray, qvel: np.ndarray) -> str | None:
+        """Why the part's vehicle j's last state is a divergence (Simulation checks it at
+        the end)."""
+        qa = self._joints[j][0]
         finite = math.isfinite(sum(qpos.tolist()) + sum(qvel.tolist()))
-        return divergence(finite, qpos[qa : qa + 3].tolist(), owner.world_limit)
+        return divergence(finite, qpos[qa : qa + 3].tolist(), self.owner.world_limit)
 
     def _check(self, table: np.ndarray, first: bool) -> tuple[int, str] | None:
         """The first bad row of ``table`` (its index and the cause), as Simulation checks."""

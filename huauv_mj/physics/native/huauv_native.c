@@ -132,16 +132,26 @@ static double now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void vehicle_control(const mjModel* m, mjData* d, huauv_vehicle* v) {
+/* The step of d if a loop of ``period`` steps is due at it (advancing its schedule), else
+   -1. The step count is rounded half to even, as Python's round. */
+static long due(const mjModel* m, const mjData* d, long period, long* next_step,
+                long* last_step) {
   long k = (long)nearbyint(d->time / m->opt.timestep);
-  if (k < v->last_step) v->next_step = k; /* time went backwards: the data was reset */
-  v->last_step = k;
-  if (k < v->next_step || v->failed) return; /* after a failure the command is held */
-  v->next_step = k + v->period;
+  if (k < *last_step) *next_step = k; /* time went backwards: the data was reset */
+  *last_step = k;
+  if (k < *next_step) return -1;
+  *next_step = k + period;
+  return k;
+}
+
+static void vehicle_control(const mjModel* m, mjData* d, huauv_vehicle* v) {
+  if (v->failed) return; /* after a failure the command is held */
+  long k = due(m, d, v->period, &v->next_step, &v->last_step);
+  if (k < 0) return;
   double start = v->timed ? now() : 0.0;
   int done = v->update(v->context, d->time, d->qpos, d->qvel, d->ctrl, d->act, d->plugin_state);
   if (v->timed) v->seconds += now() - start;
-  if (!done && !v->failed) v->failed = 1 + k;
+  if (!done) v->failed = 1 + k;
 }
 
 void huauv_control(const mjModel* m, mjData* d) {
@@ -154,13 +164,7 @@ void huauv_control(const mjModel* m, mjData* d) {
     if (foreign_control && below_control) below_control(m, d);
     return;
   }
-  if (e->period > 0) {
-    long k = (long)nearbyint(d->time / m->opt.timestep); /* half to even, as Python's round */
-    if (k < e->last_step) e->next_step = k; /* time went backwards: the data was reset */
-    e->last_step = k;
-    if (k < e->next_step) return;
-    e->next_step = k + e->period;
-  }
+  if (e->period > 0 && due(m, d, e->period, &e->next_step, &e->last_step) < 0) return;
   if (e->update &&
       e->update(e->context, d->time, d->qpos, d->qvel, d->ctrl, d->act, d->plugin_state)) {
     return;
