@@ -108,20 +108,22 @@ def _seas_figure(src: Path) -> None:
     shutil.copyfile(src / "seas.png", ROOT / "docs" / "figures" / "seas.png")
 
 
-def profile() -> str:
-    """The campaign's profile table (:func:`huauv_mj.bench.profile.table`)."""
+def _profile_report() -> dict:
     import json
 
+    return json.loads(PROFILE.read_text())
+
+
+def profile() -> str:
+    """The campaign's profile table (:func:`huauv_mj.bench.profile.table`)."""
     from huauv_mj.bench.profile import table
 
-    return table(json.loads(PROFILE.read_text())) + "\n"
+    return table(_profile_report()) + "\n"
 
 
 def profile_headline() -> str:
     """The README's line: where the campaign's two cores went."""
-    import json
-
-    r = json.loads(PROFILE.read_text())
+    r = _profile_report()
     share = r["shares"]
     rest = 100 * (1 - share["physics"] - share["control"])
     return (f"**Speed:** `huauv sweep --samples {r['samples']}` ({r['runs']} runs) ran "

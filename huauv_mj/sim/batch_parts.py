@@ -111,13 +111,11 @@ class Part:
             self.native.append(j)
         self.groups = [Group([self.loops[j] for j in js], js) for js in groups.values()]
         self.models = models
-        unique = {id(m): m for m in models}
-        body = {id(owner.models[i]): info(owner.vehicles[i].params).body for i in ids}
-        self.gates = {k: ContactGate(m, body[k]) for k, m in unique.items()}
-        self._joints = []
-        for i in ids:
-            joint = owner.models[i].joint(info(owner.vehicles[i].params).joint)
-            self._joints.append((int(joint.qposadr[0]), int(joint.dofadr[0])))
+        kinds = [info(owner.vehicles[i].params) for i in ids]  # each vehicle's body and joint
+        unique = {id(m): (m, k.body) for m, k in zip(models, kinds)}
+        self.gates = {key: ContactGate(m, body) for key, (m, body) in unique.items()}
+        joints = [m.joint(k.joint) for m, k in zip(models, kinds)]
+        self._joints = [(int(jt.qposadr[0]), int(jt.dofadr[0])) for jt in joints]
 
     def _gate(self, horizon: float, alive: np.ndarray) -> None:
         """Contacts off on a model while every live vehicle on it is far above the floor
