@@ -37,7 +37,12 @@ def hover_air_run(tmp_path_factory):
     return out
 
 
-def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path):
+def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path, monkeypatch):
+    import tempfile
+
+    scratch = tmp_path / "tmp"  # the temporary directory, where SB3's logger makes folders
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     out = tmp_path / "ppo"
     assert main(["suite", "train", "hover_air", "--steps", "2000", "--out", str(out),
                  "--quiet"]) == 0  # fmt: skip
@@ -55,6 +60,7 @@ def test_ppo_trains_2000_steps_saves_resumes_and_loads(tmp_path):
     model = baselines.load_policy(out / "policy.zip", "hover_air")
     action, _ = model.predict(np.zeros(OBS_SIZE), deterministic=True)
     assert action.shape == (8,)
+    assert not list(scratch.glob("SB3-*"))  # neither the new run nor the resumed one littered
 
 
 def test_a_policy_for_another_task_is_refused(hover_air_run):

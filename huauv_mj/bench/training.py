@@ -29,7 +29,7 @@ def training_rates(steps: int = 8192, task: str = "hover_air") -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         for vec in ("batch", "dummy"):
             env = learn.vec_envs(task, "ppo", 0, Path(tmp), 0, None, hyper["gamma"], vec)
-            model = lib.PPO("MlpPolicy", env, seed=0, device="cpu", verbose=0, **hyper)
+            model = learn.quiet(lib.PPO("MlpPolicy", env, seed=0, device="cpu", verbose=0, **hyper))
             model.learn(rollout)  # warm-up: numba, torch
             t = time.perf_counter()
             model.learn(max(steps, rollout), reset_num_timesteps=False)

@@ -38,13 +38,14 @@ import sys
 import time
 import zipfile
 from pathlib import Path
+from typing import Any
 
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.files import atomic_write
 from huauv_mj.training import curve as learn_curve
 from huauv_mj.training.baselines import ACTION_FILE, TASK_FILE, TORCH_THREADS, from_file, sb3
 
-__all__ = ["ALGORITHMS", "HYPERPARAMETERS", "VEC_ENVS", "train", "vec_envs"]
+__all__ = ["ALGORITHMS", "HYPERPARAMETERS", "VEC_ENVS", "quiet", "train", "vec_envs"]
 
 ALGORITHMS = ("ppo", "sac")
 PPO_ENVS = 8
@@ -168,6 +169,16 @@ def _latest(checkpoints: Path) -> tuple[int, Path] | None:
     return whole[-1] if whole else None
 
 
+def quiet(model: Any) -> Any:
+    """``model`` with Stable-Baselines3's logger writing nowhere (its values still kept): left
+    to itself, each ``learn`` at ``verbose=0`` makes an empty ``SB3-<time>`` folder in the
+    temporary directory."""
+    from stable_baselines3.common.logger import Logger
+
+    model.set_logger(Logger(None, []))
+    return model
+
+
 def train(
     task: str,
     algo: str,
@@ -224,9 +235,9 @@ def train(
     env = vec_envs(task, algo, seed + done, monitor, done, stats, hyper["gamma"], vec, action,
                    residual_law)  # fmt: skip
     if latest is not None:
-        model = cls.load(latest[1], env=env, device="cpu")
+        model = quiet(cls.load(latest[1], env=env, device="cpu"))
     else:
-        model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hyper)
+        model = quiet(cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hyper))
     remaining = steps - model.num_timesteps
     if remaining > 0:
         every = max(CHECKPOINT_EVERY // env.num_envs, 1)
