@@ -16,6 +16,8 @@ if ! "$PYTHON" -c 'import sys; sys.exit(sys.version_info < (3, 11))'; then
 fi
 
 MISSING=""
+# ldconfig lives in /sbin, which a user's PATH may lack
+ldconfig() { command ldconfig "$@" 2>/dev/null || /sbin/ldconfig "$@"; }
 ldconfig -p 2>/dev/null | grep -q 'libOSMesa\.so' || MISSING="$MISSING libosmesa6"
 command -v gcc >/dev/null || command -v cc >/dev/null || MISSING="$MISSING gcc"
 command -v Xvfb >/dev/null || MISSING="$MISSING xvfb"

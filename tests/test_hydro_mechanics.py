@@ -7,7 +7,6 @@ import os
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import mujoco
@@ -175,33 +174,26 @@ def test_dm_control_physics_copy_and_reload_keep_the_fluid():
 def test_the_passive_viewer_steps_the_model_with_its_fluid(tmp_path):
     """mujoco.viewer.launch_passive on a virtual display (Xvfb): the same trajectory as
     headless stepping, so the viewer's own data carries the fluid too."""
-    xvfb = shutil.which("Xvfb")
-    if xvfb is None:
+    if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb not installed (scripts/setup.sh installs it)")
-    display = f":{90 + os.getpid() % 9}"
-    server = subprocess.Popen(
-        [xvfb, display, "-screen", "0", "640x480x24"], stderr=subprocess.DEVNULL
+    from xvfb import display  # a free display number, and the server up before it is used
+
+    code = (
+        "import mujoco, mujoco.viewer, numpy as np\n"
+        "from huauv_mj.physics.model import load_model\n"
+        "m = load_model(); d = mujoco.MjData(m); d.qpos[2] = -2.0\n"
+        "with mujoco.viewer.launch_passive(m, d, show_left_ui=False) as v:\n"
+        "    for _ in range(100):\n"
+        "        mujoco.mj_step(m, d, nstep=5); v.sync()\n"
+        "h = mujoco.MjData(m); h.qpos[2] = -2.0; mujoco.mj_step(m, h, nstep=500)\n"
+        "print(np.array_equal(h.qpos, d.qpos), d.qvel[2], flush=True)\n"
+        "import os; os._exit(0)  # the viewer's GLFW teardown segfaults on Xvfb, fluid or not\n"
     )
-    try:
-        time.sleep(1.0)
-        code = (
-            "import mujoco, mujoco.viewer, numpy as np\n"
-            "from huauv_mj.physics.model import load_model\n"
-            "m = load_model(); d = mujoco.MjData(m); d.qpos[2] = -2.0\n"
-            "with mujoco.viewer.launch_passive(m, d, show_left_ui=False) as v:\n"
-            "    for _ in range(100):\n"
-            "        mujoco.mj_step(m, d, nstep=5); v.sync()\n"
-            "h = mujoco.MjData(m); h.qpos[2] = -2.0; mujoco.mj_step(m, h, nstep=500)\n"
-            "print(np.array_equal(h.qpos, d.qpos), d.qvel[2], flush=True)\n"
-            "import os; os._exit(0)  # the viewer's GLFW teardown segfaults on Xvfb, fluid or not\n"
-        )
-        env = dict(os.environ, DISPLAY=display, MUJOCO_GL="glfw")
+    with display(tmp_path) as (name, _):
+        env = dict(os.environ, DISPLAY=name, MUJOCO_GL="glfw")
         out = subprocess.run(
             [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120
         )
-    finally:
-        server.terminate()
-        server.wait()
     assert out.returncode == 0, out.stderr[-2000:]
     same, vz = out.stdout.split()
     assert same == "True" and -0.4 < float(vz) < -0.05

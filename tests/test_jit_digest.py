@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 
 import pytest
 
@@ -46,8 +47,17 @@ print(sim.run(0.02)["wrench"][-1, 0])
 
 
 def _write(folder, gain: float = 2.0, body: str = "k + 1.0") -> None:
-    (folder / "law_helper.py").write_text(textwrap.dedent(HELPER.format(body=body)))
-    (folder / "law_mine.py").write_text(textwrap.dedent(LAW.format(gain=gain)))
+    """Write the two modules as an edit would: each write's mtime two seconds past the last.
+    Python takes a ``.pyc`` as current while its source keeps its size and its mtime in whole
+    seconds, and every edit here keeps the size; written within one second, the next import
+    would run the old bytecode, whether or not this shell writes bytecode."""
+    for name, text in (("law_helper.py", HELPER.format(body=body)),
+                       ("law_mine.py", LAW.format(gain=gain))):  # fmt: skip
+        path = folder / name
+        before = path.stat().st_mtime_ns if path.exists() else time.time_ns()
+        path.write_text(textwrap.dedent(text))
+        after = before + 2_000_000_000
+        os.utime(path, ns=(after, after))
 
 
 def _digest(folder, monkeypatch) -> str:

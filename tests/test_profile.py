@@ -38,13 +38,16 @@ def test_the_categories_account_for_the_wall_and_change_no_record(tmp_path):
 
 def test_a_thread_that_finishes_early_idles_until_the_last_does():
     """A batch phase of two threads on two cores, one computing 0.3 s, the other done at once:
-    0.3 s of CPU and 0.3 s of a core idle; the main thread's 0.2 s alone idles the other."""
+    0.3 s of CPU, and the phase's other core-seconds idle; the main thread's 0.2 s of CPU
+    alone idles the other core for as long as it takes. Walls are measured, not assumed: on
+    a busy machine (the other test worker) 0.2 s of CPU takes longer than 0.2 s."""
 
     def spin(seconds: float) -> None:
         end = time.thread_time() + seconds
         while time.thread_time() < end:
             pass
 
+    begin = time.perf_counter()
     prof = Profile(2)
     with prof.timed("compile"):
         spin(0.2)
@@ -52,13 +55,18 @@ def test_a_thread_that_finishes_early_idles_until_the_last_does():
     worker = threading.Thread(target=lambda: prof.add("physics", _spun(spin, 0.3)))
     worker.start()
     worker.join()
-    prof.threads(time.perf_counter() - start)
+    phase = time.perf_counter() - start
+    prof.threads(phase)
     report = prof.report()
+    serial = report["wall_s"] - phase
+    assert serial == pytest.approx(start - begin, abs=0.01)  # the profile's clock is the wall
     s = report["seconds"]
-    assert s["compile"] == pytest.approx(0.2, abs=0.02)
+    assert s["compile"] == pytest.approx(0.2, abs=0.02)  # CPU seconds, whatever the load
     assert s["physics"] == pytest.approx(0.3, abs=0.02)
-    assert s["idle_serial"] == pytest.approx(0.2, abs=0.05)  # the other core, while compiling
-    assert s["idle_threads"] == pytest.approx(0.3, abs=0.05)  # the core with no thread
+    assert s["idle_serial"] == pytest.approx(serial, abs=1e-9)  # the other core, while compiling
+    # the rest of the machine's core-seconds: the core with no thread (all of them where the
+    # machine is idle: 0.3 s), and whatever the main thread waited for a core
+    assert s["idle_threads"] == pytest.approx(2 * (serial + phase) - 0.5 - serial, abs=0.05)
     assert abs(report["other_share"]) < 0.05
     with pytest.raises(ValueError, match="'gil'"):
         prof.add("gil", 1.0)
