@@ -191,9 +191,11 @@ def test_the_radiation_damping_is_haskinds_long_wave_estimate_for_a_box():
 
 
 @pytest.mark.parametrize("z", [0.0, 1.0])
-def test_the_octorotor_in_geometric_mode_comes_to_rest_on_its_plates(z):
-    """Rotors off, every term on: at rest within 30 s, floating at Archimedes' volume with
-    the air's buoyancy on its dry part, V_sub = (m - rho_a V) / (rho_w - rho_a)."""
+def test_the_octorotor_in_geometric_mode_enters_and_sinks_steadily(z):
+    """Rotors off, every term on (added mass, radiation, the surface's entry): dropped at the
+    surface or from 1 m, it goes under whole and sinks at Table 1's terminal speed, its
+    energy drained by the drag with no bounce: the added mass's entry neither stops it nor
+    throws it back."""
     from huauv_mj.core.params import ForceTerms, VehicleParams
     from huauv_mj.core.water import Water
     from huauv_mj.physics.model import load_model
@@ -203,16 +205,15 @@ def test_the_octorotor_in_geometric_mode_comes_to_rest_on_its_plates(z):
     model.opt.timestep = DT
     data = mujoco.MjData(model)
     data.qpos[2] = z
-    read, vols = hydro.Readout(model), []
-    for i in range(round(30.0 / DT)):
+    read = hydro.Readout(model)
+    for _ in range(round(8.0 / DT)):
         mujoco.mj_step(model, data)
-        if i >= round(25.0 / DT):
-            vols.append(read.body(data, "huauv").volume)
-    volume = hydro.coefficients(model, data, "huauv")["volume"]
-    rho_air = params.rho_air
-    want = (model.body_subtreemass[1] - rho_air * volume) / (RHO - rho_air)
-    assert np.abs(data.qvel).max() < 1e-2
-    assert abs(np.mean(vols) - want) <= 0.01 * want, (np.mean(vols), want)
+        assert data.qvel[2] < 0.05  # never thrown back up
+    net = (params.mass - RHO * params.volume) * params.gravity
+    terminal = math.sqrt(net / (0.5 * RHO * params.drag_linear[2]))
+    assert read.body(data, "huauv").fraction == 1.0
+    assert data.qvel[2] == pytest.approx(-terminal, rel=0.01)
+    assert np.abs(data.qvel[3:]).max() < 1e-3
 
 
 def _warnings(data: mujoco.MjData) -> int:

@@ -291,12 +291,11 @@ def test_the_centre_of_buoyancy_of_a_rotated_half_submerged_cylinder(deg):
     assert out.volume == pytest.approx(math.pi * r * r * h, rel=1e-12)
 
 
-def test_the_octorotor_floats_at_its_geometric_waterline():
-    """In geometric immersion the vehicle's collision boxes (hull, two rotor layers: 18 L,
-    twelve times its volume in the paper) are what displaces water: it floats, with the
-    bottom layer 5 mm deep. The static waterline matches the boxes' exact volumes; dropped
-    from 3 cm above it, rotors off, it settles there within 1 mm (in a minute: the plates'
-    added mass, 236 kg in heave when submerged, makes its heave slow)."""
+def test_the_octorotor_sinks_in_geometric_mode_as_table_1_says():
+    """In geometric immersion the vehicle's fluid geoms displace Table 1's V, so it is the
+    paper's vehicle: rotors off and submerged it sinks at the terminal speed of its weight
+    less its buoyancy against Table 1's heave drag, (m - rho V) g = rho D_P,z v^2 / 2
+    (0.3467 m/s), upright (the centre of buoyancy d_e above the CoM)."""
     from huauv_mj.core.params import VehicleParams
     from huauv_mj.core.water import Water
     from huauv_mj.physics.model import load_model
@@ -305,42 +304,14 @@ def test_the_octorotor_floats_at_its_geometric_waterline():
     params = params.replace(terms=params.terms.without("uncertainty"))
     model = load_model(params=params)
     data = mujoco.MjData(model)
-    boxes = [model.geom(n) for n in ("hull_collision", "top_collision", "bottom_collision")]
-    footprint = [
-        (4 * b.size[0] * b.size[1], b.pos[2] - b.size[2], b.pos[2] + b.size[2]) for b in boxes
-    ]
-    volume = sum(a * (top - bottom) for a, bottom, top in footprint)
-    rho_air = params.rho_air
-
-    def wet(zc):  # submerged volume with the CoM zc above still water, level
-        return sum(a * min(max(-(zc + bottom), 0.0), top - bottom) for a, bottom, top in footprint)
-
-    lo, hi = 0.0, 0.2  # analytic: rho_w V_wet + rho_a (V - V_wet) = m
-    for _ in range(80):
-        mid = (lo + hi) / 2
-        lift = RHO * wet(mid) + rho_air * (volume - wet(mid)) - params.mass
-        lo, hi = (mid, hi) if lift > 0 else (lo, mid)
-    analytic = lo
-
-    def accel(zc):
-        data.qpos[:7] = (0.0, 0.0, zc, 1.0, 0.0, 0.0, 0.0)
-        data.qvel[:] = 0.0
-        data.ctrl[:] = 0.0
-        mujoco.mj_forward(model, data)
-        return data.qacc[2]
-
-    lo, hi = 0.0, 0.2
-    for _ in range(60):
-        lo, hi = ((lo + hi) / 2, hi) if accel((lo + hi) / 2) > 0 else (lo, (lo + hi) / 2)
-    assert lo == pytest.approx(analytic, abs=1e-6)
-    bottom = footprint[2][1]
-    assert 0.004 < -(analytic + bottom) < 0.006  # 5 mm of the bottom layer in the water
-    data.qpos[:7] = (0.0, 0.0, analytic + 0.03, 1.0, 0.0, 0.0, 0.0)
-    data.qvel[:] = 0.0
-    z = []
-    for _ in range(60000):
+    data.qpos[2] = -1.0
+    data.qpos[3:7] = (math.cos(0.05), math.sin(0.05), 0.0, 0.0)  # tilted 0.1 rad: it rights
+    mujoco.mj_forward(model, data)
+    assert hydro.Readout(model).body(data, "huauv").fraction == 1.0
+    net = (params.mass - RHO * params.volume) * params.gravity
+    terminal = math.sqrt(net / (0.5 * RHO * params.drag_linear[2]))
+    for _ in range(4000):
         mujoco.mj_step(model, data)
-        z.append(data.qpos[2])
-    assert np.mean(z[-10000:]) == pytest.approx(analytic, abs=1e-3)
-    assert np.ptp(z[-10000:]) < 0.01
+    assert data.qvel[2] == pytest.approx(-terminal, rel=0.01)
+    assert 1.0 - 2.0 * (data.qpos[4] ** 2 + data.qpos[5] ** 2) > math.cos(0.01)  # under 0.6 deg
     assert abs(data.qpos[3] - 1.0) < 1e-6  # level

@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from huauv_mj.core.params import VehicleParams
-from huauv_mj.physics import hydro
+from huauv_mj.core.vehicles import QUADROTOR, info
+from huauv_mj.core.water import Water
+from huauv_mj.physics import fluid_body, hydro
 from huauv_mj.physics.model import SCENE_XML, VEHICLE_XML, fluid_config, load_model
 from huauv_mj.physics.python_fluid import ROTOR_ACTUATORS
 from huauv_mj.sim.simulation import Simulation, Start
@@ -148,3 +150,71 @@ def test_quasi_random_commands_across_the_surface_raise_no_warning():
     log = sim.run(1.0, thrusts=lambda t: commands[min(int(t * 100), 99)])
     assert np.all(np.isfinite(log["pos"]))
     assert np.all(sim.data.warning.number == 0), sim.data.warning.number
+
+
+TWINS = [("octorotor", P), ("quadrotor", QUADROTOR)]
+
+
+@pytest.mark.parametrize("name, params", TWINS)
+def test_the_geometric_twin_is_the_vehicle_of_its_parameters(name, params):
+    """Fully submerged in geometric immersion, each vehicle's fluid geoms (group 4) displace
+    its V with their centroid d_e above the CoM (Table 1 for the octorotor), to 1e-9; their
+    heave added mass is at most 3 rho V; the drag is the vehicle's D_P and D_zeta."""
+    p = params.replace(water=Water(immersion="geometric"))
+    body = info(p).body
+    model = load_model(params=p)
+    data = mujoco.MjData(model)
+    data.qpos[2] = -3.0
+    mujoco.mj_forward(model, data)
+    coef = hydro.coefficients(model, data, body)
+    out = hydro.Readout(model).body(data, body)
+    assert out.fraction == 1.0
+    assert coef["volume"] == pytest.approx(p.volume, rel=1e-9)
+    assert out.volume == pytest.approx(p.volume, rel=1e-9)
+    np.testing.assert_allclose(
+        coef["centre_of_buoyancy"], (0, 0, p.cob_offset), rtol=1e-9, atol=1e-15
+    )
+    assert out.buoyancy_centre[2] - data.xipos[model.body(body).id][2] == pytest.approx(
+        p.cob_offset, rel=1e-9
+    )
+    assert coef["added_mass"][2] <= 3 * p.rho_water * p.volume
+    assert not coef["geom_drag"]
+    np.testing.assert_allclose(coef["drag_water"], p.drag_linear, rtol=1e-12)
+    np.testing.assert_allclose(coef["drag_air"], p.drag_linear, rtol=1e-12)
+    np.testing.assert_allclose(coef["angular_drag_water"], p.drag_angular, rtol=1e-12)
+    fluid = [g for g in range(model.ngeom) if model.geom_group[g] == fluid_body.FLUID_GROUP]
+    assert fluid and all(model.geom_contype[g] == model.geom_conaffinity[g] == 0 for g in fluid)
+    assert all(model.geom_bodyid[g] == model.body(body).id for g in fluid)
+
+
+def test_the_octorotors_fluid_geoms_are_solved_in_its_mjcf_and_overlap_nowhere():
+    """The MJCF holds the solve for Table 1 (12 digits), and no two fluid geoms share a
+    point: each geom's volume sampled on a grid is inside no other."""
+    spec = mujoco.MjSpec.from_file(str(VEHICLE_XML))
+    sol = fluid_body.solve(spec, "huauv", P.volume, P.cob_offset)
+    hull, dome = spec.geom(fluid_body.HULL), spec.geom(fluid_body.DOME)
+    assert hull.size[1] == pytest.approx(sol.half_height, rel=1e-11)
+    assert hull.pos[2] == pytest.approx(sol.z, rel=1e-11)
+    assert dome.pos[2] == pytest.approx(sol.dome_z, rel=1e-11)
+    model = load_model(VEHICLE_XML)
+    fluid = [g for g in range(model.ngeom) if model.geom_group[g] == fluid_body.FLUID_GROUP]
+    rng = np.random.default_rng(0)
+
+    def inside(g, pts):  # points (world = body frame at the model's origin) inside geom g
+        mat = np.zeros(9)
+        mujoco.mju_quat2Mat(mat, model.geom_quat[g])
+        local = (pts - model.geom_pos[g]) @ mat.reshape(3, 3)
+        r, h = model.geom_size[g][:2]
+        return (local[:, 0] ** 2 + local[:, 1] ** 2 < r**2) & (np.abs(local[:, 2]) < h)
+
+    for g in fluid:
+        assert model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
+        mat = np.zeros(9)
+        mujoco.mju_quat2Mat(mat, model.geom_quat[g])
+        r, h = model.geom_size[g][:2]
+        u = rng.uniform(-1, 1, (20000, 3)) * (r, r, h)
+        pts = u @ mat.reshape(3, 3).T + model.geom_pos[g]
+        pts = pts[inside(g, pts)]
+        for other in fluid:
+            if other != g:
+                assert not inside(other, pts).any(), (model.geom(g).name, model.geom(other).name)

@@ -37,15 +37,11 @@ def test_the_mjcf_equals_the_parameters(raw):
     spec = mujoco.MjSpec.from_file(str(INFO.vehicle))
     declared = spec.plugins[0].config
     expected = fluid_config(Q)
+    assert set(declared) <= set(expected)
+    words = ("rotors", "immersion", "geoms", "terms")
     for key, value in declared.items():
-        mine = (
-            [float(x) for x in value.split()] if key != "rotors" and key != "immersion" else value
-        )
-        theirs = (
-            expected[key]
-            if key in ("rotors", "immersion")
-            else [float(x) for x in expected[key].split()]
-        )
+        mine = [float(x) for x in value.split()] if key not in words else value
+        theirs = expected[key] if key in words else [float(x) for x in expected[key].split()]
         if isinstance(mine, list) and len(mine) == 1 and len(theirs) == 4:
             mine = mine * 4  # one value for all four propellers
         assert mine == pytest.approx(theirs) if isinstance(mine, list) else mine == theirs, key
@@ -81,8 +77,10 @@ def test_the_parameters_are_the_geometry_s(raw):
     data.qpos[2] = -3.0
     mujoco.mj_forward(raw, data)
     out = hydro.Readout(raw).body(data, INFO.body)
-    assert out.volume == pytest.approx(vol, rel=1e-12)
-    assert out.buoyancy_centre[2] + 3.0 == pytest.approx(centroid, abs=1e-12)
+    # the fluid geoms: the collision shapes with the hull solved to the stated V and d_e
+    assert out.volume == pytest.approx(Q.volume, rel=1e-9)
+    assert out.buoyancy_centre[2] + 3.0 == pytest.approx(Q.cob_offset, rel=1e-9)
+    assert out.volume == pytest.approx(vol, rel=1e-6)
     assert Q.mass * 9.81 > 1000 * 9.81 * vol > 0.9 * Q.mass * 9.81  # sinks, slowly
 
 

@@ -59,9 +59,9 @@ QUADROTOR = VehicleParams(
     mass=1.2,
     arm_length=0.2 * 2**0.5,  # rotors at (+-0.2, +-0.2)
     layer_height=0.05,  # propeller discs 5 cm above the CoM
-    volume=1.124697e-3,  # the collision geoms' volume (models/quadrotor/README.md)
+    volume=1.12469710044e-3,  # the collision geoms' volume (models/quadrotor/README.md)
     inertia=(0.01387505, 0.01387505, 0.02627058),  # the mass budget's, about its CoM
-    cob_offset=0.002896,  # the geoms' centroid above the CoM
+    cob_offset=0.00289607153958,  # the geoms' centroid above the CoM
     drag_linear=(0.024626, 0.024626, 0.027005),  # C_d A of the collision geoms, C_d = 1
     drag_angular=(4.929e-4, 4.929e-4, 1.807e-4),  # the plugin's strip estimate for them
     rotor_gain=(1.0,) * 4,

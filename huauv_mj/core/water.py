@@ -9,9 +9,10 @@ from dataclasses import dataclass
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.rotor_effects import RotorEffects
 
-__all__ = ["IMMERSION", "Sea", "Water", "Wave"]
+__all__ = ["DRAG", "IMMERSION", "Sea", "Water", "Wave"]
 
 IMMERSION = ("blend", "geometric")  # the fluid plugin's immersion modes (huauv_mj.physics.hydro)
+DRAG = ("vehicle", "geoms")  # geometric immersion's drag: the vehicle's D_P, D_zeta, or C_d A
 
 
 def _triple(name: str, value: object) -> tuple[float, float, float]:
@@ -48,10 +49,16 @@ class Water:
     """The water the vehicle is in: how it is immersed, the waves, the current and the wind.
 
     ``immersion`` "blend" is the paper's (eq. 5's density blend at the CoM, buoyancy from the
-    vehicle's volume at its centre of buoyancy); "geometric" immerses the collision geoms
-    against the local surface and adds their added mass. The current at depth d below the
-    surface is ``current - d * current_shear`` (world frame, m/s and 1/s). ``rotor_effects``
-    is how the surface acts on the rotors near it (none: the medium blend alone).
+    vehicle's volume at its centre of buoyancy); "geometric" immerses the vehicle's fluid
+    geoms (solved to its volume and centre of buoyancy: :mod:`huauv_mj.physics.fluid_body`)
+    against the local surface and adds their added mass. In geometric immersion ``drag``
+    "vehicle" is the vehicle's own drag per body axis (Table 1's D_P and D_zeta for the
+    octorotor), weighted by the submerged fraction; "geoms" is C_d A geom by geom, each at
+    its own immersion and flow. ``wave_inertia`` scales the waves' inertia (Froude-Krylov)
+    force in geometric immersion, rho V_sub Du/Dt on each geom's wet part (1: the linear
+    wave's pressure; 0: off; blend has none). The current at depth d below the surface is
+    ``current - d * current_shear`` (world frame, m/s and 1/s). ``rotor_effects`` is how the
+    surface acts on the rotors near it (none: the medium blend alone).
     """
 
     immersion: str = "blend"
@@ -60,6 +67,8 @@ class Water:
     current_shear: tuple[float, float, float] = (0.0, 0.0, 0.0)
     wind: tuple[float, float, float] = (0.0, 0.0, 0.0)
     rotor_effects: RotorEffects = RotorEffects()
+    drag: str = "vehicle"
+    wave_inertia: float = 1.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.rotor_effects, RotorEffects):
@@ -69,6 +78,15 @@ class Water:
         if self.immersion not in IMMERSION:
             raise ParameterError(
                 f"unknown immersion mode {self.immersion!r}; known: {', '.join(IMMERSION)}"
+            )
+        if self.drag not in DRAG:
+            raise ParameterError(f"unknown drag {self.drag!r}; known: {', '.join(DRAG)}")
+        fk = self.wave_inertia
+        if isinstance(fk, bool) or not isinstance(fk, int | float) or not fk >= 0 or fk == math.inf:
+            raise ParameterError(f"wave_inertia must be a finite number >= 0, got {fk!r}")
+        if self.immersion == "blend" and (fk != 1.0 or self.drag != "vehicle"):
+            raise ParameterError(
+                "drag and wave_inertia apply to geometric immersion (blend is the paper's model)"
             )
         if not isinstance(self.waves, tuple) or not all(isinstance(w, Wave) for w in self.waves):
             raise ParameterError(f"waves must be a tuple of Wave, got {self.waves!r}")

@@ -16,7 +16,7 @@ import mujoco
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.params import VehicleParams
 from huauv_mj.core.vehicles import VEHICLES, info
-from huauv_mj.physics import dispatch, hydro
+from huauv_mj.physics import dispatch, fluid_body, hydro
 
 __all__ = [
     "SCENE_XML",
@@ -36,9 +36,10 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
     Blend immersion is the paper's model, term for term as :mod:`huauv_mj.physics.python_fluid`:
     eq. 5 at the CoM, Table 1's volume, drag and centre of buoyancy, the rotors' media and
     gyroscopic effect, and the matched uncertainty. Geometric immersion keeps the rotors and the
-    uncertainty and takes everything else from the collision geoms: volume, centre of
-    buoyancy, drag (C_d = 1 on their projected areas, geom by geom), added mass and the heave
-    radiation damping.
+    uncertainty and immerses the vehicle's fluid geoms (:mod:`huauv_mj.physics.fluid_body`:
+    the same volume and centre of buoyancy when submerged), with the vehicle's drag per body
+    axis (``water.drag`` "vehicle") or C_d = 1 on the geoms' projected areas, geom by geom
+    ("geoms"), their added mass, the heave radiation damping and the waves' inertia force.
     """
     p, t, w = params, params.terms, params.water
     terms = [
@@ -92,6 +93,17 @@ def fluid_config(params: VehicleParams) -> dict[str, str]:
             angular_drag_water=p.drag_angular,
             angular_drag_air=p.drag_angular,
         )
+    if w.immersion == "geometric":
+        config["geoms"] = fluid_body.selector()
+        if w.drag == "vehicle":
+            config.update(
+                drag_water=p.drag_linear,
+                drag_air=p.drag_linear,
+                angular_drag_water=p.drag_angular,
+                angular_drag_air=p.drag_angular,
+            )
+        if w.wave_inertia != 1.0:
+            config["wave_inertia"] = w.wave_inertia
     if not config["waves"]:
         del config["waves"]
     fx = w.rotor_effects
@@ -165,6 +177,8 @@ def _spec_params(spec: mujoco.MjSpec, params: VehicleParams) -> None:
         raise ParameterError(f"body {vehicle.body!r} does not declare a {hydro.PLUGIN} instance")
     instance = next(p for p in spec.plugins if p.name == body.plugin.name)
     instance.config = fluid_config(params)
+    if params.water.immersion == "geometric":  # the fluid geoms: this vehicle's V and d_e
+        fluid_body.apply(spec, vehicle.body, params.volume, params.cob_offset)
     for name, tau in zip(vehicle.rotors, params.rotor_lags()):
         if tau > 0:
             actuator = spec.actuator(name)

@@ -66,6 +66,9 @@
       <default class="collision">
         <geom group="3" type="box" rgba="0.8 0.2 0.2 0.3"/>
       </default>
+      <default class="fluid">
+        <geom group="4" type="cylinder" contype="0" conaffinity="0" rgba="0.2 0.6 0.9 0.3"/>
+      </default>
       <default class="aerial_thrust">
         <motor ctrlrange="0 7.825"/>
       </default>
@@ -124,6 +127,23 @@
       <geom name="hull_collision" class="collision" size="0.07 0.07 0.06"/>
       <geom name="top_collision" class="collision" size="0.30 0.30 0.01" pos="0 0 0.08"/>
       <geom name="bottom_collision" class="collision" size="0.27 0.27 0.015" pos="0 0 -0.08"/>
+
+      <!--
+        Fluid (class fluid, group 4, no contacts): what geometric immersion displaces, shaped
+        after the vehicle and solved so that, submerged, it is Table 1's V and d_e (the model
+        card derives each number; huauv_mj.physics.fluid_body solves the hull's half-height
+        and height).
+      -->
+      <geom name="hull_fluid" class="fluid" size="0.07 0.0220508858193" pos="0 0 0.0241782085042"/>
+      <geom name="dome_fluid" class="fluid" size="0.05 0.01" pos="0 0 0.0562290943235"/>
+      <geom name="arm1_fluid" class="fluid" size="0.008" fromto="0.04949747 0.04949747 0 0.18101934 0.18101934 0"/>
+      <geom name="arm2_fluid" class="fluid" size="0.008" fromto="-0.04949747 0.04949747 0 -0.18101934 0.18101934 0"/>
+      <geom name="arm3_fluid" class="fluid" size="0.008" fromto="-0.04949747 -0.04949747 0 -0.18101934 -0.18101934 0"/>
+      <geom name="arm4_fluid" class="fluid" size="0.008" fromto="0.04949747 -0.04949747 0 0.18101934 -0.18101934 0"/>
+      <geom name="mast1_fluid" class="fluid" size="0.014 0.0725" pos="0.19091883 0.19091883 0.0045"/>
+      <geom name="mast2_fluid" class="fluid" size="0.014 0.0725" pos="-0.19091883 0.19091883 0.0045"/>
+      <geom name="mast3_fluid" class="fluid" size="0.014 0.0725" pos="-0.19091883 -0.19091883 0.0045"/>
+      <geom name="mast4_fluid" class="fluid" size="0.014 0.0725" pos="0.19091883 -0.19091883 0.0045"/>
 
       <!-- Rotor discs: a site's size is its disc's radius, as its visual blade's (the fluid's rotor_radius). -->
       <site name="rotor1" size="0.11" pos="0.19091883 0.19091883 0.08"/>

@@ -27,6 +27,12 @@
     <plugin plugin="huauv.fluid">
       <instance name="quadrotor">
         <config key="immersion" value="geometric"/>
+        <config key="geoms" value="group:4"/>
+        <!-- the stated drag per body axis: C_d A and the strip estimate of the collision geoms -->
+        <config key="drag_water" value="0.024626 0.024626 0.027005"/>
+        <config key="drag_air" value="0.024626 0.024626 0.027005"/>
+        <config key="angular_drag_water" value="4.929e-4 4.929e-4 1.807e-4"/>
+        <config key="angular_drag_air" value="4.929e-4 4.929e-4 1.807e-4"/>
         <config key="rho_air" value="1.24"/>
         <config key="rho_water" value="1000"/>
         <config key="rotors" value="prop1 prop2 prop3 prop4"/>
@@ -47,6 +53,9 @@
       </default>
       <default class="collision">
         <geom group="3" rgba="0.8 0.2 0.2 0.3"/>
+      </default>
+      <default class="fluid">
+        <geom group="4" contype="0" conaffinity="0" rgba="0.2 0.6 0.9 0.3"/>
       </default>
       <default class="propeller">
         <motor ctrlrange="-1 1"/>
@@ -79,6 +88,17 @@
       <geom name="pod2_collision" class="collision" type="cylinder" size="0.018 0.02" pos="-0.2 0.2 0.02"/>
       <geom name="pod3_collision" class="collision" type="cylinder" size="0.018 0.02" pos="-0.2 -0.2 0.02"/>
       <geom name="pod4_collision" class="collision" type="cylinder" size="0.018 0.02" pos="0.2 -0.2 0.02"/>
+      <!-- Fluid (class fluid, group 4, no contacts): the collision shapes, the hull's
+           half-height and height solved for V and the centre of buoyancy (model card) -->
+      <geom name="hull_fluid" class="fluid" type="cylinder" size="0.055 0.0392999999998" pos="0 0 -1.26704412387e-14"/>
+      <geom name="arm1_fluid" class="fluid" type="box" size="0.10492 0.008 0.008" pos="0.11308 0.11308 0" euler="0 0 0.785398163"/>
+      <geom name="arm2_fluid" class="fluid" type="box" size="0.10492 0.008 0.008" pos="-0.11308 0.11308 0" euler="0 0 2.356194490"/>
+      <geom name="arm3_fluid" class="fluid" type="box" size="0.10492 0.008 0.008" pos="-0.11308 -0.11308 0" euler="0 0 -2.356194490"/>
+      <geom name="arm4_fluid" class="fluid" type="box" size="0.10492 0.008 0.008" pos="0.11308 -0.11308 0" euler="0 0 -0.785398163"/>
+      <geom name="pod1_fluid" class="fluid" type="cylinder" size="0.018 0.02" pos="0.2 0.2 0.02"/>
+      <geom name="pod2_fluid" class="fluid" type="cylinder" size="0.018 0.02" pos="-0.2 0.2 0.02"/>
+      <geom name="pod3_fluid" class="fluid" type="cylinder" size="0.018 0.02" pos="-0.2 -0.2 0.02"/>
+      <geom name="pod4_fluid" class="fluid" type="cylinder" size="0.018 0.02" pos="0.2 -0.2 0.02"/>
 
       <geom name="hull_visual" class="visual" type="cylinder" size="0.055 0.0393" material="hull"/>
       <geom name="dome_visual" class="visual" type="sphere" size="0.045" pos="0 0 0.02" material="hull"/>

@@ -128,6 +128,7 @@ typedef struct {
   int instance, mode, terms;
   hydro_env env;
   double blend_width, rotor_blend, dist[5]; /* dist: bias, amplitude, frequency, scale, phase */
+  double wave_inertia;     /* geometric: the waves' inertia force's coefficient (0: off) */
   int rotor_effects;       /* ROTOR_* bits */
   double near_water[4];    /* gain, splash and penetration heights over R, loss */
   double ventilation[3];   /* start and stop depths over R, loss */

@@ -20,7 +20,7 @@ const char* const hydro_attributes[] = {
     "drag_water", "drag_air", "angular_drag_water", "angular_drag_air", "added_mass",
     "added_inertia", "disturbance", "rotors", "rotor_air", "rotor_water", "rotor_blend",
     "rotor_inertia", "rotor_thrust_coef", "open_meshes", "rotor_effects", "rotor_radius",
-    "near_water", "ventilation"};
+    "near_water", "ventilation", "wave_inertia"};
 const int hydro_nattribute = sizeof(hydro_attributes) / sizeof(hydro_attributes[0]);
 
 static const char* const term_names[] = {"buoyancy",   "linear_drag", "angular_drag",

@@ -10,11 +10,51 @@
 
 #include "hydro_config.h"
 
-static int selected(const mjModel* m, int g, const char* mode, const char* names) {
+/* the geoms attribute: "collision" (contype or conaffinity set; the default), "all",
+   "group:N[,M...]" (the geoms of those MuJoCo groups, as authors put visual or fluid shapes
+   in a group of their own) or geom names */
+typedef struct {
+  int all, groups;   /* groups: a bit per geom group 0-31 (0: not a group selection) */
+  const char* names; /* NULL unless the selection is names */
+} hydro_selection;
+
+static hydro_selection parse_selection(hydro_ctx* c) {
+  hydro_selection sel = {0, 0, NULL};
+  const char* s = hydro_raw(c, "geoms");
+  if (!s || !strcmp(s, "collision")) return sel;
+  if (!strcmp(s, "all")) {
+    sel.all = 1;
+    return sel;
+  }
+  if (strncmp(s, "group:", 6)) {
+    sel.names = s;
+    return sel;
+  }
+  char tok[64];
+  for (const char* p = hydro_token(c, "geoms", s + 6, tok, sizeof(tok)); p;
+       p = hydro_token(c, "geoms", p, tok, sizeof(tok))) {
+    char* end;
+    long g = strtol(tok, &end, 10);
+    if (*end || end == tok || g < 0 || g > 31) {
+      hydro_fail(c, "geoms", "'%s': a geom group is a whole number from 0 to 31, got '%s'", s, tok);
+    }
+    sel.groups |= 1 << g;
+  }
+  if (!sel.groups) hydro_fail(c, "geoms", "'%s' names no group", s);
+  return sel;
+}
+
+static int selected(const mjModel* m, int g, const hydro_selection* sel) {
   if (!hydro_immersible(m->geom_type[g])) return 0;
-  if (!names) return !strcmp(mode, "all") || m->geom_contype[g] || m->geom_conaffinity[g];
+  if (sel->all) return 1;
+  if (sel->groups) {
+    int group = m->geom_group[g];
+    return group >= 0 && group < 32 && (sel->groups >> group & 1);
+  }
+  if (!sel->names) return m->geom_contype[g] || m->geom_conaffinity[g];
   const char* name = mj_id2name(m, mjOBJ_GEOM, g);
   if (!name) return 0;
+  const char* names = sel->names;
   size_t len = strlen(name);
   for (const char* p = strstr(names, name); p; p = strstr(p + 1, name)) {
     int start = p == names || strchr(" \t,\n", p[-1]);
@@ -22,7 +62,6 @@ static int selected(const mjModel* m, int g, const char* mode, const char* names
   }
   return 0;
 }
-
 
 /* A mesh must be closed to displace water by its faces; open_meshes="hull" floats an open
    one by its convex hull instead (MuJoCo's, in mesh_graph). */
@@ -52,9 +91,7 @@ static void check_mesh(hydro_ctx* c, hydro_instance* h, int g, int use_hull) {
 
 static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
   const mjModel* m = c->m;
-  const char* sel = hydro_raw(c, "geoms");
-  const char* mode = sel ? sel : "collision";
-  const char* names = sel && strcmp(sel, "collision") && strcmp(sel, "all") ? sel : NULL;
+  hydro_selection sel = parse_selection(c);
   double cd = hydro_scalar(c, "drag_coefficient", 1.0, 0.0, 0), given[3];
   const char* open = hydro_raw(c, "open_meshes");
   if (open && strcmp(open, "refuse") && strcmp(open, "hull")) {
@@ -74,7 +111,7 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
     for (int v = 0; free && v < 6; v++) armature |= m->dof_armature[body->dof + v] != 0.0;
     body->lone = free && !children && !armature;
     for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; g++) {
-      if (selected(m, g, mode, names)) h->geoms[ng++] = g;
+      if (selected(m, g, &sel)) h->geoms[ng++] = g;
     }
     body->ngeom = ng - body->geomadr;
     char nb[32];
@@ -99,8 +136,9 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
     int blend = h->mode == HYDRO_BLEND, has_volume = hydro_raw(c, "volume") != NULL;
     if (!body->ngeom && (!blend || !has_volume)) {
       hydro_fail(c, "geoms", "no geoms to immerse (%s; immersible: sphere capsule ellipsoid "
-                       "cylinder box mesh)", names ? "none of the named geoms is on it" :
-                       !strcmp(mode, "all") ? "it has no immersible geom" :
+                       "cylinder box mesh)", sel.names ? "none of the named geoms is on it" :
+                       sel.all ? "it has no immersible geom" :
+                       sel.groups ? "none of its immersible geoms is in the groups named" :
                        "none has contype or conaffinity set");
     }
     if (!blend && (has_volume || hydro_raw(c, "cob"))) {
@@ -201,6 +239,14 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   else if (!strcmp(mode, "blend")) h->mode = HYDRO_BLEND;
   else hydro_fail(&c, "immersion", "unknown immersion mode '%s' (known: geometric, blend)", mode);
   h->terms = hydro_parse_terms(&c);
+  h->wave_inertia = hydro_scalar(&c, "wave_inertia", 1.0, 0.0, 0);
+  if (h->mode == HYDRO_BLEND) {
+    if (hydro_raw(&c, "wave_inertia")) {
+      hydro_fail(&c, "wave_inertia", "applies to immersion=\"geometric\" only (blend immersion "
+                                     "is the paper's model, which has no wave inertia)");
+    }
+    h->wave_inertia = 0.0;
+  }
   hydro_parse_env(&c, &h->env);
   h->blend_width = hydro_scalar(&c, "blend_width", 0.1, 0.0, 1);
   h->rotor_blend = hydro_scalar(&c, "rotor_blend", 0.05, 0.0, 1);
@@ -215,7 +261,9 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   hydro_parse_rotor_effects(&c, h);
   parse_bodies(&c, h);
   const char* sel = hydro_raw(&c, "geoms");
-  if (sel && strcmp(sel, "collision") && strcmp(sel, "all")) check_geom_names(&c, h, sel);
+  if (sel && strcmp(sel, "collision") && strcmp(sel, "all") && strncmp(sel, "group:", 6)) {
+    check_geom_names(&c, h, sel);
+  }
   for (int r = 0; r < h->nrotor; r++) {
     h->rotor[r].row = -1;
     for (int i = 0; i < h->nbody; i++) {

@@ -197,6 +197,37 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
   return vol;
 }
 
+/* the waves' inertia force (Froude-Krylov; Morison et al., J. Petroleum Technology 2(5),
+   1950; Faltinsen, Sea Loads on Ships and Offshore Structures, 1990, ch. 2-3): each geom's
+   submerged part, of volume V_k and centroid c_k, feels rho_w C V_k du/dt(c_k), du/dt the
+   water's local acceleration there (C: wave_inertia, 1 for the linear wave's pressure). It is
+   the dynamic pressure's gradient, -grad p_d = rho du/dt, over the submerged volume, and the
+   buoyancy is the hydrostatic gradient's over the same volume, whose extent follows the local
+   surface: their sum is the linear wave's pressure force on the wetted part, so nothing is
+   counted twice (a vertical column of section A from depth T to eta: rho g A (T + eta) from
+   the buoyancy, -rho g A eta (1 - e^{-kT}) from this force, together rho g A (T + a e^{-kT}
+   cos psi), the linear pressure on its bottom). With the added mass's -M_A (nudot - du/dt)
+   a submerged sphere feels rho V (1 + C_a) du/dt. V_k and c_k follow the geom continuously
+   through the surface, and so does the force. */
+static void wave_inertia(const mjData* d, const hydro_instance* h, const hydro_body* b,
+                         const mjtNum* com, double force[3], double torque[3]) {
+  for (int k = 0; k < b->ngeom; k++) {
+    const double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + k);
+    double frac = gn[GNOW_FRACTION];
+    if (frac <= 0.0) continue;
+    double w = h->env.rho_water * h->wave_inertia * frac * h->full[4 * (b->geomadr + k)];
+    double u[3], a[3], f[3], r[3], tq[3];
+    hydro_water_motion(&h->env, gn + GNOW_CENTROID, d->time, u, a);
+    for (int i = 0; i < 3; i++) {
+      f[i] = w * a[i];
+      r[i] = gn[GNOW_CENTROID + i] - com[i];
+      force[i] += f[i];
+    }
+    hv_cross(tq, r, f);
+    for (int i = 0; i < 3; i++) torque[i] += tq[i];
+  }
+}
+
 void hydro_velocity(const mjModel* m, const mjData* d, const hydro_body* b, double vel[6]) {
   if (b->dof < 0) {
     mj_objectVelocity(m, d, mjOBJ_BODY, b->id, vel, 0);
@@ -306,6 +337,9 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, wp, h->gnow + GNOW_WIDTH * b->geomadr);
       frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
+      if (h->wave_inertia > 0.0 && env->nwave > 0 && vsub > 0.0) {
+        wave_inertia(d, h, b, com, force, torque);
+      }
       if (h->terms & HYDRO_BUOYANCY) {
         double cv[3], dry[3], vdry = b->volume - vsub;
         hv_mul(cv, rot, b->cvol);

@@ -1,0 +1,71 @@
+"""The paper's vehicle in both immersion modes: where the water does not cut it (wholly under
+water, wholly in air) the geometric twin is the blend model, force for force; at the surface
+they differ by design (docs/figures/immersion.png)."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from huauv_mj.core.params import VehicleParams
+from huauv_mj.core.vehicles import info
+from huauv_mj.core.water import Water
+from huauv_mj.physics import fluid_body, hydro
+from huauv_mj.physics.model import apply_params, fluid_config, load_model
+
+P = VehicleParams()
+
+
+def _twin(params: VehicleParams) -> mujoco.MjModel:
+    """The geometric twin with its added mass and the inertia force off (the paper has
+    neither), through the same public pieces that load_model uses."""
+    hydro.load_plugin()
+    p = params.replace(water=Water(immersion="geometric", wave_inertia=0.0))
+    spec = mujoco.MjSpec.from_file(str(info(p).scene))
+    body = spec.body(info(p).body)
+    config = fluid_config(p)
+    config["terms"] = " ".join(t for t in config["terms"].split() if t != "added_mass")
+    next(x for x in spec.plugins if x.name == body.plugin.name).config = config
+    fluid_body.apply(spec, info(p).body, p.volume, p.cob_offset)
+    model = spec.compile()
+    apply_params(model, p)
+    return model
+
+
+@pytest.mark.parametrize("z", [-2.0, -0.5, 0.5, 2.0])
+@pytest.mark.parametrize("moving", [False, True])
+def test_the_twin_is_the_blend_model_wherever_the_water_does_not_cut_it(z, moving):
+    """Wholly submerged (CoM 0.5 m and 2 m deep) or wholly in air (0.5 m, 2 m up), at rest and
+    moving (a tilted attitude, 1 m/s and 1 rad/s, the rotors commanded): the twin's wrench
+    (passive and actuator forces) equals blend's to 1e-9 of its size."""
+    blend = load_model(params=P)
+    twin = _twin(P)
+    vel = np.random.default_rng(int(10 * z) + 100).uniform(-1.0, 1.0, 6) * moving
+    out = []
+    for model in (blend, twin):
+        data = mujoco.MjData(model)
+        data.time = 1.3
+        quat = np.array([1.0, 0.1, -0.2, 0.3])
+        data.qpos[:7] = (0.1, -0.2, z, *(quat / np.linalg.norm(quat)))
+        data.qvel[:6] = vel
+        data.ctrl[:] = (1.0, 2.0, 3.0, 4.0, 0.5, -0.5, 1.0, -1.0)
+        mujoco.mj_forward(model, data)
+        out.append(data.qfrc_passive + data.qfrc_actuator)  # blend takes the off-medium
+        # rotors' force back in its passive stage, the twin scales it in the actuator stage
+    scale = np.abs(out[0]).max()
+    np.testing.assert_allclose(out[1], out[0], rtol=0, atol=1e-9 * scale)
+    assert scale > 0.01
+
+
+def test_at_the_surface_the_two_differ_by_design():
+    """At the still level the blend puts half the volume in the water at the CoM; the twin
+    immerses what lies below z = 0, its hull riding high (d_e above the CoM): less than
+    half."""
+    blend, twin = load_model(params=P), _twin(P)
+    vols = []
+    for model in (blend, twin):
+        data = mujoco.MjData(model)
+        data.qpos[2] = 0.0
+        mujoco.mj_forward(model, data)
+        vols.append(hydro.Readout(model).body(data, "huauv").volume)
+    assert vols[0] == pytest.approx(0.5 * P.volume, rel=1e-12)
+    assert 0.0 < vols[1] < 0.5 * P.volume
