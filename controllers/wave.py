@@ -35,9 +35,13 @@ tilt_scale 0.2-0.5 rad) on the takeoffs of ``huauv seas``' campaign seed 1 (20 d
 0.1, 0.3 and 0.5 m); the benchmark runs seed 0. Every candidate with a_min = 3 succeeded in
 all 60 draws.
 
-The crossing is not timed to the waves here: in the benchmark's geometric immersion the
-octorotor's plates displace 18.3 L, 12 times its weight, against 25.5 N of screw thrust, so
-it cannot hold a depth and wait for a crest (:mod:`huauv_mj.experiments.seas`).
+Diving (a set point under water), once a ``clearance`` under the local surface it is past
+the crossing: the lateral set point comes back at ``lateral_speed`` and lambda adapts again,
+as in the air after a takeoff (without it, the wet phase would hold it level wherever the
+entry left it, and the dive would not hold its set point). The entry is not timed to the
+waves: on the geometric twin the dives that fail do so at depth, in the orbit (which moves
+the vehicle by a e^{-kd}, more than the benchmark's 0.2 m band in the larger seas), not at
+the surface (:mod:`huauv_mj.experiments.seas`; docs/results.md).
 """
 
 from __future__ import annotations
@@ -123,7 +127,9 @@ def wave_law(p, mem, nm, s, ref, t, out):
     mem.h_prev = h
     mem.wave_started = 1
     mem.eta_rate = s.vel[2] - mem.h_rate
-    wet = h < p.clearance
+    # diving, once a clearance under the local surface: the dive's own "dry" side
+    deep = ref.pos[2] < 0.0 and h < -p.clearance
+    wet = h < p.clearance and not deep
     if wet:
         mem.dry = 0
         mem.eta_peak = eta
@@ -134,7 +140,8 @@ def wave_law(p, mem, nm, s, ref, t, out):
             mem.lam_held[i] = mem.lam[i]
     else:
         mem.dry = 1
-        mem.eta_peak = eta if eta > mem.eta_peak else mem.eta_peak
+        if not deep:
+            mem.eta_peak = eta if eta > mem.eta_peak else mem.eta_peak
         ex, ey = ref.pos[0] - mem.anchor[0], ref.pos[1] - mem.anchor[1]
         dist = math.sqrt(ex * ex + ey * ey)
         step = p.lateral_speed * dt
@@ -148,7 +155,7 @@ def wave_law(p, mem, nm, s, ref, t, out):
             mem.anchor[0] = ref.pos[0]
             mem.anchor[1] = ref.pos[1]
         floor = mem.eta_peak + p.clearance
-        if ref.pos[2] > 0.0 and ref.pos[2] < floor:
+        if not deep and ref.pos[2] > 0.0 and ref.pos[2] < floor:
             ref.pos[2], ref.vel[2], ref.acc[2] = floor, 0.0, 0.0
     backstepping_law(p, mem, nm, s, ref, t, out)
     if not wet and ref.pos[2] > 0.0:  # keep the rotors' authority over a tilt error

@@ -6,21 +6,25 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
 * ``cli`` (docs/cli.md): every command's ``--help``, from the argparse parsers;
 * ``observation`` (docs/suite.md): the Gymnasium observation's fields, from the code;
 * ``mission`` (docs/results.md): ``metrics.md`` of a ``huauv mission`` run (``--mission DIR``);
+* ``mission_geometric`` (docs/results.md): the paper's metrics in blend and in geometric
+  immersion side by side, from ``metrics.csv`` of ``huauv mission`` and of ``huauv mission
+  --immersion geometric`` (``--mission DIR --mission-geometric DIR``);
 * ``claims`` (docs/results.md), and ``headline`` (README.md: robust backstepping's wins),
   from ``claims.md`` of a ``huauv claims`` run (``--claims DIR``);
 * ``sweep`` (docs/campaigns.md): ``summary.md`` of ``huauv sweep --samples 200``
   (``--sweep DIR``);
 * ``seas`` (docs/results.md), and ``seas_headline`` (README.md: success against Hs), from
   ``seas.md`` and ``seas.csv`` of a ``huauv seas`` run (``--seas DIR``, whose ``seas.png``
-  is copied to docs/figures/);
+  is copied to docs/figures/); ``--seas-map DIR`` (a ``huauv seas --map`` run) copies its
+  ``seas_map.png`` and ``seas_map.csv`` there;
 * ``learning`` (docs/learning.md): ``scripts/learning_table.py``'s table (``--learning``,
   which scores the classical controllers now, about a minute);
 * ``profile`` (docs/performance.md), and ``profile_headline`` (README.md: the campaign's
   physics share), from :data:`PROFILE`, the report of ``huauv bench --profile sweep --json``
   (committed; ``--profile FILE`` takes another and writes it there).
 
-Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--claims DIR] [--sweep DIR]
-[--seas DIR] [--learning]``.
+Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--mission-geometric DIR]
+[--claims DIR] [--sweep DIR] [--seas DIR] [--seas-map DIR] [--learning]``.
 Without a source option only the blocks made from code and committed files (cli,
 observation, profile) are written.
 ``--check`` writes nothing and exits 1 if a block differs, naming it.
@@ -37,6 +41,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))  # this checkout's huauv_mj, whichever is installed
 PAGES = {"cli": "docs/cli.md", "observation": "docs/suite.md", "mission": "docs/results.md",
+         "mission_geometric": "docs/results.md",
          "claims": "docs/results.md", "headline": "README.md",
          "sweep": "docs/campaigns.md", "learning": "docs/learning.md", "seas": "docs/results.md",
          "seas_headline": "README.md", "profile": "docs/performance.md",
@@ -75,6 +80,41 @@ def _table(path: Path) -> str:
     return "".join(line for line in path.read_text().splitlines(True) if line.startswith("|"))
 
 
+# the paper's metrics, blend beside geometric: (csv column, title, format)
+COMPARED = (("overshoot_pct", "overshoot [%]", "{:.1f}"), ("settling_s", "settling 2% [s]",
+            "{:.2f}"), ("rmse_m", "RMSE [m]", "{:.3f}"), ("max_tilt_deg", "max tilt [deg]",
+            "{:.1f}"))  # fmt: skip
+
+
+def mission_geometric(blend: Path, geometric: Path) -> str:
+    """Each manoeuvre and controller: the metrics in blend (the paper's) and in geometric
+    immersion (the twin), from the two runs' ``metrics.csv``."""
+    import csv
+
+    def rows(path: Path) -> dict:
+        out = {}
+        for r in csv.DictReader((path / "metrics.csv").read_text().splitlines()):
+            out[r["manoeuvre"], r["controller"]] = r
+        return out
+
+    a, b = rows(blend), rows(geometric)
+    head = "| manoeuvre | controller | " + " | ".join(
+        f"{t}, blend | {t}, geometric" for _, t, _ in COMPARED) + " |"  # fmt: skip
+    lines = [head, "|---|---|" + "---|---|" * len(COMPARED)]
+
+    def cell(r: dict, key: str, fmt: str) -> str:
+        v = r.get(key, "")
+        try:
+            return fmt.format(float(v)) if v not in ("", "nan") else "-"
+        except ValueError:
+            return "-"
+
+    for key in a:
+        cells = [f"{cell(a[key], c, f)} | {cell(b[key], c, f)}" for c, _, f in COMPARED]
+        lines.append(f"| {key[0]} | {key[1]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def headline(path: Path) -> str:
     """The README's table: robust backstepping's share of draws won, from ``claims.md``."""
     lines = ["| claim | manoeuvre | robust beats PID | robust beats backstepping |",
@@ -87,25 +127,27 @@ def headline(path: Path) -> str:
 
 
 def seas_headline(path: Path) -> str:
-    """The README's table: the takeoff's success rate per controller against Hs."""
+    """The README's table: each controller's dive and takeoff success rate against Hs."""
     import csv
 
     rows = list(csv.DictReader(path.read_text().splitlines()))
     heights = sorted({float(r["hs_m"]) for r in rows})
-    lines = ["| takeoff | " + " | ".join(f"Hs {h:g} m" for h in heights) + " |",
+    lines = ["| crossing | " + " | ".join(f"Hs {h:g} m" for h in heights) + " |",
              "|---|" + "---|" * len(heights)]  # fmt: skip
-    for c in sorted({r["controller"] for r in rows}):
-        cell = {float(r["hs_m"]): float(r["success"]) for r in rows
-                if r["crossing"] == "water-to-air" and r["controller"] == c}  # fmt: skip
-        cells = " | ".join(f"{100 * cell[h]:.0f} %" for h in heights)
-        lines.append(f"| {c} | {cells} |")
+    for crossing, word in (("air-to-water", "dive"), ("water-to-air", "takeoff")):
+        for c in sorted({r["controller"] for r in rows}):
+            cell = {float(r["hs_m"]): float(r["success"]) for r in rows
+                    if r["crossing"] == crossing and r["controller"] == c}  # fmt: skip
+            cells = " | ".join(f"{100 * cell[h]:.0f} %" for h in heights)
+            lines.append(f"| {word}, {c} | {cells} |")
     return "\n".join(lines) + "\n"
 
 
-def _seas_figure(src: Path) -> None:
+def _copy(src: Path, *names: str) -> None:
     import shutil
 
-    shutil.copyfile(src / "seas.png", ROOT / "docs" / "figures" / "seas.png")
+    for name in names:
+        shutil.copyfile(src / name, ROOT / "docs" / "figures" / name)
 
 
 def _profile_report() -> dict:
@@ -147,6 +189,10 @@ def sources(args: argparse.Namespace) -> dict[str, Callable[[], str]]:
                                          "profile_headline": profile_headline}  # fmt: skip
     if args.mission:
         out["mission"] = lambda: _table(Path(args.mission) / "metrics.md")
+    if args.mission and args.mission_geometric:
+        out["mission_geometric"] = lambda: mission_geometric(
+            Path(args.mission), Path(args.mission_geometric)
+        )
     if args.claims:
         out["claims"] = lambda: _table(Path(args.claims) / "claims.md")
         out["headline"] = lambda: headline(Path(args.claims) / "claims.md")
@@ -164,16 +210,24 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     parser.add_argument("--check", action="store_true", help="write nothing; exit 1 if stale")
     parser.add_argument("--mission", metavar="DIR", help="a huauv mission output folder")
+    parser.add_argument(
+        "--mission-geometric",
+        metavar="DIR",
+        help="a huauv mission --immersion geometric output folder",
+    )
     parser.add_argument("--claims", metavar="DIR", help="a huauv claims output folder")
     parser.add_argument("--sweep", metavar="DIR", help="a huauv sweep --samples 200 output folder")
     parser.add_argument("--seas", metavar="DIR", help="a huauv seas output folder")
+    parser.add_argument("--seas-map", metavar="DIR", help="a huauv seas --map output folder")
     parser.add_argument("--learning", action="store_true", help="run scripts/learning_table.py")
     parser.add_argument("--profile", metavar="FILE", help="a huauv bench --profile sweep --json")
     args = parser.parse_args(argv)
     if args.profile and not args.check:
         PROFILE.write_text(Path(args.profile).read_text())
     if args.seas and not args.check:
-        _seas_figure(Path(args.seas))
+        _copy(Path(args.seas), "seas.png")
+    if args.seas_map and not args.check:
+        _copy(Path(args.seas_map), "seas_map.png", "seas_map.csv")
     stale = []
     for name, make in sources(args).items():
         page = ROOT / PAGES[name]

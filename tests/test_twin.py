@@ -69,3 +69,19 @@ def test_at_the_surface_the_two_differ_by_design():
         vols.append(hydro.Readout(model).body(data, "huauv").volume)
     assert vols[0] == pytest.approx(0.5 * P.volume, rel=1e-12)
     assert 0.0 < vols[1] < 0.5 * P.volume
+
+
+def test_the_immersion_figures_curves_meet_table_1_away_from_the_surface():
+    """docs/figures/immersion.png's data: 0.25 m under, both modes buoy rho_w V g with the
+    centroid d_e above the CoM (tilted 30°: d_e sin 30° across the roll); 0.25 m up, dry."""
+    from huauv_mj.experiments import immersion
+
+    heights = np.array([-0.25, 0.25])
+    for mode in ("blend", "geometric"):
+        for tilt in immersion.TILTS:
+            c = immersion.curves(heights, tilt, mode)
+            w = np.radians(tilt)
+            assert c["buoyancy"][0] == pytest.approx(P.rho_water * P.volume * P.gravity, rel=1e-9)
+            assert c["up"][0] == pytest.approx(P.cob_offset * np.cos(w), rel=1e-9)
+            assert c["across"][0] == pytest.approx(-P.cob_offset * np.sin(w), abs=1e-12)
+            assert c["volume"][1] == 0.0 and np.isnan(c["up"][1])

@@ -120,6 +120,28 @@ def test_dry_the_lateral_set_point_comes_back_at_lateral_speed():
     assert xs[-1] == 0.0
 
 
+def test_diving_deep_under_the_surface_it_comes_back_to_the_set_point_and_adapts():
+    """A dive (set point under water): wet at (2, 0) just under the surface, then a
+    clearance deeper: the lateral reference moves towards the set point at lateral_speed, and
+    lambda adapts again (robust backstepping's, on that reference). In the band of the
+    surface it still holds level and lambda."""
+    law = WaveAware(lateral_speed=0.5, clearance=0.3)
+    ref = Reference((0.0, 0.0, -2.0))
+    law.update(State((2.0, 0.0, -0.2), LEVEL, LEVEL, LEVEL, -0.2), ref, 0.0)  # the band
+    assert float(law._ref[0].pos[0]) == 2.0 and np.all(law.lam == 0.0)
+    deep = State((2.0, 0.0, -1.5), LEVEL, LEVEL, LEVEL, -1.5)
+    xs = []
+    for k in range(1, 201):
+        law.update(deep, ref, k * DT)
+        xs.append(float(law._ref[0].pos[0]))
+    assert xs[0] == pytest.approx(2.0 - 0.5 * DT, abs=1e-12)
+    assert xs[-1] == pytest.approx(2.0 - 0.5 * 200 * DT, abs=1e-9)
+    assert np.any(law.lam != 0.0)  # adapting
+    takeoff = WaveAware(clearance=0.3)  # the same depth, the set point in air: wet
+    takeoff.update(deep, Reference((0.0, 0.0, 2.0)), 0.0)
+    assert float(takeoff._ref[0].pos[0]) == 2.0 and np.all(takeoff.lam == 0.0)
+
+
 def test_dry_a_tilt_error_keeps_the_thrust_floor():
     """Dry, 1.5 m above its set point and falling-free demand: with a 0.3 rad tilt error the
     thrust stays at thrust_floor m g (the rotors keep their authority over the attitude);

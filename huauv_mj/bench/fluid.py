@@ -8,8 +8,9 @@ best of each is kept, so that the machine's drift hits all cases alike:
 * ``bare``: ``mj_step`` of the scene without any fluid (the plugin taken out of the spec);
 * the ``huauv.fluid`` plugin in the paper's blend immersion, and in geometric immersion with
   a 0.5 m, 4 s wave and with a 64-component JONSWAP sea (Hs 0.5 m, Tp 4 s), that sea with
-  every rotor surface effect on (``plugin_geometric_sea_rotors``); the Python fluid in
-  ``mjcb_passive``;
+  every rotor surface effect on (``plugin_geometric_sea_rotors``), the wave without its
+  inertia force (``plugin_geometric_waves_no_inertia``: ``wave_inertia_surface_ratio`` is
+  what that force costs at the surface); the Python fluid in ``mjcb_passive``;
   each at the hover keyframe (2 m up, in air) and floating at the surface, where every term
   and the geometric clipping work; the ratios to ``bare`` are at the surface, the worst case;
 * ``mujoco.batch``: 64 vehicles with the plugin (blend mode, at the surface, constant hover
@@ -52,6 +53,8 @@ def _models() -> dict:
     octorotor = VehicleParams()
     waves = octorotor.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),)))
     sea = octorotor.replace(water=Water(immersion="geometric", waves=Sea(*SEA).waves()))
+    still_waves = octorotor.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),),
+                                              wave_inertia=0.0))  # fmt: skip
     fx = RotorEffects(effects=ROTOR_EFFECTS)
     rotors = sea.replace(water=Water(immersion="geometric", waves=Sea(*SEA).waves(),
                                      rotor_effects=fx))  # fmt: skip
@@ -59,6 +62,7 @@ def _models() -> dict:
         "bare": load_model(params=octorotor, plugin=False),
         "plugin_blend": load_model(params=octorotor),
         "plugin_geometric_waves": load_model(params=waves),
+        "plugin_geometric_waves_no_inertia": load_model(params=still_waves),
         "plugin_geometric_sea": load_model(params=sea),
         "plugin_geometric_sea_rotors": load_model(params=rotors),
         "python_blend": load_model(params=octorotor, plugin=False),
@@ -99,6 +103,10 @@ def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
         for where in ("air", "surface"):
             ratio = out[f"{name}_{where}_us_per_step"] / out[f"bare_{where}_us_per_step"]
             out[f"{name}_{where}_ratio"] = ratio
+    with_it = out["plugin_geometric_waves_surface_us_per_step"]
+    out["wave_inertia_surface_ratio"] = (
+        with_it / out["plugin_geometric_waves_no_inertia_surface_us_per_step"]
+    )
     return out
 
 

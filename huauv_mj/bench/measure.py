@@ -271,6 +271,7 @@ def table(m: dict) -> str:
     for name, what in (
         ("plugin_blend", "huauv.fluid, blend mode"),
         ("plugin_geometric_waves", "huauv.fluid, geometric with a 0.5 m 4 s wave"),
+        ("plugin_geometric_waves_no_inertia", "the same wave, without its inertia force"),
         ("plugin_geometric_sea", "huauv.fluid, geometric in a 64-component sea, Hs 0.5 m"),
         ("plugin_geometric_sea_rotors", "the same sea, with the rotors' surface effects on"),
         ("python_blend", "Python fluid (mjcb_passive)"),
@@ -279,6 +280,8 @@ def table(m: dict) -> str:
             us, bare = m[f"{name}_{where}_us_per_step"], m[f"bare_{where}_us_per_step"]
             rows.append((f"{what}, {where}", f"{us:.2f} vs bare {bare:.2f} µs/step "
                          f"({m[f'{name}_{where}_ratio']:.2f}x)"))  # fmt: skip
+    rows.append(("the waves' inertia force, at the surface",
+                 f"{m['wave_inertia_surface_ratio']:.2f}x the wave without it"))  # fmt: skip
     rows.append((
         "dm_control's quadruped in huauv.fluid, geometric, at the surface",
         f"{m['quadruped_geometric_us_per_step']:.2f} vs bare "

@@ -7,6 +7,7 @@ import signal
 from pathlib import Path
 
 from huauv_mj.cli.args import CONTROLLER_NAMES, water_of
+from huauv_mj.core.errors import ParameterError
 
 __all__ = ["cmd_bench", "cmd_fluid_check", "cmd_list", "cmd_mission", "cmd_render", "cmd_run",
            "cmd_suite_bench", "cmd_suite_list", "cmd_sweep"]  # fmt: skip
@@ -162,12 +163,22 @@ def cmd_seas(args: argparse.Namespace) -> int:
     check_writable(args.out)
     start = time.perf_counter()
     names = args.controllers or seas.CONTROLLERS
-    records = seas.run(names, args.draws, args.seed, tuple(args.heights), args.immersion)
-    seas.write(records, args.out)
-    print((Path(args.out) / "seas.md").read_text(), end="")
+    if args.map:
+        heights = tuple(args.heights or seas.MAP_HEIGHTS)
+        if 0.0 in heights:
+            raise ParameterError("--map needs heights > 0 (a calm sea has no steepness)")
+        records = seas.run(names, args.draws, args.seed, heights, args.immersion,
+                           steepness=seas.MAP_STEEPNESS)  # fmt: skip
+        seas.write_map(records, args.out)
+        files = "seas_map.csv, seas_map.png, records.json"
+    else:
+        heights = tuple(args.heights or seas.HEIGHTS)
+        records = seas.run(names, args.draws, args.seed, heights, args.immersion)
+        seas.write(records, args.out)
+        print((Path(args.out) / "seas.md").read_text(), end="")
+        files = "seas.md, seas.csv, seas.png, records.json"
     n = len(records)
-    print(f"{n} runs in {time.perf_counter() - start:.0f} s; {args.out}/ (seas.md, seas.csv, "
-          "seas.png, records.json)")  # fmt: skip
+    print(f"{n} runs in {time.perf_counter() - start:.0f} s; {args.out}/ ({files})")
     return 0
 
 

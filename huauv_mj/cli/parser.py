@@ -32,8 +32,9 @@ def _water(p: argparse.ArgumentParser) -> None:
         "--immersion",
         choices=IMMERSION,
         default=None,
-        help="blend: eq. 5's density blend at the CoM (the paper's); geometric: the collision "
-        "geoms (default: the vehicle's own, blend for the octorotor, geometric for the quadrotor)",
+        help="blend: eq. 5's density blend at the CoM (the paper's); geometric: the vehicle's "
+        "fluid geoms, its volume and centre of buoyancy against the local surface (default: the "
+        "vehicle's own, blend for the octorotor, geometric for the quadrotor)",
     )
     # an alias: --fluid paper is --immersion blend, --fluid geometric --immersion geometric
     p.add_argument("--fluid", dest="immersion", type=argtypes.fluid_alias, help=argparse.SUPPRESS)
@@ -127,16 +128,22 @@ def build_parser() -> argparse.ArgumentParser:
     p_seas.add_argument(
         "--heights",
         type=argtypes.heights,
-        default=[0.0, 0.1, 0.2, 0.3, 0.4, 0.5],
+        default=None,
         metavar="HS,...",
-        help="significant wave heights m (0,0.1,...,0.5)",
+        help="significant wave heights m (0,0.1,...,0.5; with --map 0.1,0.2,...,1)",
+    )
+    p_seas.add_argument(
+        "--map",
+        action="store_true",
+        help="each height at each peak steepness Hs/lambda_p of 1-8 %% (Tp from it), instead "
+        "of the wind sea's Tp: seas_map.csv and seas_map.png",
     )
     p_seas.add_argument(
         "--immersion",
         choices=IMMERSION,
         default="geometric",
-        help="geometric: the collision geoms (default; their plates float the octorotor, which "
-        "cannot dive); blend: the paper's hull, which dives but feels no wave slope",
+        help="geometric: the fluid geoms, Table 1's vehicle against the local surface "
+        "(default); blend: the paper's model, eq. 5 at the CoM, which feels no wave slope",
     )
     p_seas.add_argument("--seed", type=int, default=0)
     p_seas.add_argument("--out", default="results/seas")

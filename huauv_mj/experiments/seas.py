@@ -10,6 +10,10 @@ disturbance) and no sensor noise but the surface sensor's (:data:`SURFACE_NOISE`
 wave-aware law alone). :data:`CONTROLLERS`: the paper's three and the wave-aware crossing
 (:mod:`controllers.wave`).
 
+Beyond the wind-sea relation, :func:`run` with ``steepness`` maps each Hs against the peak
+steepness Hs / lambda_p (Tp from it: :func:`steep_period`), :data:`MAP_HEIGHTS` x
+:data:`MAP_STEEPNESS` by default (``huauv seas --map``; :func:`write_map`).
+
 A crossing succeeds when it reaches the other medium and holds (within :data:`BAND` of the set
 point from some time <= :data:`SETTLE_BY` to the end of the run), never tilts past
 :data:`MAX_TILT`, and never falls back: once its CoM is :data:`CLEAR` past the local surface on
@@ -38,10 +42,13 @@ from huauv_mj.physics.model import load_model
 from huauv_mj.sim.batch import BatchSimulation, Vehicle
 from huauv_mj.sim.sensing import SensorNoise
 
-__all__ = ["CONTROLLERS", "HEIGHTS", "CROSSINGS", "SURFACE_NOISE", "Draw", "draw",
-           "peak_period", "peak_wavelength", "run", "sea_water", "summary"]  # fmt: skip
+__all__ = ["CONTROLLERS", "HEIGHTS", "CROSSINGS", "MAP_HEIGHTS", "MAP_STEEPNESS",
+           "SURFACE_NOISE", "Draw", "draw", "peak_period", "peak_wavelength", "run",
+           "sea_water", "steep_period", "summary", "write", "write_map"]  # fmt: skip
 
 HEIGHTS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # significant wave heights [m]
+MAP_HEIGHTS = tuple(round(0.1 * i, 1) for i in range(1, 11))  # the map's Hs, 0.1 to 1 m
+MAP_STEEPNESS = tuple(0.01 * i for i in range(1, 9))  # its peak steepness Hs / lambda_p
 CONTROLLERS = (*PAPER_CONTROLLERS, "wave")
 # the range finder's (or pressure sensor's) noise on the height above the local surface: the
 # other readings exact, so the paper's laws, which do not read it, run as without noise
@@ -53,10 +60,9 @@ BAND = 0.2  # m: "at the set point", 5 % of the 4 m step
 MAX_TILT = 60.0  # deg
 CLEAR = 0.25  # m past the local surface: across
 LOG_RATE = 20.0  # Hz of the records' logs
-# the geoms against the local surface, so that the waves' slopes tilt the vehicle. Its
-# collision plates displace 18.3 L (180 N against its 14.7 N weight, and 25.5 N of screw
-# thrust): it floats, and cannot dive. "blend" is the paper's hull (its volume, eq. 5's blend
-# at the CoM against the local surface), which dives but feels no slope.
+# the fluid geoms against the local surface (the paper's vehicle: Table 1's V and d_e
+# submerged), so that the waves' slopes tilt it and their pressure pushes it; "blend" is the
+# paper's model (eq. 5's blend at the CoM against the local surface), which feels no slope.
 IMMERSION = "geometric"
 
 
@@ -73,10 +79,19 @@ def peak_wavelength(hs: float) -> float:
     return G * tp * tp / (2.0 * math.pi)
 
 
-def sea_water(hs: float, sea_seed: int, immersion: str = IMMERSION) -> Water:
+def steep_period(hs: float, steepness: float) -> float:
+    """The peak period [s] of a sea of Hs ``hs`` [m] and peak steepness Hs / lambda_p:
+    lambda_p = g Tp^2 / (2 pi), so Tp = sqrt(2 pi Hs / (g steepness))."""
+    return math.sqrt(2.0 * math.pi * hs / (G * steepness))
+
+
+def sea_water(hs: float, sea_seed: int, immersion: str = IMMERSION, tp: float | None = None,
+              ) -> Water:  # fmt: skip
     """The water of a crossing at Hs ``hs``: the seeded long-crested Pierson-Moskowitz sea
-    (JONSWAP, gamma 1, 64 components, :func:`peak_period`) and every rotor surface effect."""
-    waves = Sea(hs, peak_period(hs), 1.0, 0.0, 0.0, 64, sea_seed).waves() if hs > 0 else ()
+    (JONSWAP, gamma 1, 64 components; peak period ``tp``, by default the wind sea's,
+    :func:`peak_period`) and every rotor surface effect."""
+    tp = peak_period(hs) if tp is None else tp
+    waves = Sea(hs, tp, 1.0, 0.0, 0.0, 64, sea_seed).waves() if hs > 0 else ()
     return Water(immersion=immersion, waves=waves, rotor_effects=RotorEffects(ROTOR_EFFECTS))
 
 
@@ -88,15 +103,21 @@ class Draw:
     heading: float  # rad
 
 
-def draw(index: int, seed: int, hs: float) -> Draw:
-    """Draw ``index`` of the campaign seeded ``seed`` at Hs ``hs``: independent of the others."""
-    rng = np.random.default_rng(np.random.SeedSequence([seed, index, round(hs * 1000)]))
-    wavelength = peak_wavelength(hs) if hs > 0 else G / (2.0 * math.pi)  # Tp 1 s in calm
+def draw(index: int, seed: int, hs: float, steepness: float | None = None) -> Draw:
+    """Draw ``index`` of the campaign seeded ``seed`` at Hs ``hs`` (and a peak steepness, on
+    the map; else the wind sea's): independent of the others."""
+    key = [seed, index, round(hs * 1000)] + ([round(steepness * 1e4)] if steepness else [])
+    rng = np.random.default_rng(np.random.SeedSequence(key))
+    if steepness:
+        wavelength = hs / steepness
+    else:
+        wavelength = peak_wavelength(hs) if hs > 0 else G / (2.0 * math.pi)  # Tp 1 s in calm
     dx, dy = (float(v) for v in rng.uniform(-0.5, 0.5, 2) * wavelength)
     return Draw(index, int(rng.integers(2**31)), (dx, dy), float(rng.uniform(0, 2 * math.pi)))
 
 
-def _vehicle(controller: str, crossing: str, hs: float, d: Draw, immersion: str = IMMERSION):
+def _vehicle(controller: str, crossing: str, hs: float, d: Draw, immersion: str = IMMERSION,
+             tp: float | None = None):  # fmt: skip
     sc = scenarios.get(crossing)
     quat = np.zeros(4)
     mujoco.mju_euler2Quat(quat, np.array([0.0, 0.0, d.heading]), "xyz")
@@ -104,7 +125,7 @@ def _vehicle(controller: str, crossing: str, hs: float, d: Draw, immersion: str 
     pos = (start.pos[0] + d.offset[0], start.pos[1] + d.offset[1], start.pos[2])
     start = replace(start, pos=pos, quat=tuple(float(q) for q in quat))
     ref = scenarios.Heading(_Shifted(sc.reference(), d.offset), d.heading)
-    water = sea_water(hs, d.sea_seed, immersion)
+    water = sea_water(hs, d.sea_seed, immersion, tp)
     params = VehicleParams(terms=ForceTerms(uncertainty=False), water=water)
     return Vehicle(controller, ref, DURATION, params, start, SURFACE_NOISE, d.index)
 
@@ -180,24 +201,31 @@ def run(
     heights=HEIGHTS,
     immersion: str = IMMERSION,
     nthread: int = 0,
+    steepness=None,
 ) -> list[dict]:
-    """Every controller x crossing x Hs x draw, on one :class:`BatchSimulation`; records."""
+    """Every controller x crossing x sea state x draw, on one :class:`BatchSimulation`;
+    records. The sea states: each of ``heights`` with the wind sea's peak period, or, with
+    ``steepness`` (peak steepnesses Hs / lambda_p), each height at each steepness."""
+    states = [(hs, None) for hs in heights] if steepness is None else [
+        (hs, st) for hs in heights for st in steepness]  # fmt: skip
     keys, vehicles = [], []
-    for hs in heights:
+    for hs, st in states:
+        tp = steep_period(hs, st) if st else (peak_period(hs) if hs > 0 else None)
         for i in range(draws):
-            d = draw(i, seed, hs)
+            d = draw(i, seed, hs, st)
             for c in controllers:
                 for crossing in CROSSINGS:
-                    keys.append((c, crossing, hs, d))
-                    vehicles.append(_vehicle(c, crossing, hs, d, immersion))
+                    keys.append((c, crossing, hs, tp, d))
+                    vehicles.append(_vehicle(c, crossing, hs, d, immersion, tp))
     outcomes = BatchSimulation(vehicles, nthread=nthread).run(log_rate=LOG_RATE)
     records = []
-    for (c, crossing, hs, d), v, o in zip(keys, vehicles, outcomes):
+    for (c, crossing, hs, tp, d), v, o in zip(keys, vehicles, outcomes):
         rec = {
             "controller": c,
             "crossing": crossing,
             "hs_m": hs,
-            "tp_s": peak_period(hs) if hs > 0 else None,
+            "tp_s": tp,
+            "steepness": hs / (G * tp * tp / (2.0 * math.pi)) if tp else 0.0,
             "draw": d.index,
             "sea_seed": d.sea_seed,
             "offset_m": list(d.offset),
@@ -213,14 +241,15 @@ def summary(records: list[dict]) -> list[dict]:
     rows = []
     groups: dict[tuple, list[dict]] = {}
     for r in records:
-        groups.setdefault((r["controller"], r["crossing"], r["hs_m"]), []).append(r)
-    for (c, crossing, hs), rs in groups.items():
+        key = (r["controller"], r["crossing"], r["hs_m"], r["tp_s"], r["steepness"])
+        groups.setdefault(key, []).append(r)
+    for (c, crossing, hs, tp, steep), rs in groups.items():
         k, n = sum(r["success"] for r in rs), len(rs)
         lo, hi = tables.wilson(k, n)
         ok = [r["settling_s"] for r in rs if r["success"]]
         rows.append({
             "controller": c, "crossing": crossing, "hs_m": hs,
-            "tp_s": round(peak_period(hs), 2) if hs > 0 else 0.0, "runs": n,
+            "tp_s": round(tp, 2) if tp else 0.0, "steepness": round(steep, 4), "runs": n,
             "success": k / n, "wilson_lo": lo, "wilson_hi": hi,
             "settling_s": float(np.median(ok)) if ok else math.nan,
             "peak_tilt_deg": float(np.nanmedian([r["peak_tilt_deg"] for r in rs])),
@@ -229,8 +258,8 @@ def summary(records: list[dict]) -> list[dict]:
     return rows
 
 
-COLUMNS = ("controller", "crossing", "hs_m", "tp_s", "runs", "success", "wilson_lo",
-           "wilson_hi", "settling_s", "peak_tilt_deg", "energy_j")  # fmt: skip
+COLUMNS = ("controller", "crossing", "hs_m", "tp_s", "steepness", "runs", "success",
+           "wilson_lo", "wilson_hi", "settling_s", "peak_tilt_deg", "energy_j")  # fmt: skip
 
 
 def markdown(rows: list[dict]) -> str:
@@ -291,4 +320,59 @@ def write(records: list[dict], out) -> list[dict]:
     data = json.dumps(json_ready(records), indent=1)
     atomic_write(out / "records.json", lambda f: f.write(data.encode()))
     plot(rows, out / "seas.png")
+    return rows
+
+
+def plot_map(rows: list[dict], path) -> None:
+    """Success over Hs x steepness, a panel per controller and crossing."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from huauv_mj.core.files import atomic_write
+
+    names = sorted({r["controller"] for r in rows})
+    heights = sorted({r["hs_m"] for r in rows})
+    steeps = sorted({r["steepness"] for r in rows})
+    fig, axes = plt.subplots(len(CROSSINGS), len(names), figsize=(3.1 * len(names), 5.6),
+                             sharex=True, sharey=True, squeeze=False)  # fmt: skip
+    for i, crossing in enumerate(CROSSINGS):
+        for j, c in enumerate(names):
+            grid = np.full((len(steeps), len(heights)), np.nan)
+            for r in rows:
+                if r["controller"] == c and r["crossing"] == crossing:
+                    grid[steeps.index(r["steepness"]), heights.index(r["hs_m"])] = r["success"]
+            ax = axes[i][j]
+            image = ax.imshow(100 * grid, origin="lower", aspect="auto", vmin=0, vmax=100,
+                              cmap="RdYlGn", extent=(heights[0] - 0.05, heights[-1] + 0.05,
+                                                     100 * steeps[0] - 0.5,
+                                                     100 * steeps[-1] + 0.5))  # fmt: skip
+            ax.set_title(f"{c}, {crossing}", fontsize=9)
+            if i == len(CROSSINGS) - 1:
+                ax.set_xlabel("Hs [m]")
+            if j == 0:
+                ax.set_ylabel("steepness Hs / $\\lambda_p$ [%]")
+    fig.colorbar(image, ax=axes, label="success [%]", shrink=0.8)
+    atomic_write(path, lambda f: fig.savefig(f, dpi=100, format="png"))
+    plt.close(fig)
+
+
+def write_map(records: list[dict], out) -> list[dict]:
+    """``seas_map.csv``, ``seas_map.png`` and ``records.json`` under ``out``."""
+    import json
+    from pathlib import Path
+
+    from huauv_mj.core.files import atomic_write
+    from huauv_mj.experiments.sweep import json_ready
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = sorted(summary(records), key=lambda r: (r["crossing"], r["controller"], r["hs_m"],
+                                                   r["steepness"]))  # fmt: skip
+    csv = tables.to_csv(rows, COLUMNS, lambda v: repr(v) if isinstance(v, float) else str(v))
+    atomic_write(out / "seas_map.csv", lambda f: f.write(csv.encode()))
+    data = json.dumps(json_ready(records), indent=1)
+    atomic_write(out / "records.json", lambda f: f.write(data.encode()))
+    plot_map(rows, out / "seas_map.png")
     return rows

@@ -14,9 +14,10 @@
   2.55e-3 * 50^2 = 6.375 N per unit in water (the paper's aerial and screw coefficients).
   The sixth gear entry is the reaction yaw torque per newton, d/b = 0.023961661 m.
 
-  Geometric immersion: the collision geoms (hull, arms, motor pods; 1.1247 L, none
-  overlapping) are what displaces water, so the vehicle sinks slowly (weight 11.772 N,
-  buoyancy 11.033 N).
+  Geometric immersion: the fluid geoms (class fluid, group 4: the collision shapes, hull, arms
+  and motor pods, 1.1247 L, none overlapping, the hull's half-height and height solved for V
+  and the centre of buoyancy) are what displaces water, so the vehicle sinks slowly (weight
+  11.772 N, buoyancy 11.033 N).
 -->
 <mujoco model="quadrotor">
   <compiler angle="radian" autolimits="true"/>
