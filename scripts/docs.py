@@ -127,7 +127,8 @@ def headline(path: Path) -> str:
 
 
 def seas_headline(path: Path) -> str:
-    """The README's table: each controller's dive and takeoff success rate against Hs."""
+    """The README's table: each controller's dive success rate against Hs (and, where one
+    takes off in fewer than all of the draws, its takeoffs too)."""
     import csv
 
     rows = list(csv.DictReader(path.read_text().splitlines()))
@@ -138,6 +139,8 @@ def seas_headline(path: Path) -> str:
         for c in sorted({r["controller"] for r in rows}):
             cell = {float(r["hs_m"]): float(r["success"]) for r in rows
                     if r["crossing"] == crossing and r["controller"] == c}  # fmt: skip
+            if word == "takeoff" and all(v == 1.0 for v in cell.values()):
+                continue
             cells = " | ".join(f"{100 * cell[h]:.0f} %" for h in heights)
             lines.append(f"| {word}, {c} | {cells} |")
     return "\n".join(lines) + "\n"

@@ -85,3 +85,61 @@ def test_the_immersion_figures_curves_meet_table_1_away_from_the_surface():
             assert c["up"][0] == pytest.approx(P.cob_offset * np.cos(w), rel=1e-9)
             assert c["across"][0] == pytest.approx(-P.cob_offset * np.sin(w), abs=1e-12)
             assert c["volume"][1] == 0.0 and np.isnan(c["up"][1])
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["--immersion", "geometric", "--wave-inertia", "-1"], ["--wave-inertia", "-1"]),
+        (["--immersion", "geometric", "--wave-inertia", "nan"], ["--wave-inertia", "nan"]),
+        (["--wave-inertia", "0.5"], ["--wave-inertia", "geometric"]),
+        (["--immersion", "sideways"], ["--immersion", "sideways"]),
+    ],
+)
+def test_bad_immersion_input_exits_2_naming_it(argv, words, capsys):
+    from huauv_mj.cli.parser import main
+
+    try:
+        code = main(["run", "water-to-air", "--duration", "0.1", *argv])
+    except SystemExit as exc:  # argparse's own usage errors
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert all(w in err for w in words), err
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"immersion": "geometric", "wave_inertia": -0.5}, ["wave_inertia", "-0.5"]),
+        ({"immersion": "geometric", "wave_inertia": float("inf")}, ["wave_inertia", "inf"]),
+        ({"immersion": "blend", "wave_inertia": 0.0}, ["wave_inertia", "geometric"]),
+        ({"immersion": "geometric", "drag": "lift"}, ["drag", "lift"]),
+    ],
+)
+def test_a_bad_water_is_refused_by_name(kwargs, words):
+    from huauv_mj.core.errors import ParameterError
+
+    with pytest.raises(ParameterError) as err:
+        Water(**kwargs)
+    assert all(w in str(err.value) for w in words), err.value
+
+
+def test_a_fluid_group_that_holds_no_geom_fails_the_compile(compile_error):
+    xml = """<mujoco><worldbody><body name="hull"><freejoint/>
+      <geom type="box" size="0.1 0.1 0.1" group="4"/></body></worldbody></mujoco>"""
+    msg = compile_error(xml, {"geoms": "group:3"})
+    assert "hull" in msg and "geoms" in msg and "groups named" in msg, msg
+    msg = compile_error(xml, {"geoms": "group:x"})
+    assert "'x'" in msg and "0 to 31" in msg, msg
+
+
+def test_fluid_geoms_that_leave_no_volume_for_the_hull_are_refused():
+    """A V smaller than the fixed fluid geoms' own (no hull height solves it): a clear error
+    naming the body and both volumes."""
+    from huauv_mj.core.errors import ParameterError
+    from huauv_mj.physics.model import VEHICLE_XML
+
+    spec = mujoco.MjSpec.from_file(str(VEHICLE_XML))
+    with pytest.raises(ParameterError, match="'huauv'.*displace.*no less than the volume"):
+        fluid_body.solve(spec, "huauv", 5e-4, 0.02)

@@ -184,6 +184,21 @@ def fluid_alias(value: str) -> str:
     return aliases[value]
 
 
+def wave_inertia(value: str) -> float:
+    """``C``: the waves' inertia force's coefficient, a finite number >= 0."""
+    import math
+
+    try:
+        c = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--wave-inertia: not a number: {value!r}") from None
+    if not math.isfinite(c) or c < 0:
+        raise argparse.ArgumentTypeError(
+            f"--wave-inertia must be a finite number >= 0, got {value}"
+        )
+    return c
+
+
 def water(
     immersion: str | None,
     wave: tuple | None,
@@ -193,6 +208,7 @@ def water(
     seed: int = 0,
     effects: tuple[str, ...] = (),
     radius: tuple[float, ...] | None = None,
+    inertia: float | None = None,
 ):
     """The :class:`~huauv_mj.core.water.Water` of the ``--immersion``, ``--waves``, ``--sea``,
     ``--current``, ``--rotor-effects`` and ``--rotor-radius`` options (``immersion`` None: the
@@ -205,7 +221,7 @@ def water(
     from huauv_mj.core.vehicles import params_for
     from huauv_mj.core.water import Sea, Water, Wave
 
-    given = (immersion, wave, flow, sea_, radius)
+    given = (immersion, wave, flow, sea_, radius, inertia)
     if all(g is None for g in given) and not effects:
         return None
     if radius is not None and not effects:
@@ -214,6 +230,8 @@ def water(
         raise ParameterError("give --waves or --sea, not both")
     if immersion is None:
         immersion = params_for(vehicle).water.immersion
+    if inertia is not None and immersion != "geometric":
+        raise ParameterError("--wave-inertia applies to --immersion geometric")
     waves_: tuple = ()
     if wave is not None and wave[0] > 0:
         waves_ = (Wave(wave[0] / 2, wave[1], math.radians(wave[2])),)
@@ -228,14 +246,15 @@ def water(
         shear = (rate * vx / speed, rate * vy / speed, 0.0) if speed > 0 else (0.0, 0.0, 0.0)
     rotors = RotorEffects(effects=effects, radius=radius)
     return Water(
-        immersion=immersion, waves=waves_, current=vel, current_shear=shear, rotor_effects=rotors
-    )
+        immersion=immersion, waves=waves_, current=vel, current_shear=shear,
+        rotor_effects=rotors, wave_inertia=1.0 if inertia is None else inertia,
+    )  # fmt: skip
 
 
 def water_of(args: argparse.Namespace):
     """:func:`water` from a command's parsed ``--immersion``, ``--waves``, ``--current``,
-    ``--vehicle``, ``--sea``, ``--rotor-effects``, ``--rotor-radius`` and ``--seed`` (0 where
-    the command has none)."""
+    ``--vehicle``, ``--sea``, ``--rotor-effects``, ``--rotor-radius``, ``--wave-inertia`` and
+    ``--seed`` (0 where the command has none)."""
     seed = getattr(args, "seed", 0)
     return water(args.immersion, args.waves, args.current, args.vehicle, args.sea, seed,
-                 args.rotor_effects, args.rotor_radius)  # fmt: skip
+                 args.rotor_effects, args.rotor_radius, args.wave_inertia)  # fmt: skip

@@ -69,6 +69,14 @@ def _water(p: argparse.ArgumentParser) -> None:
         help="the rotors' disc radii m, one for all or one per rotor (default: the model's)",
     )
     p.add_argument(
+        "--wave-inertia",
+        type=argtypes.wave_inertia,
+        default=None,
+        metavar="C",
+        help="geometric immersion: the waves' inertia (Froude-Krylov) force's coefficient, "
+        "0 to switch it off (default 1, the linear wave's)",
+    )
+    p.add_argument(
         "--current",
         type=argtypes.current,
         default=None,

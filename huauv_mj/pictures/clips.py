@@ -33,8 +33,8 @@ class Clip:
         return RenderSettings(width=1280 // len(self.controllers), height=720, fps=30)
 
 
-# 0.4 m high, 4.5 s (32 m long): the robust law keeps the vehicle within 37 deg of level at
-# the surface; in 0.5 m, 3.5 s waves it is overturned (168 deg), see README -> Pictures
+# 0.4 m high, 4.5 s (32 m long): the robust law keeps the geometric twin within 30 deg of
+# level at the surface (docs/pictures.md, "How far the waves tilt the vehicle")
 WAVES = Water(immersion="geometric", waves=(Wave(amplitude=0.2, period=4.5),))
 
 CLIPS = (

@@ -66,7 +66,8 @@ TIME_LIMITS = {  # s
 }
 # cross_waves: a takeoff in a seeded long-crested Pierson-Moskowitz sea of this significant
 # height [m] (huauv_mj.experiments.seas: its peak period, 64 components), the octorotor
-# immersed by its geoms with every rotor surface effect on
+# immersed by its fluid geoms (Table 1's V, d_e and drag submerged), every rotor surface effect
+# on
 CROSS_WAVES_HS = 0.3
 START_SPREAD = 0.5  # m: random start offset around a hover target
 START_TILT = math.radians(10.0)  # random initial roll and pitch, each up to this
@@ -318,7 +319,7 @@ class CrossWaves(Reach):
 
 
 def cross_waves_params(sea_seed: int = 0) -> VehicleParams:
-    """The cross_waves plant: the octorotor immersed by its geoms in the seeded sea of
+    """The cross_waves plant: the octorotor immersed by its fluid geoms in the seeded sea of
     significant height :data:`CROSS_WAVES_HS`, every rotor surface effect on."""
     return VehicleParams(water=seas.sea_water(CROSS_WAVES_HS, sea_seed))
 
