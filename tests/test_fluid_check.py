@@ -125,3 +125,32 @@ def test_the_checks_immersible_types_are_the_plugins():
         except ValueError:
             accepted = False
         assert accepted == (int(getattr(mujoco.mjtGeom, f"mjGEOM_{kind.upper()}")) in IMMERSIBLE)
+
+
+DRONE = """<mujoco><option timestep="0.002"/><worldbody>
+  <body name="drone" pos="0 0 1"><freejoint/>
+    <inertial pos="0 0 0" mass="2.3" diaginertia="0.03 0.03 0.05"/>
+    <geom name="bound" type="sphere" size="0.41" mass="0"/>
+    <geom name="hull" type="box" size="0.12 0.12 0.05" group="2" contype="0" conaffinity="0"
+          mass="0"/></body>
+</worldbody></mujoco>"""
+
+
+def test_a_mean_density_far_from_a_vehicles_names_it_and_exits_1(tmp_path, capsys):
+    """A 2.3 kg drone in its 0.41 m bounding sphere is 8 kg/m^3: the check names the number
+    and the likely reason and exits 1; --accept-density passes that row; its hull's shapes
+    (group 2) give 2.3 kg / 5.76 L = 399 kg/m^3, a vehicle's."""
+    path = _write(tmp_path, "drone.xml", DRONE)
+    fast = ["--settle", "1", "--energy", "1", "--samples", "2000", "--json"]
+    assert main(["fluid-check", str(path), "drone", *fast]) == 1
+    rows = {c["name"]: c for c in json.loads(capsys.readouterr().out)["checks"]}
+    density = rows["mean density, body 'drone'"]
+    assert not density["ok"] and "7.967 kg/m^3" in density["found"], density
+    assert "bounding shape" in density["found"] and "--accept-density" in density["found"]
+    assert main(["fluid-check", str(path), "drone", *fast, "--accept-density"]) in (0, 1)
+    rows = {c["name"]: c for c in json.loads(capsys.readouterr().out)["checks"]}
+    assert rows["mean density, body 'drone'"]["ok"]
+    main(["fluid-check", str(path), "drone", *fast, "--geoms", "group:2"])
+    rows = {c["name"]: c for c in json.loads(capsys.readouterr().out)["checks"]}
+    assert rows["mean density, body 'drone'"]["ok"]
+    assert "399.3 kg/m^3" in rows["mean density, body 'drone'"]["found"]

@@ -143,3 +143,27 @@ def test_fluid_geoms_that_leave_no_volume_for_the_hull_are_refused():
     spec = mujoco.MjSpec.from_file(str(VEHICLE_XML))
     with pytest.raises(ParameterError, match="'huauv'.*displace.*no less than the volume"):
         fluid_body.solve(spec, "huauv", 5e-4, 0.02)
+
+
+@pytest.mark.parametrize("how", ["collision", "all", "group:2", "group:2,4", "c", "a c"])
+def test_the_plugin_and_python_select_the_same_geoms(how):
+    """hydro.geom_selector (fluid-check's selection) and the plugin's own parse of the same
+    ``geoms`` text pick the same geoms: their volumes agree."""
+    import math
+
+    xml = """<mujoco><worldbody><body name="hull"><freejoint/>
+      <geom name="a" type="box" size="0.1 0.1 0.1" group="2" contype="0" conaffinity="0"/>
+      <geom name="b" type="box" size="0.05 0.05 0.05" group="3"/>
+      <geom name="c" type="sphere" size="0.07" group="4" contype="0" conaffinity="0"/>
+    </body></worldbody></mujoco>"""
+    hydro.load_plugin()
+    spec = mujoco.MjSpec.from_string(xml)
+    hydro.attach(spec, "hull", geoms=how)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    volumes = {"a": 8e-3, "b": 1e-3, "c": 4 / 3 * math.pi * 0.07**3}
+    test = hydro.geom_selector(how)
+    chosen = [g.name for g in spec.geoms if test(g.name, g.group, g.contype, g.conaffinity)]
+    want = sum(volumes[n] for n in chosen)
+    assert hydro.coefficients(model, data, "hull")["volume"] == pytest.approx(want, rel=1e-12)

@@ -260,6 +260,7 @@ def cmd_fluid_check(args: argparse.Namespace) -> int:
         energy=args.energy,
         samples=args.samples,
         timestep=args.timestep,
+        accept_density=args.accept_density,
     )
     report = check_model(args.model, args.body, settings)
     print(

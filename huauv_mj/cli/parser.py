@@ -221,7 +221,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p_check.add_argument("model", help="an MJCF file")
     p_check.add_argument("body", help="the free body to put in the water, with its subtree")
-    p_check.add_argument("--geoms", default="collision", help="collision (default), all, or names")
+    p_check.add_argument("--geoms", default="collision",
+                         help="collision (default), all, group:N[,M...], or names")  # fmt: skip
     p_check.add_argument("--open-meshes", choices=("refuse", "hull"), default="refuse")
     p_check.add_argument("--rho-water", type=argtypes.positive, default=1000.0, help="kg/m^3")
     p_check.add_argument("--contacts", action="store_true", help="keep the model's contacts")
@@ -229,6 +230,11 @@ def build_parser() -> argparse.ArgumentParser:
     p_check.add_argument("--energy", type=argtypes.positive, default=60.0, help="energy runs, s")
     p_check.add_argument("--samples", type=argtypes.count, default=20000, help="points per geom")
     p_check.add_argument("--timestep", type=argtypes.positive, default=None, help="s (the model's)")
+    p_check.add_argument(
+        "--accept-density",
+        action="store_true",
+        help="a mean density outside 100-10000 kg/m^3 is reported, not failed",
+    )
     p_check.add_argument("--json", action="store_true", help="one JSON object")
     p_check.set_defaults(func=commands.cmd_fluid_check)
 

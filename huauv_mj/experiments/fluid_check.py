@@ -12,7 +12,11 @@ fluid and contacts off) and checks, against sources that are not the plugin's:
 * energy: with drag off, released half submerged and dropped from 1 m, the total energy
   (MuJoCo's kinetic and potential, the buoyancy's potential, the fluid's T_A) never ends
   above its start by more than 0.5 % of its potential swing;
-* no MuJoCo warning in any of it.
+* no MuJoCo warning in any of it;
+* each body's mean density (its mass over the volume its selected geoms displace) within
+  :data:`DENSITIES`, which a vehicle's are: a published model's bounding collision sphere
+  (a 2.3 kg drone in a 0.41 m sphere is 8 kg/m^3, a balloon) or a missing mass shows here
+  first (``CheckSettings.accept_density`` reports it and passes).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from huauv_mj.physics import hydro
 __all__ = ["Check", "CheckSettings", "Report", "check_model", "in_the_water"]
 
 G = 9.81
+DENSITIES = (100.0, 10000.0)  # kg/m^3: a vehicle's mean density lies between
 IMMERSIBLE = {
     int(t)
     for t in (
@@ -48,7 +53,7 @@ IMMERSIBLE = {
 class CheckSettings:
     """How the model is put in the water, and for how long each run lasts [s]."""
 
-    geoms: str = "collision"  # the plugin's ``geoms``: collision, all, or names
+    geoms: str = "collision"  # the plugin's ``geoms``: collision, all, group:N[,M], or names
     open_meshes: str = "refuse"  # or "hull"
     rho_water: float = 1000.0  # [kg/m^3]
     contacts: bool = False  # keep the model's contacts (a floor at z = 0 would hold it)
@@ -57,6 +62,7 @@ class CheckSettings:
     samples: int = 20000  # points per geom for the independent immersion
     timestep: float | None = None  # [s]; None: the model's own
     seed: int = 0
+    accept_density: bool = False  # a mean density outside DENSITIES is reported, not failed
 
 
 @dataclass(frozen=True)
@@ -186,13 +192,10 @@ class _Model:
 
     def _displaces(self, geom: mujoco.MjsGeom) -> bool:
         """The plugin's ``geoms`` selection, on the spec's geoms."""
-        how = self.settings.geoms
-        names = set(how.replace(",", " ").split()) - {"collision", "all"}
-        if int(geom.type) not in IMMERSIBLE:
-            return False
-        if names:
-            return geom.name in names
-        return how == "all" or bool(geom.contype or geom.conaffinity)
+        test = hydro.geom_selector(self.settings.geoms)
+        return int(geom.type) in IMMERSIBLE and test(
+            geom.name, geom.group, geom.contype, geom.conaffinity
+        )
 
     def mujoco_volumes(self) -> dict[int, float]:
         """Each selected geom's volume as MuJoCo computes its mass: the geom alone on a free
@@ -220,18 +223,15 @@ class _Model:
         return float(probe.compile().body_mass[1])
 
     def selected(self) -> list[int]:
-        m, how = self.model, self.settings.geoms
-        names = set(how.replace(",", " ").split()) - {"collision", "all"}
+        m, test = self.model, hydro.geom_selector(self.settings.geoms)
         out = []
         for b in self.bodies:
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
-                if int(m.geom_type[g]) not in IMMERSIBLE:
-                    continue
-                if names:
-                    keep = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) in names
-                else:
-                    keep = how == "all" or bool(m.geom_contype[g] or m.geom_conaffinity[g])
-                out.append(g) if keep else None
+                name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
+                if int(m.geom_type[g]) in IMMERSIBLE and test(
+                    name, m.geom_group[g], m.geom_contype[g], m.geom_conaffinity[g]
+                ):
+                    out.append(g)
         return out
 
 
@@ -273,10 +273,35 @@ def check_model(path: str | Path, body: str, settings: CheckSettings | None = No
     checks.append(runs.drop(floats, mass / s.rho_water, volume))
     for start in ("half_submerged", "dropped_1m"):
         checks.append(runs.energy(start))
+    checks.extend(_densities(m, data, fm.bodies, s))
     checks.append(runs.warnings())
     return Report(
         str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), fm.notes
     )
+
+
+def _densities(m: mujoco.MjModel, data: mujoco.MjData, bodies: list[int],
+               s: CheckSettings) -> list[Check]:  # fmt: skip
+    """A row per body in the water: its mean density, and why it would be outside
+    :data:`DENSITIES`."""
+    lo, hi = DENSITIES
+    out = []
+    for b in bodies:
+        name = m.body(b).name or f"#{b}"
+        volume = hydro.coefficients(m, data, b)["volume"]
+        rho = float(m.body_mass[b]) / volume
+        found = f"{rho:.4g} kg/m^3 ({m.body_mass[b]:.4g} kg in {volume * 1e3:.4g} L)"
+        ok = lo <= rho <= hi
+        if not ok:
+            why = ("lighter than any vehicle: its selected geoms are a bounding shape larger "
+                   "than it (select the shapes of its hull: --geoms group:N or names) or its "
+                   "mass is missing") if rho < lo else (
+                   "denser than any vehicle: geoms are missing from the selection (--geoms "
+                   "all, group:N) or its mass is too large")  # fmt: skip
+            found += f": {why}; --accept-density if it is meant"
+            ok = s.accept_density
+        out.append(Check(f"mean density, body {name!r}", f"{lo:g} to {hi:g} kg/m^3", found, ok))
+    return out
 
 
 def in_the_water(

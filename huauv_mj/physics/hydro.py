@@ -114,6 +114,28 @@ def config_value(key: str, value: Any) -> str:
     raise ParameterError(f"attribute {key!r} takes numbers or text, got {value!r}")
 
 
+def geom_selector(how: str):
+    """The plugin's ``geoms`` attribute as a test on one geom, ``test(name, group, contype,
+    conaffinity)``: ``collision`` (contype or conaffinity set), ``all``, ``group:N[,M...]``
+    or names (the plugin's README; the plugin parses the same text in C, hydro_create.c, and
+    the tests compare the two on the same geoms)."""
+    how = how.strip()
+    if how.startswith("group:"):
+        try:
+            groups = {int(g) for g in how[6:].replace(",", " ").split()}
+        except ValueError:
+            raise ParameterError(f"geoms {how!r}: a geom group is a whole number") from None
+        if not groups or not all(0 <= g <= 31 for g in groups):
+            raise ParameterError(f"geoms {how!r}: geom groups are 0 to 31")
+        return lambda name, group, contype, conaffinity: int(group) in groups
+    if how == "all":
+        return lambda name, group, contype, conaffinity: True
+    if how == "collision":
+        return lambda name, group, contype, conaffinity: bool(contype or conaffinity)
+    names = set(how.replace(",", " ").split())
+    return lambda name, group, contype, conaffinity: name in names
+
+
 def _bodies(spec: mujoco.MjSpec, body: str, subtree: bool) -> list[Any]:
     root = spec.body(body)
     if root is None:
