@@ -116,7 +116,8 @@ def test_bench_json_has_the_documented_keys(capsys):
                 "async_vector_env_steps_per_s", "single_env_steps_per_s",
                 "python_controller_ratio", "plugin_geometric_sea_rotors_surface_ratio",
                 "training_batch_steps_per_s", "training_dummy_steps_per_s",
-                "plant_thread_scaling"):  # fmt: skip
+                "plant_thread_scaling", "wave_inertia_waves_surface_ratio",
+                "wave_inertia_sea_surface_ratio"):  # fmt: skip
         assert key in figures
     assert set(figures["batch_steps_per_s"]) == {"64", "256"}
     assert all(set(r) == {"1_thread", "2_thread"} for r in figures["batch_steps_per_s"].values())

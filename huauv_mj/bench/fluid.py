@@ -9,8 +9,9 @@ best of each is kept, so that the machine's drift hits all cases alike:
 * the ``huauv.fluid`` plugin in the paper's blend immersion, and in geometric immersion with
   a 0.5 m, 4 s wave and with a 64-component JONSWAP sea (Hs 0.5 m, Tp 4 s), that sea with
   every rotor surface effect on (``plugin_geometric_sea_rotors``), the wave without its
-  inertia force (``plugin_geometric_waves_no_inertia``: ``wave_inertia_surface_ratio`` is
-  what that force costs at the surface); the Python fluid in ``mjcb_passive``;
+  inertia force (``plugin_geometric_waves_no_inertia``); the Python fluid in ``mjcb_passive``;
+  and what the inertia force costs at the surface (:func:`wave_inertia_costs`:
+  ``wave_inertia_waves_surface_ratio``, ``wave_inertia_sea_surface_ratio``);
   each at the hover keyframe (2 m up, in air) and floating at the surface, where every term
   and the geometric clipping work; the ratios to ``bare`` are at the surface, the worst case;
 * ``mujoco.batch``: 64 vehicles with the plugin (blend mode, at the surface, constant hover
@@ -103,10 +104,39 @@ def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
         for where in ("air", "surface"):
             ratio = out[f"{name}_{where}_us_per_step"] / out[f"bare_{where}_us_per_step"]
             out[f"{name}_{where}_ratio"] = ratio
-    with_it = out["plugin_geometric_waves_surface_us_per_step"]
-    out["wave_inertia_surface_ratio"] = (
-        with_it / out["plugin_geometric_waves_no_inertia_surface_us_per_step"]
-    )
+    out.update(wave_inertia_costs())
+    return out
+
+
+def wave_inertia_costs(calls: int = 5000, repeats: int = 5) -> dict:
+    """What the waves' inertia force costs at the surface: ``mj_forward`` at one state (the
+    CoM 5 cm above still water, moving; a stepped run would leave the two models in different
+    states), with the force and without, in the wave and in the sea (best of ``repeats``)."""
+    import mujoco
+
+    from huauv_mj.core.params import VehicleParams
+    from huauv_mj.core.water import Sea, Water, Wave
+    from huauv_mj.physics.model import load_model
+
+    out: dict = {}
+    for name, waves in (("waves", (Wave(*WAVE),)), ("sea", Sea(*SEA).waves())):
+        best = {}
+        for inertia in (1.0, 0.0):
+            water = Water(immersion="geometric", waves=waves, wave_inertia=inertia)
+            model = load_model(params=VehicleParams(water=water))
+            data = mujoco.MjData(model)
+            data.qpos[:7] = SURFACE_POSE
+            data.qvel[:6] = START_VEL
+            data.ctrl[:] = (0.5,) * 4 + (0.3,) * 4
+            best[inertia] = float("inf")
+            for _ in range(repeats):
+                t = time.perf_counter()
+                for _ in range(calls):
+                    mujoco.mj_forward(model, data)
+                best[inertia] = min(best[inertia], (time.perf_counter() - t) / calls * 1e6)
+        out[f"wave_inertia_{name}_forward_us"] = best[1.0]
+        out[f"no_wave_inertia_{name}_forward_us"] = best[0.0]
+        out[f"wave_inertia_{name}_surface_ratio"] = best[1.0] / best[0.0]
     return out
 
 

@@ -280,8 +280,11 @@ def table(m: dict) -> str:
             us, bare = m[f"{name}_{where}_us_per_step"], m[f"bare_{where}_us_per_step"]
             rows.append((f"{what}, {where}", f"{us:.2f} vs bare {bare:.2f} µs/step "
                          f"({m[f'{name}_{where}_ratio']:.2f}x)"))  # fmt: skip
-    rows.append(("the waves' inertia force, at the surface",
-                 f"{m['wave_inertia_surface_ratio']:.2f}x the wave without it"))  # fmt: skip
+    for sea, what in (("waves", "the 0.5 m wave"), ("sea", "the 64-component sea")):
+        rows.append((f"the waves' inertia force at the surface, {what} (mj_forward)",
+                     f"{m[f'wave_inertia_{sea}_forward_us']:.2f} vs "
+                     f"{m[f'no_wave_inertia_{sea}_forward_us']:.2f} µs without it "
+                     f"({m[f'wave_inertia_{sea}_surface_ratio']:.2f}x)"))  # fmt: skip
     rows.append((
         "dm_control's quadruped in huauv.fluid, geometric, at the surface",
         f"{m['quadruped_geometric_us_per_step']:.2f} vs bare "
