@@ -167,3 +167,36 @@ def test_the_plugin_and_python_select_the_same_geoms(how):
     chosen = [g.name for g in spec.geoms if test(g.name, g.group, g.contype, g.conaffinity)]
     want = sum(volumes[n] for n in chosen)
     assert hydro.coefficients(model, data, "hull")["volume"] == pytest.approx(want, rel=1e-12)
+
+
+def test_geoms_by_class_in_attach_and_fluid_check(tmp_path):
+    """``geoms="class:NAME"``: the geoms of a default class, as authors mark visual or fluid
+    shapes; an unnamed one is named body/index; a class with no geom on the bodies is a
+    clear error naming it and the classes there."""
+    from huauv_mj.core.errors import ParameterError
+    from huauv_mj.experiments.fluid_check import CheckSettings, check_model
+
+    xml = """<mujoco><default><default class="shell"><geom group="2" contype="0"
+      conaffinity="0" mass="0"/></default></default>
+      <worldbody><body name="drone" pos="0 0 1"><freejoint/>
+      <inertial pos="0 0 0" mass="2" diaginertia="0.01 0.01 0.01"/>
+      <geom type="sphere" size="0.4" mass="0"/>
+      <geom class="shell" type="box" size="0.1 0.1 0.05"/>
+      <geom name="pod" class="shell" type="box" size="0.02 0.02 0.02" pos="0.3 0 0"/>
+    </body></worldbody></mujoco>"""
+    hydro.load_plugin()
+    spec = mujoco.MjSpec.from_string(xml)
+    hydro.attach(spec, "drone", geoms="class:shell")
+    assert spec.plugins[0].config["geoms"] == "drone/1 pod"
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    vol = hydro.coefficients(model, data, "drone")["volume"]
+    assert vol == pytest.approx(0.2 * 0.2 * 0.1 + 0.04**3, rel=1e-12)
+    with pytest.raises(ParameterError, match="no geom of class 'hull'.*shell"):
+        hydro.attach(mujoco.MjSpec.from_string(xml), "drone", geoms="class:hull")
+    path = tmp_path / "drone.xml"
+    path.write_text(xml)
+    fast = CheckSettings(geoms="class:shell", settle=1.0, energy=1.0, samples=2000)
+    report = check_model(path, "drone", fast)
+    assert report.geoms == 2 and report.volume == pytest.approx(vol, rel=1e-12)

@@ -221,8 +221,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p_check.add_argument("model", help="an MJCF file")
     p_check.add_argument("body", help="the free body to put in the water, with its subtree")
-    p_check.add_argument("--geoms", default="collision",
-                         help="collision (default), all, group:N[,M...], or names")  # fmt: skip
+    p_check.add_argument(
+        "--geoms", default="collision", help="collision (default), all, group:N[,M...], "
+        "class:NAME, or names"
+    )  # fmt: skip
     p_check.add_argument("--open-meshes", choices=("refuse", "hull"), default="refuse")
     p_check.add_argument("--rho-water", type=argtypes.positive, default=1000.0, help="kg/m^3")
     p_check.add_argument("--contacts", action="store_true", help="keep the model's contacts")

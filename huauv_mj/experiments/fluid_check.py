@@ -53,7 +53,9 @@ IMMERSIBLE = {
 class CheckSettings:
     """How the model is put in the water, and for how long each run lasts [s]."""
 
-    geoms: str = "collision"  # the plugin's ``geoms``: collision, all, group:N[,M], or names
+    geoms: str = (
+        "collision"  # the plugin's ``geoms``: collision, all, group:N[,M], class:NAME, names
+    )
     open_meshes: str = "refuse"  # or "hull"
     rho_water: float = 1000.0  # [kg/m^3]
     contacts: bool = False  # keep the model's contacts (a floor at z = 0 would hold it)
@@ -172,7 +174,8 @@ class _Model:
                 b.gravcomp = 1.0
         if not s.contacts:
             spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        config = {"geoms": s.geoms, "open_meshes": s.open_meshes, "rho_water": s.rho_water}
+        self.geoms = hydro.class_geoms(spec, _subtree(spec.body(self.body)), s.geoms)
+        config = {"geoms": self.geoms, "open_meshes": s.open_meshes, "rho_water": s.rho_water}
         wet = [
             b for b in _subtree(spec.body(self.body)) if any(self._displaces(g) for g in b.geoms)
         ]
@@ -192,7 +195,7 @@ class _Model:
 
     def _displaces(self, geom: mujoco.MjsGeom) -> bool:
         """The plugin's ``geoms`` selection, on the spec's geoms."""
-        test = hydro.geom_selector(self.settings.geoms)
+        test = hydro.geom_selector(self.geoms)
         return int(geom.type) in IMMERSIBLE and test(
             geom.name, geom.group, geom.contype, geom.conaffinity
         )
@@ -223,7 +226,7 @@ class _Model:
         return float(probe.compile().body_mass[1])
 
     def selected(self) -> list[int]:
-        m, test = self.model, hydro.geom_selector(self.settings.geoms)
+        m, test = self.model, hydro.geom_selector(self.geoms)
         out = []
         for b in self.bodies:
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):

@@ -136,6 +136,35 @@ def geom_selector(how: str):
     return lambda name, group, contype, conaffinity: name in names
 
 
+def class_geoms(spec: mujoco.MjSpec, bodies: list[Any], how: str) -> str:
+    """``geoms="class:NAME"`` as the plugin takes it: the names of the geoms of ``bodies``
+    whose default class is NAME (the compiled model keeps no classes, so the selection is
+    made on the spec). An unnamed one is named ``body/index`` (its index among the body's
+    geoms). Any other ``how`` is returned as it is."""
+    if not how.startswith("class:"):
+        return how
+    wanted = how[6:].strip()
+    names, taken = [], {g.name for g in spec.geoms if g.name}
+    for b in bodies:
+        for i, g in enumerate(b.geoms):
+            if g.classname is None or g.classname.name != wanted:
+                continue
+            if not g.name:
+                name = f"{b.name or 'body'}/{i}"
+                if name in taken:
+                    raise ParameterError(f"geom {name!r}: the name for an unnamed geom is taken")
+                g.name = name
+                taken.add(name)
+            names.append(g.name)
+    if not names:
+        classes = sorted({g.classname.name for b in bodies for g in b.geoms if g.classname})
+        raise ParameterError(
+            f"geoms {how!r}: no geom of class {wanted!r} on body {bodies[0].name!r} or below "
+            f"(their classes: {', '.join(c or 'main' for c in classes) or 'none'})"
+        )
+    return " ".join(names)
+
+
 def _bodies(spec: mujoco.MjSpec, body: str, subtree: bool) -> list[Any]:
     root = spec.body(body)
     if root is None:
@@ -156,10 +185,12 @@ def attach(
 
     ``config`` takes the plugin's attributes (numbers, sequences or text); anything left out
     keeps its documented default (water at z = 0, geometric immersion of the collision
-    geoms). All bodies share one instance, named ``name`` (default: the body's name); each
-    gets its own immersion, drag and added mass from its own geoms. Returns the spec's
-    plugin instance. Raises :class:`ParameterError` (a ValueError) naming the body and the
-    attribute for an unknown key; a bad value fails ``spec.compile()`` the same way.
+    geoms). ``geoms`` also takes ``class:NAME``, the geoms of a default class
+    (:func:`class_geoms`). All bodies share one instance, named ``name`` (default: the
+    body's name); each gets its own immersion, drag and added mass from its own geoms.
+    Returns the spec's plugin instance. Raises :class:`ParameterError` (a ValueError) naming
+    the body and the attribute for an unknown key; a bad value fails ``spec.compile()`` the
+    same way.
     """
     load_plugin()
     known = attributes()
@@ -169,6 +200,8 @@ def attach(
                 f"{PLUGIN}: body {body!r}, attribute {key!r}: unknown (known: {', '.join(known)})"
             )
     targets = _bodies(spec, body, subtree)
+    if isinstance(config.get("geoms"), str):
+        config["geoms"] = class_geoms(spec, targets, config["geoms"])
     for b in targets:
         if b.plugin is not None and b.plugin.active and b.plugin.name:
             raise ParameterError(f"body {b.name!r} already has plugin instance {b.plugin.name!r}")
