@@ -152,7 +152,13 @@ def test_quasi_random_commands_across_the_surface_raise_no_warning():
     assert np.all(sim.data.warning.number == 0), sim.data.warning.number
 
 
-TWINS = [("octorotor", P), ("quadrotor", QUADROTOR)]
+TWINS = [
+    ("octorotor", P),
+    ("quadrotor", QUADROTOR),
+    # re-solved by load_model for parameters the MJCF does not hold
+    ("octorotor, perturbed", P.replace(volume=1.5e-3, cob_offset=0.03)),
+    ("quadrotor, perturbed", QUADROTOR.replace(volume=1.0e-3, cob_offset=0.0)),
+]
 
 
 @pytest.mark.parametrize("name, params", TWINS)

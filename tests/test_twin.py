@@ -200,3 +200,16 @@ def test_geoms_by_class_in_attach_and_fluid_check(tmp_path):
     fast = CheckSettings(geoms="class:shell", settle=1.0, energy=1.0, samples=2000)
     report = check_model(path, "drone", fast)
     assert report.geoms == 2 and report.volume == pytest.approx(vol, rel=1e-12)
+
+
+@pytest.mark.parametrize("how", ["group:1_0", "group:10\r", "group:\u0663", "group:32",
+                                 "group:-1", "group:", "group:+3", "group:010"])  # fmt: skip
+def test_a_malformed_group_is_refused_by_the_plugin_and_by_python_alike(how, compile_error):
+    xml = """<mujoco><worldbody><body name="hull"><freejoint/>
+      <geom type="box" size="0.1 0.1 0.1" group="3"/></body></worldbody></mujoco>"""
+    msg = compile_error(xml, {"geoms": how})
+    assert "geoms" in msg and "group" in msg, msg
+    from huauv_mj.core.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="0 to 31"):
+        hydro.geom_selector(how)

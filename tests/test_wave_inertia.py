@@ -144,36 +144,47 @@ def test_a_free_neutral_sphere_keeps_its_kinetic_energy(inertia):
         assert abs(last / first - 1) > 0.5
 
 
-def test_the_force_is_continuous_as_a_sphere_is_lowered_through_a_crest():
-    """Lowered through a crest (a = 0.2 m, T = 3 s) in 1 mm steps, from clear of the water to
-    a radius under it, the sphere's buoyancy and inertia force change by no more than the
-    buoyancy's steepest slope allows, rho g pi r^2 per metre: the inertia force follows the
-    wet volume and its centroid, which move continuously. Submerged, the two are
-    rho V (g + Du_z/Dt), Du_z/Dt = -a w^2 e^{kz} + k a^2 w^2 e^{2kz} under the crest."""
+@pytest.mark.parametrize("phase", [0.0, math.pi / 4])  # under a crest; an eighth on
+def test_the_force_is_continuous_as_a_sphere_is_lowered_through_a_wave(phase):
+    """Lowered through a wave (a = 0.2 m, T = 3 s) where its phase is 0 (the crest) or pi/4, in
+    1 mm steps, from clear of the water to a radius under it, the sphere's buoyancy and
+    inertia force change by no more than the buoyancy's steepest slope allows, rho g pi r^2
+    per metre: the inertia force follows the wet volume and its centroid, which move
+    continuously. Submerged, the two are rho V (g + Du/Dt): Du_x/Dt = a w^2 e^{kz} sin psi,
+    Du_z/Dt = -a w^2 e^{kz} cos psi + k a^2 w^2 e^{2kz}."""
     a, period = 0.2, 3.0
+    w = 2 * math.pi / period
+    k = w * w / G
+    x = phase / k
+    eta = a * math.cos(phase)
     model = _sphere([(a, period, 0.0, 0.0)], terms="buoyancy")  # no added mass or radiation
     data = mujoco.MjData(model)
-    heights = np.arange(a + 1.2 * R, a - 3 * R - 1e-9, -0.001)
+    heights = np.arange(eta + 1.2 * R, eta - 3 * R - 1e-9, -0.001)
     force = []
     for z in heights:
-        data.qpos[:3] = (0.0, 0.0, z)
+        data.qpos[:3] = (x, 0.0, z)
         data.qvel[:] = 0.0
         mujoco.mj_forward(model, data)
         force.append(data.qfrc_passive[:3].copy())
     force = np.array(force)
     step = np.abs(np.diff(force, axis=0)).max(axis=0)
     bound = RHO * G * math.pi * R**2 * 0.001
-    assert step[2] <= 1.02 * bound and step[0] <= 0.05 * bound
-    w = 2 * math.pi / period
-    k, z = w * w / G, heights[-1]
-    accel = -a * w * w * math.exp(k * z) + k * a * a * w * w * math.exp(2 * k * z)
-    assert force[-1][2] == pytest.approx(RHO * VOL * (G + accel), rel=1e-9)
-    assert abs(force[-1][0]) < 1e-9 * RHO * VOL * G  # under the crest: no horizontal force
+    assert step[2] <= 1.05 * bound and step[0] <= 0.25 * bound
+    z = heights[-1]
+    ax = a * w * w * math.exp(k * z) * math.sin(phase)
+    az = -a * w * w * math.exp(k * z) * math.cos(phase) + k * a * a * w * w * math.exp(2 * k * z)
+    np.testing.assert_allclose(force[-1], RHO * VOL * np.array([ax, 0.0, G + az]),
+                               rtol=0, atol=1e-9 * RHO * VOL * G)  # fmt: skip
     plain = _sphere([(a, period, 0.0, 0.0)], terms="buoyancy", inertia=0.0)
     data = mujoco.MjData(plain)
-    data.qpos[:3] = (0.0, 0.0, z)
+    data.qpos[:3] = (x, 0.0, z)
     mujoco.mj_forward(plain, data)
     assert data.qfrc_passive[2] == pytest.approx(RHO * VOL * G, rel=1e-9)  # buoyancy alone
+    none = _sphere([(a, period, 0.0, 0.0)], terms="none")  # the pressure's terms off: none
+    data = mujoco.MjData(none)
+    data.qpos[:3] = (x, 0.0, z)
+    mujoco.mj_forward(none, data)
+    assert np.all(data.qfrc_passive[:3] == 0.0)
 
 
 HULL = """<mujoco><worldbody><body name="hull"><freejoint/><geom type="sphere" size="0.1"/>

@@ -160,6 +160,7 @@ def cmd_seas(args: argparse.Namespace) -> int:
     from huauv_mj.experiments import seas
     from huauv_mj.experiments.runs import check_writable
 
+    args.out = args.out or ("results/seas_map" if args.map else "results/seas")
     check_writable(args.out)
     start = time.perf_counter()
     names = args.controllers or seas.CONTROLLERS

@@ -154,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(default); blend: the paper's model, eq. 5 at the CoM, which feels no wave slope",
     )
     p_seas.add_argument("--seed", type=int, default=0)
-    p_seas.add_argument("--out", default="results/seas")
+    p_seas.add_argument("--out", default=None, help="results/seas (--map: results/seas_map)")
     p_seas.set_defaults(func=commands.cmd_seas)
 
     p_sweep = sub.add_parser("sweep", help="a Monte Carlo robustness campaign")

@@ -343,11 +343,13 @@ def plot_map(rows: list[dict], path) -> None:
             for r in rows:
                 if r["controller"] == c and r["crossing"] == crossing:
                     grid[steeps.index(r["steepness"]), heights.index(r["hs_m"])] = r["success"]
-            ax = axes[i][j]
+            ax = axes[i][j]  # a cell per sea state, labelled by its values (any spacing)
             image = ax.imshow(100 * grid, origin="lower", aspect="auto", vmin=0, vmax=100,
-                              cmap="RdYlGn", extent=(heights[0] - 0.05, heights[-1] + 0.05,
-                                                     100 * steeps[0] - 0.5,
-                                                     100 * steeps[-1] + 0.5))  # fmt: skip
+                              cmap="RdYlGn")  # fmt: skip
+            every = max(1, round(len(heights) / 5))  # about five labels a row
+            labels = [f"{h:g}" if n % every == 0 else "" for n, h in enumerate(heights)]
+            ax.set_xticks(range(len(heights)), labels, fontsize=7)
+            ax.set_yticks(range(len(steeps)), [f"{100 * st:g}" for st in steeps], fontsize=7)
             ax.set_title(f"{c}, {crossing}", fontsize=9)
             if i == len(CROSSINGS) - 1:
                 ax.set_xlabel("Hs [m]")

@@ -117,22 +117,21 @@ def config_value(key: str, value: Any) -> str:
 def geom_selector(how: str):
     """The plugin's ``geoms`` attribute as a test on one geom, ``test(name, group, contype,
     conaffinity)``: ``collision`` (contype or conaffinity set), ``all``, ``group:N[,M...]``
-    or names (the plugin's README; the plugin parses the same text in C, hydro_create.c, and
-    the tests compare the two on the same geoms)."""
-    how = how.strip()
+    or names (the plugin's README), parsed as the plugin parses it in C (hydro_create.c:
+    the same separators, groups as ASCII digits 0-31; the tests compare the two)."""
+    import re
+
     if how.startswith("group:"):
-        try:
-            groups = {int(g) for g in how[6:].replace(",", " ").split()}
-        except ValueError:
-            raise ParameterError(f"geoms {how!r}: a geom group is a whole number") from None
-        if not groups or not all(0 <= g <= 31 for g in groups):
-            raise ParameterError(f"geoms {how!r}: geom groups are 0 to 31")
+        tokens = [t for t in re.split(r"[ \t,\n]+", how[6:]) if t]
+        if not tokens or not all(re.fullmatch(r"[0-9]{1,2}", t) and int(t) <= 31 for t in tokens):
+            raise ParameterError(f"geoms {how!r}: a geom group is a whole number from 0 to 31")
+        groups = {int(t) for t in tokens}
         return lambda name, group, contype, conaffinity: int(group) in groups
     if how == "all":
         return lambda name, group, contype, conaffinity: True
-    if how == "collision":
+    if how == "collision" or not how:
         return lambda name, group, contype, conaffinity: bool(contype or conaffinity)
-    names = set(how.replace(",", " ").split())
+    names = {t for t in re.split(r"[ \t,\n]+", how) if t}
     return lambda name, group, contype, conaffinity: name in names
 
 

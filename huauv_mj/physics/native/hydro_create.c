@@ -14,7 +14,8 @@
    "group:N[,M...]" (the geoms of those MuJoCo groups, as authors put visual or fluid shapes
    in a group of their own) or geom names */
 typedef struct {
-  int all, groups;   /* groups: a bit per geom group 0-31 (0: not a group selection) */
+  int all;
+  unsigned groups;   /* a bit per geom group 0-31 (0: not a group selection) */
   const char* names; /* NULL unless the selection is names */
 } hydro_selection;
 
@@ -33,12 +34,14 @@ static hydro_selection parse_selection(hydro_ctx* c) {
   char tok[64];
   for (const char* p = hydro_token(c, "geoms", s + 6, tok, sizeof(tok)); p;
        p = hydro_token(c, "geoms", p, tok, sizeof(tok))) {
-    char* end;
-    long g = strtol(tok, &end, 10);
-    if (*end || end == tok || g < 0 || g > 31) {
+    long g = 0;
+    int digits = 1;
+    for (const char* q = tok; *q; q++) digits &= *q >= '0' && *q <= '9';
+    if (digits && strlen(tok) <= 2) g = strtol(tok, NULL, 10);
+    if (!digits || strlen(tok) > 2 || g > 31) {
       hydro_fail(c, "geoms", "'%s': a geom group is a whole number from 0 to 31, got '%s'", s, tok);
     }
-    sel.groups |= 1 << g;
+    sel.groups |= 1u << g;
   }
   if (!sel.groups) hydro_fail(c, "geoms", "'%s' names no group", s);
   return sel;
@@ -49,7 +52,7 @@ static int selected(const mjModel* m, int g, const hydro_selection* sel) {
   if (sel->all) return 1;
   if (sel->groups) {
     int group = m->geom_group[g];
-    return group >= 0 && group < 32 && (sel->groups >> group & 1);
+    return group >= 0 && group < 32 && (sel->groups >> group & 1u);
   }
   if (!sel->names) return m->geom_contype[g] || m->geom_conaffinity[g];
   const char* name = mj_id2name(m, mjOBJ_GEOM, g);

@@ -40,15 +40,17 @@ double hydro_surface(const hydro_env* e, double x, double y, double t, double gr
    convection is second order in it: for one deep-water wave it is k a^2 omega^2 e^{2kz'}
    upward, the gradient of the mean pressure -rho |v|^2 / 2, which holds a particle (and a
    neutrally buoyant body) on its orbit where dv/dt alone, taken at its moving position,
-   would let it sink at that rate. Above the still level the orbital motion is held, and
-   its gradient along z is zero. */
+   would let it sink at that rate. Above the still level the orbital motion and the current
+   are held at their surface values; their gradient along z is taken as just below it, so
+   that the convection, and the forces made from it, stay continuous through that level
+   (the held field's own gradient would jump there). */
 void hydro_water_motion(const hydro_env* e, const double p[3], double t, double v[3],
                         double* a) {
-  double depth = fmin(p[2] - e->surface, 0.0), below = p[2] < e->surface ? 1.0 : 0.0;
+  double depth = fmin(p[2] - e->surface, 0.0);
   double grad[9] = {0.0}; /* dv_i / dx_j, row-major */
   for (int i = 0; i < 3; i++) {
     v[i] = e->current[i] + e->shear[i] * depth;
-    grad[3 * i + 2] = below * e->shear[i];
+    grad[3 * i + 2] = e->shear[i];
   }
   if (a) a[0] = a[1] = a[2] = 0.0;
   for (int i = 0; i < e->nwave; i++) {
@@ -66,7 +68,7 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
       /* v_i = speed f_i(psi), f = (c dx, c dy, s): along x, y through psi, along z through
          the decay e^{k z'} */
       double f[3] = {c * w->dx, c * w->dy, s}, df[3] = {-s * w->dx, -s * w->dy, c};
-      double kx = speed * w->k * w->dx, ky = speed * w->k * w->dy, kz = below * speed * w->k;
+      double kx = speed * w->k * w->dx, ky = speed * w->k * w->dy, kz = speed * w->k;
       for (int r = 0; r < 3; r++) {
         grad[3 * r] += kx * df[r];
         grad[3 * r + 1] += ky * df[r];

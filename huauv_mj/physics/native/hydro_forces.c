@@ -201,14 +201,18 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
    1950; Faltinsen, Sea Loads on Ships and Offshore Structures, 1990, ch. 2-3): each geom's
    submerged part, of volume V_k and centroid c_k, feels rho_w C V_k du/dt(c_k), du/dt the
    water's local acceleration there (C: wave_inertia, 1 for the linear wave's pressure). It is
-   the dynamic pressure's gradient, -grad p_d = rho du/dt, over the submerged volume, and the
-   buoyancy is the hydrostatic gradient's over the same volume, whose extent follows the local
-   surface: their sum is the linear wave's pressure force on the wetted part, so nothing is
-   counted twice (a vertical column of section A from depth T to eta: rho g A (T + eta) from
-   the buoyancy, -rho g A eta (1 - e^{-kT}) from this force, together rho g A (T + a e^{-kT}
-   cos psi), the linear pressure on its bottom). With the added mass's -M_A (nudot - du/dt)
-   a submerged sphere feels rho V (1 + C_a) du/dt. V_k and c_k follow the geom continuously
-   through the surface, and so does the force. */
+   the dynamic pressure's gradient, -grad p_d = rho Du/Dt, over the submerged volume, taken at
+   its centroid, and the buoyancy is the hydrostatic gradient's over the same volume, whose
+   extent follows the local surface: their sum is the linear wave's pressure force on the
+   wetted part, so nothing is counted twice (a vertical column of section A from depth T to
+   eta: rho g A (T + eta) from the buoyancy, -rho g A eta (1 - e^{-kT}) from this force
+   integrated over the column, together rho g A (T + a e^{-kT} cos psi), the linear pressure
+   on its bottom). The centroid's value is that integral to leading order in k L, L the
+   geom's size along the gradient: 0.7 % short at k L = 0.4, 4 % at 1, 15 % at 2 (a geom
+   long against the wave should be split). With the added mass's -M_A (nudot - Du/Dt) a submerged sphere
+   feels rho V (1 + C_a) Du/Dt. V_k and c_k follow the geom continuously through the
+   surface, and so does the force. It is part of the pressure force: on with the buoyancy
+   term. */
 static void wave_inertia(const mjData* d, const hydro_instance* h, const hydro_body* b,
                          const mjtNum* com, double force[3], double torque[3]) {
   for (int k = 0; k < b->ngeom; k++) {
@@ -337,7 +341,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, wp, h->gnow + GNOW_WIDTH * b->geomadr);
       frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
-      if (h->wave_inertia > 0.0 && env->nwave > 0 && vsub > 0.0) {
+      if ((h->terms & HYDRO_BUOYANCY) && h->wave_inertia > 0.0 && env->nwave > 0 && vsub > 0.0) {
         wave_inertia(d, h, b, com, force, torque);
       }
       if (h->terms & HYDRO_BUOYANCY) {
