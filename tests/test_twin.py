@@ -9,7 +9,7 @@ import pytest
 from huauv_mj.core.params import VehicleParams
 from huauv_mj.core.vehicles import info
 from huauv_mj.core.water import Water
-from huauv_mj.physics import fluid_body, hydro
+from huauv_mj.physics import fluid_body, geom_selection, hydro
 from huauv_mj.physics.model import apply_params, fluid_config, load_model
 
 P = VehicleParams()
@@ -147,7 +147,7 @@ def test_fluid_geoms_that_leave_no_volume_for_the_hull_are_refused():
 
 @pytest.mark.parametrize("how", ["collision", "all", "group:2", "group:2,4", "c", "a c"])
 def test_the_plugin_and_python_select_the_same_geoms(how):
-    """hydro.geom_selector (fluid-check's selection) and the plugin's own parse of the same
+    """geom_selection.geom_selector (fluid-check's selection) and the plugin's own parse of the same
     ``geoms`` text pick the same geoms: their volumes agree."""
     import math
 
@@ -163,7 +163,7 @@ def test_the_plugin_and_python_select_the_same_geoms(how):
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     volumes = {"a": 8e-3, "b": 1e-3, "c": 4 / 3 * math.pi * 0.07**3}
-    test = hydro.geom_selector(how)
+    test = geom_selection.geom_selector(how)
     chosen = [g.name for g in spec.geoms if test(g.name, g.group, g.contype, g.conaffinity)]
     want = sum(volumes[n] for n in chosen)
     assert hydro.coefficients(model, data, "hull")["volume"] == pytest.approx(want, rel=1e-12)
@@ -212,4 +212,4 @@ def test_a_malformed_group_is_refused_by_the_plugin_and_by_python_alike(how, com
     from huauv_mj.core.errors import ParameterError
 
     with pytest.raises(ParameterError, match="0 to 31"):
-        hydro.geom_selector(how)
+        geom_selection.geom_selector(how)

@@ -30,7 +30,7 @@ import mujoco
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.experiments import fluid_sampling
 from huauv_mj.experiments.fluid_runs import Check, Runs
-from huauv_mj.physics import hydro
+from huauv_mj.physics import geom_selection, hydro
 
 __all__ = ["Check", "CheckSettings", "Report", "check_model", "in_the_water"]
 
@@ -174,7 +174,7 @@ class _Model:
                 b.gravcomp = 1.0
         if not s.contacts:
             spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        self.geoms = hydro.class_geoms(spec, _subtree(spec.body(self.body)), s.geoms)
+        self.geoms = geom_selection.class_geoms(spec, _subtree(spec.body(self.body)), s.geoms)
         config = {"geoms": self.geoms, "open_meshes": s.open_meshes, "rho_water": s.rho_water}
         wet = [
             b for b in _subtree(spec.body(self.body)) if any(self._displaces(g) for g in b.geoms)
@@ -195,7 +195,7 @@ class _Model:
 
     def _displaces(self, geom: mujoco.MjsGeom) -> bool:
         """The plugin's ``geoms`` selection, on the spec's geoms."""
-        test = hydro.geom_selector(self.geoms)
+        test = geom_selection.geom_selector(self.geoms)
         return int(geom.type) in IMMERSIBLE and test(
             geom.name, geom.group, geom.contype, geom.conaffinity
         )
@@ -226,7 +226,7 @@ class _Model:
         return float(probe.compile().body_mass[1])
 
     def selected(self) -> list[int]:
-        m, test = self.model, hydro.geom_selector(self.geoms)
+        m, test = self.model, geom_selection.geom_selector(self.geoms)
         out = []
         for b in self.bodies:
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
