@@ -205,3 +205,54 @@ def test_wave_inertia_in_blend_mode_fails_the_compile(compile_error):
     xml = HULL
     msg = compile_error(xml, {"immersion": "blend", "wave_inertia": "1"})
     assert "wave_inertia" in msg and "geometric" in msg, msg
+
+
+def test_on_dm_controls_fish_the_force_is_each_geoms_against_a_second_implementation():
+    """dm_control's fish (a model nobody here wrote: five bodies, seven hinges under a free
+    root), every geom in the water 1.5 m down in a 0.1 m, 2 s wave: the joint-space force the
+    inertia term adds equals sum_k J_k' rho V_k Du/Dt(c_k), with each geom's closed-form volume
+    at its centre and the wave's Du/Dt written here in numpy, to 1e-9."""
+    import os
+
+    import dm_control
+
+    a, period, depth = 0.1, 2.0, 1.5
+    w = 2 * math.pi / period
+    k = w * w / G
+    path = os.path.join(os.path.dirname(dm_control.__file__), "suite", "fish.xml")
+
+    def passive(inertia: float):
+        hydro.load_plugin()
+        spec = mujoco.MjSpec.from_file(path)
+        spec.option.density = spec.option.viscosity = 0.0
+        hydro.attach(spec, "torso", subtree=True, geoms="all", terms="buoyancy",
+                     waves=(a, period, 0.0, 0.0), wave_inertia=inertia)  # fmt: skip
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        data.qpos[2] = -depth
+        data.time = 0.3
+        mujoco.mj_forward(model, data)
+        return model, data, data.qfrc_passive.copy()
+
+    model, data, with_it = passive(1.0)
+    _, _, without = passive(0.0)
+    want = np.zeros(model.nv)
+    for g in range(model.ngeom):
+        b = model.geom_bodyid[g]
+        if b == 0:
+            continue
+        s, t = model.geom_size[g], model.geom_type[g]
+        vol = {int(mujoco.mjtGeom.mjGEOM_SPHERE): 4 / 3 * math.pi * s[0] ** 3,
+               int(mujoco.mjtGeom.mjGEOM_ELLIPSOID): 4 / 3 * math.pi * s[0] * s[1] * s[2],
+               int(mujoco.mjtGeom.mjGEOM_BOX): 8 * s[0] * s[1] * s[2],
+               int(mujoco.mjtGeom.mjGEOM_CAPSULE): math.pi * s[0] ** 2 * (2 * s[1] + 4 / 3 * s[0]),
+               }[int(t)]  # fmt: skip
+        x, _, z = data.geom_xpos[g]
+        psi, e = k * x - w * data.time, math.exp(k * z)
+        accel = np.array([a * w * w * e * math.sin(psi), 0.0,
+                          -a * w * w * e * math.cos(psi) + k * a * a * w * w * e * e])  # fmt: skip
+        qfrc = np.zeros(model.nv)
+        mujoco.mj_applyFT(model, data, RHO * vol * accel, np.zeros(3), data.geom_xpos[g], b, qfrc)
+        want += qfrc
+    assert model.nv == 13 and np.abs(want).max() > 0.01
+    np.testing.assert_allclose(with_it - without, want, rtol=0, atol=1e-9 * np.abs(want).max())

@@ -8,10 +8,10 @@ best of each is kept, so that the machine's drift hits all cases alike:
 * ``bare``: ``mj_step`` of the scene without any fluid (the plugin taken out of the spec);
 * the ``huauv.fluid`` plugin in the paper's blend immersion, and in geometric immersion with
   a 0.5 m, 4 s wave and with a 64-component JONSWAP sea (Hs 0.5 m, Tp 4 s), that sea with
-  every rotor surface effect on (``plugin_geometric_sea_rotors``), the wave without its
-  inertia force (``plugin_geometric_waves_no_inertia``); the Python fluid in ``mjcb_passive``;
-  and what the inertia force costs at the surface (:func:`wave_inertia_costs`:
-  ``wave_inertia_waves_surface_ratio``, ``wave_inertia_sea_surface_ratio``);
+  every rotor surface effect on (``plugin_geometric_sea_rotors``); the Python fluid in
+  ``mjcb_passive``; and what the waves' inertia force costs at the surface
+  (:func:`wave_inertia_costs`: ``wave_inertia_waves_surface_ratio``,
+  ``wave_inertia_sea_surface_ratio``);
   each at the hover keyframe (2 m up, in air) and floating at the surface, where every term
   and the geometric clipping work; the ratios to ``bare`` are at the surface, the worst case;
 * ``mujoco.batch``: 64 vehicles with the plugin (blend mode, at the surface, constant hover
@@ -54,8 +54,6 @@ def _models() -> dict:
     octorotor = VehicleParams()
     waves = octorotor.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),)))
     sea = octorotor.replace(water=Water(immersion="geometric", waves=Sea(*SEA).waves()))
-    still_waves = octorotor.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),),
-                                              wave_inertia=0.0))  # fmt: skip
     fx = RotorEffects(effects=ROTOR_EFFECTS)
     rotors = sea.replace(water=Water(immersion="geometric", waves=Sea(*SEA).waves(),
                                      rotor_effects=fx))  # fmt: skip
@@ -63,7 +61,6 @@ def _models() -> dict:
         "bare": load_model(params=octorotor, plugin=False),
         "plugin_blend": load_model(params=octorotor),
         "plugin_geometric_waves": load_model(params=waves),
-        "plugin_geometric_waves_no_inertia": load_model(params=still_waves),
         "plugin_geometric_sea": load_model(params=sea),
         "plugin_geometric_sea_rotors": load_model(params=rotors),
         "python_blend": load_model(params=octorotor, plugin=False),

@@ -271,7 +271,6 @@ def table(m: dict) -> str:
     for name, what in (
         ("plugin_blend", "huauv.fluid, blend mode"),
         ("plugin_geometric_waves", "huauv.fluid, geometric with a 0.5 m 4 s wave"),
-        ("plugin_geometric_waves_no_inertia", "the same wave, without its inertia force"),
         ("plugin_geometric_sea", "huauv.fluid, geometric in a 64-component sea, Hs 0.5 m"),
         ("plugin_geometric_sea_rotors", "the same sea, with the rotors' surface effects on"),
         ("python_blend", "Python fluid (mjcb_passive)"),

@@ -276,22 +276,21 @@ def check_model(path: str | Path, body: str, settings: CheckSettings | None = No
     checks.append(runs.drop(floats, mass / s.rho_water, volume))
     for start in ("half_submerged", "dropped_1m"):
         checks.append(runs.energy(start))
-    checks.extend(_densities(m, data, fm.bodies, s))
+    checks.extend(_densities(m, fm.bodies, [c["volume"] for c in coef], s))
     checks.append(runs.warnings())
     return Report(
         str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), fm.notes
     )
 
 
-def _densities(m: mujoco.MjModel, data: mujoco.MjData, bodies: list[int],
+def _densities(m: mujoco.MjModel, bodies: list[int], volumes: list[float],
                s: CheckSettings) -> list[Check]:  # fmt: skip
-    """A row per body in the water: its mean density, and why it would be outside
-    :data:`DENSITIES`."""
+    """A row per body in the water (``volumes``: what each displaces): its mean density, and
+    why it would be outside :data:`DENSITIES`."""
     lo, hi = DENSITIES
     out = []
-    for b in bodies:
+    for b, volume in zip(bodies, volumes, strict=True):
         name = m.body(b).name or f"#{b}"
-        volume = hydro.coefficients(m, data, b)["volume"]
         rho = float(m.body_mass[b]) / volume
         found = f"{rho:.4g} kg/m^3 ({m.body_mass[b]:.4g} kg in {volume * 1e3:.4g} L)"
         ok = lo <= rho <= hi

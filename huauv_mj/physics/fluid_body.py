@@ -82,14 +82,16 @@ def _fluid_geoms(spec: mujoco.MjSpec, body: str) -> dict:
 def solve(spec: mujoco.MjSpec, body: str, volume: float, cob: float) -> Solution:
     """The hull's half-height and height for which ``body``'s fluid geoms displace ``volume``
     [m^3] with their centroid ``cob`` [m] above the CoM (the body frame's origin)."""
-    geoms = _fluid_geoms(spec, body)
-    hull = geoms.pop(HULL)
-    dome = geoms.pop(DOME, None)
-    rest = [_volume_and_z(g) for g in geoms.values()]
+    return _solve(_fluid_geoms(spec, body), body, volume, cob)
+
+
+def _solve(geoms: dict, body: str, volume: float, cob: float) -> Solution:
+    rest = [_volume_and_z(g) for n, g in geoms.items() if n not in (HULL, DOME)]
     v_rest = sum(v for v, _ in rest)
     m_rest = sum(v * z for v, z in rest)
+    dome = geoms.get(DOME)
     v_dome, h_dome = (_volume_and_z(dome)[0], float(dome.size[1])) if dome else (0.0, 0.0)
-    area = math.pi * float(hull.size[0]) ** 2
+    area = math.pi * float(geoms[HULL].size[0]) ** 2
     h = (volume - v_rest - v_dome) / (2.0 * area)
     if not h > 0.0:
         raise ParameterError(
@@ -104,8 +106,8 @@ def solve(spec: mujoco.MjSpec, body: str, volume: float, cob: float) -> Solution
 def apply(spec: mujoco.MjSpec, body: str, volume: float, cob: float) -> Solution:
     """Solve (:func:`solve`) and write the hull's and the dome's size and height into
     ``spec``."""
-    sol = solve(spec, body, volume, cob)
     geoms = _fluid_geoms(spec, body)
+    sol = _solve(geoms, body, volume, cob)
     geoms[HULL].size[1] = sol.half_height
     geoms[HULL].pos[2] = sol.z
     if DOME in geoms:

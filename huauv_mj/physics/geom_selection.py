@@ -5,6 +5,7 @@ the compiled model keeps no classes)."""
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import mujoco
@@ -19,8 +20,6 @@ def geom_selector(how: str):
     conaffinity)``: ``collision`` (contype or conaffinity set), ``all``, ``group:N[,M...]``
     or names (the plugin's README), parsed as the plugin parses it in C (hydro_create.c:
     the same separators, groups as ASCII digits 0-31; the tests compare the two)."""
-    import re
-
     if how.startswith("group:"):
         tokens = [t for t in re.split(r"[ \t,\n]+", how[6:]) if t]
         if not tokens or not all(re.fullmatch(r"[0-9]{1,2}", t) and int(t) <= 31 for t in tokens):
