@@ -107,6 +107,7 @@ class _Model:
         self.path, self.body, self.settings = path, body, settings
         if not path.is_file():
             raise ParameterError(f"model {str(path)!r}: no such file")
+        self.freed = False
         spec = self._spec()
         names = [b.name for b in spec.bodies if b.name]
         if spec.body(body) is None:
@@ -122,11 +123,15 @@ class _Model:
                 f"body {body!r} has no free joint: the check releases it in the water"
             )
         self.root, self.qadr = b, int(self.model.jnt_qposadr[j])
-        self.bodies = [i for i in range(self.model.nbody) if self.model.body_plugin[i] >= 0]
+        self.wet = [i for i in range(self.model.nbody) if self.model.body_plugin[i] >= 0]
+        # the plugin's rows: each moving body, its welded descendants folded in
+        self.bodies = hydro.rows(self.model, int(self.model.body_plugin[self.wet[0]]))
 
     def _notes(self, spec: mujoco.MjSpec) -> tuple[str, ...]:
         """What the check changes in the model, said in the report."""
         notes = []
+        if self.freed:
+            notes.append(f"{self.body!r} has no joint: the check gives it a free joint")
         if spec.option.disableflags & int(mujoco.mjtDisableBit.mjDSBL_GRAVITY):
             notes.append("gravity, off in the model, is on for the check")
         if spec.option.density or spec.option.viscosity:
@@ -148,10 +153,20 @@ class _Model:
         return tuple(notes)
 
     def _spec(self) -> mujoco.MjSpec:
+        """The model as MuJoCo parses it (MJCF, or URDF through MuJoCo's URDF compiler with
+        its static links kept as bodies); a body on the world with no joint (a URDF's base)
+        gets a free joint, said in the notes."""
         try:
-            return mujoco.MjSpec.from_file(str(self.path))
+            spec = mujoco.MjSpec.from_file(str(self.path))
         except Exception as exc:  # MuJoCo raises ValueError for a parse or a missing asset
             raise ParameterError(f"model {str(self.path)!r} does not load: {exc}") from exc
+        if self.path.suffix.lower() == ".urdf":
+            spec.compiler.fusestatic = False
+        root = spec.body(self.body)
+        if root is not None and not len(root.joints) and root.parent.name == "world":
+            root.add_freejoint()
+            self.freed = True
+        return spec
 
     def compile(self, terms: str, actuation: bool = True) -> mujoco.MjModel:
         """The model in the fluid with these ``terms``; ``actuation=False`` turns its actuators
@@ -228,7 +243,7 @@ class _Model:
     def selected(self) -> list[int]:
         m, test = self.model, geom_selection.geom_selector(self.geoms)
         out = []
-        for b in self.bodies:
+        for b in self.wet:
             for g in range(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b]):
                 name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
                 if int(m.geom_type[g]) in IMMERSIBLE and test(
@@ -291,8 +306,12 @@ def _densities(m: mujoco.MjModel, bodies: list[int], volumes: list[float],
     out = []
     for b, volume in zip(bodies, volumes, strict=True):
         name = m.body(b).name or f"#{b}"
-        rho = float(m.body_mass[b]) / volume
-        found = f"{rho:.4g} kg/m^3 ({m.body_mass[b]:.4g} kg in {volume * 1e3:.4g} L)"
+        welded = [c for c in range(1, m.nbody) if m.body_weldid[c] == b]
+        mass = float(sum(m.body_mass[c] for c in welded))
+        rho = mass / volume
+        found = f"{rho:.4g} kg/m^3 ({mass:.4g} kg in {volume * 1e3:.4g} L)"
+        if len(welded) > 1:
+            found += f", with {len(welded) - 1} welded bodies"
         ok = lo <= rho <= hi
         if not ok:
             why = ("lighter than any vehicle: its selected geoms are a bounding shape larger "

@@ -29,6 +29,7 @@ declares it is parsed. The outputs of the last step are read per body with
 from __future__ import annotations
 
 import ctypes
+import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -53,6 +54,7 @@ __all__ = [
     "layout",
     "instance_config",
     "load_plugin",
+    "rows",
     "surface",
 ]
 
@@ -128,6 +130,33 @@ def _bodies(spec: mujoco.MjSpec, body: str, subtree: bool) -> list[Any]:
     return out
 
 
+def _welded_to_world(b: Any) -> bool:
+    """No joint on ``b`` or on any body above it: it cannot move."""
+    while b is not None and b.name != "world":
+        if len(b.joints):
+            return False
+        b = b.parent
+    return True
+
+
+def _moving(targets: list[Any], body: str) -> list[Any]:
+    """``targets`` less the bodies welded to the world, each left out with one line."""
+    kept = [b for b in targets if not _welded_to_world(b)]
+    if not kept:
+        raise ParameterError(
+            f"body {body!r} is welded to the world (no joint on it or above it), so it cannot "
+            f"move in the water: give it one (spec.body({body!r}).add_freejoint())"
+        )
+    for b in targets:
+        if b not in kept:
+            warnings.warn(
+                f"{PLUGIN}: body {b.name!r} is welded to the world (no joint on it or above "
+                "it): it cannot move and is left out of the water",
+                stacklevel=3,
+            )
+    return kept
+
+
 def attach(
     spec: mujoco.MjSpec, body: str, *, subtree: bool = False, name: str | None = None, **config: Any
 ) -> Any:
@@ -149,7 +178,7 @@ def attach(
             raise ParameterError(
                 f"{PLUGIN}: body {body!r}, attribute {key!r}: unknown (known: {', '.join(known)})"
             )
-    targets = _bodies(spec, body, subtree)
+    targets = _moving(_bodies(spec, body, subtree), body)
     if isinstance(config.get("geoms"), str):
         config["geoms"] = class_geoms(spec, targets, config["geoms"])
     for b in targets:
@@ -218,16 +247,36 @@ def _body_numbers(
     """The ``n`` numbers the library's ``name(data, instance, body, out)`` gives for ``body``."""
     fn = getattr(_lib(), name)
     fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.POINTER(ctypes.c_double)]
-    b = int(model.body(body).id)
-    instance = int(model.body_plugin[b])
+    b, instance = _row(model, int(model.body(body).id))
     out = (ctypes.c_double * n)()
     if instance < 0 or fn(data._address, instance, b, out) != 0:
         raise ParameterError(f"body {body!r} is not in the fluid")
     return list(out)
 
 
+def _row(model: mujoco.MjModel, body: int) -> tuple[int, int]:
+    """The plugin's row for ``body`` (the moving body it is, or is welded to: the README's
+    "Welded bodies") and the instance of that row (-1: not in the fluid)."""
+    w = int(model.body_weldid[body])
+    for b in range(w, model.nbody) if w > 0 else ():
+        if int(model.body_weldid[b]) == w and model.body_plugin[b] >= 0:
+            return w, int(model.body_plugin[b])
+    return w, -1
+
+
+def rows(model: mujoco.MjModel, instance: int) -> list[int]:
+    """The bodies with a row in ``instance``'s outputs, in order: each moving body that is,
+    or has a welded descendant that is, in the instance (one welded to the world is left
+    out: it cannot move)."""
+    return [
+        w
+        for w in range(1, model.nbody)
+        if int(model.body_weldid[w]) == w and _row(model, w)[1] == instance
+    ]
+
+
 def _instance(model: mujoco.MjModel, body: str) -> int:
-    instance = int(model.body_plugin[model.body(body).id])
+    instance = _row(model, int(model.body(body).id))[1]
     if instance < 0:
         raise ParameterError(f"body {body!r} is not in the fluid")
     return instance
@@ -287,14 +336,19 @@ class Readout:
         self._body: dict[int, int] = {}
         self._rotor: dict[int, int] = {}
         self._names: dict[str, int] = {}
+        self._welded: dict[int, int] = {}
         for inst in range(model.nplugin):
             if int(model.plugin[inst]) != slot:
                 continue
             adr = int(model.plugin_stateadr[inst])
-            bodies = [b for b in range(model.nbody) if model.body_plugin[b] == inst]
+            bodies = rows(model, inst)
             for k, b in enumerate(bodies):
                 self._body[b] = adr + k * lay["body_width"]
-                self._names[model.body(b).name] = b
+            for b in range(1, model.nbody):  # a welded body reads its moving body's row
+                if int(model.body_weldid[b]) in bodies:
+                    self._welded[b] = int(model.body_weldid[b])
+                    if model.body(b).name:
+                        self._names[model.body(b).name] = int(model.body_weldid[b])
             rotors = (int(model.plugin_statenum[inst]) - len(bodies) * lay["body_width"]) // lay[
                 "rotor_width"
             ]
@@ -308,7 +362,7 @@ class Readout:
         return sorted(self._body)
 
     def index(self, body: int | str, field: str) -> int:
-        b = body if isinstance(body, int) else self._id(body)
+        b = self._welded.get(body, body) if isinstance(body, int) else self._id(body)
         if b not in self._body:
             raise ParameterError(f"body {body!r} is not in the fluid")
         return self._body[b] + self.layout[field]

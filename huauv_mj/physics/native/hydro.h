@@ -78,7 +78,13 @@ typedef struct {
 } hydro_env;
 
 typedef struct {
-  int id, geomadr, ngeom;
+  int id, geomadr, ngeom;  /* id: a moving body; its welded descendants' geoms count for it */
+  double mass;             /* of the body and its welded descendants [kg] */
+  double inertia[3];       /* their principal inertia about their CoM [kg m^2] */
+  int composite;           /* 1: welded descendants with mass; the row's inertial frame (CoM,
+                              principal axes: ipos, iquat in the body frame) is theirs, in
+                              h->frame each step; 0: MuJoCo's xipos and ximat */
+  double ipos[3], iquat[4];
   int dof;                 /* >= 0: the body's only joint is free, at this dof (fast paths) */
   int lone;                /* free, no child bodies, no armature: M is diagonal in CoM axes */
   double volume;           /* displaced volume when submerged [m^3] */
@@ -143,6 +149,7 @@ typedef struct {
   double* full;            /* per selected geom: its whole volume and local centroid (4) */
   double* gshape;          /* per selected geom: GEOM_WIDTH numbers */
   double* gnow;            /* per selected geom: GNOW_WIDTH numbers */
+  double* frame;           /* per body, this step: a composite row's CoM [3] and axes [9] */
   double* amix;            /* per body, this step (AMIX_WIDTH): its blended added-mass matrix,
                               the parts of half its rate from geoms entering and leaving (3 x 36,
                               inertial frame; hydro_added_matrix), and 1 where that rate is not
@@ -191,6 +198,24 @@ static inline double hydro_rotor_input(const mjData* d, const hydro_rotor* r) {
 hydro_instance* hydro_create(const mjModel* m, int instance);
 void hydro_free(hydro_instance* h);
 int hydro_count_bodies(const mjModel* m, int instance);
+/* the row of a body in the fluid: the nearest moving body (itself, or the ancestor its
+   weld ends at; 0 for one welded to the world, which cannot move and is left out) */
+int hydro_row_body(const mjModel* m, int b);
+/* a row's inertial frame this step: its CoM (world) and its axes (world, rows as ximat) */
+static inline const mjtNum* hydro_com(const mjData* d, const hydro_instance* h,
+                                      const hydro_body* b) {
+  return b->composite ? h->frame + 12 * (b - h->body) : d->xipos + 3 * b->id;
+}
+static inline const mjtNum* hydro_imat(const mjData* d, const hydro_instance* h,
+                                       const hydro_body* b) {
+  return b->composite ? h->frame + 12 * (b - h->body) + 3 : d->ximat + 9 * b->id;
+}
+/* fill h->frame from the positions of this step (every stage, before the forces) */
+void hydro_frames(const mjData* d, hydro_instance* h);
+/* the pose of body c, or of geom g, in the frame of body w (c or g's body is w or a welded
+   descendant of it) */
+void hydro_body_in(const mjModel* m, int c, int w, double pos[3], double quat[4]);
+void hydro_geom_in(const mjModel* m, int g, int w, double pos[3], double quat[4]);
 int hydro_count_rotors(const mjModel* m, int instance);
 extern const char* const hydro_attributes[];
 extern const int hydro_nattribute;
@@ -215,7 +240,8 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
 double hydro_smoothstep(double x);
 
 /* hydro_forces.c: a body's velocity [omega, v] at its CoM (world), and a wrench on it */
-void hydro_velocity(const mjModel* m, const mjData* d, const hydro_body* b, double vel[6]);
+void hydro_velocity(const mjModel* m, const mjData* d, const hydro_instance* h,
+                    const hydro_body* b, double vel[6]);
 void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double f[3],
                  const double t[3], const double* point, mjtNum* qfrc);
 

@@ -186,7 +186,7 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
     hv_cross(t2, w, r);
     hv_cross(t3, w, t2);
     for (int a = 0; a < 3; a++) acom[a] = fj[a] / m->body_mass[id] + t3[a];
-    hydro_velocity(m, d, b, vel);
+    hydro_velocity(m, d, h, b, vel);
     for (int a = 0; a < 3; a++) uw[a] = h->flow[6 * i + a], aw[a] = h->flow[6 * i + 3 + a];
     double wl[3], vl[3], ul[3], al[3], c1[3], c2[3];
     hv_mult(wl, ri, vel);
@@ -289,8 +289,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     int any = 0;
     for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
     if (!any) continue;
-    const mjtNum* com = d->xipos + 3 * b->id;
-    const mjtNum* rot = d->ximat + 9 * b->id;
+    const mjtNum* com = hydro_com(d, h, b);
+    const mjtNum* rot = hydro_imat(d, h, b);
     double* Ak = A + 6 * k * nv;
     mj_jac(m, d, jp, jr, com, b->id);
     for (int col = 0; col < nv; col++) { /* rows: R' jacp, R' jacr */
@@ -302,7 +302,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
       }
     }
     double vw[6], vel[6], ul[3], al[3], dp[3] = {0, 0, 0}, dr[3] = {0, 0, 0};
-    hydro_velocity(m, d, b, vw); /* [omega, v] at the CoM, world, then inertial frame */
+    hydro_velocity(m, d, h, b, vw); /* [omega, v] at the CoM, world, then inertial frame */
     hv_mult(vel, rot, vw);
     hv_mult(vel + 3, rot, vw + 3);
     mj_jacDot(m, d, jp, jr, com, b->id);
@@ -389,11 +389,11 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     int any = 0;
     for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
     if (!any) continue;
-    const mjtNum* rot = d->ximat + 9 * b->id;
+    const mjtNum* rot = hydro_imat(d, h, b);
     double fw[3], tw[3];
     hv_mul(fw, rot, force + 6 * k);
     hv_mul(tw, rot, force + 6 * k + 3);
-    hydro_apply(m, d, b, fw, tw, d->xipos + 3 * b->id, target);
+    hydro_apply(m, d, b, fw, tw, hydro_com(d, h, b), target);
     k++;
   }
 }

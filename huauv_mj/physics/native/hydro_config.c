@@ -120,11 +120,47 @@ int hydro_parse_terms(hydro_ctx* c) {
   return terms;
 }
 
+int hydro_row_body(const mjModel* m, int b) { return m->body_weldid[b]; }
+
+/* one row per moving body that is, or has a welded descendant that is, in the instance */
 int hydro_count_bodies(const mjModel* m, int instance) {
   int n = 0;
-  for (int b = 0; b < m->nbody; b++) n += m->body_plugin[b] == instance;
+  for (int w = 1; w < m->nbody; w++) {
+    int in = 0;
+    for (int b = w; b < m->nbody && !in; b++) {
+      in = m->body_plugin[b] == instance && m->body_weldid[b] == w;
+    }
+    n += in && m->body_weldid[w] == w;
+  }
   return n;
 }
+
+void hydro_body_in(const mjModel* m, int c, int w, double pos[3], double quat[4]) {
+  pos[0] = pos[1] = pos[2] = 0.0;
+  quat[0] = 1.0, quat[1] = quat[2] = quat[3] = 0.0;
+  for (int b = c; b != w && b > 0; b = m->body_parentid[b]) {
+    double p[3], q[4];
+    mju_rotVecQuat(p, pos, m->body_quat + 4 * b);
+    mju_add3(pos, p, m->body_pos + 3 * b);
+    mju_mulQuat(q, m->body_quat + 4 * b, quat);
+    mju_copy4(quat, q);
+  }
+}
+
+void hydro_geom_in(const mjModel* m, int g, int w, double pos[3], double quat[4]) {
+  int b = m->geom_bodyid[g];
+  if (b == w) {
+    mju_copy3(pos, m->geom_pos + 3 * g);
+    mju_copy4(quat, m->geom_quat + 4 * g);
+    return;
+  }
+  double bp[3], bq[4], p[3];
+  hydro_body_in(m, b, w, bp, bq);
+  mju_rotVecQuat(p, m->geom_pos + 3 * g, bq);
+  mju_add3(pos, p, bp);
+  mju_mulQuat(quat, bq, m->geom_quat + 4 * g);
+}
+
 
 int hydro_count_rotors(const mjModel* m, int instance) {
   const char* s = mj_getPluginConfig(m, instance, "rotors");
@@ -147,6 +183,7 @@ void hydro_free(hydro_instance* h) {
   free(h->gshape);
   free(h->gnow);
   free(h->amix);
+  free(h->frame);
   free(h->flow);
   free(h->paper_u);
   free(h->contrib);

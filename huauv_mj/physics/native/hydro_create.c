@@ -92,6 +92,69 @@ static void check_mesh(hydro_ctx* c, hydro_instance* h, int g, int use_hull) {
   h->hull[g] = 1;
 }
 
+/* moving body w with its welded descendants as one rigid body: their mass, CoM and principal
+   inertia and axes in w's frame, as MuJoCo's fusestatic would merge them (w alone, or with
+   massless descendants: its own numbers, exactly) */
+static void welded_frame(const mjModel* m, int w, hydro_body* body) {
+  body->mass = m->body_mass[w];
+  body->composite = 0;
+  mju_copy3(body->inertia, m->body_inertia + 3 * w);
+  mju_copy3(body->ipos, m->body_ipos + 3 * w);
+  mju_copy4(body->iquat, m->body_iquat + 4 * w);
+  for (int c = w + 1; c < m->nbody; c++) {
+    body->composite |= m->body_weldid[c] == w && m->body_mass[c] > 0.0;
+  }
+  if (!body->composite) return;
+  double com[3] = {0.0, 0.0, 0.0}, big[9] = {0}, mass = 0.0, at[3], ax[9];
+  for (int pass = 0; pass < 2; pass++) { /* the CoM, then the inertia about it */
+    for (int c = w; c < m->nbody; c++) {
+      if ((c != w && m->body_weldid[c] != w) || m->body_mass[c] <= 0.0) continue;
+      double pos[3], quat[4], q[4], r[3], mc = m->body_mass[c];
+      hydro_body_in(m, c, w, pos, quat);
+      mju_rotVecQuat(r, m->body_ipos + 3 * c, quat);
+      mju_add3(at, pos, r);
+      if (!pass) {
+        mass += mc;
+        for (int i = 0; i < 3; i++) com[i] += mc * at[i];
+        continue;
+      }
+      mju_mulQuat(q, quat, m->body_iquat + 4 * c);
+      mju_quat2Mat(ax, q); /* c's principal axes in w's frame */
+      double dv[3];
+      mju_sub3(dv, at, com);
+      double d2 = mju_dot3(dv, dv);
+      for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+          double rot = 0.0;
+          for (int l = 0; l < 3; l++) {
+            rot += ax[3 * i + l] * m->body_inertia[3 * c + l] * ax[3 * j + l];
+          }
+          big[3 * i + j] += rot + mc * ((i == j ? d2 : 0.0) - dv[i] * dv[j]);
+        }
+      }
+    }
+    if (!pass) {
+      for (int i = 0; i < 3; i++) com[i] /= mass;
+    }
+  }
+  double vec[9];
+  body->mass = mass;
+  mju_copy3(body->ipos, com);
+  mju_eig3(body->inertia, vec, body->iquat, big);
+}
+
+void hydro_frames(const mjData* d, hydro_instance* h) {
+  for (int i = 0; i < h->nbody; i++) {
+    const hydro_body* b = h->body + i;
+    if (!b->composite) continue;
+    double* f = h->frame + 12 * i, ri[9], p[3];
+    mju_mulMatVec3(p, d->xmat + 9 * b->id, b->ipos);
+    mju_add3(f, d->xpos + 3 * b->id, p);
+    mju_quat2Mat(ri, b->iquat);
+    mju_mulMatMat(f + 3, d->xmat + 9 * b->id, ri, 3, 3, 3);
+  }
+}
+
 static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
   const mjModel* m = c->m;
   hydro_selection sel = parse_selection(c);
@@ -101,8 +164,13 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
     hydro_fail(c, "open_meshes", "unknown value '%s' (known: refuse, hull)", open);
   }
   int use_hull = open && !strcmp(open, "hull"), ng = 0, k = 0;
-  for (int b = 0; b < m->nbody; b++) {
-    if (m->body_plugin[b] != h->instance) continue;
+  for (int b = 0; b < m->nbody && k < h->nbody; b++) {
+    if (m->body_weldid[b] != b || b == 0) continue; /* a row per moving body (README) */
+    int in = 0;
+    for (int c2 = b; c2 < m->nbody && !in; c2++) {
+      in = m->body_plugin[c2] == h->instance && m->body_weldid[c2] == b;
+    }
+    if (!in) continue;
     hydro_body* body = h->body + k++;
     body->id = b;
     body->geomadr = ng;
@@ -110,21 +178,26 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
     int free = m->body_jntnum[b] == 1 && m->jnt_type[j] == mjJNT_FREE;
     body->dof = free ? m->jnt_dofadr[j] : -1;
     int children = 0, armature = 0;
-    for (int c = b + 1; c < m->nbody; c++) children += m->body_parentid[c] == b;
+    for (int c2 = b + 1; c2 < m->nbody; c2++) children += m->body_parentid[c2] == b;
     for (int v = 0; free && v < 6; v++) armature |= m->dof_armature[body->dof + v] != 0.0;
     body->lone = free && !children && !armature;
-    for (int g = m->body_geomadr[b]; g < m->body_geomadr[b] + m->body_geomnum[b]; g++) {
-      if (selected(m, g, &sel)) h->geoms[ng++] = g;
+    for (int c2 = b; c2 < m->nbody; c2++) { /* its own geoms, then its welded descendants' */
+      if (m->body_plugin[c2] != h->instance || m->body_weldid[c2] != b) continue;
+      for (int g = m->body_geomadr[c2]; g < m->body_geomadr[c2] + m->body_geomnum[c2]; g++) {
+        if (selected(m, g, &sel)) h->geoms[ng++] = g;
+      }
     }
     body->ngeom = ng - body->geomadr;
+    welded_frame(m, b, body);
     char nb[32];
     snprintf(c->who, sizeof(c->who), "body '%s'", hydro_body_name(m, b, nb, sizeof(nb)));
     for (int k2 = body->geomadr; k2 < ng; k2++) check_mesh(c, h, h->geoms[k2], use_hull);
     for (int k2 = body->geomadr; k2 < ng; k2++) {
       h->full[4 * k2] = hydro_geom_volume(m, h->hull, h->geoms[k2], h->full + 4 * k2 + 1);
     }
-    if (m->body_mass[b] <= 0.0) {
-      hydro_fail(c, "instance", "a body in the fluid needs a mass (its inertial or its geoms)");
+    if (body->mass <= 0.0) {
+      hydro_fail(c, "instance", "a body in the fluid needs a mass (its inertial, its geoms' "
+                                "or its welded descendants')");
     }
     for (int k2 = body->geomadr; k2 < ng; k2++) {
       if (h->full[4 * k2] <= 0.0) {
@@ -185,7 +258,7 @@ static void check_geom_names(hydro_ctx* c, const hydro_instance* h, const char* 
   for (const char* p = hydro_token(c, "geoms", names, tok, sizeof(tok)); p;
        p = hydro_token(c, "geoms", p, tok, sizeof(tok))) {
     int g = mj_name2id(c->m, mjOBJ_GEOM, tok), found = 0;
-    for (int i = 0; g >= 0 && i < h->nbody; i++) found |= c->m->geom_bodyid[g] == h->body[i].id;
+    found = g >= 0 && c->m->body_plugin[c->m->geom_bodyid[g]] == h->instance;
     if (g < 0 || !found) hydro_fail(c, "geoms", "no geom '%s' on the bodies of this instance", tok);
     if (!hydro_immersible(c->m->geom_type[g])) {
       hydro_fail(c, "geoms", "geom '%s' cannot be immersed (immersible: sphere capsule "
@@ -213,7 +286,15 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
       break;
     }
   }
-  if (!nbody) hydro_fail(&c, "instance", "no body uses it (add <plugin instance=\"%s\"/>)", iname);
+  if (!nbody) {
+    for (int b = 1; b < m->nbody; b++) {
+      if (m->body_plugin[b] == instance) {
+        hydro_fail(&c, "instance", "its bodies are welded to the world (no joint on them or "
+                                   "above them), so they cannot move: give one a joint");
+      }
+    }
+    hydro_fail(&c, "instance", "no body uses it (add <plugin instance=\"%s\"/>)", iname);
+  }
   if (m->opt.enableflags & mjENBL_SLEEP) {
     hydro_fail(&c, "instance", "sleeping bodies are not supported: turn the sleep flag off");
   }
@@ -233,8 +314,9 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->gnow = calloc(GNOW_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));
   h->flow = calloc(6 * (size_t)nbody, sizeof(double));
   h->amix = calloc(AMIX_WIDTH * (size_t)nbody, sizeof(double));
+  h->frame = calloc(12 * (size_t)nbody, sizeof(double));
   if (!h->body || !h->rotor || !h->geoms || !h->hull || !h->full || !h->flow || !h->gshape ||
-      !h->gnow || !h->amix) {
+      !h->gnow || !h->amix || !h->frame) {
     hydro_fail(&c, "instance", "out of memory");
   }
   const char* mode = hydro_raw(&c, "immersion");
@@ -270,7 +352,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   for (int r = 0; r < h->nrotor; r++) {
     h->rotor[r].row = -1;
     for (int i = 0; i < h->nbody; i++) {
-      if (h->body[i].id == m->site_bodyid[h->rotor[r].site]) h->rotor[r].row = i;
+      if (h->body[i].id == hydro_row_body(m, m->site_bodyid[h->rotor[r].site])) h->rotor[r].row = i;
     }
   }
   h->paper_u = calloc(h->nrotor ? h->nrotor : 1, sizeof(double));

@@ -101,11 +101,11 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
   const hydro_env* env = &h->env;
   int lin = (h->terms & HYDRO_LINEAR_DRAG) != 0, ang = (h->terms & HYDRO_ANGULAR_DRAG) != 0;
   if (!lin && !ang) return;
-  const mjtNum* com = d->xipos + 3 * b->id;
+  const mjtNum* com = hydro_com(d, h, b);
   double dmat[36], w0[6] = {0.0}, t = d->time, dt = m->opt.timestep;
   memset(dmat, 0, sizeof(dmat));
   double spin = hv_norm(vel);
-  const mjtNum* ri = d->ximat + 9 * b->id;
+  const mjtNum* ri = hydro_imat(d, h, b);
   int wet = 0;
   for (int k = 0; k < b->ngeom; k++) {
     int idx = b->geomadr + k, g = h->geoms[idx];
@@ -179,8 +179,8 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
   if (h->terms & HYDRO_ADDED_MASS) memcpy(mb, h->amix + AMIX_WIDTH * (b - h->body), sizeof(mb));
   else memset(mb, 0, sizeof(mb));
   for (int i = 0; i < 3; i++) {
-    mb[7 * i] += m->body_mass[b->id];
-    mb[7 * (3 + i)] += m->body_inertia[3 * b->id + i];
+    mb[7 * i] += b->mass;
+    mb[7 * (3 + i)] += b->inertia[i];
   }
   for (int i = 0; i < 36; i++) sys[i] = mb[i] + dt * dmat[i];
   for (int i = 0; i < 6; i++) {

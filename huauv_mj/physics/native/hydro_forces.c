@@ -3,7 +3,9 @@
    equation).
 
    Frames: a body's "inertial frame" is MuJoCo's, centred on its CoM (xipos) along its
-   principal axes (ximat); drag coefficients and added mass are given per inertial axis.
+   principal axes (ximat), or, for a body with welded descendants with mass, that of the
+   rigid whole they make (hydro_com, hydro_imat); drag coefficients and added mass are given
+   per inertial axis.
 
    * immersion. blend (eq. 5 of Khatri et al. 2023): s = clip((w - (z - eta)) / 2w, 0, 1) at
      the CoM, rho = rho_a + s (rho_w - rho_a); the buoyancy -rho V g acts at the configured
@@ -77,7 +79,7 @@ static int b_added(const hydro_instance* h, const hydro_body* b) {
 static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h,
                             const hydro_body* b, const double vel[6], double frac, double dt) {
   double cb[3], grad[2], c[3], next;
-  const mjtNum* com = d->xipos + 3 * b->id;
+  const mjtNum* com = hydro_com(d, h, b);
   if (h->mode == HYDRO_GEOMETRIC && (frac <= 0.0 || frac >= 1.0)) {
     /* wholly in one medium: it stays there for the step if its geoms' bounding spheres stay
        clear of every height the surface can take */
@@ -127,7 +129,7 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
                       const hydro_body* b, double eta_c, double cb[3], const double* vel,
                       double s, double* area, double* rec) {
   const hydro_env* e = &h->env;
-  const mjtNum* com = d->xipos + 3 * b->id;
+  const mjtNum* com = hydro_com(d, h, b);
   double vol = 0.0, mom[3] = {0.0, 0.0, 0.0}, t = d->time + s, pm[3], rm[9], c0[3];
   double erot[9];
   const double lift = 1e-5;
@@ -232,14 +234,21 @@ static void wave_inertia(const mjData* d, const hydro_instance* h, const hydro_b
   }
 }
 
-void hydro_velocity(const mjModel* m, const mjData* d, const hydro_body* b, double vel[6]) {
+void hydro_velocity(const mjModel* m, const mjData* d, const hydro_instance* h,
+                    const hydro_body* b, double vel[6]) {
+  const mjtNum* com = hydro_com(d, h, b);
   if (b->dof < 0) {
-    mj_objectVelocity(m, d, mjOBJ_BODY, b->id, vel, 0);
+    mj_objectVelocity(m, d, mjOBJ_BODY, b->id, vel, 0); /* at MuJoCo's CoM of the body */
+    if (b->composite) { /* at the row's */
+      const mjtNum* own = d->xipos + 3 * b->id;
+      double r[3] = {com[0] - own[0], com[1] - own[1], com[2] - own[2]}, wr[3];
+      hv_cross(wr, vel, r);
+      for (int i = 0; i < 3; i++) vel[3 + i] += wr[i];
+    }
     return;
   }
   /* free joint: linear velocity of the body origin (world), angular in the body frame */
   const mjtNum* q = d->qvel + b->dof;
-  const mjtNum* com = d->xipos + 3 * b->id;
   const mjtNum* org = d->xpos + 3 * b->id;
   double r[3] = {com[0] - org[0], com[1] - org[1], com[2] - org[2]}, wr[3];
   hv_mul(vel, d->xmat + 9 * b->id, q + 3);
@@ -282,9 +291,9 @@ static void radiation(const mjModel* m, const mjData* d, const hydro_instance* h
   const double rho = h->env.rho_water;
   double gz = -g[2], u[3], r[3], wr[3];
   if (gz <= 0.0 || vsub <= 0.0 || area <= 0.0) return;
-  const mjtNum* ri = d->ximat + 9 * b->id;
-  const mjtNum* com = d->xipos + 3 * b->id;
-  double a33 = 0.0, mass = m->body_mass[b->id];
+  const mjtNum* ri = hydro_imat(d, h, b);
+  const mjtNum* com = hydro_com(d, h, b);
+  double a33 = 0.0, mass = b->mass;
   if (h->terms & HYDRO_ADDED_MASS) { /* world z in the inertial frame: ri's third row */
     const double* ma = h->amix + AMIX_WIDTH * row;
     for (int i = 0; i < 3; i++) {
@@ -316,8 +325,8 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
     int id = b->id;
-    const mjtNum* com = d->xipos + 3 * id;
-    const mjtNum* rot = d->ximat + 9 * id;
+    const mjtNum* com = hydro_com(d, h, b);
+    const mjtNum* rot = hydro_imat(d, h, b);
     double grad[2], eta = hydro_surface(env, com[0], com[1], t, grad);
     double force[3] = {0.0, 0.0, 0.0}, torque[3] = {0.0, 0.0, 0.0}, arm[3], fb[3], tq[3];
     double frac, rho, vsub, cb[3], area = 0.0;
@@ -368,7 +377,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       }
     }
     double vel[6], rel[2][3], loc[2][3], wl[3];
-    hydro_velocity(m, d, b, vel); /* [omega, v] at the CoM, world */
+    hydro_velocity(m, d, h, b, vel); /* [omega, v] at the CoM, world */
     /* the added mass of this step and its rate, for the drag's mass and the actuator stage */
     int added = b_added(h, b);
     double rate = added ? fraction_rate(m, d, h, b, vel, frac, dt) : 0.0;
@@ -404,7 +413,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       for (int j = 0; j < 3; j++) {
         double kw = 0.5 * rhos[0] * b->drag[0][j] * speed[0];
         double ka = 0.5 * rhos[1] * b->drag[1][j] * speed[1];
-        double mass = m->body_mass[id] + (am ? blendm * b->added[j] : 0.0);
+        double mass = b->mass + (am ? blendm * b->added[j] : 0.0);
         fl[j] = -(kw * loc[0][j] + ka * loc[1][j]) / (1.0 + (kw + ka) * dt / mass);
       }
       hv_mul(fw, rot, fl);
@@ -415,7 +424,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       hv_mult(wl, rot, vel);
       for (int j = 0; j < 3; j++) {
         double c = 0.5 * (rhos[0] * b->adrag[0][j] + rhos[1] * b->adrag[1][j]) * spin;
-        double inertia = m->body_inertia[3 * id + j] + (am ? blendm * b->added[3 + j] : 0.0);
+        double inertia = b->inertia[j] + (am ? blendm * b->added[3 + j] : 0.0);
         tl[j] = inertia > 0.0 ? -c * wl[j] / (1.0 + c * dt / inertia) : 0.0;
       }
       hv_mul(tw, rot, tl);
@@ -426,8 +435,8 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     if (lam != 0.0) {
       double tl[3], tw[3];
       for (int j = 0; j < 3; j++) {
-        force[j] += m->body_mass[id] * lam;
-        tl[j] = m->body_inertia[3 * id + j] * lam;
+        force[j] += b->mass * lam;
+        tl[j] = b->inertia[j] * lam;
       }
       hv_mul(tw, rot, tl);
       for (int q_ = 0; q_ < 3; q_++) torque[q_] += tw[q_];
@@ -458,7 +467,7 @@ void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtN
     int any = 0;
     for (int r = 0; r < h->nrotor; r++) {
       const hydro_rotor* ro = h->rotor + r;
-      if (m->site_bodyid[ro->site] != id || ro->gyro == 0.0) continue;
+      if (ro->row != i || ro->gyro == 0.0) continue;
       double u = hydro_rotor_input(d, ro);
       if (u == 0.0) continue;
       const mjtNum* sm = d->site_xmat + 9 * ro->site;
@@ -468,9 +477,9 @@ void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtN
     }
     if (!any) continue;
     double vel[6], tq[3], zero[3] = {0.0, 0.0, 0.0};
-    hydro_velocity(m, d, b, vel);
+    hydro_velocity(m, d, h, b, vel);
     hv_cross(tq, vel, hv);
     for (int j = 0; j < 3; j++) tq[j] = -tq[j];
-    hydro_apply(m, d, b, zero, tq, d->xipos + 3 * id, target);
+    hydro_apply(m, d, b, zero, tq, hydro_com(d, h, b), target);
   }
 }

@@ -77,6 +77,7 @@ static hydro_instance* for_model(const mjModel* m, mjData* d, int instance) {
 static void compute(const mjModel* m, mjData* d, int instance, int capability) {
   hydro_instance* h = for_model(m, d, instance);
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
+  hydro_frames(d, h);
   if (capability == mjPLUGIN_PASSIVE) {
     h->early_applied = 0; /* MuJoCo has just made qfrc_passive afresh */
     hydro_passive(m, d, h, state);

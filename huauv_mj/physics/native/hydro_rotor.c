@@ -84,7 +84,7 @@ static double blend(const mjData* d, const hydro_instance* h, const hydro_rotor*
   const mjtNum* p = d->site_xpos + 3 * ro->site;
   double up = p[2] - h->env.surface, margin = h->env.reach + w, air;
   if (ro->row >= 0 && h->env.nwave) { /* the surface found at the body's CoM, and no */
-    const mjtNum* com = d->xipos + 3 * h->body[ro->row].id; /* slope steeper than this */
+    const mjtNum* com = hydro_com(d, h, h->body + ro->row); /* slope steeper than this */
     double eta = state[ro->row * OUT_BODY_WIDTH + OUT_SURFACE] + com[2];
     double dxy = sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]));
     up = p[2] - eta;

@@ -227,16 +227,17 @@ void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b
                       const int* geoms, double cd, double rho_water, double area[3],
                       double adrag[3], double added[6], double* gshape) {
   double ri[9], big[3] = {0.0, 0.0, 0.0}, mom[3] = {0.0, 0.0, 0.0};
-  mju_quat2Mat(ri, m->body_iquat + 4 * b->id);
-  const mjtNum* ipos = m->body_ipos + 3 * b->id;
+  mju_quat2Mat(ri, b->iquat);
+  const mjtNum* ipos = b->ipos;
   b->volume = 0.0;
   for (int i = 0; i < 3; i++) area[i] = adrag[i] = added[i] = added[3 + i] = 0.0;
   for (int k = 0; k < b->ngeom; k++) {
     int g = geoms[b->geomadr + k];
-    double rg[9], r[9], rel[3], off[3], cl[3], cw[3], s[3], lm[6];
-    mju_quat2Mat(rg, m->geom_quat + 4 * g);
+    double rg[9], r[9], rel[3], off[3], cl[3], cw[3], s[3], lm[6], gpos[3], gquat[4];
+    hydro_geom_in(m, g, b->id, gpos, gquat); /* on the body or a welded descendant */
+    mju_quat2Mat(rg, gquat);
     mju_mulMatTMat(r, ri, rg, 3, 3, 3); /* geom axes in the inertial frame */
-    for (int i = 0; i < 3; i++) rel[i] = m->geom_pos[3 * g + i] - ipos[i];
+    for (int i = 0; i < 3; i++) rel[i] = gpos[i] - ipos[i];
     hv_mult(off, ri, rel);
     double vol = equivalent_ellipsoid(m, hull, g, s);
     hydro_geom_volume(m, hull, g, cl);
