@@ -66,7 +66,9 @@ def test_bad_input_exits_2_and_names_it(tmp_path, capsys, args, words):
     files = {
         "box": _write(tmp_path, "box.xml", BOX),
         "bad": _write(tmp_path, "bad.xml", "<mujoco><worldbody><body></worldbody></mujoco>"),
-        "fixed": _write(tmp_path, "fixed.xml", BOX.replace("<freejoint/>", '<joint type="slide"/>')),
+        "fixed": _write(
+            tmp_path, "fixed.xml", BOX.replace("<freejoint/>", '<joint type="slide"/>')
+        ),
         "open": _write(
             tmp_path,
             "open.xml",
