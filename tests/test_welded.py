@@ -6,6 +6,8 @@ them."""
 
 from __future__ import annotations
 
+import warnings
+
 import mujoco
 import numpy as np
 import pytest
@@ -99,10 +101,13 @@ def test_a_body_welded_to_the_world_is_left_out_with_one_line():
     spec = mujoco.MjSpec.from_string(TREE.format(arm=700.0, prop=0.0))
     world_child = spec.worldbody.add_body(name="rig")
     world_child.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.1, 0.1, 0.1])
-    with pytest.warns(UserWarning, match="body 'post' is welded to the world") as caught:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         hydro.attach(spec, "world", subtree=True, geoms="all")
     texts = [str(w.message) for w in caught]
-    assert sum("'post'" in t for t in texts) == 1 and sum("'rig'" in t for t in texts) == 1
+    assert len(texts) == 2, texts  # one line per body, none for the world itself
+    assert any("body 'post' is welded to the world" in t and "left out" in t for t in texts)
+    assert any("body 'rig' is welded to the world" in t for t in texts)
     model = spec.compile()
     assert hydro.Readout(model).bodies() == [model.body("frame").id]
 

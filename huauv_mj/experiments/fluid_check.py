@@ -30,7 +30,7 @@ import mujoco
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.experiments import fluid_sampling
 from huauv_mj.experiments.fluid_runs import Check, Runs
-from huauv_mj.physics import geom_selection, hydro
+from huauv_mj.physics import geom_selection, hydro, mesh_hull, weld
 
 __all__ = ["Check", "CheckSettings", "Report", "check_model", "in_the_water"]
 
@@ -125,7 +125,7 @@ class _Model:
         self.root, self.qadr = b, int(self.model.jnt_qposadr[j])
         self.wet = [i for i in range(self.model.nbody) if self.model.body_plugin[i] >= 0]
         # the plugin's rows: each moving body, its welded descendants folded in
-        self.bodies = hydro.rows(self.model, int(self.model.body_plugin[self.wet[0]]))
+        self.bodies = weld.rows(self.model, int(self.model.body_plugin[self.wet[0]]))
 
     def _notes(self, spec: mujoco.MjSpec) -> tuple[str, ...]:
         """What the check changes in the model, said in the report."""
@@ -293,9 +293,27 @@ def check_model(path: str | Path, body: str, settings: CheckSettings | None = No
         checks.append(runs.energy(start))
     checks.extend(_densities(m, fm.bodies, [c["volume"] for c in coef], s))
     checks.append(runs.warnings())
-    return Report(
-        str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), fm.notes
-    )
+    notes = fm.notes + _hull_notes(m, geoms) if s.open_meshes == "hull" else fm.notes
+    return Report(str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), notes)
+
+
+def _hull_notes(m: mujoco.MjModel, geoms: list[int]) -> tuple[str, ...]:
+    """A line per geom floated by its convex hull: the hull's volume, and what it adds to
+    the volume the mesh's own faces enclose seen from the hull's centroid (the pyramids on
+    its openings)."""
+    out = []
+    for g in geoms:
+        if not fluid_sampling.mesh_is_open(m, g):
+            continue
+        vert, face = fluid_sampling.mesh_arrays(m, g)
+        hv, centre = mesh_hull.hull_volume(vert, mesh_hull.convex_hull(vert))
+        own, _ = mesh_hull.hull_volume(vert - centre, face)
+        out.append(
+            f"geom {geom_selection.geom_label(m, g)}: its mesh is open, floated by its convex "
+            f"hull of {hv * 1e3:.4g} L, which adds {(hv - own) * 1e3:.4g} L to what its own "
+            "faces enclose"
+        )
+    return tuple(out)
 
 
 def _densities(m: mujoco.MjModel, bodies: list[int], volumes: list[float],

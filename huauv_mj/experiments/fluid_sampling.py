@@ -8,6 +8,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from huauv_mj.physics import mesh_hull
+
 __all__ = ["GeomSamples", "mesh_arrays", "mesh_is_open", "sample_geom", "submerged"]
 
 SPHERE, CAPSULE, ELLIPSOID = (
@@ -113,17 +115,8 @@ def submerged(
 
 
 def mesh_is_open(model: mujoco.MjModel, g: int) -> bool:
-    """Whether geom g's mesh fails to close after welding its vertices by position (each
-    directed edge needs exactly one opposite), as the plugin decides."""
+    """Whether geom g's mesh fails to close, as the plugin decides
+    (:func:`huauv_mj.physics.mesh_hull.mesh_is_open`)."""
     if model.geom_type[g] != MESH:
         return False
-    vert, face = mesh_arrays(model, g)
-    _, weld = np.unique(vert, axis=0, return_inverse=True)
-    f = weld.ravel()[face]
-    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
-    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-    fwd = {tuple(e) for e in edges}
-    counts: dict[tuple, int] = {}
-    for e in map(tuple, edges):
-        counts[e] = counts.get(e, 0) + 1
-    return any(c != 1 or (e[1], e[0]) not in fwd for e, c in counts.items())
+    return mesh_hull.mesh_is_open(*mesh_arrays(model, g))

@@ -12,7 +12,7 @@ import mujoco
 
 from huauv_mj.core.errors import ParameterError
 
-__all__ = ["class_geoms", "geom_selector"]
+__all__ = ["class_geoms", "geom_label", "geom_selector"]
 
 
 def geom_selector(how: str):
@@ -61,3 +61,17 @@ def class_geoms(spec: mujoco.MjSpec, bodies: list[Any], how: str) -> str:
             f"(their classes: {', '.join(c or 'main' for c in classes) or 'none'})"
         )
     return " ".join(names)
+
+
+def geom_label(model: mujoco.MjModel, g: int) -> str:
+    """Geom ``g`` as a message names it: its name, or ``body/index (mesh name)`` for an
+    unnamed one (its index among its body's geoms)."""
+    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g)
+    if name:
+        return repr(name)
+    b = int(model.geom_bodyid[g])
+    label = f"{model.body(b).name or f'#{b}'}/{g - int(model.body_geomadr[b])}"
+    if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH:
+        mesh = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_MESH, int(model.geom_dataid[g]))
+        label += f" ({mesh or 'unnamed mesh'})"
+    return label

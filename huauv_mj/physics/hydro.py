@@ -29,7 +29,6 @@ declares it is parsed. The outputs of the last step are read per body with
 from __future__ import annotations
 
 import ctypes
-import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
@@ -38,12 +37,13 @@ import mujoco
 import numpy as np
 
 from huauv_mj.core.errors import ParameterError
-from huauv_mj.physics import native
+from huauv_mj.physics import mesh_hull, native, weld
 from huauv_mj.physics.geom_selection import class_geoms
 
 __all__ = [
     "PLUGIN",
     "BodyOutputs",
+    "add_hulls",
     "Readout",
     "attach",
     "attributes",
@@ -54,7 +54,6 @@ __all__ = [
     "layout",
     "instance_config",
     "load_plugin",
-    "rows",
     "surface",
 ]
 
@@ -130,33 +129,6 @@ def _bodies(spec: mujoco.MjSpec, body: str, subtree: bool) -> list[Any]:
     return out
 
 
-def _welded_to_world(b: Any) -> bool:
-    """No joint on ``b`` or on any body above it: it cannot move."""
-    while b is not None and b.name != "world":
-        if len(b.joints):
-            return False
-        b = b.parent
-    return True
-
-
-def _moving(targets: list[Any], body: str) -> list[Any]:
-    """``targets`` less the bodies welded to the world, each left out with one line."""
-    kept = [b for b in targets if not _welded_to_world(b)]
-    if not kept:
-        raise ParameterError(
-            f"body {body!r} is welded to the world (no joint on it or above it), so it cannot "
-            f"move in the water: give it one (spec.body({body!r}).add_freejoint())"
-        )
-    for b in targets:
-        if b not in kept:
-            warnings.warn(
-                f"{PLUGIN}: body {b.name!r} is welded to the world (no joint on it or above "
-                "it): it cannot move and is left out of the water",
-                stacklevel=3,
-            )
-    return kept
-
-
 def attach(
     spec: mujoco.MjSpec, body: str, *, subtree: bool = False, name: str | None = None, **config: Any
 ) -> Any:
@@ -165,8 +137,11 @@ def attach(
     ``config`` takes the plugin's attributes (numbers, sequences or text); anything left out
     keeps its documented default (water at z = 0, geometric immersion of the collision
     geoms). ``geoms`` also takes ``class:NAME``, the geoms of a default class
-    (:func:`class_geoms`). All bodies share one instance, named ``name`` (default: the
-    body's name); each gets its own immersion, drag and added mass from its own geoms.
+    (:func:`class_geoms`); ``open_meshes="hull"`` computes the convex hull of each open mesh
+    MuJoCo made none for (:func:`add_hulls`). All bodies share one instance, named
+    ``name`` (default: the body's name); each moving body gets its own immersion, drag and
+    added mass from its own geoms and its welded descendants' (a body welded to the world
+    cannot move and is left out, with a warning).
     Returns the spec's plugin instance. Raises :class:`ParameterError` (a ValueError) naming
     the body and the attribute for an unknown key; a bad value fails ``spec.compile()`` the
     same way.
@@ -178,12 +153,14 @@ def attach(
             raise ParameterError(
                 f"{PLUGIN}: body {body!r}, attribute {key!r}: unknown (known: {', '.join(known)})"
             )
-    targets = _moving(_bodies(spec, body, subtree), body)
+    targets = weld.moving(_bodies(spec, body, subtree), body)
     if isinstance(config.get("geoms"), str):
         config["geoms"] = class_geoms(spec, targets, config["geoms"])
     for b in targets:
         if b.plugin is not None and b.plugin.active and b.plugin.name:
             raise ParameterError(f"body {b.name!r} already has plugin instance {b.plugin.name!r}")
+    if config.get("open_meshes") == "hull":
+        add_hulls(spec)
     taken = {p.name for p in spec.plugins}
     name = name or body
     if name in taken:
@@ -194,6 +171,20 @@ def attach(
     for b in targets:
         b.plugin = plugin
     return plugin
+
+
+def add_hulls(spec: mujoco.MjSpec) -> list[str]:
+    """Give every open mesh of ``spec`` that MuJoCo makes no hull for the project's convex
+    hull (:mod:`~huauv_mj.physics.mesh_hull`), for ``open_meshes="hull"``; for a model that
+    declares the plugin in its MJCF, call it on the spec before compiling. Returns the
+    meshes given one."""
+    probe = spec.copy()
+    detach(probe)
+    try:
+        model = probe.compile()
+    except ValueError as exc:
+        raise ParameterError(f"the model does not compile: {exc}") from exc
+    return mesh_hull.add_hulls(spec, model)
 
 
 def detach(spec: mujoco.MjSpec) -> int:
@@ -247,36 +238,15 @@ def _body_numbers(
     """The ``n`` numbers the library's ``name(data, instance, body, out)`` gives for ``body``."""
     fn = getattr(_lib(), name)
     fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.POINTER(ctypes.c_double)]
-    b, instance = _row(model, int(model.body(body).id))
+    b, instance = weld.row(model, int(model.body(body).id))
     out = (ctypes.c_double * n)()
     if instance < 0 or fn(data._address, instance, b, out) != 0:
         raise ParameterError(f"body {body!r} is not in the fluid")
     return list(out)
 
 
-def _row(model: mujoco.MjModel, body: int) -> tuple[int, int]:
-    """The plugin's row for ``body`` (the moving body it is, or is welded to: the README's
-    "Welded bodies") and the instance of that row (-1: not in the fluid)."""
-    w = int(model.body_weldid[body])
-    for b in range(w, model.nbody) if w > 0 else ():
-        if int(model.body_weldid[b]) == w and model.body_plugin[b] >= 0:
-            return w, int(model.body_plugin[b])
-    return w, -1
-
-
-def rows(model: mujoco.MjModel, instance: int) -> list[int]:
-    """The bodies with a row in ``instance``'s outputs, in order: each moving body that is,
-    or has a welded descendant that is, in the instance (one welded to the world is left
-    out: it cannot move)."""
-    return [
-        w
-        for w in range(1, model.nbody)
-        if int(model.body_weldid[w]) == w and _row(model, w)[1] == instance
-    ]
-
-
 def _instance(model: mujoco.MjModel, body: str) -> int:
-    instance = _row(model, int(model.body(body).id))[1]
+    instance = weld.row(model, int(model.body(body).id))[1]
     if instance < 0:
         raise ParameterError(f"body {body!r} is not in the fluid")
     return instance
@@ -341,7 +311,7 @@ class Readout:
             if int(model.plugin[inst]) != slot:
                 continue
             adr = int(model.plugin_stateadr[inst])
-            bodies = rows(model, inst)
+            bodies = weld.rows(model, inst)
             for k, b in enumerate(bodies):
                 self._body[b] = adr + k * lay["body_width"]
             for b in range(1, model.nbody):  # a welded body reads its moving body's row

@@ -68,6 +68,14 @@ typedef struct {
   double amp, k, omega, dx, dy, phase;
 } hydro_wave;
 
+/* a mesh's convex hull: outward triangles as indices into its vertices, the project's
+   (custom numeric huauv_hull:MESH, owned) or MuJoCo's (mesh_graph) */
+typedef struct {
+  const int* face;
+  int nface;
+  int* own;
+} hydro_hull;
+
 typedef struct {
   double rho_water, rho_air, surface, gravity[3];
   double current[3], shear[3], wind[3];
@@ -145,7 +153,7 @@ typedef struct {
   hydro_body* body;
   hydro_rotor* rotor;
   int* geoms;
-  unsigned char* hull;     /* per model geom: 1 = an open mesh, buoyant by its convex hull */
+  hydro_hull* hull;        /* per model geom: an open mesh's convex hull (face NULL: none) */
   double* full;            /* per selected geom: its whole volume and local centroid (4) */
   double* gshape;          /* per selected geom: GEOM_WIDTH numbers */
   double* gnow;            /* per selected geom: GNOW_WIDTH numbers */
@@ -222,9 +230,9 @@ extern const int hydro_nattribute;
 
 /* hydro_shape.c: what a geom displaces, projects and adds as mass */
 int hydro_immersible(int type);
-double hydro_geom_volume(const mjModel* m, const unsigned char* hull, int g, double c[3]);
+double hydro_geom_volume(const mjModel* m, const hydro_hull* hull, int g, double c[3]);
 double hydro_geom_extent(const mjModel* m, int g, const double n[3]);
-void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b,
+void hydro_body_shape(const mjModel* m, const hydro_hull* hull, hydro_body* b,
                       const int* geoms, double cd, double rho_water, double area[3],
                       double adrag[3], double added[6], double* gshape);
 
@@ -232,6 +240,9 @@ void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b
    memory), and its convex hull's faces in mesh_graph (NULL where MuJoCo made none) */
 int hydro_mesh_open_edges(const mjModel* m, int mesh);
 const int* hydro_mesh_hull(const mjModel* m, int mesh, int* nface);
+/* the hull of mesh: the model's numeric huauv_hull:NAME (faces copied to hull->own), else
+   MuJoCo's; 0, or -1 for none, -2 for a numeric that is not faces of this mesh */
+int hydro_mesh_find_hull(const mjModel* m, int mesh, hydro_hull* hull);
 
 /* hydro_env.c: the water surface and the fluid's velocity */
 double hydro_surface(const hydro_env* e, double x, double y, double t, double grad[2]);
@@ -290,8 +301,8 @@ double hydro_clip_mesh(const float* vert, const int* face, int nface, const doub
                        double delta, double c[3]);
 double hydro_clip_cylinder(double r, double h, const double n[3], double delta, double c[3]);
 double hydro_clip_capsule(double r, double h, const double n[3], double delta, double c[3]);
-/* hull: per model geom, 1 for a mesh that displaces water by its convex hull (or NULL) */
-double hydro_clip_geom(const mjModel* m, const unsigned char* hull, int g, const double n[3],
+/* hull: per model geom, the convex hull a mesh displaces water by (or NULL) */
+double hydro_clip_geom(const mjModel* m, const hydro_hull* hull, int g, const double n[3],
                        double delta, double c[3]);
 
 #endif

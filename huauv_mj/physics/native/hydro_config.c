@@ -178,6 +178,7 @@ void hydro_free(hydro_instance* h) {
   free(h->body);
   free(h->rotor);
   free(h->geoms);
+  for (int g = 0; h->hull && g < h->model->ngeom; g++) free(h->hull[g].own);
   free(h->hull);
   free(h->full);
   free(h->gshape);

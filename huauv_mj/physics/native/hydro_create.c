@@ -71,7 +71,7 @@ static int selected(const mjModel* m, int g, const hydro_selection* sel) {
 static void check_mesh(hydro_ctx* c, hydro_instance* h, int g, int use_hull) {
   const mjModel* m = c->m;
   if (m->geom_type[g] != mjGEOM_MESH) return;
-  int mesh = m->geom_dataid[g], open = hydro_mesh_open_edges(m, mesh), nface = 0;
+  int mesh = m->geom_dataid[g], open = hydro_mesh_open_edges(m, mesh);
   if (open < 0) hydro_fail(c, "geoms", "out of memory");
   if (!open) return;
   const char* gname = mj_id2name(m, mjOBJ_GEOM, g);
@@ -84,12 +84,18 @@ static void check_mesh(hydro_ctx* c, hydro_instance* h, int g, int use_hull) {
                            "geom out (geoms=...), or set open_meshes=\"hull\" to float it by "
                            "its convex hull", gname, mname, open);
   }
-  if (!hydro_mesh_hull(m, mesh, &nface) || nface < 4) {
-    hydro_fail(c, "open_meshes", "geom '%s': mesh '%s' has no convex hull in the model "
-                                 "(MuJoCo makes one for a mesh that collides or has "
-                                 "inertia=\"convex\")", gname, mname);
+  int found = hydro_mesh_find_hull(m, mesh, h->hull + g);
+  if (found == -2) {
+    hydro_fail(c, "open_meshes", "geom '%s': numeric 'huauv_hull:%s' is not a convex hull of "
+                                 "the mesh (triangles as indices into its %d vertices)",
+               gname, mname, m->mesh_vertnum[mesh]);
   }
-  h->hull[g] = 1;
+  if (found < 0) {
+    hydro_fail(c, "open_meshes", "geom '%s': mesh '%s' has no convex hull in the model (add "
+                                 "one: huauv_mj.physics.hydro.attach or hydro.add_hulls "
+                                 "computes it; MuJoCo makes one for a mesh that collides or "
+                                 "has inertia=\"convex\")", gname, mname);
+  }
 }
 
 /* moving body w with its welded descendants as one rigid body: their mass, CoM and principal
@@ -308,7 +314,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->body = calloc(nbody, sizeof(hydro_body));
   h->rotor = calloc(h->nrotor ? h->nrotor : 1, sizeof(hydro_rotor));
   h->geoms = calloc(m->ngeom ? m->ngeom : 1, sizeof(int));
-  h->hull = calloc(m->ngeom ? m->ngeom : 1, 1);
+  h->hull = calloc(m->ngeom ? m->ngeom : 1, sizeof(hydro_hull));
   h->full = calloc(4 * (m->ngeom ? m->ngeom : 1), sizeof(double));
   h->gshape = calloc(GEOM_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));
   h->gnow = calloc(GNOW_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));

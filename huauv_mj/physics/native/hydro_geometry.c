@@ -191,13 +191,13 @@ static double clip_primitive(int type, const double size[3], const double n[3], 
 }
 
 /* One geom of the model: its frame, its type and size (a mesh: its faces, or its convex
-   hull's where hull[g] is set). */
-double hydro_clip_geom(const mjModel* m, const unsigned char* hull, int g, const double n[3],
+   hull's where hull[g] has one). */
+double hydro_clip_geom(const mjModel* m, const hydro_hull* hull, int g, const double n[3],
                        double delta, double c[3]) {
   if (m->geom_type[g] == mjGEOM_MESH) {
     int id = m->geom_dataid[g], nface = m->mesh_facenum[id];
     const int* face = m->mesh_face + 3 * m->mesh_faceadr[id];
-    if (hull && hull[g]) face = hydro_mesh_hull(m, id, &nface);
+    if (hull && hull[g].face) face = hull[g].face, nface = hull[g].nface;
     return hydro_clip_mesh(m->mesh_vert + 3 * m->mesh_vertadr[id], face, nface, n, delta, c);
   }
   double v = clip_primitive(m->geom_type[g], m->geom_size + 3 * g, n, delta, c);

@@ -8,6 +8,7 @@
    point (no area, no volume) are left out, as MuJoCo's own orientation check leaves them. MuJoCo keeps its convex hull in
    mesh_graph (for a mesh that collides, or whose inertia is "convex"), outward oriented. */
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -90,4 +91,33 @@ const int* hydro_mesh_hull(const mjModel* m, int mesh, int* nface) {
   /* numvert, numface, vert_edgeadr, vert_globalid, edge_localid (numvert + 3 numface),
      face_globalid: each hull face's three vertices, as indices into the mesh's vertices */
   return graph + 2 + 3 * numvert + 3 * numface;
+}
+
+int hydro_mesh_find_hull(const mjModel* m, int mesh, hydro_hull* hull) {
+  const char* name = mj_id2name(m, mjOBJ_MESH, mesh);
+  char key[256];
+  int id = -1;
+  if (name && snprintf(key, sizeof(key), "huauv_hull:%s", name) < (int)sizeof(key)) {
+    id = mj_name2id(m, mjOBJ_NUMERIC, key);
+  }
+  if (id < 0) {
+    hull->face = hydro_mesh_hull(m, mesh, &hull->nface);
+    return hull->face && hull->nface >= 4 ? 0 : -1;
+  }
+  int n = m->numeric_size[id], nv = m->mesh_vertnum[mesh];
+  const mjtNum* data = m->numeric_data + m->numeric_adr[id];
+  if (n < 12 || n % 3) return -2;
+  hull->own = malloc(sizeof(int) * n);
+  if (!hull->own) return -1;
+  for (int i = 0; i < n; i++) {
+    if (data[i] != (int)data[i] || data[i] < 0 || data[i] >= nv) {
+      free(hull->own);
+      hull->own = NULL;
+      return -2;
+    }
+    hull->own[i] = (int)data[i];
+  }
+  hull->face = hull->own;
+  hull->nface = n / 3;
+  return 0;
 }

@@ -67,7 +67,7 @@ double hydro_geom_extent(const mjModel* m, int g, const double n[3]) {
   }
 }
 
-double hydro_geom_volume(const mjModel* m, const unsigned char* hull, int g, double c[3]) {
+double hydro_geom_volume(const mjModel* m, const hydro_hull* hull, int g, double c[3]) {
   double up[3] = {0.0, 0.0, 1.0}, top = m->geom_rbound[g] + 1.0;
   if (m->geom_type[g] == mjGEOM_MESH) {
     double half[3], centre[3];
@@ -119,7 +119,7 @@ static void lamb(const double s[3], double rho, double out[6]) {
 }
 
 /* the equivalent ellipsoid's semi-axes in the geom frame, and the geom's volume */
-static double equivalent_ellipsoid(const mjModel* m, const unsigned char* hull, int g,
+static double equivalent_ellipsoid(const mjModel* m, const hydro_hull* hull, int g,
                                    double s[3]) {
   const mjtNum* size = m->geom_size + 3 * g;
   double c[3], vol = hydro_geom_volume(m, hull, g, c), half[3] = {size[0], size[0], size[0]};
@@ -223,7 +223,7 @@ static void geom_shape(const mjModel* m, int g, double cd, const double r[9],
   }
 }
 
-void hydro_body_shape(const mjModel* m, const unsigned char* hull, hydro_body* b,
+void hydro_body_shape(const mjModel* m, const hydro_hull* hull, hydro_body* b,
                       const int* geoms, double cd, double rho_water, double area[3],
                       double adrag[3], double added[6], double* gshape) {
   double ri[9], big[3] = {0.0, 0.0, 0.0}, mom[3] = {0.0, 0.0, 0.0};
