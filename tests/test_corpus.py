@@ -79,3 +79,28 @@ def test_it_rises_from_2_m_without_turning_over(tilt):
     assert worst <= 30.0
     read = hydro.Readout(model)
     assert read.body(data, "prop_fl") == read.body(data, "drone")  # a welded body's row
+
+
+def test_declared_on_its_airframe_in_mjcf_by_class_it_takes_its_welded_propellers(tmp_path):
+    """The plugin written into the MJCF on the airframe alone, choosing the geoms by default
+    class: MuJoCo's compiled model keeps no classes, so a plain load says what to do;
+    ``hydro.prepare`` resolves the class and the hulls, and the welded propellers, in no
+    instance of their own, count for the airframe."""
+    xml = MODEL.read_text().replace(
+        "<asset>",
+        '<extension><plugin plugin="huauv.fluid"><instance name="w">'
+        '<config key="geoms" value="class:visual"/><config key="open_meshes" value="hull"/>'
+        "</instance></plugin></extension><asset>",
+    )
+    xml = xml.replace("<freejoint/>", '<freejoint/><plugin instance="w"/>')
+    path = DRONE / "drone.xml"
+    hydro.load_plugin()
+    with pytest.raises(ValueError, match="keeps no default classes.*hydro.prepare"):
+        mujoco.MjModel.from_xml_string(xml.replace('meshdir="assets"', f'meshdir="{DRONE}/assets"'))
+    spec = mujoco.MjSpec.from_string(xml)
+    spec.meshdir = str(path.parent / "assets")
+    model = hydro.prepare(spec).compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    volume = hydro.coefficients(model, data, "drone")["volume"]
+    assert volume == pytest.approx(_geometry_volume(), rel=1e-6)

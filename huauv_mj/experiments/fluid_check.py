@@ -123,9 +123,10 @@ class _Model:
                 f"body {body!r} has no free joint: the check releases it in the water"
             )
         self.root, self.qadr = b, int(self.model.jnt_qposadr[j])
-        self.wet = [i for i in range(self.model.nbody) if self.model.body_plugin[i] >= 0]
+        inst = next(int(p) for p in self.model.body_plugin if p >= 0)
+        self.wet = weld.members(self.model, inst)
         # the plugin's rows: each moving body, its welded descendants folded in
-        self.bodies = weld.rows(self.model, int(self.model.body_plugin[self.wet[0]]))
+        self.bodies = weld.rows(self.model, inst)
 
     def _notes(self, spec: mujoco.MjSpec) -> tuple[str, ...]:
         """What the check changes in the model, said in the report."""
@@ -194,11 +195,24 @@ class _Model:
         wet = [
             b for b in _subtree(spec.body(self.body)) if any(self._displaces(g) for g in b.geoms)
         ]
+        if self.geoms not in ("collision", "all") and not self.geoms.startswith("group:"):
+            known = {g.name for b in _subtree(spec.body(self.body)) for g in b.geoms}
+            missing = [n for n in self.geoms.replace(",", " ").split() if n not in known]
+            if missing:
+                raise ParameterError(
+                    f"model {str(self.path)!r}: no geom {missing[0]!r} on body {self.body!r} "
+                    "or below it"
+                )
         if not wet:
+            groups = sorted({g.group for b in _subtree(spec.body(self.body)) for g in b.geoms})
             raise ParameterError(
-                f"no geom of {self.body!r} or below it displaces water (geoms={s.geoms})"
+                f"model {str(self.path)!r}: no geom of body {self.body!r} or below it displaces "
+                f"water (geoms={s.geoms}; their groups: {', '.join(map(str, groups))})"
             )
-        plugin = hydro.attach(spec, wet[0].name, terms=terms, rho_air=0.0, **config)
+        try:
+            plugin = hydro.attach(spec, wet[0].name, terms=terms, rho_air=0.0, **config)
+        except ParameterError as exc:
+            raise ParameterError(f"model {str(self.path)!r}: {exc}") from exc
         for b in wet[1:]:  # the bodies without such a geom stay out of the water
             b.plugin = plugin
         try:

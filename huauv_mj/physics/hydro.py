@@ -54,6 +54,7 @@ __all__ = [
     "layout",
     "instance_config",
     "load_plugin",
+    "prepare",
     "surface",
 ]
 
@@ -185,6 +186,27 @@ def add_hulls(spec: mujoco.MjSpec) -> list[str]:
     except ValueError as exc:
         raise ParameterError(f"the model does not compile: {exc}") from exc
     return mesh_hull.add_hulls(spec, model)
+
+
+def prepare(spec: mujoco.MjSpec) -> mujoco.MjSpec:
+    """Make a spec whose MJCF declares ``huauv.fluid`` ready to compile: each instance's
+    ``geoms="class:NAME"`` becomes the names of its bodies' geoms of that class (the
+    compiled model keeps no classes), and with ``open_meshes="hull"`` its open meshes get
+    their convex hulls (:func:`add_hulls`). Returns ``spec``, changed in place."""
+    hulls = False
+    for p in spec.plugins:
+        if p.plugin_name != PLUGIN:
+            continue
+        config = dict(p.config)
+        if config.get("geoms", "").startswith("class:"):
+            bodies = [b for b in spec.bodies if b.plugin is not None and b.plugin.name == p.name]
+            bodies += [w for b in bodies for w in weld.welded_below(b)]
+            config["geoms"] = class_geoms(spec, bodies, config["geoms"])
+            p.config = config
+        hulls |= config.get("open_meshes") == "hull"
+    if hulls:
+        add_hulls(spec)
+    return spec
 
 
 def detach(spec: mujoco.MjSpec) -> int:

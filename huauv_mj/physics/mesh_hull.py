@@ -89,7 +89,14 @@ def add_hulls(spec: mujoco.MjSpec, model: mujoco.MjModel) -> list[str]:
         vert, face = model.mesh_vert[v0 : v0 + nv], model.mesh_face[f0 : f0 + nf]
         if nf == 0 or not mesh_is_open(vert, face):
             continue
-        faces = convex_hull(vert, name)
+        g = next(g for g in range(model.ngeom) if model.geom_type[g] == mesh_type
+                 and model.geom_dataid[g] == mesh)  # fmt: skip
+        b = int(model.geom_bodyid[g])
+        where = f"body {model.body(b).name or f'#{b}'!r}, geom {g - int(model.body_geomadr[b])}"
+        try:
+            faces = convex_hull(vert, name)
+        except ParameterError as exc:
+            raise ParameterError(f"{where}: {exc}") from exc
         spec.add_numeric(name=HULL_PREFIX + name, data=faces.ravel().astype(float).tolist())
         added.append(name)
     return added

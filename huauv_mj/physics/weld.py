@@ -13,7 +13,7 @@ import mujoco
 
 from huauv_mj.core.errors import ParameterError
 
-__all__ = ["moving", "row", "rows", "welded_to_world"]
+__all__ = ["welded_below", "members", "moving", "row", "rows", "welded_to_world"]
 
 
 def row(model: mujoco.MjModel, body: int) -> tuple[int, int]:
@@ -24,6 +24,19 @@ def row(model: mujoco.MjModel, body: int) -> tuple[int, int]:
         if int(model.body_weldid[b]) == w and model.body_plugin[b] >= 0:
             return w, int(model.body_plugin[b])
     return w, -1
+
+
+def members(model: mujoco.MjModel, instance: int) -> list[int]:
+    """The bodies whose geoms ``instance`` immerses: those that use it, and those that use
+    none and are welded to a moving body of one of its rows (hydro_member in C)."""
+    out = []
+    for b in range(1, model.nbody):
+        w, inst = row(model, b)
+        if w > 0 and (
+            model.body_plugin[b] == instance or (model.body_plugin[b] < 0 and inst == instance)
+        ):
+            out.append(b)
+    return out
 
 
 def rows(model: mujoco.MjModel, instance: int) -> list[int]:
@@ -62,3 +75,16 @@ def moving(targets: list[Any], body: str) -> list[Any]:
                 stacklevel=3,
             )
     return kept
+
+
+def welded_below(body: Any) -> list[Any]:
+    """The spec bodies welded to ``body`` (no joint between) that use no plugin: the bodies
+    whose geoms count for it (:func:`members` on the compiled model)."""
+    out, todo = [], list(body.bodies)
+    while todo:
+        b = todo.pop(0)
+        if len(b.joints) or (b.plugin is not None and b.plugin.active and b.plugin.name):
+            continue
+        out.append(b)
+        todo.extend(b.bodies)
+    return out

@@ -122,6 +122,16 @@ int hydro_parse_terms(hydro_ctx* c) {
 
 int hydro_row_body(const mjModel* m, int b) { return m->body_weldid[b]; }
 
+int hydro_member(const mjModel* m, int b, int instance) {
+  int w = m->body_weldid[b];
+  if (w <= 0) return 0;
+  if (m->body_plugin[b] >= 0) return m->body_plugin[b] == instance;
+  for (int c = w; c < m->nbody; c++) { /* a welded body of no instance: its row's */
+    if (m->body_weldid[c] == w && m->body_plugin[c] == instance) return 1;
+  }
+  return 0;
+}
+
 /* one row per moving body that is, or has a welded descendant that is, in the instance */
 int hydro_count_bodies(const mjModel* m, int instance) {
   int n = 0;

@@ -27,6 +27,11 @@ static hydro_selection parse_selection(hydro_ctx* c) {
     sel.all = 1;
     return sel;
   }
+  if (!strncmp(s, "class:", 6)) {
+    hydro_fail(c, "geoms", "'%s': the compiled model keeps no default classes, so a class is "
+                           "chosen on the spec: huauv_mj.physics.hydro.prepare(spec) (or "
+                           "hydro.attach, huauv fluid-check) turns it into the geoms' names", s);
+  }
   if (strncmp(s, "group:", 6)) {
     sel.names = s;
     return sel;
@@ -187,8 +192,9 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
     for (int c2 = b + 1; c2 < m->nbody; c2++) children += m->body_parentid[c2] == b;
     for (int v = 0; free && v < 6; v++) armature |= m->dof_armature[body->dof + v] != 0.0;
     body->lone = free && !children && !armature;
-    for (int c2 = b; c2 < m->nbody; c2++) { /* its own geoms, then its welded descendants' */
-      if (m->body_plugin[c2] != h->instance || m->body_weldid[c2] != b) continue;
+    /* its own geoms, then its welded descendants' (those in no other instance) */
+    for (int c2 = b; c2 < m->nbody; c2++) {
+      if (m->body_weldid[c2] != b || !hydro_member(m, c2, h->instance)) continue;
       for (int g = m->body_geomadr[c2]; g < m->body_geomadr[c2] + m->body_geomnum[c2]; g++) {
         if (selected(m, g, &sel)) h->geoms[ng++] = g;
       }
@@ -264,7 +270,7 @@ static void check_geom_names(hydro_ctx* c, const hydro_instance* h, const char* 
   for (const char* p = hydro_token(c, "geoms", names, tok, sizeof(tok)); p;
        p = hydro_token(c, "geoms", p, tok, sizeof(tok))) {
     int g = mj_name2id(c->m, mjOBJ_GEOM, tok), found = 0;
-    found = g >= 0 && c->m->body_plugin[c->m->geom_bodyid[g]] == h->instance;
+    found = g >= 0 && hydro_member(c->m, c->m->geom_bodyid[g], h->instance);
     if (g < 0 || !found) hydro_fail(c, "geoms", "no geom '%s' on the bodies of this instance", tok);
     if (!hydro_immersible(c->m->geom_type[g])) {
       hydro_fail(c, "geoms", "geom '%s' cannot be immersed (immersible: sphere capsule "
