@@ -100,10 +100,14 @@ def test_open_meshes_hull_floats_an_open_mesh_by_its_convex_hull():
     assert _volume(closed, -2.0)[0] == pytest.approx(VOLUME, rel=1e-9)
 
 
-def test_a_visual_mesh_has_a_hull_once_its_inertia_is_convex():
-    with pytest.raises(ValueError, match="mesh 'open_box' has no convex hull in the model"):
-        _model(OPEN, collide=False, geoms="all", open_meshes="hull")
+def test_a_visual_mesh_floats_by_the_projects_hull_or_by_mujocos_once_its_inertia_is_convex():
+    """MuJoCo builds no hull for a mesh that does not collide: attach computes one (a custom
+    numeric); with the mesh's inertia convex, MuJoCo's own is used and none is added."""
+    model = _model(OPEN, collide=False, geoms="all", open_meshes="hull")
+    assert model.nnumeric == 1 and model.mesh_graphadr[0] < 0
+    assert _volume(model, -2.0)[0] == pytest.approx(VOLUME, rel=1e-9)
     model = _model(OPEN, collide=False, convex=True, geoms="all", open_meshes="hull")
+    assert model.nnumeric == 0 and model.mesh_graphadr[0] >= 0
     assert _volume(model, -2.0)[0] == pytest.approx(VOLUME, rel=1e-9)
 
 

@@ -30,15 +30,18 @@ from __future__ import annotations
 
 import ctypes
 from collections.abc import Iterable
-from dataclasses import dataclass
 from typing import Any
 
 import mujoco
 import numpy as np
 
 from huauv_mj.core.errors import ParameterError
-from huauv_mj.physics import mesh_hull, native, weld
+from huauv_mj.physics import mesh_hull, weld
 from huauv_mj.physics.geom_selection import class_geoms
+from huauv_mj.physics.plugin_lib import PLUGIN, attributes, layout, load_plugin
+from huauv_mj.physics.plugin_lib import instance_config_of as _instance_config
+from huauv_mj.physics.plugin_lib import lib as _lib
+from huauv_mj.physics.readout import BodyOutputs, Readout
 
 __all__ = [
     "PLUGIN",
@@ -57,51 +60,6 @@ __all__ = [
     "prepare",
     "surface",
 ]
-
-PLUGIN = "huauv.fluid"
-_LOADED = {"done": False}
-
-
-def load_plugin() -> str:
-    """Load (building first, if needed) the library that registers ``huauv.fluid``.
-
-    Idempotent; returns the plugin's name. Raises :class:`huauv_mj.physics.native.BuildError`
-    (an OSError) with instructions where the library cannot be built.
-    """
-    if not _LOADED["done"]:
-        path = native.library_path()
-        native.library()  # registers the plugin (its constructor runs on load)
-        mujoco.mj_loadPluginLibrary(str(path))  # the same library: MuJoCo's own record of it
-        _LOADED["done"] = True
-    return PLUGIN
-
-
-def _lib() -> ctypes.CDLL:
-    load_plugin()
-    return native.library()
-
-
-def attributes() -> tuple[str, ...]:
-    """The plugin's configuration attributes, from the library itself."""
-    lib = _lib()
-    lib.huauv_hydro_attribute.restype = ctypes.c_char_p
-    names, i = [], 0
-    while (name := lib.huauv_hydro_attribute(i)) is not None:
-        names.append(name.decode())
-        i += 1
-    return tuple(names)
-
-
-def layout() -> dict[str, int]:
-    """Where each output sits in a body's or a rotor's row of ``plugin_state``."""
-    lib = _lib()
-    lib.huauv_hydro_layout.restype = ctypes.c_char_p
-    lib.huauv_hydro_layout.argtypes = [ctypes.c_int, ctypes.POINTER(ctypes.c_int)]
-    out, i, value = {}, 0, ctypes.c_int()
-    while (name := lib.huauv_hydro_layout(i, ctypes.byref(value))) is not None:
-        out[name.decode()] = value.value
-        i += 1
-    return out
 
 
 def config_value(key: str, value: Any) -> str:
@@ -298,116 +256,3 @@ def surface(
     if fn(data._address, _instance(model, body), points.size // 2, *args) != 0:
         raise ParameterError(f"body {body!r} is not in the fluid")
     return eta, grad
-
-
-@dataclass(frozen=True)
-class BodyOutputs:
-    """A body's fluid outputs for the last step (world frame, SI units)."""
-
-    density: float  # mean density around the body [kg/m^3]
-    fraction: float  # submerged fraction
-    volume: float  # submerged volume [m^3]
-    buoyancy_centre: tuple[float, float, float]  # centroid of the submerged volume [m]
-    disturbance: float  # the matched disturbance Lambda(t)
-    surface: float  # water height above the body's CoM [m]
-    fraction_rate: float  # the submerged fraction's rate [1/s] (bodies with added mass)
-
-
-class Readout:
-    """Named readers of the plugin's outputs in a model's ``plugin_state``.
-
-    ``index(body, field)`` and ``rotor_index(actuator, field)`` give absolute indices into
-    ``data.plugin_state`` (for compiled readers); :meth:`body` and :meth:`rotor` read them.
-    """
-
-    def __init__(self, model: mujoco.MjModel) -> None:
-        lib = _lib()
-        lib.huauv_hydro_slot.restype = ctypes.c_int
-        slot, lay = lib.huauv_hydro_slot(), layout()
-        self.layout = lay
-        self._body: dict[int, int] = {}
-        self._rotor: dict[int, int] = {}
-        self._names: dict[str, int] = {}
-        self._welded: dict[int, int] = {}
-        for inst in range(model.nplugin):
-            if int(model.plugin[inst]) != slot:
-                continue
-            adr = int(model.plugin_stateadr[inst])
-            bodies = weld.rows(model, inst)
-            for k, b in enumerate(bodies):
-                self._body[b] = adr + k * lay["body_width"]
-            for b in range(1, model.nbody):  # a welded body reads its moving body's row
-                if int(model.body_weldid[b]) in bodies:
-                    self._welded[b] = int(model.body_weldid[b])
-                    if model.body(b).name:
-                        self._names[model.body(b).name] = int(model.body_weldid[b])
-            rotors = (int(model.plugin_statenum[inst]) - len(bodies) * lay["body_width"]) // lay[
-                "rotor_width"
-            ]
-            start = adr + len(bodies) * lay["body_width"]
-            config = _instance_config(model, inst)
-            for k, act in enumerate(config.get("rotors", "").replace(",", " ").split()[:rotors]):
-                self._rotor[int(model.actuator(act).id)] = start + k * lay["rotor_width"]
-
-    def bodies(self) -> list[int]:
-        """Ids of the bodies in the fluid."""
-        return sorted(self._body)
-
-    def index(self, body: int | str, field: str) -> int:
-        b = self._welded.get(body, body) if isinstance(body, int) else self._id(body)
-        if b not in self._body:
-            raise ParameterError(f"body {body!r} is not in the fluid")
-        return self._body[b] + self.layout[field]
-
-    def rotor_index(self, actuator: int, field: str) -> int:
-        if actuator not in self._rotor:
-            raise ParameterError(f"actuator {actuator} is not a rotor of the fluid")
-        return self._rotor[actuator] + self.layout[field]
-
-    def body(self, data: mujoco.MjData, body: int | str) -> BodyOutputs:
-        s = data.plugin_state
-        i = self.index(body, "density") - self.layout["density"]
-        cb = self.layout["buoyancy_centre"]
-        lay = self.layout
-        return BodyOutputs(
-            float(s[i + lay["density"]]),
-            float(s[i + lay["fraction"]]),
-            float(s[i + lay["volume"]]),
-            (float(s[i + cb]), float(s[i + cb + 1]), float(s[i + cb + 2])),
-            float(s[i + lay["disturbance"]]),
-            float(s[i + lay["surface"]]),
-            float(s[i + lay["fraction_rate"]]),
-        )
-
-    def rotor(self, data: mujoco.MjData, actuator: int) -> tuple[float, float]:
-        """(effectiveness, delivered force) of one rotor in the last step."""
-        s = data.plugin_state
-        return (
-            float(s[self.rotor_index(actuator, "effectiveness")]),
-            float(s[self.rotor_index(actuator, "thrust")]),
-        )
-
-    def rotor_surface(self, data: mujoco.MjData, actuator: int) -> tuple[float, float, bool]:
-        """(height of its disc's centre above the local surface [m], the part of its disc in
-        air, whether it ventilates) of one rotor in the last step (README: "Rotors at the
-        surface")."""
-        s = data.plugin_state
-        return (
-            float(s[self.rotor_index(actuator, "height")]),
-            float(s[self.rotor_index(actuator, "air")]),
-            bool(s[self.rotor_index(actuator, "ventilated")]),
-        )
-
-    def _id(self, name: str) -> int:
-        if name not in self._names:
-            raise ParameterError(f"body {name!r} is not in the fluid")
-        return self._names[name]
-
-
-def _instance_config(model: mujoco.MjModel, inst: int) -> dict[str, str]:
-    """An instance's attributes as MuJoCo stores them (NUL-separated, in declaration order)."""
-    start = int(model.plugin_attradr[inst])
-    end = int(model.plugin_attradr[inst + 1]) if inst + 1 < model.nplugin else model.npluginattr
-    text = bytes(model.plugin_attr[start:end]).decode(errors="replace")
-    values = text.split("\0")
-    return {k: v for k, v in zip(attributes(), values) if v}

@@ -70,11 +70,20 @@ typedef struct {
 
 /* a mesh's convex hull: outward triangles as indices into its vertices, the project's
    (custom numeric huauv_hull:MESH, owned) or MuJoCo's (mesh_graph) */
+typedef struct hydro_bvh hydro_bvh;
 typedef struct {
   const int* face;
   int nface;
   int* own;
+  hydro_bvh* bvh;          /* the faces' bounding-volume tree (hydro_bvh.c), or NULL */
 } hydro_hull;
+
+/* a polyhedron's part below a plane, accumulated face by face (hydro_geometry.c) */
+typedef struct {
+  double n[3], delta, p0[3]; /* the plane and a point on it */
+  double vol, mom[3];        /* accumulated volume and first moment */
+  double area[3];            /* the kept faces' area vector */
+} hydro_polyacc;
 
 typedef struct {
   double rho_water, rho_air, surface, gravity[3];
@@ -300,11 +309,25 @@ double hydro_clip_ellipsoid(const double s[3], const double n[3], double delta, 
 double hydro_clip_box(const double e[3], const double n[3], double delta, double c[3]);
 double hydro_clip_box_cap(const double e[3], const double n[3], double delta, double c[3],
                           double* cap);
+void hydro_polyacc_init(hydro_polyacc* a, const double n[3], double delta);
+void hydro_polyacc_faces(hydro_polyacc* a, const float* vert, const int* face, int nface);
+double hydro_polyacc_result(const hydro_polyacc* a, double c[3]);
+/* the area of the cut of a closed surface: minus the kept faces' area vector along n */
+double hydro_polyacc_cap(const hydro_polyacc* a);
+/* hydro_bvh.c: a mesh's faces in a tree of boxes, each with the closed-form sums that give
+   its faces' whole contribution; a clip visits only the boxes the plane cuts */
+#define HYDRO_BVH_FACES 64 /* meshes with more faces get a tree */
+hydro_bvh* hydro_bvh_build(const float* vert, const int* face, int nface);
+void hydro_bvh_free(hydro_bvh* t);
+double hydro_bvh_clip(const hydro_bvh* t, const double n[3], double delta, double c[3],
+                      double* cap);
 double hydro_clip_mesh(const float* vert, const int* face, int nface, const double n[3],
-                       double delta, double c[3]);
+                       double delta, double c[3], double* cap);
 double hydro_clip_cylinder(double r, double h, const double n[3], double delta, double c[3]);
 double hydro_clip_capsule(double r, double h, const double n[3], double delta, double c[3]);
 /* hull: per model geom, the convex hull a mesh displaces water by (or NULL) */
+double hydro_clip_geom_cap(const mjModel* m, const hydro_hull* hull, int g, const double n[3],
+                           double delta, double c[3], double* cap);
 double hydro_clip_geom(const mjModel* m, const hydro_hull* hull, int g, const double n[3],
                        double delta, double c[3]);
 

@@ -188,7 +188,10 @@ void hydro_free(hydro_instance* h) {
   free(h->body);
   free(h->rotor);
   free(h->geoms);
-  for (int g = 0; h->hull && g < h->model->ngeom; g++) free(h->hull[g].own);
+  for (int g = 0; h->hull && g < h->model->ngeom; g++) {
+    free(h->hull[g].own);
+    hydro_bvh_free(h->hull[g].bvh);
+  }
   free(h->hull);
   free(h->full);
   free(h->gshape);

@@ -166,6 +166,20 @@ void hydro_frames(const mjData* d, hydro_instance* h) {
   }
 }
 
+/* a mesh of many faces gets its tree of boxes (hydro_bvh.c): at the surface a step clips
+   only the faces near the water */
+static void index_mesh(hydro_ctx* c, hydro_instance* h, int g) {
+  const mjModel* m = c->m;
+  if (m->geom_type[g] != mjGEOM_MESH) return;
+  int id = m->geom_dataid[g], nface = m->mesh_facenum[id];
+  const int* face = m->mesh_face + 3 * m->mesh_faceadr[id];
+  hydro_hull* hull = h->hull + g;
+  if (hull->face) face = hull->face, nface = hull->nface;
+  if (nface <= HYDRO_BVH_FACES || hull->bvh) return;
+  hull->bvh = hydro_bvh_build(m->mesh_vert + 3 * m->mesh_vertadr[id], face, nface);
+  if (!hull->bvh) hydro_fail(c, "geoms", "out of memory");
+}
+
 static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
   const mjModel* m = c->m;
   hydro_selection sel = parse_selection(c);
@@ -203,7 +217,10 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
     welded_frame(m, b, body);
     char nb[32];
     snprintf(c->who, sizeof(c->who), "body '%s'", hydro_body_name(m, b, nb, sizeof(nb)));
-    for (int k2 = body->geomadr; k2 < ng; k2++) check_mesh(c, h, h->geoms[k2], use_hull);
+    for (int k2 = body->geomadr; k2 < ng; k2++) {
+      check_mesh(c, h, h->geoms[k2], use_hull);
+      index_mesh(c, h, h->geoms[k2]);
+    }
     for (int k2 = body->geomadr; k2 < ng; k2++) {
       h->full[4 * k2] = hydro_geom_volume(m, h->hull, h->geoms[k2], h->full + 4 * k2 + 1);
     }

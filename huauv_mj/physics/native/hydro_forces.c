@@ -172,14 +172,15 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
         v = full[0];
         for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
       } else {
-        if (area && m->geom_type[g] == mjGEOM_BOX) { /* its cut's area, times n_z */
+        int type = m->geom_type[g];
+        if (area && (type == mjGEOM_BOX || type == mjGEOM_MESH)) { /* its cut's area, x n_z */
           double cap;
-          v = hydro_clip_box_cap(m->geom_size + 3 * g, nl, delta, cl, &cap);
+          v = hydro_clip_geom_cap(m, h->hull, g, nl, delta, cl, &cap);
           *area += cap * n[2];
         } else {
           v = hydro_clip_geom(m, h->hull, g, nl, delta, cl);
         }
-        if (area && m->geom_type[g] != mjGEOM_BOX) {
+        if (area && type != mjGEOM_BOX && type != mjGEOM_MESH) {
           double c2[3];
           *area += (hydro_clip_geom(m, h->hull, g, nl, delta + n[2] * lift, c2) - v) / lift;
         }

@@ -39,10 +39,7 @@ double hydro_clip_ellipsoid(const double s[3], const double n[3], double delta, 
 
 /* ---- polyhedra: clipped faces, tetrahedra with their apex on the plane ------------------ */
 
-typedef struct {
-  double n[3], delta, p0[3]; /* the plane and a point on it */
-  double vol, mom[3];        /* accumulated volume and first moment */
-} polyacc;
+typedef hydro_polyacc polyacc; /* the plane, a point on it, the volume and moment so far */
 
 static void tetra(polyacc* a, const double* x, const double* y, const double* z) {
   double u[3], v[3], w[3];
@@ -73,10 +70,17 @@ static void polygon(polyacc* a, const double (*p)[3], int k) {
       m++;
     }
   }
-  for (int i = 1; i + 1 < m; i++) tetra(a, out[0], out[i], out[i + 1]);
+  for (int i = 1; i + 1 < m; i++) {
+    tetra(a, out[0], out[i], out[i + 1]);
+    double u[3], v[3], w[3];
+    mju_sub3(u, out[i], out[0]);
+    mju_sub3(v, out[i + 1], out[0]);
+    mju_cross(w, u, v);
+    for (int j = 0; j < 3; j++) a->area[j] += 0.5 * w[j];
+  }
 }
 
-static void polyacc_init(polyacc* a, const double n[3], double delta) {
+void hydro_polyacc_init(polyacc* a, const double n[3], double delta) {
   memset(a, 0, sizeof(*a));
   for (int i = 0; i < 3; i++) {
     a->n[i] = n[i];
@@ -85,7 +89,11 @@ static void polyacc_init(polyacc* a, const double n[3], double delta) {
   a->delta = delta;
 }
 
-static double polyacc_result(const polyacc* a, double c[3]) {
+double hydro_polyacc_cap(const polyacc* a) {
+  return -(a->n[0] * a->area[0] + a->n[1] * a->area[1] + a->n[2] * a->area[2]);
+}
+
+double hydro_polyacc_result(const polyacc* a, double c[3]) {
   for (int i = 0; i < 3; i++) c[i] = a->vol > 0.0 ? a->mom[i] / a->vol : 0.0;
   return a->vol > 0.0 ? a->vol : 0.0;
 }
@@ -156,18 +164,23 @@ double hydro_clip_box(const double e[3], const double n[3], double delta, double
   return hydro_clip_box_cap(e, n, delta, c, NULL);
 }
 
-double hydro_clip_mesh(const float* vert, const int* face, int nface, const double n[3],
-                       double delta, double c[3]) {
-  polyacc a;
-  polyacc_init(&a, n, delta);
+void hydro_polyacc_faces(polyacc* a, const float* vert, const int* face, int nface) {
   for (int f = 0; f < nface; f++) {
     double tri[3][3];
     for (int i = 0; i < 3; i++) {
       for (int j = 0; j < 3; j++) tri[i][j] = vert[3 * face[3 * f + i] + j];
     }
-    polygon(&a, (const double(*)[3])tri, 3);
+    polygon(a, (const double(*)[3])tri, 3);
   }
-  return polyacc_result(&a, c);
+}
+
+double hydro_clip_mesh(const float* vert, const int* face, int nface, const double n[3],
+                       double delta, double c[3], double* cap) {
+  polyacc a;
+  hydro_polyacc_init(&a, n, delta);
+  hydro_polyacc_faces(&a, vert, face, nface);
+  if (cap) *cap = hydro_polyacc_cap(&a);
+  return hydro_polyacc_result(&a, c);
 }
 
 /* One primitive (mjtGeom type) in its own frame; -1 for a type that is not one. */
@@ -191,17 +204,29 @@ static double clip_primitive(int type, const double size[3], const double n[3], 
 }
 
 /* One geom of the model: its frame, its type and size (a mesh: its faces, or its convex
-   hull's where hull[g] has one). */
-double hydro_clip_geom(const mjModel* m, const hydro_hull* hull, int g, const double n[3],
-                       double delta, double c[3]) {
+   hull's where hull[g] has one); cap (or NULL) gets the area of the cut for a box or a mesh,
+   0 for the others. */
+double hydro_clip_geom_cap(const mjModel* m, const hydro_hull* hull, int g, const double n[3],
+                           double delta, double c[3], double* cap) {
   if (m->geom_type[g] == mjGEOM_MESH) {
     int id = m->geom_dataid[g], nface = m->mesh_facenum[id];
     const int* face = m->mesh_face + 3 * m->mesh_faceadr[id];
+    if (hull && hull[g].bvh) return hydro_bvh_clip(hull[g].bvh, n, delta, c, cap);
     if (hull && hull[g].face) face = hull[g].face, nface = hull[g].nface;
-    return hydro_clip_mesh(m->mesh_vert + 3 * m->mesh_vertadr[id], face, nface, n, delta, c);
+    const float* vert = m->mesh_vert + 3 * m->mesh_vertadr[id];
+    return hydro_clip_mesh(vert, face, nface, n, delta, c, cap);
   }
+  if (m->geom_type[g] == mjGEOM_BOX) {
+    return hydro_clip_box_cap(m->geom_size + 3 * g, n, delta, c, cap);
+  }
+  if (cap) *cap = 0.0;
   double v = clip_primitive(m->geom_type[g], m->geom_size + 3 * g, n, delta, c);
   return v < 0.0 ? 0.0 : v;
+}
+
+double hydro_clip_geom(const mjModel* m, const hydro_hull* hull, int g, const double n[3],
+                       double delta, double c[3]) {
+  return hydro_clip_geom_cap(m, hull, g, n, delta, c, NULL);
 }
 
 /* The exported entry for tests: one primitive (mjtGeom type) in its own frame. */
