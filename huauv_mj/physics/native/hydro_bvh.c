@@ -155,3 +155,15 @@ double hydro_bvh_clip(const hydro_bvh* t, const double n[3], double delta, doubl
   if (cap) *cap = hydro_polyacc_cap(&a);
   return hydro_polyacc_result(&a, c);
 }
+
+/* The exported entry for tests: faces over vert clipped at (n, delta), through a tree
+   (tree = 1) or face by face (0); writes the centroid and the cut's area. */
+double huauv_hydro_clip_faces(const float* vert, const int* face, int nface, const double n[3],
+                              double delta, int tree, double c[3], double* cap) {
+  if (!tree) return hydro_clip_mesh(vert, face, nface, n, delta, c, cap);
+  hydro_bvh* t = hydro_bvh_build(vert, face, nface);
+  if (!t) return -1.0;
+  double v = hydro_bvh_clip(t, n, delta, c, cap);
+  hydro_bvh_free(t);
+  return v;
+}
