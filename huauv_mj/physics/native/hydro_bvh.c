@@ -19,7 +19,7 @@
 
 #include "hydro.h"
 
-enum { LEAF = 16 };
+enum { LEAF = 4 }; /* faces per leaf: 4 was fastest of 4, 8 and 16 on 120 to 99 224 faces */
 
 typedef struct {
   double lo[3], hi[3];
