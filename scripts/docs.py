@@ -19,6 +19,8 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
   ``seas_map.png`` and ``seas_map.csv`` there;
 * ``learning`` (docs/learning.md): ``scripts/learning_table.py``'s table (``--learning``,
   which scores the classical controllers now, about a minute);
+* ``meshes`` (docs/performance.md): the mesh cost table, from :data:`MESHES`, the report of
+  ``huauv bench --profile meshes --json`` (committed);
 * ``profile`` (docs/performance.md), and ``profile_headline`` (README.md: the campaign's
   physics share), from :data:`PROFILE`, the report of ``huauv bench --profile sweep --json``
   (committed; ``--profile FILE`` takes another and writes it there).
@@ -26,7 +28,7 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
 Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--mission-geometric DIR]
 [--claims DIR] [--sweep DIR] [--seas DIR] [--seas-map DIR] [--learning]``.
 Without a source option only the blocks made from code and committed files (cli,
-observation, profile) are written.
+observation, profile, meshes) are written.
 ``--check`` writes nothing and exits 1 if a block differs, naming it.
 """
 
@@ -45,8 +47,9 @@ PAGES = {"cli": "docs/cli.md", "observation": "docs/suite.md", "mission": "docs/
          "claims": "docs/results.md", "headline": "README.md",
          "sweep": "docs/campaigns.md", "learning": "docs/learning.md", "seas": "docs/results.md",
          "seas_headline": "README.md", "profile": "docs/performance.md",
-         "profile_headline": "README.md"}  # fmt: skip
+         "profile_headline": "README.md", "meshes": "docs/performance.md"}  # fmt: skip
 PROFILE = ROOT / "docs" / "figures" / "profile_sweep.json"
+MESHES = ROOT / "docs" / "figures" / "mesh_costs.json"  # huauv bench --profile meshes --json
 
 
 def block(text: str, name: str) -> str:
@@ -178,6 +181,15 @@ def profile_headline() -> str:
             f"(`huauv bench --profile sweep`).\n")  # fmt: skip
 
 
+def meshes() -> str:
+    """The mesh cost table (:func:`huauv_mj.bench.meshes.table`) from :data:`MESHES`."""
+    import json
+
+    from huauv_mj.bench.meshes import table
+
+    return table(json.loads(MESHES.read_text())) + "\n"
+
+
 def learning() -> str:
     import subprocess
 
@@ -188,7 +200,7 @@ def learning() -> str:
 
 def sources(args: argparse.Namespace) -> dict[str, Callable[[], str]]:
     out: dict[str, Callable[[], str]] = {"cli": cli, "observation": observation,
-                                         "profile": profile,
+                                         "profile": profile, "meshes": meshes,
                                          "profile_headline": profile_headline}  # fmt: skip
     if args.mission:
         out["mission"] = lambda: _table(Path(args.mission) / "metrics.md")

@@ -117,7 +117,8 @@ def test_bench_json_has_the_documented_keys(capsys):
                 "python_controller_ratio", "plugin_geometric_sea_rotors_surface_ratio",
                 "training_batch_steps_per_s", "training_dummy_steps_per_s",
                 "plant_thread_scaling", "wave_inertia_waves_surface_ratio",
-                "wave_inertia_sea_surface_ratio"):  # fmt: skip
+                "wave_inertia_sea_surface_ratio", "mesh_100000_over_1000_surface",
+                "mesh_100000_over_box_deep"):  # fmt: skip
         assert key in figures
     assert set(figures["batch_steps_per_s"]) == {"64", "256"}
     assert all(set(r) == {"1_thread", "2_thread"} for r in figures["batch_steps_per_s"].values())

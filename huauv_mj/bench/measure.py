@@ -246,10 +246,12 @@ def measure(
 
     from huauv_mj.bench import batch as bench_batch
     from huauv_mj.bench import fluid as bench_fluid
+    from huauv_mj.bench.meshes import mesh_costs
 
     out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
     out.update(bench_fluid.fluid_costs(max(steps // 5, 200)))
     out.update(bench_fluid.public_costs(max(steps // 10, 200)))
+    out.update(mesh_costs(max(steps // 25, 200)))
     out.update(bench_fluid.batch_rates(nstep=max(steps // 50, 20)))
     out.update(step_costs(steps))
     out.update(bench_batch.batch_rates(duration=max(0.1, round(steps / 25000, 1))))
@@ -288,6 +290,12 @@ def table(m: dict) -> str:
         "dm_control's quadruped in huauv.fluid, geometric, at the surface",
         f"{m['quadruped_geometric_us_per_step']:.2f} vs bare "
         f"{m['quadruped_bare_us_per_step']:.2f} µs/step ({m['quadruped_geometric_ratio']:.2f}x)",
+    ))  # fmt: skip
+    rows.append((
+        "a 99 224-face mesh at the surface (huauv bench --profile meshes)",
+        f"{m['mesh_100000_surface_us_per_step']:.2f} vs {m['mesh_1000_surface_us_per_step']:.2f}"
+        f" µs/step for 960 faces ({m['mesh_100000_over_1000_surface']:.2f}x); deep "
+        f"{m['mesh_100000_over_box_deep']:.2f}x a box",
     ))  # fmt: skip
     rows.append((
         f"mujoco.batch of {m['batch_nsim']} vehicles, 1 vs 2 threads",

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 
-__all__ = ["FACES", "mesh_costs", "uv_sphere"]
+__all__ = ["FACES", "mesh_costs", "table", "uv_sphere"]
 
 FACES = (100, 1000, 10000, 100000)
 RINGS = {100: 6, 1000: 16, 10000: 50, 100000: 158}  # 4 n (n - 1) faces: 120 ... 99 224
@@ -77,7 +77,7 @@ def mesh_costs(steps: int = 2000, repeats: int = 5) -> dict:
         for shape, where in cases:
             model = models[shape]
             data = mujoco.MjData(model)
-            n = steps // 10 if shape == "100000" and where == "surface" else steps
+            n = max(CHUNK, steps // 10 if shape == "100000" and where == "surface" else steps)
             t = time.perf_counter()
             for _ in range(n // CHUNK):  # back to the start every CHUNK steps: it rises
                 data.qpos[:7] = (0.0, 0.0, -2.0 if where == "deep" else 0.0, 1.0, 0.0, 0.0, 0.0)
@@ -95,3 +95,23 @@ def mesh_costs(steps: int = 2000, repeats: int = 5) -> dict:
         out[f"mesh_{f}_over_box_surface"] = best[str(f), "surface"] / best["box", "surface"]
     out["mesh_100000_over_1000_surface"] = best["100000", "surface"] / best["1000", "surface"]
     return out
+
+
+def table(m: dict) -> str:
+    """The cost table: µs per step deep and at the surface, each against the box."""
+    head = "`huauv bench --profile meshes`"
+    if "date" in m:
+        head += f", {m['date']}, {m['machine']}, mujoco {m['mujoco']}"
+    lines = [head, "", "| geom | faces | deep, µs/step | x box | surface, µs/step | x box |",
+             "|---|---|---|---|---|---|",
+             f"| box | 12 | {m['box_deep_us_per_step']:.2f} | 1 | "
+             f"{m['box_surface_us_per_step']:.2f} | 1 |"]  # fmt: skip
+    for f in FACES:
+        lines.append(
+            f"| UV sphere | {m[f'mesh_{f}_faces']} | {m[f'mesh_{f}_deep_us_per_step']:.2f} | "
+            f"{m[f'mesh_{f}_over_box_deep']:.2f} | {m[f'mesh_{f}_surface_us_per_step']:.2f} | "
+            f"{m[f'mesh_{f}_over_box_surface']:.2f} |"
+        )
+    lines += ["", f"At the surface, 100 k faces cost {m['mesh_100000_over_1000_surface']:.2f}x "
+              "1 k faces."]  # fmt: skip
+    return "\n".join(lines)

@@ -17,13 +17,27 @@ from huauv_mj.sim.profile import CATEGORIES, Profile
 
 __all__ = ["TARGETS", "profile", "table"]
 
-TARGETS = {"sweep": "the campaign of huauv sweep on the batch backend"}
+TARGETS = {
+    "sweep": "the campaign of huauv sweep on the batch backend",
+    "meshes": "a mesh's cost by its faces, deep and at the surface, beside a box",
+}
 
 
 def profile(target: str, samples: int = 200) -> dict:
     """The profile of ``target`` (:data:`TARGETS`) as :meth:`Profile.report` gives it."""
     if target not in TARGETS:
         raise ValueError(f"unknown profile target {target!r}; valid: {', '.join(TARGETS)}")
+    if target == "meshes":
+        import datetime
+
+        import mujoco
+
+        from huauv_mj.bench.meshes import mesh_costs
+
+        out = mesh_costs()
+        out.update(target=target, machine=f"{os.cpu_count()} cores", mujoco=mujoco.__version__,
+                   date=datetime.date.today().isoformat())  # fmt: skip
+        return out
     from huauv_mj.bench.batch import CONTROLLERS, MANOEUVRES
     from huauv_mj.experiments import campaign, sweep
 
@@ -39,7 +53,12 @@ def profile(target: str, samples: int = 200) -> dict:
 
 
 def table(report: dict) -> str:
-    """The report as a Markdown table, one row per category, then the unseen share."""
+    """The report as a Markdown table, one row per category, then the unseen share (the
+    ``meshes`` target: :func:`huauv_mj.bench.meshes.table`)."""
+    if report["target"] == "meshes":
+        from huauv_mj.bench.meshes import table as mesh_table
+
+        return mesh_table(report)
     lanes, wall = report["lanes"], report["wall_s"]
     lines = [
         f"`huauv bench --profile {report['target']}`: {report['runs']} runs, {wall:.1f} s wall "

@@ -211,7 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--profile",
         choices=tuple(PROFILE_TARGETS),
         default=None,
-        help="only where TARGET's wall goes, by category (sweep: the --sweep campaign)",
+        help="only TARGET: sweep (where the --sweep campaign's wall goes, by category) or "
+        "meshes (a mesh's cost by its faces)",
         metavar="TARGET",
     )
     p_benchmark.set_defaults(func=commands.cmd_bench)
