@@ -220,13 +220,18 @@ def build_parser() -> argparse.ArgumentParser:
     p_check = sub.add_parser(
         "fluid-check", help="is a model ready for the water? checks and a table (exit 1: not)"
     )
-    p_check.add_argument("model", help="an MJCF file")
-    p_check.add_argument("body", help="the free body to put in the water, with its subtree")
+    p_check.add_argument("model", help="an MJCF or URDF file")
+    p_check.add_argument(
+        "body", help="the body to put in the water, with its subtree (a free joint, or none)"
+    )
     p_check.add_argument(
         "--geoms", default="collision", help="collision (default), all, group:N[,M...], "
         "class:NAME, or names"
     )  # fmt: skip
-    p_check.add_argument("--open-meshes", choices=("refuse", "hull"), default="refuse")
+    p_check.add_argument(
+        "--open-meshes", choices=("refuse", "hull"), default="refuse",
+        help="an open mesh: refuse (default), or float it by its convex hull"
+    )  # fmt: skip
     p_check.add_argument("--rho-water", type=argtypes.positive, default=1000.0, help="kg/m^3")
     p_check.add_argument("--contacts", action="store_true", help="keep the model's contacts")
     p_check.add_argument("--settle", type=argtypes.positive, default=30.0, help="drop length, s")
