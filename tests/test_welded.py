@@ -122,3 +122,26 @@ def test_a_body_that_cannot_move_is_refused_naming_it():
     hydro.load_plugin()
     with pytest.raises(ValueError, match="welded to the world.*cannot move"):
         mujoco.MjModel.from_xml_string(xml)
+
+
+def test_freeing_the_model_before_its_data_is_safe():
+    """dm_control's ``Physics.free()`` frees the model before the data, whose plugin instance
+    is destroyed last: the instance keeps what it needs (MALLOC_PERTURB_ fills freed memory
+    with 0x25 bytes, so a read of the freed model fails here rather than now and then)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = (
+        "from huauv_mj import suite\n"
+        "env = suite.load('cross_media', task_kwargs={'random': 0})\n"
+        "env.reset()\n"
+        "env.physics.free()\n"
+    )
+    root = Path(__file__).resolve().parent.parent
+    env = dict(os.environ, PYTHONPATH=str(root), MALLOC_PERTURB_="37", MUJOCO_GL="osmesa")
+    for _ in range(3):
+        run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, timeout=300)  # fmt: skip
+        assert run.returncode == 0, run.stderr

@@ -218,6 +218,13 @@ def check_writable(out: str | Path) -> Path:
     return path
 
 
+SPAWN_GUARD = (
+    "a worker process died: the mission runs one spawned process per controller, and each "
+    "imports the script that called it; in a script, call it under "
+    'if __name__ == "__main__":'
+)
+
+
 def mission(
     controllers_: Sequence[str] = controllers.PAPER_CONTROLLERS,
     duration: float = scenarios.MISSION_DURATION,
@@ -263,6 +270,9 @@ def mission(
         try:
             for fut in concurrent.futures.as_completed(futures):
                 rows[futures[fut]] = fut.result()
+        except concurrent.futures.process.BrokenProcessPool as exc:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise RuntimeError(SPAWN_GUARD) from exc
         except BaseException:
             pool.shutdown(wait=True, cancel_futures=True)
             raise

@@ -292,7 +292,7 @@ def fleet(
         if key in plant_fields and isinstance(getattr(base, key), tuple):
             per = np.ndim(value) == 2  # a tuple field: one tuple for all, or one each
         else:
-            per = isinstance(value, list | tuple | np.ndarray)
+            per = isinstance(value, list | tuple | range | np.ndarray)
         if not per:
             columns[key] = [value] * n
             continue

@@ -163,6 +163,7 @@ typedef struct {
   hydro_rotor* rotor;
   int* geoms;
   hydro_hull* hull;        /* per model geom: an open mesh's convex hull (face NULL: none) */
+  int nhull;               /* its length (the model's ngeom: the model may be freed first) */
   double* full;            /* per selected geom: its whole volume and local centroid (4) */
   double* gshape;          /* per selected geom: GEOM_WIDTH numbers */
   double* gnow;            /* per selected geom: GNOW_WIDTH numbers */

@@ -188,7 +188,7 @@ void hydro_free(hydro_instance* h) {
   free(h->body);
   free(h->rotor);
   free(h->geoms);
-  for (int g = 0; h->hull && g < h->model->ngeom; g++) {
+  for (int g = 0; h->hull && g < h->nhull; g++) {
     free(h->hull[g].own);
     hydro_bvh_free(h->hull[g].bvh);
   }

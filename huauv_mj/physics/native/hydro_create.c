@@ -338,6 +338,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->rotor = calloc(h->nrotor ? h->nrotor : 1, sizeof(hydro_rotor));
   h->geoms = calloc(m->ngeom ? m->ngeom : 1, sizeof(int));
   h->hull = calloc(m->ngeom ? m->ngeom : 1, sizeof(hydro_hull));
+  h->nhull = h->hull ? m->ngeom : 0;
   h->full = calloc(4 * (m->ngeom ? m->ngeom : 1), sizeof(double));
   h->gshape = calloc(GEOM_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));
   h->gnow = calloc(GNOW_WIDTH * (size_t)(m->ngeom ? m->ngeom : 1), sizeof(double));
