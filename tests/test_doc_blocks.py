@@ -8,7 +8,6 @@ import subprocess
 import sys
 
 import pytest
-
 from doc_blocks import ROOT, blocks
 
 BLOCKS = blocks()
