@@ -49,3 +49,16 @@ def test_markers_are_read_and_a_stale_replacement_fails():
     stale = Block("x.md", 1, "python", "run(duration=30)\n", replace=[("duration=60", "d=1")])
     with pytest.raises(ValueError, match="x.md:1: replace 'duration=60': not in the block"):
         stale.runnable()
+
+
+def test_a_block_with_a_renamed_parameter_fails(tmp_path):
+    """The check can fail: docs/api.md's Simulation block with ``params=`` renamed, as a
+    stale snippet would have it, exits non-zero."""
+    block = next(b for b in BLOCKS if b.page == "docs/api.md" and "Simulation(" in b.code)
+    stale = block.runnable().replace("params=", "parameters=")
+    assert stale != block.runnable()
+    (tmp_path / "block.py").write_text(stale)
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MUJOCO_GL="osmesa")
+    run = subprocess.run([sys.executable, "block.py"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert run.returncode != 0 and "parameters" in run.stderr

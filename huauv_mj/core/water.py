@@ -26,7 +26,10 @@ def _triple(name: str, value: object) -> tuple[float, float, float]:
 
 @dataclass(frozen=True)
 class Wave:
-    """One linear (Airy) deep-water wave component: eta = a cos(k x' - omega t + phase)."""
+    """One linear (Airy) deep-water wave component: eta = a cos(k x' - omega t + phase).
+
+    Its amplitude a in metres and its heading in radians; the command line's ``--waves
+    HEIGHT,PERIOD[,DIRECTION]`` takes the height 2a and degrees, as sea states are quoted."""
 
     amplitude: float  # a [m]
     period: float  # T [s]; omega = 2 pi / T, k = omega^2 / g
