@@ -87,7 +87,7 @@ def _water(p: argparse.ArgumentParser) -> None:
 
 def _common(p: argparse.ArgumentParser) -> None:
     _water(p)
-    p.add_argument("--seed", type=int, default=0, help="sensor-noise seed (default 0)")
+    p.add_argument("--seed", type=argtypes.count0, default=0, help="sensor-noise seed (default 0)")
     p.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
     p.add_argument("--smooth", action="store_true", help="minimum-jerk instead of step references")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -125,7 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p_mission.add_argument("--out", default="results/mission", help="default results/mission")
     p_mission.add_argument(
-        "--jobs", type=int, default=None, help="worker processes (default: cores)"
+        "--jobs", type=argtypes.count, default=None, help="worker processes (default: cores)"
     )
     _common(p_mission)
     p_mission.set_defaults(func=commands.cmd_mission)
@@ -153,7 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="geometric: the fluid geoms, Table 1's vehicle against the local surface "
         "(default); blend: the paper's model, eq. 5 at the CoM, which feels no wave slope",
     )
-    p_seas.add_argument("--seed", type=int, default=0)
+    p_seas.add_argument("--seed", type=argtypes.count0, default=0)
     p_seas.add_argument("--out", default=None, help="results/seas (--map: results/seas_map)")
     p_seas.set_defaults(func=commands.cmd_seas)
 
@@ -168,7 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="e.g. mass=0.2,r_c=0.5 (relative); wave_height=0.5,current=0.3 (up to m, m/s)",
     )
-    p_sweep.add_argument("--seed", type=int, default=0)
+    p_sweep.add_argument("--seed", type=argtypes.count0, default=0)
     p_sweep.add_argument(
         "--backend",
         choices=("batch", "local", "ray"),
@@ -195,7 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="e.g. amplitude=0.2,phase=6.283,offset=0.1,heading=3.1416 (the defaults)",
     )
-    p_claims.add_argument("--seed", type=int, default=0)
+    p_claims.add_argument("--seed", type=argtypes.count0, default=0)
     p_claims.add_argument("--out", default="results/claims")
     p_claims.add_argument("--quiet", action="store_true")
     p_claims.set_defaults(func=commands.cmd_claims)
@@ -261,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
     p_train.add_argument("task", help="a task of `huauv suite list`")
     p_train.add_argument("--algo", default="ppo", help="ppo or sac (default ppo)")
     p_train.add_argument("--steps", type=argtypes.count, required=True, help="steps in all")
-    p_train.add_argument("--seed", type=int, default=0)
+    p_train.add_argument("--seed", type=argtypes.count0, default=0)
     from huauv_mj.training.train import HYPERPARAMETERS  # light: SB3 and torch load on training
 
     p_train.add_argument(
@@ -320,6 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
     p_view.add_argument("--no-uncertainty", action="store_true", help="switch Lambda(t) off")
     _water(p_view)
     p_view.set_defaults(func=commands.cmd_view)
+    for p in _parsers(parser)[1:]:  # a usage error after parsing prints its command's usage
+        p.set_defaults(_prog=p.prog)
     return parser
 
 
@@ -337,15 +339,50 @@ def _preselect_gl(argv: Sequence[str]) -> None:
     os.environ.setdefault("MUJOCO_GL", "osmesa")
 
 
+def _parsers(parser: argparse.ArgumentParser) -> list[argparse.ArgumentParser]:
+    """``parser`` and every subcommand's parser below it."""
+    out = [parser]
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                out += _parsers(sub)
+    return out
+
+
+def _glue_negative_values(parser: argparse.ArgumentParser, argv: list[str]) -> list[str]:
+    """``--current -0.3,0`` as ``--current=-0.3,0``: argparse takes a value that starts with
+    a minus sign and is not a plain number for an option, so every option that takes a value
+    gets the next word glued on when that word starts with "-" and is no option itself."""
+    takes, known = set(), set()
+    for p in _parsers(parser):
+        for action in p._actions:
+            known.update(action.option_strings)
+            if action.option_strings and action.nargs is None and action.const is None:
+                takes.update(action.option_strings)
+    out, i = [], 0
+    while i < len(argv):
+        word = argv[i]
+        nxt = argv[i + 1] if i + 1 < len(argv) else None
+        if word in takes and nxt and nxt.startswith("-") and nxt.split("=")[0] not in known:
+            out.append(f"{word}={nxt}")
+            i += 2
+            continue
+        out.append(word)
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    _preselect_gl(sys.argv[1:] if argv is None else argv)
+    typed = list(sys.argv[1:] if argv is None else argv)
+    _preselect_gl(typed)
     parser = build_parser()
-    args = parser.parse_args(argv)
-    args.argv = list(sys.argv[1:] if argv is None else argv)  # as typed, for run records
+    args = parser.parse_args(_glue_negative_values(parser, typed))
+    args.argv = typed  # as typed, for run records
     try:
         return int(args.func(args))
     except ParameterError as exc:  # bad input found after parsing: a usage error
-        parser.print_usage(sys.stderr)
+        usage = next((p for p in _parsers(parser) if p.prog == getattr(args, "_prog", "")), parser)
+        usage.print_usage(sys.stderr)
         print(f"huauv: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.files import atomic_write
 
 __all__ = ["LOG_KEYS", "ROTOR_KEYS", "ROW", "Log", "row_layout", "row_width"]
@@ -54,7 +56,19 @@ class Log:
 
     @classmethod
     def empty(cls, n: int, rotors: int = 8) -> Log:
-        """``n`` rows of NaN; the per-rotor keys get ``rotors`` columns (4 for a quadrotor)."""
+        """``n`` rows of NaN; the per-rotor keys get ``rotors`` columns (4 for a quadrotor).
+        Raises ParameterError for a log larger than the machine's memory (a duration typed
+        wrong), before allocating it."""
+        need = 8 * n * row_width(rotors)
+        try:
+            have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        except (AttributeError, ValueError, OSError):  # not a POSIX system
+            have = None
+        if have and need > have:
+            raise ParameterError(
+                f"the run's log would be {n} rows, {need / 2**30:.3g} GiB, more than this "
+                f"machine's {have / 2**30:.3g} GiB of memory: a shorter duration"
+            )
         arrays = {}
         for key, (cols, _) in LOG_KEYS.items():
             cols = rotors if cols == 8 else cols
