@@ -99,3 +99,43 @@ def test_bad_models_and_selections_exit_2_naming_file_body_and_geom(
     for w in words:
         assert w in err, err
     assert list(tmp_path.iterdir()) == [path]  # nothing written
+
+
+@pytest.mark.parametrize(
+    "model, body", [("octorotor/octorotor.xml", "huauv"), ("quadrotor/quadrotor.xml", "quadrotor")]
+)
+def test_the_projects_own_vehicles_are_checked_with_their_own_instance(model, body, capsys):
+    """A model that declares huauv.fluid is checked with the attributes it declares: the
+    octorotor in blend immersion (its declared volume), the quadrotor geometric."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "models" / model
+    assert main(["fluid-check", str(path), body]) == 0
+    out = capsys.readouterr().out
+    assert f"its own huauv.fluid instance {body!r}" in out and "ready for the water" in out
+    report = check_model(path, body)
+    from huauv_mj.core.params import VehicleParams
+    from huauv_mj.core.vehicles import QUADROTOR
+
+    params = QUADROTOR if body == "quadrotor" else VehicleParams()
+    assert report.volume == pytest.approx(params.volume, rel=1e-9)
+
+
+def test_the_checks_terms_are_the_plugins_and_a_declared_set_is_kept():
+    from huauv_mj.experiments import fluid_check
+
+    hydro.load_plugin()
+    spec = mujoco.MjSpec.from_string(
+        "<mujoco><worldbody><body name='b'><freejoint/><geom type='box' size='.1 .1 .1'/>"
+        "</body></worldbody></mujoco>"
+    )
+    hydro.attach(spec, "b", terms="nosuch")
+    with pytest.raises(ValueError) as err:
+        spec.compile()
+    known = str(err.value).split("(known: all none ")[1].split(",")[0].split()
+    assert tuple(known) == fluid_check.TERMS
+    terms = "buoyancy linear_drag angular_drag gyroscopic medium disturbance"
+    assert fluid_check._terms("all", terms) == "buoyancy linear_drag angular_drag gyroscopic medium"
+    assert fluid_check._terms("buoyancy added_mass", terms) == "buoyancy"
+    assert fluid_check._terms("buoyancy added_mass", "all") == "buoyancy added_mass"
+    assert fluid_check._terms("all", "-radiation -disturbance").split()[-1] == "medium"

@@ -37,7 +37,10 @@ def _water(p: argparse.ArgumentParser) -> None:
         "vehicle's own, blend for the octorotor, geometric for the quadrotor)",
     )
     # an alias: --fluid paper is --immersion blend, --fluid geometric --immersion geometric
-    p.add_argument("--fluid", dest="immersion", type=argtypes.fluid_alias, help=argparse.SUPPRESS)
+    p.add_argument(
+        "--fluid", dest="immersion", type=argtypes.fluid_alias,
+        help="the same as --immersion: paper (blend) or geometric"
+    )  # fmt: skip
     p.add_argument(
         "--waves",
         type=argtypes.waves,

@@ -107,7 +107,7 @@ class _Model:
         self.path, self.body, self.settings = path, body, settings
         if not path.is_file():
             raise ParameterError(f"model {str(path)!r}: no such file")
-        self.freed = False
+        self.freed, self.blend, self.declared = False, False, None
         spec = self._spec()
         names = [b.name for b in spec.bodies if b.name]
         if spec.body(body) is None:
@@ -157,6 +157,7 @@ class _Model:
         """The model as MuJoCo parses it (MJCF, or URDF through MuJoCo's URDF compiler with
         its static links kept as bodies); a body on the world with no joint (a URDF's base)
         gets a free joint, said in the notes."""
+        hydro.load_plugin()  # a model may declare huauv.fluid itself
         try:
             spec = mujoco.MjSpec.from_file(str(self.path))
         except Exception as exc:  # MuJoCo raises ValueError for a parse or a missing asset
@@ -190,6 +191,21 @@ class _Model:
                 b.gravcomp = 1.0
         if not s.contacts:
             spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        own = _declared(spec, _subtree(spec.body(self.body)))
+        if own is not None:  # the model's own instance, as written, with the check's terms
+            config, declared_on = own
+            self.declared = spec.body(declared_on[0]).plugin.name
+            hydro.detach(spec)
+            config["terms"] = _terms(terms, config.get("terms", "all"))
+            self.geoms = geom_selection.class_geoms(
+                spec, _subtree(spec.body(self.body)), config.pop("geoms", "collision")
+            )
+            self.blend = config.get("immersion") == "blend"
+            config.update(rho_air="0", geoms=self.geoms)
+            plugin = hydro.attach(spec, declared_on[0], **config)
+            for name in declared_on[1:]:
+                spec.body(name).plugin = plugin
+            return self._compiled(spec)
         self.geoms = geom_selection.class_geoms(spec, _subtree(spec.body(self.body)), s.geoms)
         config = {"geoms": self.geoms, "open_meshes": s.open_meshes, "rho_water": s.rho_water}
         wet = [
@@ -215,6 +231,9 @@ class _Model:
             raise ParameterError(f"model {str(self.path)!r}: {exc}") from exc
         for b in wet[1:]:  # the bodies without such a geom stay out of the water
             b.plugin = plugin
+        return self._compiled(spec)
+
+    def _compiled(self, spec: mujoco.MjSpec) -> mujoco.MjModel:
         try:
             return spec.compile()
         except ValueError as exc:
@@ -267,6 +286,41 @@ class _Model:
         return out
 
 
+TERMS = ("buoyancy", "linear_drag", "angular_drag", "added_mass", "gyroscopic", "medium",
+         "disturbance", "radiation")  # the plugin's (hydro_config.c; a test compares)  # fmt: skip
+
+
+def _term_set(terms: str) -> set[str]:
+    out: set[str] = set()
+    for i, t in enumerate(terms.replace(",", " ").split()):
+        if t == "all":
+            out |= set(TERMS)
+        elif t.startswith("-"):
+            out = (set(TERMS) if i == 0 else out) - {t[1:]}
+        elif t != "none":
+            out.add(t)
+    return out
+
+
+def _terms(check: str, own: str) -> str:
+    """The check's ``terms`` on a model that declares its own: those of its own among them,
+    and for ``all`` its own less the matched disturbance (no force of the water's)."""
+    mine = _term_set(own)
+    want = mine - {"disturbance"} if check == "all" else _term_set(check) & mine
+    return " ".join(t for t in TERMS if t in want) or "none"
+
+
+def _declared(spec: mujoco.MjSpec, bodies: list) -> tuple[dict, list[str]] | None:
+    """The attributes of the ``huauv.fluid`` instance the model declares on ``bodies`` (the
+    checked subtree), and the bodies that use it; None if it declares none there."""
+    ours = {p.name: p for p in spec.plugins if p.plugin_name == hydro.PLUGIN}
+    using = [b for b in bodies if b.plugin is not None and b.plugin.name in ours]
+    if not using:
+        return None
+    plugin = ours[using[0].plugin.name]
+    return dict(plugin.config), [b.name for b in using if b.plugin.name == plugin.name]
+
+
 def _subtree(body: mujoco.MjsBody) -> list[mujoco.MjsBody]:
     out, todo = [], [body]
     while todo:
@@ -290,17 +344,20 @@ def check_model(path: str | Path, body: str, settings: CheckSettings | None = No
     geoms = fm.selected()
     own = fm.mujoco_volumes()
     v_mj = sum(own.values())
-    checks = [
-        Check(
-            "volume (MuJoCo's own)",
-            f"{v_mj * 1e3:.6g} L",
-            f"{volume * 1e3:.6g} L",
-            math.isclose(volume, v_mj, rel_tol=1e-6),
-        )
-    ]
     runs = Runs(fm, s)
-    checks.append(runs.full_buoyancy(v_mj))
-    checks.append(runs.partial(geoms, own))
+    if fm.blend:  # the volume is declared, and immersion is the CoM's blend, not the geoms'
+        checks = [runs.full_buoyancy(volume)]
+    else:
+        checks = [
+            Check(
+                "volume (MuJoCo's own)",
+                f"{v_mj * 1e3:.6g} L",
+                f"{volume * 1e3:.6g} L",
+                math.isclose(volume, v_mj, rel_tol=1e-6),
+            ),
+            runs.full_buoyancy(v_mj),
+            runs.partial(geoms, own),
+        ]
     floats = mass < s.rho_water * volume
     checks.append(runs.drop(floats, mass / s.rho_water, volume))
     for start in ("half_submerged", "dropped_1m"):
@@ -308,6 +365,13 @@ def check_model(path: str | Path, body: str, settings: CheckSettings | None = No
     checks.extend(_densities(m, fm.bodies, [c["volume"] for c in coef], s))
     checks.append(runs.warnings())
     notes = fm.notes + _hull_notes(m, geoms) if s.open_meshes == "hull" else fm.notes
+    if fm.declared:
+        notes += (f"its own huauv.fluid instance {fm.declared!r}, with the attributes it "
+                  "declares (terms as each run needs; its disturbance off, no force of the "
+                  "water's)",)  # fmt: skip
+    if fm.blend:
+        notes += ("blend immersion: the volume is the declared one, and no geom-by-geom "
+                  "immersion is checked",)  # fmt: skip
     return Report(str(path), body, len(fm.bodies), len(geoms), volume, mass, tuple(checks), notes)
 
 

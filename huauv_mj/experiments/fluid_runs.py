@@ -200,13 +200,12 @@ class Runs:
         gain = totals[-1] - totals[0]
         ok = bool(np.isfinite(totals).all()) and gain <= 0.005 * swing
         label = "released half submerged" if start == "half_submerged" else "dropped from 1 m"
-        found = (
-            f"{gain:+.4g} J ({100 * gain / swing:+.2f} % of swing)"
-            if swing > 0
-            else f"{gain:+.4g} J"
-        )
+        share = f", {100 * abs(gain) / swing:.2f} % of its potential swing" if swing > 0 else ""
+        found = f"{'gained' if gain > 0 else 'lost'} {abs(gain):.4g} J{share}"
         name = f"energy, drag and actuators off, {label}"
-        return Check(name, "end <= start + 0.5 % swing", found, ok)
+        expected = ("gains at most 0.5 % of its potential swing (losses are the added mass's "
+                    "water entry, which damps)")  # fmt: skip
+        return Check(name, expected, found, ok)
 
     def warnings(self) -> Check:
         seen = ", ".join(f"{k} x{v}" for k, v in sorted(self.warnings_seen.items())) or "none"
