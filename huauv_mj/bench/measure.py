@@ -238,33 +238,42 @@ def vector_rates(num_envs: int = 16, steps: int = 200, env_id: str = "huauv/Cros
 
 
 def measure(
-    steps: int = 50000, mission: float = 3000.0, frames: int = 30, sweep: int = 200
+    steps: int = 50000,
+    mission: float = 3000.0,
+    frames: int = 30,
+    sweep: int = 200,
+    progress: bool = True,
 ) -> dict:
     """Every figure of ``huauv bench`` in one dict (``sweep``: the campaign's samples, 0
-    for none)."""
+    for none); a progress bar over its sections."""
     import mujoco
 
     from huauv_mj.bench import batch as bench_batch
     from huauv_mj.bench import fluid as bench_fluid
     from huauv_mj.bench.meshes import mesh_costs
+    from huauv_mj.bench.training import training_rates
+    from huauv_mj.core.progress import bar
 
     out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
-    out.update(bench_fluid.fluid_costs(max(steps // 5, 200)))
-    out.update(bench_fluid.public_costs(max(steps // 10, 200)))
-    out.update(mesh_costs(max(steps // 25, 200)))
-    out.update(bench_fluid.batch_rates(nstep=max(steps // 50, 20)))
-    out.update(step_costs(steps))
-    out.update(bench_batch.batch_rates(duration=max(0.1, round(steps / 25000, 1))))
-    out.update(bench_batch.plant_scaling(duration=max(0.5, round(steps / 5000, 1))))
-    if sweep:
-        out.update(bench_batch.sweep_wall(sweep, out["floor_us_per_step"]))
-    out.update(mission_walls(mission))
-    out.update(render_costs(frames))
-    out.update(suite_rates())
-    out.update(vector_rates())
-    from huauv_mj.bench.training import training_rates
-
-    out.update(training_rates())
+    sections = [
+        lambda: bench_fluid.fluid_costs(max(steps // 5, 200)),
+        lambda: bench_fluid.public_costs(max(steps // 10, 200)),
+        lambda: mesh_costs(max(steps // 25, 200)),
+        lambda: bench_fluid.batch_rates(nstep=max(steps // 50, 20)),
+        lambda: step_costs(steps),
+        lambda: bench_batch.batch_rates(duration=max(0.1, round(steps / 25000, 1))),
+        lambda: bench_batch.plant_scaling(duration=max(0.5, round(steps / 5000, 1))),
+        lambda: bench_batch.sweep_wall(sweep, out["floor_us_per_step"]) if sweep else {},
+        lambda: mission_walls(mission),
+        lambda: render_costs(frames),
+        suite_rates,
+        vector_rates,
+        training_rates,
+    ]
+    with bar(len(sections), "bench", progress, unit="section") as shown:
+        for section in sections:
+            out.update(section())
+            shown.update(1)
     return out
 
 

@@ -169,12 +169,13 @@ def cmd_seas(args: argparse.Namespace) -> int:
         if 0.0 in heights:
             raise ParameterError("--map needs heights > 0 (a calm sea has no steepness)")
         records = seas.run(names, args.draws, args.seed, heights, args.immersion,
-                           steepness=seas.MAP_STEEPNESS)  # fmt: skip
+                           steepness=seas.MAP_STEEPNESS, progress=not args.quiet)  # fmt: skip
         seas.write_map(records, args.out)
         files = "seas_map.csv, seas_map.png, records.json"
     else:
         heights = tuple(args.heights or seas.HEIGHTS)
-        records = seas.run(names, args.draws, args.seed, heights, args.immersion)
+        records = seas.run(names, args.draws, args.seed, heights, args.immersion,
+                           progress=not args.quiet)  # fmt: skip
         seas.write(records, args.out)
         print((Path(args.out) / "seas.md").read_text(), end="")
         files = "seas.md, seas.csv, seas.png, records.json"
@@ -229,7 +230,7 @@ def cmd_suite_bench(args: argparse.Namespace) -> int:
     if args.policy and not args.tasks:  # a policy file is scored on the task it was made for
         tasks = [baselines.policy_task(args.policy) or tasks[0]]
     policies = lambda task: baselines.policies(task, extra=args.policy)  # noqa: E731
-    print(score.table(tasks, args.episodes, policies=policies), end="")
+    print(score.table(tasks, args.episodes, policies=policies, progress=not args.quiet), end="")
     return 0
 
 
@@ -282,6 +283,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         report = profile.profile(args.profile, args.sweep or 200)
         print(json.dumps(report, indent=1) if args.json else profile.table(report))
         return 0
-    figures = bench.measure(steps=args.steps, mission=args.mission, sweep=args.sweep)
+    figures = bench.measure(steps=args.steps, mission=args.mission, sweep=args.sweep,
+                            progress=not args.quiet)  # fmt: skip
     print(json.dumps(figures, indent=1) if args.json else bench.table(figures), end="\n")
     return 0

@@ -157,6 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(default); blend: the paper's model, eq. 5 at the CoM, which feels no wave slope",
     )
     p_seas.add_argument("--seed", type=argtypes.count0, default=0)
+    p_seas.add_argument("--quiet", action="store_true", help="no progress bar")
     p_seas.add_argument("--out", default=None, help="results/seas (--map: results/seas_map)")
     p_seas.set_defaults(func=commands.cmd_seas)
 
@@ -205,6 +206,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p_benchmark = sub.add_parser("bench", help="what the simulator costs, measured now")
     p_benchmark.add_argument("--json", action="store_true", help="one JSON object")
+    p_benchmark.add_argument("--quiet", action="store_true", help="no progress bar")
     p_benchmark.add_argument("--steps", type=argtypes.count, default=50000, help="steps per figure")
     p_benchmark.add_argument("--mission", type=argtypes.positive, default=3000.0, help="mission s")
     p_benchmark.add_argument(
@@ -258,6 +260,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p_bench.add_argument("--tasks", type=argtypes.task_list, default=None, help="comma-separated")
     p_bench.add_argument("--policy", default=None, help="an SB3 policy file: a column 'file'")
+    p_bench.add_argument("--quiet", action="store_true", help="no progress bar")
     p_bench.set_defaults(func=commands.cmd_suite_bench)
 
     p_train = suite_sub.add_parser("train", help="train PPO or SAC (the [rl] extra)")

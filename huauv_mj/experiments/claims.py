@@ -25,7 +25,6 @@ The plant is otherwise nominal: no sensor noise, delay or rotor faults
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -33,6 +32,7 @@ import numpy as np
 
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.params import VehicleParams
+from huauv_mj.core.progress import bar
 from huauv_mj.experiments import campaign
 
 __all__ = [
@@ -160,10 +160,9 @@ def run(
         raise ParameterError(f"draws must be an integer >= 1, got {draws!r}")
     todo = jobs(parse_claims(",".join(claims)), draws, seed, spreads or dict(SPREADS))
     records: list[dict] = []
-    for start in range(0, len(todo), CHUNK):
-        records += campaign.run_jobs(todo[start : start + CHUNK])
-        if progress:
-            print(f"\r{len(records)}/{len(todo)} runs", end="", file=sys.stderr, flush=True)
-    if progress:
-        print(file=sys.stderr)
+    with bar(len(todo), "claims", progress) as shown:
+        for start in range(0, len(todo), CHUNK):
+            done = campaign.run_jobs(todo[start : start + CHUNK])
+            records += done
+            shown.update(len(done))
     return records

@@ -33,6 +33,7 @@ import numpy as np
 
 from controllers import PAPER_CONTROLLERS
 from huauv_mj.core.params import ForceTerms, VehicleParams
+from huauv_mj.core.progress import bar
 from huauv_mj.core.rotor_effects import ROTOR_EFFECTS, RotorEffects
 from huauv_mj.core.vehicles import info
 from huauv_mj.core.water import G, Sea, Water
@@ -47,6 +48,7 @@ __all__ = ["CONTROLLERS", "HEIGHTS", "CROSSINGS", "MAP_HEIGHTS", "MAP_STEEPNESS"
            "sea_water", "steep_period", "summary", "write", "write_map"]  # fmt: skip
 
 HEIGHTS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)  # significant wave heights [m]
+PIECES = 20  # batches a campaign is run in, one step of its progress bar each
 MAP_HEIGHTS = tuple(round(0.1 * i, 1) for i in range(1, 11))  # the map's Hs, 0.1 to 1 m
 MAP_STEEPNESS = tuple(0.01 * i for i in range(1, 9))  # its peak steepness Hs / lambda_p
 CONTROLLERS = (*PAPER_CONTROLLERS, "wave")
@@ -202,6 +204,7 @@ def run(
     immersion: str = IMMERSION,
     nthread: int = 0,
     steepness=None,
+    progress: bool = True,
 ) -> list[dict]:
     """Every controller x crossing x sea state x draw, on one :class:`BatchSimulation`;
     records. The sea states: each of ``heights`` with the wind sea's peak period, or, with
@@ -217,7 +220,13 @@ def run(
                 for crossing in CROSSINGS:
                     keys.append((c, crossing, hs, tp, d))
                     vehicles.append(_vehicle(c, crossing, hs, d, immersion, tp))
-    outcomes = BatchSimulation(vehicles, nthread=nthread).run(log_rate=LOG_RATE)
+    outcomes = []  # in pieces, for the progress bar (each vehicle's run is its own)
+    piece = max(1, -(-len(vehicles) // PIECES))
+    with bar(len(vehicles), "seas", progress) as shown:
+        for k in range(0, len(vehicles), piece):
+            part = vehicles[k : k + piece]
+            outcomes += BatchSimulation(part, nthread=nthread).run(log_rate=LOG_RATE)
+            shown.update(len(part))
     records = []
     for (c, crossing, hs, tp, d), v, o in zip(keys, vehicles, outcomes):
         rec = {

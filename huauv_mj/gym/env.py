@@ -25,15 +25,31 @@ The dynamics, the episode draws and the reward are the dm_control task's
 
 from __future__ import annotations
 
+import atexit
+import os
+import threading
+import weakref
 from typing import Any
 
 import gymnasium
+import mujoco
 import numpy as np
 from gymnasium import spaces
 
 from huauv_mj import suite
 from huauv_mj.suite import huauv
 from huauv_mj.suite.actions import ACTIONS, check_action
+
+
+def _close_at_exit(ref: weakref.ref) -> None:
+    """Close an environment a script left open while the interpreter can still do it: at
+    exit the thread pools shut down first, and dm_control, which renders on one, then
+    prints tracebacks ("Exception ignored") freeing its context. Registered at its first
+    frame with the threads' exit hooks, after the pools', so that it runs before them."""
+    env = ref()
+    if env is not None:
+        env.close()
+
 
 __all__ = ["BOUNDS", "FIELDS", "OBS_SIZE", "HuauvEnv", "flatten", "observation_size",
            "observation_space", "observation_table"]  # fmt: skip
@@ -127,6 +143,7 @@ class HuauvEnv(gymnasium.Env):
         self.action, self.residual_law = action, residual_law
         self.action_space = spaces.Box(-1.0, 1.0, (ACTIONS[action],), np.float32)
         self._seeded = False
+        self._closes_at_exit = False
 
     @property
     def physics(self) -> huauv.Physics:
@@ -159,7 +176,21 @@ class HuauvEnv(gymnasium.Env):
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":
             return None
-        return self.dm_env.physics.render(self.height, self.width, camera_id=CAMERA)
+        try:
+            frame = self.dm_env.physics.render(self.height, self.width, camera_id=CAMERA)
+        except mujoco.FatalError as exc:  # no GL context: say which, and how to choose one
+            raise RuntimeError(
+                f"cannot render with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} ({exc}): set "
+                "MUJOCO_GL=osmesa (needs libosmesa6) or egl before mujoco is imported"
+            ) from exc
+        if not self._closes_at_exit:
+            ref = weakref.ref(self)
+            try:  # before the thread pools shut down, which dm_control renders on
+                threading._register_atexit(_close_at_exit, ref)
+            except (AttributeError, RuntimeError):
+                atexit.register(_close_at_exit, ref)
+            self._closes_at_exit = True
+        return frame
 
     def close(self) -> None:
         if self.dm_env is not None:

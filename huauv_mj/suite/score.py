@@ -15,6 +15,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from huauv_mj import suite
+from huauv_mj.core.progress import bar
 from huauv_mj.suite import huauv
 from huauv_mj.suite.policies import POLICIES
 
@@ -49,14 +50,18 @@ def classical(_task: str) -> dict[str, Callable]:
 
 
 def evaluate(
-    tasks: Sequence[str], episodes: int, policies: Policies = classical
+    tasks: Sequence[str], episodes: int, policies: Policies = classical, progress: bool = True
 ) -> dict[tuple[str, str], tuple[float, float, float]]:
     """Mean and standard deviation of the episode return, and the success rate, over seeds
     0 .. episodes-1, for each of ``policies(task)`` on each task."""
     out = {}
-    for task in tasks:
-        for name, factory in policies(task).items():
-            runs = [episode(task, factory, seed) for seed in range(episodes)]
+    todo = [(task, name, factory) for task in tasks for name, factory in policies(task).items()]
+    with bar(len(todo) * episodes, "suite bench", progress, unit="episode") as shown:
+        for task, name, factory in todo:
+            runs = []
+            for seed in range(episodes):
+                runs.append(episode(task, factory, seed))
+                shown.update(1)
             returns = [r for r, _ in runs]
             out[(task, name)] = (float(np.mean(returns)), float(np.std(returns)),
                                  float(np.mean([ok for _, ok in runs])))  # fmt: skip
@@ -87,11 +92,15 @@ def cartpole_steps_per_second(steps: int = 3000) -> float:
 
 
 def table(
-    tasks: Sequence[str], episodes: int, steps: int = 3000, policies: Policies = classical
+    tasks: Sequence[str],
+    episodes: int,
+    steps: int = 3000,
+    policies: Policies = classical,
+    progress: bool = True,
 ) -> str:
     """The Markdown tables that ``huauv suite bench`` prints: the scores of ``policies`` and
     the environment's steps per second."""
-    scores = evaluate(tasks, episodes, policies)
+    scores = evaluate(tasks, episodes, policies, progress)
     names = list(dict.fromkeys(n for _, n in scores))
     lines = [
         f"Mean episode return ± std over {episodes} seeds (reward per step in [0, 1]), and "
