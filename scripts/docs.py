@@ -19,6 +19,8 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
   ``seas_map.png`` and ``seas_map.csv`` there;
 * ``learning`` (docs/learning.md): ``scripts/learning_table.py``'s table (``--learning``,
   which scores the classical controllers now, about a minute);
+* ``bench`` (docs/performance.md): the figures table, from :data:`BENCH`, the report of
+  ``huauv bench --json`` (committed);
 * ``meshes`` (docs/performance.md): the mesh cost table, from :data:`MESHES`, the report of
   ``huauv bench --profile meshes --json`` (committed);
 * ``profile`` (docs/performance.md), and ``profile_headline`` (README.md: the campaign's
@@ -28,7 +30,7 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
 Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--mission-geometric DIR]
 [--claims DIR] [--sweep DIR] [--seas DIR] [--seas-map DIR] [--learning]``.
 Without a source option only the blocks made from code and committed files (cli,
-observation, profile, meshes) are written.
+observation, profile, meshes, bench) are written.
 ``--check`` writes nothing and exits 1 if a block differs, naming it.
 """
 
@@ -47,9 +49,11 @@ PAGES = {"cli": "docs/cli.md", "observation": "docs/suite.md", "mission": "docs/
          "claims": "docs/results.md", "headline": "README.md",
          "sweep": "docs/campaigns.md", "learning": "docs/learning.md", "seas": "docs/results.md",
          "seas_headline": "README.md", "profile": "docs/performance.md",
-         "profile_headline": "README.md", "meshes": "docs/performance.md"}  # fmt: skip
+         "profile_headline": "README.md", "meshes": "docs/performance.md",
+         "bench": "docs/performance.md"}  # fmt: skip
 PROFILE = ROOT / "docs" / "figures" / "profile_sweep.json"
 MESHES = ROOT / "docs" / "figures" / "mesh_costs.json"  # huauv bench --profile meshes --json
+BENCH = ROOT / "docs" / "figures" / "bench.json"  # huauv bench --json
 
 
 def block(text: str, name: str) -> str:
@@ -181,6 +185,15 @@ def profile_headline() -> str:
             f"(`huauv bench --profile sweep`).\n")  # fmt: skip
 
 
+def bench() -> str:
+    """The figures table (:func:`huauv_mj.bench.measure.table`) from :data:`BENCH`."""
+    import json
+
+    from huauv_mj.bench.measure import table
+
+    return table(json.loads(BENCH.read_text())) + "\n"
+
+
 def meshes() -> str:
     """The mesh cost table (:func:`huauv_mj.bench.meshes.table`) from :data:`MESHES`."""
     import json
@@ -200,7 +213,7 @@ def learning() -> str:
 
 def sources(args: argparse.Namespace) -> dict[str, Callable[[], str]]:
     out: dict[str, Callable[[], str]] = {"cli": cli, "observation": observation,
-                                         "profile": profile, "meshes": meshes,
+                                         "profile": profile, "meshes": meshes, "bench": bench,
                                          "profile_headline": profile_headline}  # fmt: skip
     if args.mission:
         out["mission"] = lambda: _table(Path(args.mission) / "metrics.md")

@@ -25,7 +25,9 @@ def _docs_script():
     return module
 
 
-@pytest.mark.parametrize("name", ["cli", "observation", "profile", "profile_headline"])
+@pytest.mark.parametrize(
+    "name", ["cli", "observation", "profile", "profile_headline", "meshes", "bench"]
+)
 def test_the_blocks_made_from_code_are_current(name):
     docs = _docs_script()
     page = (ROOT / docs.PAGES[name]).read_text()

@@ -246,6 +246,8 @@ def measure(
 ) -> dict:
     """Every figure of ``huauv bench`` in one dict (``sweep``: the campaign's samples, 0
     for none); a progress bar over its sections."""
+    import datetime
+
     import mujoco
 
     from huauv_mj.bench import batch as bench_batch
@@ -254,7 +256,8 @@ def measure(
     from huauv_mj.bench.training import training_rates
     from huauv_mj.core.progress import bar
 
-    out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__}
+    out: dict = {"machine": f"{os.cpu_count()} cores", "mujoco": mujoco.__version__,
+                 "date": datetime.date.today().isoformat()}  # fmt: skip
     sections = [
         lambda: bench_fluid.fluid_costs(max(steps // 5, 200)),
         lambda: bench_fluid.public_costs(max(steps // 10, 200)),
@@ -278,7 +281,7 @@ def measure(
 
 
 def table(m: dict) -> str:
-    rows = [("bare mj_step", f"{m['bare_us_per_step']:.2f} µs/step")]
+    rows = [("bare mj_step, at rest at the hover keyframe", f"{m['bare_us_per_step']:.2f} µs/step")]
     for name, what in (
         ("plugin_blend", "huauv.fluid, blend mode"),
         ("plugin_geometric_waves", "huauv.fluid, geometric with a 0.5 m 4 s wave"),
@@ -288,8 +291,8 @@ def table(m: dict) -> str:
     ):
         for where in ("air", "surface"):
             us, bare = m[f"{name}_{where}_us_per_step"], m[f"bare_{where}_us_per_step"]
-            rows.append((f"{what}, {where}", f"{us:.2f} vs bare {bare:.2f} µs/step "
-                         f"({m[f'{name}_{where}_ratio']:.2f}x)"))  # fmt: skip
+            rows.append((f"{what}, {where}", f"{us:.2f} vs {bare:.2f} µs/step bare, moving, "
+                         f"contacts off ({m[f'{name}_{where}_ratio']:.2f}x)"))  # fmt: skip
     for sea, what in (("waves", "the 0.5 m wave"), ("sea", "the 64-component sea")):
         rows.append((f"the waves' inertia force at the surface, {what} (mj_forward)",
                      f"{m[f'wave_inertia_{sea}_forward_us']:.2f} vs "
@@ -378,7 +381,9 @@ def table(m: dict) -> str:
             f"{m['training_batch_steps_per_s']:.0f} vs {m['training_dummy_steps_per_s']:.0f} "
             f"steps/s ({m['training_batch_speedup']:.2f}x)",
         ))  # fmt: skip
-    lines = [f"huauv bench on {m['machine']}, MuJoCo {m['mujoco']}", "", "| what | figure |"]
+    when = f", {m['date']}" if "date" in m else ""
+    lines = [f"`huauv bench --json`{when}, {m['machine']}, MuJoCo {m['mujoco']}, one run", "",
+             "| what | figure |"]  # fmt: skip
     lines.append("|---|---|")
     lines += [f"| {a} | {b} |" for a, b in rows]
     return "\n".join(lines) + "\n"
