@@ -140,3 +140,25 @@ def test_a_failing_vehicle_stops_the_other_parts_of_the_batch_too():
     with pytest.raises(ZeroDivisionError):
         sim.run()
     assert sim.loops[0].calls < 15000 / 2  # stopped long before its 150 s (15000 updates)
+
+
+class _RaisesKeyError:
+    name = "user_raises"
+
+    def update(self, state, ref, t):
+        raise KeyError("gains")
+
+
+@pytest.mark.parametrize("fast", [None, False], ids=["compiled-loop", "python-loop"])
+def test_except_controllererror_and_the_controllers_own_type_catch_what_the_docs_say(fast):
+    """docs/api.md: a bad return stops the run "with a ControllerError", and what update
+    raises "comes out with its type": both are caught by those types (and by CallbackError,
+    which carries the callback's context)."""
+    from huauv_mj.physics.dispatch import CallbackError
+
+    bad = (1.0, (0.0, 0.0, 0.0))
+    with pytest.raises(ControllerError):
+        Simulation(controller=_Returns(0.05, bad), reference=_reference, fast=fast).run(1.0)
+    with pytest.raises(KeyError) as err:
+        Simulation(controller=_RaisesKeyError(), reference=_reference, fast=fast).run(1.0)
+    assert isinstance(err.value, CallbackError) or isinstance(err.value, KeyError)

@@ -32,13 +32,34 @@ import mujoco
 
 from huauv_mj.physics import native
 
-__all__ = ["CallbackError", "Phase", "registered", "handlers_for", "is_installed", "suspended"]
+__all__ = ["CallbackError", "Phase", "handlers_for", "in_context", "is_installed", "registered",
+           "suspended"]  # fmt: skip
 
 Handler = Callable[[Any, Any], None]
 
 
 class CallbackError(RuntimeError):
-    """A registered handler raised inside a MuJoCo callback."""
+    """A registered handler raised inside a MuJoCo callback. The error raised is also of
+    the handler's own exception type where Python allows it (:func:`in_context`), so that
+    ``except ControllerError`` or ``except KeyError`` catch what a controller raised."""
+
+
+_KINDS: dict[type, type] = {}  # a handler's exception type -> its CallbackError subclass
+
+
+def in_context(exc: BaseException, message: str) -> CallbackError:
+    """``message`` as a CallbackError that is also an instance of ``type(exc)`` (a class made
+    once per type); a plain CallbackError where the two cannot be combined."""
+    kind = type(exc)
+    if kind not in _KINDS:
+        try:
+            _KINDS[kind] = type(f"CallbackError[{kind.__name__}]", (CallbackError, kind), {})
+        except TypeError:  # instance lay-outs that cannot be combined (OSError's, say)
+            _KINDS[kind] = CallbackError
+    try:
+        return _KINDS[kind](message)
+    except Exception:  # a type whose constructor takes other arguments
+        return CallbackError(message)
 
 
 class Phase:
@@ -87,10 +108,9 @@ class _Dispatcher:
             except CallbackError:
                 raise
             except Exception as exc:  # re-raised with context, never swallowed
-                raise CallbackError(
-                    f"{self.phase} callback {label!r} failed for model at time "
-                    f"{d.time:.6f} s: {type(exc).__name__}: {exc}"
-                ) from exc
+                why = f"{type(exc).__name__}: {exc}"
+                raise in_context(exc, f"{self.phase} callback {label!r} failed for model at "
+                                 f"time {d.time:.6f} s: {why}") from exc  # fmt: skip
 
     def add(self, model: Any, entry: _Entry) -> None:
         if not self._installed:
