@@ -122,7 +122,7 @@ def test_the_projects_own_vehicles_are_checked_with_their_own_instance(model, bo
 
 
 def test_the_checks_terms_are_the_plugins_and_a_declared_set_is_kept():
-    from huauv_mj.experiments import fluid_check
+    from huauv_mj.experiments import fluid_declared as fluid_check
 
     hydro.load_plugin()
     spec = mujoco.MjSpec.from_string(
@@ -135,7 +135,7 @@ def test_the_checks_terms_are_the_plugins_and_a_declared_set_is_kept():
     known = str(err.value).split("(known: all none ")[1].split(",")[0].split()
     assert tuple(known) == fluid_check.TERMS
     terms = "buoyancy linear_drag angular_drag gyroscopic medium disturbance"
-    assert fluid_check._terms("all", terms) == "buoyancy linear_drag angular_drag gyroscopic medium"
-    assert fluid_check._terms("buoyancy added_mass", terms) == "buoyancy"
-    assert fluid_check._terms("buoyancy added_mass", "all") == "buoyancy added_mass"
-    assert fluid_check._terms("all", "-radiation -disturbance").split()[-1] == "medium"
+    assert fluid_check.terms("all", terms) == "buoyancy linear_drag angular_drag gyroscopic medium"
+    assert fluid_check.terms("buoyancy added_mass", terms) == "buoyancy"
+    assert fluid_check.terms("buoyancy added_mass", "all") == "buoyancy added_mass"
+    assert fluid_check.terms("all", "-radiation -disturbance").split()[-1] == "medium"

@@ -25,7 +25,7 @@ MAX_LINES = 400
 # _replace, dm_control Environment's step limit, base classes' hooks through super())
 FOREIGN_PRIVATES = {"_address", "_gl_context", "_mjr_context", "_get_sim", "_replace",
                     "_step_limit", "_draw", "_start", "_mujoco", "_actions",
-                    "_SubParsersAction"}  # fmt: skip
+                    "_SubParsersAction", "_register_atexit"}  # fmt: skip
 
 
 def _modules() -> dict[str, Path]:

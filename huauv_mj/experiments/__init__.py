@@ -8,6 +8,13 @@
 - :mod:`~huauv_mj.experiments.sweep`: a campaign run and summarised (local, batch or Ray);
 - :mod:`~huauv_mj.experiments.claims`: the paper's claims over seeded draws;
 - :mod:`~huauv_mj.experiments.claims_report`: the claims' statistics and verdicts;
+- :mod:`~huauv_mj.experiments.seas`: crossing the surface in irregular seas;
+- :mod:`~huauv_mj.experiments.rotor_surface`, :mod:`~huauv_mj.experiments.immersion`: the
+  rotors' surface effects and the immersion curves, as figures;
+- :mod:`~huauv_mj.experiments.fluid_check`: ``huauv fluid-check`` (with
+  :mod:`~huauv_mj.experiments.fluid_runs`, its runs; :mod:`~huauv_mj.experiments.fluid_sampling`,
+  its independent immersion; :mod:`~huauv_mj.experiments.fluid_declared`, a model's own
+  instance);
 - :mod:`~huauv_mj.experiments.tables`: percentiles, Wilson intervals, CSV and Markdown.
 """
 

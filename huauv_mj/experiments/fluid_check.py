@@ -28,7 +28,7 @@ from pathlib import Path
 import mujoco
 
 from huauv_mj.core.errors import ParameterError
-from huauv_mj.experiments import fluid_sampling
+from huauv_mj.experiments import fluid_declared, fluid_sampling
 from huauv_mj.experiments.fluid_runs import Check, Runs
 from huauv_mj.physics import geom_selection, hydro, mesh_hull, weld
 
@@ -191,12 +191,12 @@ class _Model:
                 b.gravcomp = 1.0
         if not s.contacts:
             spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        own = _declared(spec, _subtree(spec.body(self.body)))
+        own = fluid_declared.declared(spec, _subtree(spec.body(self.body)))
         if own is not None:  # the model's own instance, as written, with the check's terms
             config, declared_on = own
             self.declared = spec.body(declared_on[0]).plugin.name
             hydro.detach(spec)
-            config["terms"] = _terms(terms, config.get("terms", "all"))
+            config["terms"] = fluid_declared.terms(terms, config.get("terms", "all"))
             self.geoms = geom_selection.class_geoms(
                 spec, _subtree(spec.body(self.body)), config.pop("geoms", "collision")
             )
@@ -284,41 +284,6 @@ class _Model:
                 ):
                     out.append(g)
         return out
-
-
-TERMS = ("buoyancy", "linear_drag", "angular_drag", "added_mass", "gyroscopic", "medium",
-         "disturbance", "radiation")  # the plugin's (hydro_config.c; a test compares)  # fmt: skip
-
-
-def _term_set(terms: str) -> set[str]:
-    out: set[str] = set()
-    for i, t in enumerate(terms.replace(",", " ").split()):
-        if t == "all":
-            out |= set(TERMS)
-        elif t.startswith("-"):
-            out = (set(TERMS) if i == 0 else out) - {t[1:]}
-        elif t != "none":
-            out.add(t)
-    return out
-
-
-def _terms(check: str, own: str) -> str:
-    """The check's ``terms`` on a model that declares its own: those of its own among them,
-    and for ``all`` its own less the matched disturbance (no force of the water's)."""
-    mine = _term_set(own)
-    want = mine - {"disturbance"} if check == "all" else _term_set(check) & mine
-    return " ".join(t for t in TERMS if t in want) or "none"
-
-
-def _declared(spec: mujoco.MjSpec, bodies: list) -> tuple[dict, list[str]] | None:
-    """The attributes of the ``huauv.fluid`` instance the model declares on ``bodies`` (the
-    checked subtree), and the bodies that use it; None if it declares none there."""
-    ours = {p.name: p for p in spec.plugins if p.plugin_name == hydro.PLUGIN}
-    using = [b for b in bodies if b.plugin is not None and b.plugin.name in ours]
-    if not using:
-        return None
-    plugin = ours[using[0].plugin.name]
-    return dict(plugin.config), [b.name for b in using if b.plugin.name == plugin.name]
 
 
 def _subtree(body: mujoco.MjsBody) -> list[mujoco.MjsBody]:
