@@ -21,6 +21,8 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
   which scores the classical controllers now, about a minute);
 * ``bench`` (docs/performance.md): the figures table, from :data:`BENCH`, the report of
   ``huauv bench --json`` (committed);
+* ``surface`` (docs/performance.md): one surface step term by term, from :data:`SURFACE`,
+  the report of ``huauv bench --profile surface --json`` (committed);
 * ``meshes`` (docs/performance.md): the mesh cost table, from :data:`MESHES`, the report of
   ``huauv bench --profile meshes --json`` (committed);
 * ``profile`` (docs/performance.md), and ``profile_headline`` (README.md: the campaign's
@@ -30,7 +32,7 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
 Run: ``.venv/bin/python scripts/docs.py [--check] [--mission DIR] [--mission-geometric DIR]
 [--claims DIR] [--sweep DIR] [--seas DIR] [--seas-map DIR] [--learning]``.
 Without a source option only the blocks made from code and committed files (cli,
-observation, profile, meshes, bench) are written.
+observation, profile, meshes, bench, surface) are written.
 ``--check`` writes nothing and exits 1 if a block differs, naming it.
 """
 
@@ -50,10 +52,11 @@ PAGES = {"cli": "docs/cli.md", "observation": "docs/suite.md", "mission": "docs/
          "sweep": "docs/campaigns.md", "learning": "docs/learning.md", "seas": "docs/results.md",
          "seas_headline": "README.md", "profile": "docs/performance.md",
          "profile_headline": "README.md", "meshes": "docs/performance.md",
-         "bench": "docs/performance.md"}  # fmt: skip
+         "bench": "docs/performance.md", "surface": "docs/performance.md"}  # fmt: skip
 PROFILE = ROOT / "docs" / "figures" / "profile_sweep.json"
 MESHES = ROOT / "docs" / "figures" / "mesh_costs.json"  # huauv bench --profile meshes --json
 BENCH = ROOT / "docs" / "figures" / "bench.json"  # huauv bench --json
+SURFACE = ROOT / "docs" / "figures" / "surface_profile.json"  # huauv bench --profile surface
 
 
 def block(text: str, name: str) -> str:
@@ -194,6 +197,15 @@ def bench() -> str:
     return table(json.loads(BENCH.read_text())) + "\n"
 
 
+def surface() -> str:
+    """The surface step's breakdown (:func:`huauv_mj.bench.surface.table`) from :data:`SURFACE`."""
+    import json
+
+    from huauv_mj.bench.surface import table
+
+    return table(json.loads(SURFACE.read_text())) + "\n"
+
+
 def meshes() -> str:
     """The mesh cost table (:func:`huauv_mj.bench.meshes.table`) from :data:`MESHES`."""
     import json
@@ -214,6 +226,7 @@ def learning() -> str:
 def sources(args: argparse.Namespace) -> dict[str, Callable[[], str]]:
     out: dict[str, Callable[[], str]] = {"cli": cli, "observation": observation,
                                          "profile": profile, "meshes": meshes, "bench": bench,
+                                         "surface": surface,
                                          "profile_headline": profile_headline}  # fmt: skip
     if args.mission:
         out["mission"] = lambda: _table(Path(args.mission) / "metrics.md")

@@ -26,7 +26,7 @@ def _docs_script():
 
 
 @pytest.mark.parametrize(
-    "name", ["cli", "observation", "profile", "profile_headline", "meshes", "bench"]
+    "name", ["cli", "observation", "profile", "profile_headline", "meshes", "bench", "surface"]
 )
 def test_the_blocks_made_from_code_are_current(name):
     docs = _docs_script()

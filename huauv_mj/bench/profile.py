@@ -20,6 +20,7 @@ __all__ = ["TARGETS", "profile", "table"]
 TARGETS = {
     "sweep": "the campaign of huauv sweep on the batch backend",
     "meshes": "a mesh's cost by its faces, deep and at the surface, beside a box",
+    "surface": "what each term of one surface step costs, the paper's vehicle in a sea",
 }
 
 
@@ -27,14 +28,15 @@ def profile(target: str, samples: int = 200) -> dict:
     """The profile of ``target`` (:data:`TARGETS`) as :meth:`Profile.report` gives it."""
     if target not in TARGETS:
         raise ValueError(f"unknown profile target {target!r}; valid: {', '.join(TARGETS)}")
-    if target == "meshes":
+    if target in ("meshes", "surface"):
         import datetime
 
         import mujoco
 
         from huauv_mj.bench.meshes import mesh_costs
+        from huauv_mj.bench.surface import profile as surface_profile
 
-        out = mesh_costs()
+        out = mesh_costs() if target == "meshes" else surface_profile()
         out.update(target=target, machine=f"{os.cpu_count()} cores", mujoco=mujoco.__version__,
                    date=datetime.date.today().isoformat())  # fmt: skip
         return out
@@ -59,6 +61,10 @@ def table(report: dict) -> str:
         from huauv_mj.bench.meshes import table as mesh_table
 
         return mesh_table(report)
+    if report["target"] == "surface":
+        from huauv_mj.bench.surface import table as surface_table
+
+        return surface_table(report)
     lanes, wall = report["lanes"], report["wall_s"]
     lines = [
         f"`huauv bench --profile {report['target']}`: {report['runs']} runs, {wall:.1f} s wall "

@@ -216,8 +216,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--profile",
         choices=tuple(PROFILE_TARGETS),
         default=None,
-        help="only TARGET: sweep (where the --sweep campaign's wall goes, by category) or "
-        "meshes (a mesh's cost by its faces)",
+        help="only TARGET: sweep (where the --sweep campaign's wall goes, by category), "
+        "meshes (a mesh's cost by its faces) or surface (each term of a surface step)",
         metavar="TARGET",
     )
     p_benchmark.set_defaults(func=commands.cmd_bench)

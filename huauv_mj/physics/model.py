@@ -128,6 +128,7 @@ def load_model(
     plugin: bool = True,
     textures: bool = True,
     userdata: int = 0,
+    fluid: dict | None = None,
 ) -> mujoco.MjModel:
     """Compile the scene (default: the vehicle's, ``models/octorotor/scene.xml`` for the octorotor).
 
@@ -138,7 +139,9 @@ def load_model(
     ``textures=False`` leaves the textures out (materials keep their colours): the same
     physics, compiled in well under a millisecond instead of about 17 ms, and 24 kB instead
     of 5 MB, for headless batches. ``userdata``: that many more ``userdata`` slots in
-    MjData (zero at reset; MuJoCo's physics never reads them).
+    MjData (zero at reset; MuJoCo's physics never reads them). ``fluid``: plugin attributes
+    set over those of ``params`` (an empty string unsets one), for a variant of the fluid
+    (``huauv bench --profile surface`` switches its terms one by one).
     """
     if not isinstance(plugin, bool):
         raise ParameterError(f"plugin must be True or False, got {plugin!r}")
@@ -154,6 +157,12 @@ def load_model(
         spec = mujoco.MjSpec.from_file(str(path))
         if params is not None:
             _spec_params(spec, params)
+        if fluid:
+            body = spec.body(info(params).body)
+            instance = next(p for p in spec.plugins if p.name == body.plugin.name)
+            instance.config = dict(instance.config) | {
+                k: hydro.config_value(k, v) for k, v in fluid.items()
+            }
         if not plugin:
             hydro.detach(spec)
         spec.nuserdata += int(userdata)
