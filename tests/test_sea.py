@@ -93,3 +93,34 @@ def test_a_sea_checks_its_own_parameters():
         Sea(0.3, 3.0, components=0)
     with pytest.raises(ParameterError, match="Hs"):
         Sea(-0.1, 3.0)
+
+
+def test_the_surface_a_step_uses_is_the_seas_own_bits():
+    """The plugin keeps the surface at the last points a step asked for (by their exact x, y
+    and t) and answers a repeat from it: the CoM's surface in its outputs equals the sea
+    evaluated afresh (hydro.surface, no memory) bit for bit, over steps of a moving vehicle
+    with its rotors in the sea."""
+    import mujoco
+    import numpy as np
+
+    from huauv_mj.core.params import VehicleParams
+    from huauv_mj.core.rotor_effects import ROTOR_EFFECTS, RotorEffects
+    from huauv_mj.core.water import Sea, Water
+    from huauv_mj.physics import hydro
+    from huauv_mj.physics.model import load_model
+
+    water = Water(immersion="geometric", waves=Sea(0.5, 4.0, 3.3, 0.0, 10.0, 64).waves(),
+                  rotor_effects=RotorEffects(effects=ROTOR_EFFECTS))  # fmt: skip
+    model = load_model(params=VehicleParams(water=water))
+    data = mujoco.MjData(model)
+    data.qpos[:3] = (0.0, 0.0, 0.05)
+    data.qvel[:6] = (0.3, -0.2, 0.1, 0.5, -0.4, 0.2)
+    data.ctrl[:] = 0.4
+    body = model.body("huauv").id
+    for _ in range(200):
+        mujoco.mj_step(model, data)
+        for _ in range(2):  # the second time every point of the step is a repeat
+            mujoco.mj_forward(model, data)
+            com = data.xipos[body]
+            eta, _ = hydro.surface(model, data, "huauv", np.array(com[:2]), data.time)
+            assert hydro.Readout(model).body(data, "huauv").surface == float(eta) - com[2]

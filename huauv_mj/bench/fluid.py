@@ -128,7 +128,8 @@ def wave_inertia_costs(calls: int = 5000, repeats: int = 5) -> dict:
             best[inertia] = float("inf")
             for _ in range(repeats):
                 t = time.perf_counter()
-                for _ in range(calls):
+                for k in range(calls):  # each call a step later: a new sea (the plugin keeps
+                    data.time = k * model.opt.timestep  # the last points' surface by time)
                     mujoco.mj_forward(model, data)
                 best[inertia] = min(best[inertia], (time.perf_counter() - t) / calls * 1e6)
         out[f"wave_inertia_{name}_forward_us"] = best[1.0]

@@ -5,9 +5,10 @@ still level and moving, as ``huauv bench``'s surface cases.
 
 Each row adds one part to the row above (the terms of the plugin's ``terms`` attribute,
 then the waves' inertia force, then the rotors' surface effects), and its cost is the
-difference of two ``mj_forward`` times at that one state (best of five runs of 2000 calls,
-the rows interleaved): a term's cost per step, with what it shares (the sea's elevation and
-orbital velocity at the points it asks for) charged to the first row that asks.
+difference of two ``mj_forward`` times at that one state, its time a step later at each
+call (the sea moves on; best of five runs of 2000 calls, the rows interleaved): a term's
+cost per step, with what it shares (the sea's elevation and orbital velocity at the points
+it asks for) charged to the first row that asks.
 """
 
 from __future__ import annotations
@@ -63,7 +64,8 @@ def profile(calls: int = 2000, repeats: int = 5) -> dict:
     for _ in range(repeats):
         for i, (model, data) in enumerate(zip(models, datas, strict=True)):
             t = time.perf_counter()
-            for _ in range(calls):
+            for k in range(calls):  # each call a step later: a new sea (the plugin keeps
+                data.time = k * model.opt.timestep  # the last points' surface by time)
                 mujoco.mj_forward(model, data)
             best[i] = min(best[i], (time.perf_counter() - t) / calls * 1e6)
     rows = [{"what": label, "us": us, "adds_us": us - (best[i - 1] if i else 0.0)}

@@ -68,6 +68,15 @@ typedef struct {
   double amp, k, omega, dx, dy, phase;
 } hydro_wave;
 
+/* the surface at the last points asked for: a step asks for some more than once (the
+   rotors' discs in two stages, the CoM), and each answer is a sine and a cosine per wave
+   component; an answer is kept by its exact (x, y, t), so a repeat is the same bits */
+enum { HYDRO_MEMO = 16 };
+typedef struct {
+  double x[HYDRO_MEMO], y[HYDRO_MEMO], t[HYDRO_MEMO], eta[HYDRO_MEMO], grad[HYDRO_MEMO][2];
+  int used, next;
+} hydro_memo;
+
 /* a mesh's convex hull: outward triangles as indices into its vertices, the project's
    (custom numeric huauv_hull:MESH, owned) or MuJoCo's (mesh_graph) */
 typedef struct hydro_bvh hydro_bvh;
@@ -168,6 +177,7 @@ typedef struct {
   double* gshape;          /* per selected geom: GEOM_WIDTH numbers */
   double* gnow;            /* per selected geom: GNOW_WIDTH numbers */
   double* frame;           /* per body, this step: a composite row's CoM [3] and axes [9] */
+  hydro_memo* memo;        /* the surface's last answers (hydro_surface_at) */
   double* amix;            /* per body, this step (AMIX_WIDTH): its blended added-mass matrix,
                               the parts of half its rate from geoms entering and leaving (3 x 36,
                               inertial frame; hydro_added_matrix), and 1 where that rate is not
@@ -259,6 +269,8 @@ int hydro_mesh_find_hull(const mjModel* m, int mesh, hydro_hull* hull);
 
 /* hydro_env.c: the water surface and the fluid's velocity */
 double hydro_surface(const hydro_env* e, double x, double y, double t, double grad[2]);
+/* hydro_surface through the instance's memo: the same bits, a repeat without its cost */
+double hydro_surface_at(const hydro_instance* h, double x, double y, double t, double grad[2]);
 void hydro_water_motion(const hydro_env* e, const double p[3], double t, double v[3],
                         double* a);
 double hydro_smoothstep(double x);

@@ -198,6 +198,7 @@ void hydro_free(hydro_instance* h) {
   free(h->gnow);
   free(h->amix);
   free(h->frame);
+  free(h->memo);
   free(h->flow);
   free(h->paper_u);
   free(h->contrib);

@@ -345,8 +345,9 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->flow = calloc(6 * (size_t)nbody, sizeof(double));
   h->amix = calloc(AMIX_WIDTH * (size_t)nbody, sizeof(double));
   h->frame = calloc(12 * (size_t)nbody, sizeof(double));
+  h->memo = calloc(1, sizeof(hydro_memo));
   if (!h->body || !h->rotor || !h->geoms || !h->hull || !h->full || !h->flow || !h->gshape ||
-      !h->gnow || !h->amix || !h->frame) {
+      !h->gnow || !h->amix || !h->frame || !h->memo) {
     hydro_fail(&c, "instance", "out of memory");
   }
   const char* mode = hydro_raw(&c, "immersion");

@@ -34,6 +34,24 @@ double hydro_surface(const hydro_env* e, double x, double y, double t, double gr
   return eta;
 }
 
+double hydro_surface_at(const hydro_instance* h, double x, double y, double t, double grad[2]) {
+  hydro_memo* m = h->memo;
+  if (!h->env.nwave) return hydro_surface(&h->env, x, y, t, grad);
+  for (int i = 0; i < m->used; i++) {
+    if (m->x[i] == x && m->y[i] == y && m->t[i] == t) {
+      grad[0] = m->grad[i][0], grad[1] = m->grad[i][1];
+      return m->eta[i];
+    }
+  }
+  int k = m->next;
+  m->eta[k] = hydro_surface(&h->env, x, y, t, m->grad[k]);
+  m->x[k] = x, m->y[k] = y, m->t[k] = t;
+  m->next = (k + 1) % HYDRO_MEMO;
+  if (m->used < HYDRO_MEMO) m->used++;
+  grad[0] = m->grad[k][0], grad[1] = m->grad[k][1];
+  return m->eta[k];
+}
+
 /* the water's velocity v and its acceleration a = Dv/Dt at p (a may be NULL): the local
    rate dv/dt plus the convection (v . grad) v, the acceleration of the water that passes
    through p (the Euler equation's -grad p / rho - g). Linear waves are linear in a; the

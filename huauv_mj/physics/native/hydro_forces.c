@@ -103,7 +103,7 @@ static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h
     }
   }
   for (int i = 0; i < 3; i++) c[i] = com[i] + dt * vel[3 + i]; /* the CoM one step on */
-  double eta = hydro_surface(&h->env, c[0], c[1], d->time + dt, grad);
+  double eta = hydro_surface_at(h, c[0], c[1], d->time + dt, grad);
   if (h->mode == HYDRO_BLEND) {
     double x = (h->blend_width - (c[2] - eta)) / (2.0 * h->blend_width);
     next = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
@@ -160,7 +160,7 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
       v = full[0];
       for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
     } else {
-      double grad[2], eta = hydro_surface(e, gp[0], gp[1], t, grad);
+      double grad[2], eta = hydro_surface_at(h, gp[0], gp[1], t, grad);
       double n[3] = {-grad[0], -grad[1], 1.0}, nl[3];
       mju_normalize3(n);
       double delta = n[2] * (eta - gp[2]);
@@ -328,7 +328,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     int id = b->id;
     const mjtNum* com = hydro_com(d, h, b);
     const mjtNum* rot = hydro_imat(d, h, b);
-    double grad[2], eta = hydro_surface(env, com[0], com[1], t, grad);
+    double grad[2], eta = hydro_surface_at(h, com[0], com[1], t, grad);
     double force[3] = {0.0, 0.0, 0.0}, torque[3] = {0.0, 0.0, 0.0}, arm[3], fb[3], tq[3];
     double frac, rho, vsub, cb[3], area = 0.0;
     if (h->mode == HYDRO_BLEND) {

@@ -49,7 +49,7 @@ static double surface_effects(const mjData* d, const hydro_instance* h, const hy
   const mjtNum* p = d->site_xpos + 3 * ro->site;
   const mjtNum* x = d->site_xmat + 9 * ro->site;
   double w = h->rotor_blend, g[2];
-  double eta = hydro_surface(&h->env, p[0], p[1], d->time, g);
+  double eta = hydro_surface_at(h, p[0], p[1], d->time, g);
   double sn = sqrt(1.0 + g[0] * g[0] + g[1] * g[1]);
   double hn = (p[2] - eta) / sn; /* along the surface normal (-g0, -g1, 1) / sn */
   double c = (x[8] - g[0] * x[2] - g[1] * x[5]) / sn; /* the disc axis against that normal */
@@ -95,7 +95,7 @@ static double blend(const mjData* d, const hydro_instance* h, const hydro_rotor*
   } else if (up < -margin) {
     air = 0.0;
   } else {
-    double grad[2], eta = hydro_surface(&h->env, p[0], p[1], d->time, grad);
+    double grad[2], eta = hydro_surface_at(h, p[0], p[1], d->time, grad);
     up = p[2] - eta;
     air = hydro_smoothstep((up + w) / (2.0 * w));
   }
