@@ -13,15 +13,16 @@ currents, waves and rotor media to the bodies that opt in. A model declares it i
 
 or on a :class:`mujoco.MjSpec`, without editing its file::
 
-    from huauv_mj import hydro
+    from huauv_mj.physics import hydro
+    import mujoco
 
     hydro.load_plugin()
     spec = mujoco.MjSpec.from_file("any_model.xml")
     hydro.attach(spec, "box", immersion="geometric")   # water at z = 0, documented defaults
     model = spec.compile()
 
-Every attribute, its units and default, and every force's equation are in the README
-("The fluid plugin"). The plugin must be loaded (:func:`load_plugin`) before a model that
+Every attribute, its units and default, and every force's equation are in the plugin's
+README (``huauv_mj/physics/native/README.md``). The plugin must be loaded (:func:`load_plugin`) before a model that
 declares it is parsed. The outputs of the last step are read per body with
 :class:`Readout`.
 """

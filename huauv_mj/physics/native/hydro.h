@@ -135,6 +135,9 @@ enum {
   GEOM_ADDED = 18,         /* its added mass in water moved to the CoM, inertial frame (36) */
   GEOM_WIDTH = 54
 };
+/* a body's row of amix: its blended 6 x 6 added-mass matrix, the parts of 1/2 dM_A/dt from
+   geoms entering (K+) and leaving (K-), and whether any rate is not zero */
+enum { AMIX_MATRIX = 0, AMIX_KPOS = 36, AMIX_KNEG = 72, AMIX_RATES = 108 };
 #define AMIX_WIDTH 109
 
 /* per selected geom, this step (hydro_forces.c): what the passive stage found */
@@ -222,7 +225,8 @@ static inline double hydro_rotor_input(const mjData* d, const hydro_rotor* r) {
   return u < r->lo ? r->lo : (u > r->hi ? r->hi : u);
 }
 
-/* hydro_config.c: parse and check the instance's attributes; errors name body and key */
+/* hydro_create.c: make an instance from the model's attributes (NULL, with a warning naming
+   the body and the key, on a bad one); hydro_config.c: free it, and the counts and frames */
 hydro_instance* hydro_create(const mjModel* m, int instance);
 void hydro_free(hydro_instance* h);
 int hydro_count_bodies(const mjModel* m, int instance);
@@ -288,7 +292,6 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
                      const hydro_body* b, const double vel[6], double force[3],
                      double torque[3]);
 /* a x = b for a dense n x n a (both overwritten; x holds b on entry): 0, or -1 if singular */
-int hydro_solve(double* a, double* x, int n);
 
 /* hydro_added.c: the body's added-mass matrix in the inertial frame, blended by immersion
    (phi), and half its rate split by sign (may be NULL); returns 1 if that rate is not zero */

@@ -5,7 +5,7 @@
    qfrc_passive is summed in mj_fwdAcceleration. So a command written by a controller inside
    the step is delivered in that step, with no correction needed.
 
-   * medium: each rotor delivers its effectiveness (hydro_forces.c) times its actuator force;
+   * medium: each rotor delivers its effectiveness (hydro_rotor.c) times its actuator force;
    * gyroscopic: the rotors' spin momenta, from this stage's commands (hydro_gyroscopic);
    * added mass: hydro_added.c.
    What it adds to qfrc_passive is kept in contrib and taken back when the passive stage was

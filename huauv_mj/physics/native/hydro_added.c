@@ -211,8 +211,8 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
        flat body) */
     double mass[6], x[36], sys[36], bk[6], fl[6], mid[6];
     const double* ma = h->amix + AMIX_WIDTH * i;
-    const double *kp = ma + 36, *kn = ma + 72;
-    int rates = ma[108] != 0.0;
+    const double *kp = ma + AMIX_KPOS, *kn = ma + AMIX_KNEG;
+    int rates = ma[AMIX_RATES] != 0.0;
     for (int a = 0; a < 3; a++) {
       mass[a] = m->body_mass[id];
       mass[3 + a] = m->body_inertia[3 * id + a];
@@ -329,8 +329,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     const double* mix = h->amix + AMIX_WIDTH * i;
     double* x = xm + 36 * k;
     memcpy(ma + 36 * k, mix, 36 * sizeof(double));
-    memcpy(kp + 36 * k, mix + 36, 36 * sizeof(double));
-    memcpy(kn + 36 * k, mix + 72, 36 * sizeof(double));
+    memcpy(kp + 36 * k, mix + AMIX_KPOS, 36 * sizeof(double));
+    memcpy(kn + 36 * k, mix + AMIX_KNEG, 36 * sizeof(double));
     for (int a = 0; a < 36; a++) x[a] = mix[a] + dt2 * mix[36 + a];
     /* H += A_k' X_k A_k, by AX = (X_k A_k) (6 x nv) */
     for (int a = 0; a < 6; a++) {

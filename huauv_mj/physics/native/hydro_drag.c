@@ -29,36 +29,6 @@
 
 #include "hydro.h"
 
-int hydro_solve(double* a, double* x, int n) {
-  for (int c = 0; c < n; c++) {
-    int p = c;
-    for (int r = c + 1; r < n; r++) {
-      if (fabs(a[r * n + c]) > fabs(a[p * n + c])) p = r;
-    }
-    if (a[p * n + c] == 0.0) return -1;
-    if (p != c) {
-      for (int j = 0; j < n; j++) {
-        double t = a[c * n + j];
-        a[c * n + j] = a[p * n + j], a[p * n + j] = t;
-      }
-      double t = x[c];
-      x[c] = x[p], x[p] = t;
-    }
-    for (int r = c + 1; r < n; r++) {
-      double f = a[r * n + c] / a[c * n + c];
-      if (f == 0.0) continue;
-      for (int j = c; j < n; j++) a[r * n + j] -= f * a[c * n + j];
-      x[r] -= f * x[c];
-    }
-  }
-  for (int c = n - 1; c >= 0; c--) {
-    double s = x[c];
-    for (int j = c + 1; j < n; j++) s -= a[c * n + j] * x[j];
-    x[c] = s / a[c * n + c];
-  }
-  return 0;
-}
-
 /* D += the damping of a point at r from the CoM with coefficient matrix p (symmetric,
    3 x 3): J' p J with J = [I, -[r]x], the blocks [p, -p [r]x; [r]x p, -[r]x p [r]x], with
    [r]x p = -(p [r]x)' for a symmetric p */

@@ -1,6 +1,6 @@
 /* huauv.fluid's passive stage: buoyancy, drag by medium and the matched disturbance, added
-   to qfrc_passive; and the rotors' gyroscopic torque, added in the actuator stage (README: "The fluid plugin" has every
-   equation).
+   to qfrc_passive; and the rotors' gyroscopic torque, added in the actuator stage (the
+   plugin's README.md, beside this file, has every equation).
 
    Frames: a body's "inertial frame" is MuJoCo's, centred on its CoM (xipos) along its
    principal axes (ximat), or, for a body with welded descendants with mass, that of the
@@ -384,7 +384,8 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     double rate = added ? fraction_rate(m, d, h, b, vel, frac, dt) : 0.0;
     if (added) {
       double* mix = h->amix + AMIX_WIDTH * i;
-      mix[108] = hydro_added_matrix(h, b, frac, rate, mix, mix + 36, mix + 72);
+      mix[AMIX_RATES] =
+          hydro_added_matrix(h, b, frac, rate, mix, mix + AMIX_KPOS, mix + AMIX_KNEG);
     }
     double* uw = h->flow + 6 * i; /* kept for the actuator stage of this step */
     int moving = h->nadded || frac > 0.0;
