@@ -22,9 +22,9 @@ or on a :class:`mujoco.MjSpec`, without editing its file::
     model = spec.compile()
 
 Every attribute, its units and default, and every force's equation are in the plugin's
-README (``huauv_mj/physics/native/README.md``). The plugin must be loaded (:func:`load_plugin`) before a model that
-declares it is parsed. The outputs of the last step are read per body with
-:class:`Readout`.
+README (``huauv_mj/physics/native/README.md``). The plugin must be loaded
+(:func:`load_plugin`) before a model that declares it is parsed. The outputs of the last
+step are read per body with :class:`Readout`.
 """
 
 from __future__ import annotations
