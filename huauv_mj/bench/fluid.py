@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time
 
-__all__ = ["batch_rates", "fluid_costs", "public_costs"]
+__all__ = ["batch_rates", "best_of", "fluid_costs", "public_costs"]
 
 PUBLIC = ("quadruped", "torso")  # dm_control's suite model and its free body
 
@@ -70,6 +70,16 @@ def _models() -> dict:
     return models
 
 
+def best_of(cases: list[tuple], repeats: int, time_case) -> dict:
+    """``time_case(*case)`` for every case, ``repeats`` times over with the cases in turn (so
+    that the machine's drift hits them alike), the best of each."""
+    best = dict.fromkeys(cases, float("inf"))
+    for _ in range(repeats):
+        for c in cases:
+            best[c] = min(best[c], time_case(*c))
+    return best
+
+
 def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
     """µs per step of each fluid at the keyframe and at the surface (best of ``repeats``)."""
     import mujoco
@@ -78,21 +88,21 @@ def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
 
     models = _models()
     out: dict = {}
-    cases = [(w, n) for w in ("air", "surface") for n in models]
-    best = dict.fromkeys(cases, float("inf"))
-    for _ in range(repeats):
-        for where, name in cases:
-            model = models[name]
-            data = mujoco.MjData(model)
-            mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
-            data.qvel[:6] = START_VEL
-            if where == "surface":
-                data.qpos[:7] = SURFACE_POSE
-                data.ctrl[:] = (0.5,) * 4 + (0.3,) * 4
-            with python_fluid.install(model) if name.startswith("python") else _nothing():
-                t = time.perf_counter()
-                mujoco.mj_step(model, data, nstep=steps)
-                best[where, name] = min(best[where, name], (time.perf_counter() - t) / steps * 1e6)
+
+    def case(where: str, name: str) -> float:
+        model = models[name]
+        data = mujoco.MjData(model)
+        mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+        data.qvel[:6] = START_VEL
+        if where == "surface":
+            data.qpos[:7] = SURFACE_POSE
+            data.ctrl[:] = (0.5,) * 4 + (0.3,) * 4
+        with python_fluid.install(model) if name.startswith("python") else _nothing():
+            t = time.perf_counter()
+            mujoco.mj_step(model, data, nstep=steps)
+            return (time.perf_counter() - t) / steps * 1e6
+
+    best = best_of([(w, n) for w in ("air", "surface") for n in models], repeats, case)
     for (where, name), value in best.items():
         out[f"{name}_{where}_us_per_step"] = value
     for name in models:

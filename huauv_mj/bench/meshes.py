@@ -69,22 +69,23 @@ def mesh_costs(steps: int = 2000, repeats: int = 5) -> dict:
     cost table reads (``mesh_100000_over_1000_surface``, ``mesh_N_over_box_deep``)."""
     import mujoco
 
+    from huauv_mj.bench.fluid import best_of
+
     shapes = ["box", *map(str, FACES)]
     models = {s: _model(s) for s in shapes}
-    cases = [(s, z) for z in ("deep", "surface") for s in shapes]
-    best = dict.fromkeys(cases, float("inf"))
-    for _ in range(repeats):
-        for shape, where in cases:
-            model = models[shape]
-            data = mujoco.MjData(model)
-            n = max(CHUNK, steps // 10 if shape == "100000" and where == "surface" else steps)
-            t = time.perf_counter()
-            for _ in range(n // CHUNK):  # back to the start every CHUNK steps: it rises
-                data.qpos[:7] = (0.0, 0.0, -2.0 if where == "deep" else 0.0, 1.0, 0.0, 0.0, 0.0)
-                data.qvel[:6] = START_VEL
-                mujoco.mj_step(model, data, nstep=CHUNK)
-            us = (time.perf_counter() - t) / (n // CHUNK * CHUNK) * 1e6
-            best[shape, where] = min(best[shape, where], us)
+
+    def case(shape: str, where: str) -> float:
+        model = models[shape]
+        data = mujoco.MjData(model)
+        n = max(CHUNK, steps // 10 if shape == "100000" and where == "surface" else steps)
+        t = time.perf_counter()
+        for _ in range(n // CHUNK):  # back to the start every CHUNK steps: it rises
+            data.qpos[:7] = (0.0, 0.0, -2.0 if where == "deep" else 0.0, 1.0, 0.0, 0.0, 0.0)
+            data.qvel[:6] = START_VEL
+            mujoco.mj_step(model, data, nstep=CHUNK)
+        return (time.perf_counter() - t) / (n // CHUNK * CHUNK) * 1e6
+
+    best = best_of([(s, z) for z in ("deep", "surface") for s in shapes], repeats, case)
     out: dict = {}
     for (shape, where), us in best.items():
         name = "box" if shape == "box" else f"mesh_{shape}"
