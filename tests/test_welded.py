@@ -145,3 +145,19 @@ def test_freeing_the_model_before_its_data_is_safe():
         run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                              text=True, timeout=300)  # fmt: skip
         assert run.returncode == 0, run.stderr
+
+
+def test_one_rigid_body_takes_one_instance_and_a_mocap_body_is_no_welded_one():
+    spec = mujoco.MjSpec.from_string(TREE.format(arm=700.0, prop=0.0))
+    hydro.attach(spec, "frame", geoms="all")
+    hydro.attach(spec, "prop", geoms="all", name="second")
+    with pytest.raises(ValueError, match="'frame' and 'prop' are welded into one rigid body"):
+        spec.compile()
+    spec = mujoco.MjSpec.from_string(TREE.format(arm=700.0, prop=0.0))
+    target = spec.worldbody.add_body(name="target", mocap=True, pos=[0, 0, -1])
+    target.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.1], contype=0, conaffinity=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "welded to the world" line for it
+        hydro.attach(spec, "target", geoms="all")
+    model = spec.compile()
+    assert hydro.Readout(model).bodies() == [model.body("target").id]

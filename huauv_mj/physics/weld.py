@@ -20,10 +20,20 @@ def row(model: mujoco.MjModel, body: int) -> tuple[int, int]:
     """The plugin's row for ``body`` (the moving body it is, or is welded to: the README's
     "Welded bodies") and the instance of that row (-1: not in the fluid)."""
     w = int(model.body_weldid[body])
+    ours = _slot()
     for b in range(w, model.nbody) if w > 0 else ():
-        if int(model.body_weldid[b]) == w and model.body_plugin[b] >= 0:
-            return w, int(model.body_plugin[b])
+        inst = int(model.body_plugin[b])
+        if int(model.body_weldid[b]) == w and inst >= 0 and int(model.plugin[inst]) == ours:
+            return w, inst
     return w, -1
+
+
+def _slot() -> int:
+    """MuJoCo's slot of the huauv.fluid plugin (another plugin on a body is not ours)."""
+    from huauv_mj.physics.plugin_lib import lib
+
+    fn = lib().huauv_hydro_slot
+    return int(fn())
 
 
 def members(model: mujoco.MjModel, instance: int) -> list[int]:
@@ -53,7 +63,7 @@ def rows(model: mujoco.MjModel, instance: int) -> list[int]:
 def welded_to_world(b: Any) -> bool:
     """No joint on ``b`` or on any body above it: it cannot move."""
     while b is not None and b.name != "world":
-        if len(b.joints):
+        if len(b.joints) or b.mocap:  # a mocap body moves (MuJoCo gives it its own weld)
             return False
         b = b.parent
     return True

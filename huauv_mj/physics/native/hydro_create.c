@@ -196,6 +196,17 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
       in = m->body_plugin[c2] == h->instance && m->body_weldid[c2] == b;
     }
     if (!in) continue;
+    for (int c2 = b; c2 < m->nbody; c2++) { /* one rigid body, one instance */
+      int other = m->body_plugin[c2];
+      if (m->body_weldid[c2] != b || other < 0 || other == h->instance) continue;
+      int slot = -1;
+      if (mjp_getPlugin(HYDRO_NAME, &slot) && m->plugin[other] == slot) {
+        char n1[32], n2[32];
+        hydro_fail(c, "instance", "bodies '%s' and '%s' are welded into one rigid body but use "
+                                  "two huauv.fluid instances: give them one",
+                   hydro_body_name(m, b, n1, sizeof(n1)), hydro_body_name(m, c2, n2, sizeof(n2)));
+      }
+    }
     hydro_body* body = h->body + k++;
     body->id = b;
     body->geomadr = ng;

@@ -8,6 +8,7 @@
    point (no area, no volume) are left out, as MuJoCo's own orientation check leaves them. MuJoCo keeps its convex hull in
    mesh_graph (for a mesh that collides, or whose inertia is "convex"), outward oriented. */
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -110,7 +111,7 @@ int hydro_mesh_find_hull(const mjModel* m, int mesh, hydro_hull* hull) {
   hull->own = malloc(sizeof(int) * n);
   if (!hull->own) return -1;
   for (int i = 0; i < n; i++) {
-    if (data[i] != (int)data[i] || data[i] < 0 || data[i] >= nv) {
+    if (!(data[i] >= 0 && data[i] < nv) || data[i] != floor(data[i])) { /* (NaN fails too) */
       free(hull->own);
       hull->own = NULL;
       return -2;
