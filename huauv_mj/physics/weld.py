@@ -6,6 +6,7 @@ a spec before it is compiled (:func:`moving`)."""
 
 from __future__ import annotations
 
+import functools
 import warnings
 from typing import Any
 
@@ -28,6 +29,7 @@ def row(model: mujoco.MjModel, body: int) -> tuple[int, int]:
     return w, -1
 
 
+@functools.cache
 def _slot() -> int:
     """MuJoCo's slot of the huauv.fluid plugin (another plugin on a body is not ours)."""
     from huauv_mj.physics.plugin_lib import lib

@@ -233,6 +233,8 @@ int hydro_count_bodies(const mjModel* m, int instance);
 /* the row of a body in the fluid: the nearest moving body (itself, or the ancestor its
    weld ends at; 0 for one welded to the world, which cannot move and is left out) */
 int hydro_row_body(const mjModel* m, int b);
+/* whether moving body w (its own weld) has a body in its weld that uses the instance: its row */
+int hydro_row_uses(const mjModel* m, int w, int instance);
 /* whether body b's geoms are the instance's: it uses the instance, or uses none and is
    welded to a body of the instance's row (a propeller welded to an airframe in the water) */
 int hydro_member(const mjModel* m, int b, int instance);

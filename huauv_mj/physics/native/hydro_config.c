@@ -122,26 +122,23 @@ int hydro_parse_terms(hydro_ctx* c) {
 
 int hydro_row_body(const mjModel* m, int b) { return m->body_weldid[b]; }
 
-int hydro_member(const mjModel* m, int b, int instance) {
-  int w = m->body_weldid[b];
-  if (w <= 0) return 0;
-  if (m->body_plugin[b] >= 0) return m->body_plugin[b] == instance;
-  for (int c = w; c < m->nbody; c++) { /* a welded body of no instance: its row's */
+int hydro_row_uses(const mjModel* m, int w, int instance) {
+  if (w <= 0 || m->body_weldid[w] != w) return 0;
+  for (int c = w; c < m->nbody; c++) {
     if (m->body_weldid[c] == w && m->body_plugin[c] == instance) return 1;
   }
   return 0;
 }
 
+int hydro_member(const mjModel* m, int b, int instance) {
+  if (m->body_plugin[b] >= 0) return m->body_weldid[b] > 0 && m->body_plugin[b] == instance;
+  return hydro_row_uses(m, m->body_weldid[b], instance); /* a welded body of no instance */
+}
+
 /* one row per moving body that is, or has a welded descendant that is, in the instance */
 int hydro_count_bodies(const mjModel* m, int instance) {
   int n = 0;
-  for (int w = 1; w < m->nbody; w++) {
-    int in = 0;
-    for (int b = w; b < m->nbody && !in; b++) {
-      in = m->body_plugin[b] == instance && m->body_weldid[b] == w;
-    }
-    n += in && m->body_weldid[w] == w;
-  }
+  for (int w = 1; w < m->nbody; w++) n += hydro_row_uses(m, w, instance);
   return n;
 }
 

@@ -190,12 +190,7 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
   }
   int use_hull = open && !strcmp(open, "hull"), ng = 0, k = 0;
   for (int b = 0; b < m->nbody && k < h->nbody; b++) {
-    if (m->body_weldid[b] != b || b == 0) continue; /* a row per moving body (README) */
-    int in = 0;
-    for (int c2 = b; c2 < m->nbody && !in; c2++) {
-      in = m->body_plugin[c2] == h->instance && m->body_weldid[c2] == b;
-    }
-    if (!in) continue;
+    if (!hydro_row_uses(m, b, h->instance)) continue; /* a row per moving body (README) */
     for (int c2 = b; c2 < m->nbody; c2++) { /* one rigid body, one instance */
       int other = m->body_plugin[c2];
       if (m->body_weldid[c2] != b || other < 0 || other == h->instance) continue;
