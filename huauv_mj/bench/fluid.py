@@ -118,16 +118,16 @@ def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
 def wave_inertia_costs(calls: int = 5000, repeats: int = 5) -> dict:
     """What the waves' inertia force costs at the surface: ``mj_forward`` at one state (the
     CoM 5 cm above still water, moving; a stepped run would leave the two models in different
-    states), with the force and without, in the wave and in the sea (best of ``repeats``)."""
+    states), with the force and without, in the wave and in the sea (best of ``repeats``, the
+    four cases in turn)."""
     import mujoco
 
     from huauv_mj.core.params import VehicleParams
     from huauv_mj.core.water import Sea, Water, Wave
     from huauv_mj.physics.model import load_model
 
-    out: dict = {}
+    runs = {}
     for name, waves in (("waves", (Wave(*WAVE),)), ("sea", Sea(*SEA).waves())):
-        best = {}
         for inertia in (1.0, 0.0):
             water = Water(immersion="geometric", waves=waves, wave_inertia=inertia)
             model = load_model(params=VehicleParams(water=water))
@@ -135,16 +135,22 @@ def wave_inertia_costs(calls: int = 5000, repeats: int = 5) -> dict:
             data.qpos[:7] = SURFACE_POSE
             data.qvel[:6] = START_VEL
             data.ctrl[:] = (0.5,) * 4 + (0.3,) * 4
-            best[inertia] = float("inf")
-            for _ in range(repeats):
-                t = time.perf_counter()
-                for k in range(calls):  # each call a step later: a new sea (the plugin keeps
-                    data.time = k * model.opt.timestep  # the last points' surface by time)
-                    mujoco.mj_forward(model, data)
-                best[inertia] = min(best[inertia], (time.perf_counter() - t) / calls * 1e6)
-        out[f"wave_inertia_{name}_forward_us"] = best[1.0]
-        out[f"no_wave_inertia_{name}_forward_us"] = best[0.0]
-        out[f"wave_inertia_{name}_surface_ratio"] = best[1.0] / best[0.0]
+            runs[name, inertia] = model, data
+
+    def case(name: str, inertia: float) -> float:
+        model, data = runs[name, inertia]
+        t = time.perf_counter()
+        for k in range(calls):  # each call a step later: a new sea (the plugin keeps the
+            data.time = k * model.opt.timestep  # last points' surface by their time)
+            mujoco.mj_forward(model, data)
+        return (time.perf_counter() - t) / calls * 1e6
+
+    best = best_of(list(runs), repeats, case)
+    out: dict = {}
+    for name in ("waves", "sea"):
+        out[f"wave_inertia_{name}_forward_us"] = best[name, 1.0]
+        out[f"no_wave_inertia_{name}_forward_us"] = best[name, 0.0]
+        out[f"wave_inertia_{name}_surface_ratio"] = best[name, 1.0] / best[name, 0.0]
     return out
 
 
