@@ -13,7 +13,8 @@ import pytest  # noqa: E402
 @pytest.fixture
 def compile_error():
     """``compile_error(xml, config)``: the message of the ValueError that compiling ``xml``
-    with its body "hull" attached to the fluid under ``config`` raises (it must raise)."""
+    with its body "hull" attached to the fluid under ``config`` raises (it must raise, with
+    the plugin's message once)."""
 
     def error(xml: str, config: dict[str, str]) -> str:
         from huauv_mj.physics import hydro
@@ -24,7 +25,9 @@ def compile_error():
         spec.plugins[0].config = config
         with pytest.raises(ValueError) as err:
             spec.compile()
-        return str(err.value)
+        message = str(err.value)
+        assert message.count("huauv.fluid:") == 1, message
+        return message
 
     return error
 

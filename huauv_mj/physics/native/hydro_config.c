@@ -33,7 +33,8 @@ void hydro_fail(hydro_ctx* c, const char* key, const char* fmt, ...) {
   va_start(ap, fmt);
   vsnprintf(why, sizeof(why), fmt, ap);
   va_end(ap);
-  mju_warning("%s: %s, attribute '%s': %s", HYDRO_NAME, c->who, key, why);
+  snprintf(c->error, sizeof(c->error), "%s: %s, attribute '%s': %s", HYDRO_NAME, c->who, key,
+           why);
   longjmp(c->fail, 1);
 }
 

@@ -1,7 +1,7 @@
 /* Making a huauv.fluid instance: its bodies (geoms, defaults from the geometry, explicit
    coefficients), its rotors and its scratch memory. Any error returns through hydro_fail's
-   longjmp to hydro_create, which frees what was taken and returns NULL: init then fails with
-   the warning as the compile's message. */
+   longjmp to hydro_create, which frees what was taken and raises it with mju_error: the
+   compile fails with that one message (through the compiler's handler, or the bindings'). */
 
 #include <math.h>
 #include <stdio.h>
@@ -307,9 +307,10 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   memset(&c, 0, sizeof(c));
   c.m = m;
   c.instance = instance;
-  if (setjmp(c.fail)) { /* hydro_fail has issued the warning */
+  if (setjmp(c.fail)) { /* hydro_fail composed the message */
     hydro_free(c.h);
-    return NULL;
+    mju_error("%s", c.error); /* the compiler's (or the bindings') handler: one clear error */
+    return NULL;              /* a handler that returns */
   }
   int nbody = hydro_count_bodies(m, instance);
   const char* iname = m->names + m->name_pluginadr[instance];
