@@ -111,3 +111,18 @@ def test_the_docs_stretch_of_control_periods_is_the_codes():
     said = [int(n) for page in PAGES
             for n in re.findall(r"up to (\d+) control periods", page.read_text())]  # fmt: skip
     assert len(said) >= 3 and set(said) == {REF_MAX}
+
+
+MEASURED = re.compile(r"\b\d[\d ,]*(?:\.\d+)?\s*(?:µs|ms|s|x|×|%|steps/s|GB|MB)(?![\w-])")
+
+
+def test_the_performance_pages_figures_all_come_from_its_generated_tables():
+    """docs/performance.md gives no measured figure of its own: outside its generated
+    blocks (which scripts/docs.py --check regenerates) no number carries a unit of time,
+    a ratio or a share."""
+    text = (ROOT / "docs" / "performance.md").read_text()
+    prose = re.sub(r"<!-- generated: (\w+) -->\n.*?<!-- end: \1 -->", "", text, flags=re.S)
+    assert prose != text, "the page has no generated block"
+    hits = [line.strip() for line in prose.splitlines() if MEASURED.search(line)]
+    assert hits == []
+    assert MEASURED.search("took 70.3 µs a call") and MEASURED.search("at 1.36x")
