@@ -96,7 +96,7 @@ class BacksteppingGains:
 
     ``boundary_*`` is the width phi of the boundary layer that replaces sign(e2) by
     sat(e2 / phi) in the adaptive law (phi = 0 is the paper's pure sign). The search
-    (``scripts/search_boundary.py``: hover at +-2 m from a 0.36 m offset, 30 s, worst error
+    (``studies/search_boundary.py``: hover at +-2 m from a 0.36 m offset, 30 s, worst error
     over the last 10 s, with and without Lambda) over phi in {0, 0.02, 0.05, 0.1, 0.2} m/s
     found: the pure sign limit-cycles on x, y through the attitude lag (0.34 cm in air under
     Lambda, 22 cm underwater); phi = 0.02 holds 0.21 cm in both media under Lambda (0.00 cm
@@ -105,7 +105,7 @@ class BacksteppingGains:
 
     ``lambda_max_*`` bounds the adaptive term |lambda| (projection anti-windup): four times the
     paper's peak |Lambda| = 0.22, so it never binds against the disturbance itself. It is a
-    trade (``scripts/search_fault_bound.py``, 200 campaign samples): against a weakened rotor
+    trade (``studies/search_fault_bound.py``, 200 campaign samples): against a weakened rotor
     lambda_max_pos = 2 or 4 lifts the takeoffs' success from 92 / 87 % to 100 / 99.5-100 %,
     but the water-to-air first-peak overshoot p90 grows from 0 to 13-28 cm; lambda_max_att does not
     matter. The default keeps the bound sized for the paper's Lambda.

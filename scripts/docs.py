@@ -17,7 +17,7 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
   ``seas.md`` and ``seas.csv`` of a ``huauv seas`` run (``--seas DIR``, whose ``seas.png``
   is copied to docs/figures/); ``--seas-map DIR`` (a ``huauv seas --map`` run) copies its
   ``seas_map.png`` and ``seas_map.csv`` there;
-* ``learning`` (docs/learning.md): ``scripts/learning_table.py``'s table (``--learning``,
+* ``learning`` (docs/learning.md): ``studies/learning_table.py``'s table (``--learning``,
   which scores the classical controllers now, about a minute);
 * ``bench`` (docs/performance.md): the figures table, from :data:`BENCH`, the report of
   ``huauv bench --json`` (committed);
@@ -218,7 +218,7 @@ def meshes() -> str:
 def learning() -> str:
     import subprocess
 
-    script = ROOT / "scripts" / "learning_table.py"
+    script = ROOT / "studies" / "learning_table.py"
     out = subprocess.run([sys.executable, str(script)], check=True, capture_output=True, text=True)
     return out.stdout
 
@@ -260,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sweep", metavar="DIR", help="a huauv sweep --samples 200 output folder")
     parser.add_argument("--seas", metavar="DIR", help="a huauv seas output folder")
     parser.add_argument("--seas-map", metavar="DIR", help="a huauv seas --map output folder")
-    parser.add_argument("--learning", action="store_true", help="run scripts/learning_table.py")
+    parser.add_argument("--learning", action="store_true", help="run studies/learning_table.py")
     parser.add_argument("--profile", metavar="FILE", help="a huauv bench --profile sweep --json")
     args = parser.parse_args(argv)
     if args.profile and not args.check:

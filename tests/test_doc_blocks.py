@@ -11,7 +11,7 @@ import pytest
 from doc_blocks import ROOT, blocks
 
 BLOCKS = blocks()
-LINKED = ("baselines", "controllers", "docs", "huauv_mj", "models", "scripts", "tests")
+LINKED = ("baselines", "controllers", "docs", "huauv_mj", "models", "scripts", "studies", "tests")
 
 
 @pytest.mark.parametrize("block", BLOCKS, ids=[b.id for b in BLOCKS])

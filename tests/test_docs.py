@@ -13,6 +13,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = sorted(
     [ROOT / "README.md", *(ROOT / "docs").glob("*.md"), *(ROOT / "models").glob("*/README.md")]
+    + [ROOT / "studies" / "README.md"]
     + list((ROOT / "huauv_mj").rglob("README.md"))
 )
 README_LINES = 80
@@ -68,7 +69,7 @@ def test_every_relative_link_resolves(page):
 
 
 def _project_texts():
-    for top in ("huauv_mj", "controllers", "tests", "scripts", "docs", "models", ".ci"):
+    for top in ("huauv_mj", "controllers", "tests", "scripts", "studies", "docs", "models", ".ci"):
         for path in sorted((ROOT / top).rglob("*")):
             if path.is_file() and path.suffix in (".py", ".md", ".xml", ".c", ".h", ".sh", ""):
                 if "__pycache__" not in path.parts:

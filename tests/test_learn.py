@@ -207,7 +207,7 @@ def test_gamma_is_recorded_kept_on_resume_and_a_run_on_another_reward_is_refused
 
 def test_the_learning_table_is_the_committed_runs():
     """Each row of the learning table (docs/learning.md): the steps, wall minutes and return of its
-    run.json (scripts/learning_table.py prints the rows from there)."""
+    run.json (studies/learning_table.py prints the rows from there)."""
     import re
 
     readme = (Path(__file__).resolve().parents[1] / "docs" / "learning.md").read_text()

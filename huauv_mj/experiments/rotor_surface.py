@@ -1,6 +1,6 @@
 """The rotors' surface effects, measured on the plugin: a one-rotor probe model whose disc is
 put at chosen heights above still water, and the figure of each effect against h/R
-(``docs/figures/rotor_surface.png``; ``scripts/rotor_surface.py`` writes it)."""
+(``docs/figures/rotor_surface.png``; ``studies/rotor_surface.py`` writes it)."""
 
 from __future__ import annotations
 

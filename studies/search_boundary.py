@@ -2,7 +2,12 @@
 
 For each phi, robust backstepping hovers at +2 m and -2 m from a 0.36 m offset for 30 s, with
 and without the paper's uncertainty, and the worst position error over the last 10 s is
-printed. Run: ``.venv/bin/python scripts/search_boundary.py``.
+printed.
+
+Makes the figures of the boundary-layer search that ``BacksteppingGains``'s docstring
+quotes (controllers/tuning.py; the default ``boundary_pos`` = 0.02 m/s comes from it).
+
+Run: ``.venv/bin/python studies/search_boundary.py``.
 """
 
 from __future__ import annotations

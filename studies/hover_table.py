@@ -1,7 +1,11 @@
 """Hover figures for every controller, in air and underwater, with and without Lambda.
 
 Hover at z = +2 m and -2 m from a 0.36 m offset for 30 s; print the worst position error
-[cm] and tilt [deg] over the last 10 s. Run: ``.venv/bin/python scripts/hover_table.py``.
+[cm] and tilt [deg] over the last 10 s.
+
+Makes the hover table of docs/controllers.md ("Hover").
+
+Run: ``.venv/bin/python studies/hover_table.py``.
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
 """How far waves at the surface tilt the octorotor under robust backstepping (geometric fluid).
 
-Usage: .venv/bin/python scripts/wave_tilt.py [--controller robust] [--duration 12]
+Usage: .venv/bin/python studies/wave_tilt.py [--controller robust] [--duration 12]
 
 Runs ``air-to-surface`` (a landing on the surface, then holding z = 0) in single linear waves
 of a few heights and periods and prints the largest tilt and the heave after the landing.
-Prints figures; asserts nothing (README -> Pictures quotes them).
+Prints figures; asserts nothing. Makes the figures that docs/pictures.md quotes ("How far
+the waves tilt the vehicle").
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
 """The figure of the rotors' surface effects against h/R, measured on the plugin with its
 default coefficients: ``docs/figures/rotor_surface.png``.
 
-Run: ``.venv/bin/python scripts/rotor_surface.py`` (a few seconds).
+Makes that figure, which docs/fluid.md shows ("Rotors at the surface").
+
+Run: ``.venv/bin/python studies/rotor_surface.py`` (a few seconds).
 """
 
 from __future__ import annotations

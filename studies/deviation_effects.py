@@ -1,4 +1,4 @@
-"""The measured effect of each of our deviations from the paper (the README's deviations table).
+"""The measured effect of each of our deviations from the paper (docs/results.md's deviations).
 
 Robust backstepping flies the six single manoeuvres and the figure 8 as built, and with each
 deviation undone (or, for the rotor-momentum terms that its F(.) leaves out, with the plant's
@@ -11,7 +11,10 @@ overshoot and excursion, runs that did not settle, the figure 8's median RMSE, a
 allocation's priority, the share of control periods in which the delivered collective thrust
 differs from the demanded one by more than 1 %.
 
-Run: ``.venv/bin/python scripts/deviation_effects.py`` (about two minutes on 2 cores).
+Makes the "effect measured" column of the table in docs/results.md, "Deviations from the
+paper", and the settling, overshoot and RMSE figures of the paragraph above it.
+
+Run: ``.venv/bin/python studies/deviation_effects.py`` (about two minutes on 2 cores).
 """
 
 from __future__ import annotations

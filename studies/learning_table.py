@@ -1,4 +1,4 @@
-"""The README's learning table: every committed baseline against the best classical controller.
+"""The learning table: every committed baseline against the best classical controller.
 
 For each ``baselines/TASK_LEARNER/run.json``: its action space, the budget (steps, wall
 time), the learned policy's mean return over the evaluation seeds 0-4 (``eval_return_5``,
@@ -6,7 +6,11 @@ recorded at the end of training), its success rate on them (measured now), the s
 training seed's return where ``seed1/run.json`` records one and, measured now on the same
 seeds, the better of PID and robust backstepping, with the ratio. Tasks without a committed
 policy are listed as untrained.
-Run: ``.venv/bin/python scripts/learning_table.py [TASK ...]`` (the rows of those tasks only).
+
+Makes the table of docs/learning.md, "Trained baselines" (its generated ``learning`` block,
+which ``scripts/docs.py --learning`` writes).
+
+Run: ``.venv/bin/python studies/learning_table.py [TASK ...]`` (the rows of those tasks only).
 """
 
 from __future__ import annotations

@@ -8,7 +8,10 @@ samples, the water-to-air and surface-to-air takeoffs) with the bounds raised an
 success rate (all runs, and those with a weakened rotor), the overshoot p90, and the hover
 error under the paper's Lambda on the nominal plant, for each setting. It changes no default.
 
-Run: ``.venv/bin/python scripts/search_fault_bound.py [--samples N] [--jobs N]``
+Makes the table of docs/campaigns.md, "The projection bound and the weak rotor" (and the
+figures that ``BacksteppingGains``'s docstring quotes, controllers/tuning.py).
+
+Run: ``.venv/bin/python studies/search_fault_bound.py [--samples N] [--jobs N]``
 A study script: it prints figures and asserts nothing.
 """
 
