@@ -87,7 +87,7 @@ typedef struct {
   hydro_bvh* bvh;          /* the faces' bounding-volume tree (hydro_bvh.c), or NULL */
 } hydro_hull;
 
-/* a polyhedron's part below a plane, accumulated face by face (hydro_geometry.c) */
+/* a polyhedron's part below a plane, accumulated face by face (hydro_polyhedron.c) */
 typedef struct {
   double n[3], delta, p0[3]; /* the plane and a point on it */
   double vol, mom[3];        /* accumulated volume and first moment */
@@ -158,7 +158,7 @@ typedef struct {
   double radius;            /* its disc's radius R [m] (the surface effects) */
 } hydro_rotor;
 
-typedef struct {
+typedef struct hydro_instance_ {
   const mjModel* model;    /* the model it was parsed from (mujoco.batch may switch it) */
   int instance, mode, terms;
   hydro_env env;
@@ -168,6 +168,8 @@ typedef struct {
   double near_water[4];    /* gain, splash and penetration heights over R, loss */
   double ventilation[3];   /* start and stop depths over R, loss */
   int paper;               /* the paper's kind of body: hydro_paper.c, the Python fluid's bits */
+  /* the passive stage, chosen at create time: hydro_passive, or hydro_paper_passive */
+  void (*passive)(const mjModel* m, mjData* d, struct hydro_instance_* h, mjtNum* state);
   double paper_rot[9];     /* hydro_paper.c: this step's rotation, from qpos */
   double* paper_u;         /* hydro_paper.c: each rotor's thrust command at the passive stage */
   int nbody, nrotor;
@@ -247,8 +249,6 @@ static inline const mjtNum* hydro_imat(const mjData* d, const hydro_instance* h,
                                        const hydro_body* b) {
   return b->composite ? h->frame + 12 * (b - h->body) + 3 : d->ximat + 9 * b->id;
 }
-/* fill h->frame from the positions of this step (every stage, before the forces) */
-void hydro_frames(const mjData* d, hydro_instance* h);
 /* the pose of body c, or of geom g, in the frame of body w (c or g's body is w or a welded
    descendant of it) */
 void hydro_body_in(const mjModel* m, int c, int w, double pos[3], double quat[4]);
@@ -281,11 +281,17 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
                         double* a);
 double hydro_smoothstep(double x);
 
-/* hydro_forces.c: a body's velocity [omega, v] at its CoM (world), and a wrench on it */
+/* hydro_body.c, the stages' leaf: a row's inertial frame this step (every stage, before
+   the forces), its velocity [omega, v] at its CoM (world) and a wrench on it there; whether
+   a body has added mass; whether MuJoCo runs the actuator stage, and the fluid at all */
+void hydro_frames(const mjData* d, hydro_instance* h);
 void hydro_velocity(const mjModel* m, const mjData* d, const hydro_instance* h,
                     const hydro_body* b, double vel[6]);
 void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double f[3],
                  const double t[3], const double* point, mjtNum* qfrc);
+int hydro_body_added(const hydro_body* b);
+int hydro_actuator_stage_runs(const mjModel* m);
+int hydro_fluid_on(const mjModel* m);
 
 /* hydro_drag.c: drag geom by geom, each geom's own shape, immersion and flow, summed onto
    the body with their moments and integrated implicitly with the body's mass (vel: the
@@ -293,7 +299,6 @@ void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double 
 void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
                      const hydro_body* b, const double vel[6], double force[3],
                      double torque[3]);
-/* a x = b for a dense n x n a (both overwritten; x holds b on entry): 0, or -1 if singular */
 
 /* hydro_added.c: the body's added-mass matrix in the inertial frame, blended by immersion
    (phi), and half its rate split by sign (may be NULL); returns 1 if that rate is not zero */
@@ -315,13 +320,12 @@ void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target);
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
-int hydro_actuator_stage_runs(const mjModel* m);
-int hydro_fluid_on(const mjModel* m);
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
                       mjtNum* target);
 void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h);
 
-/* hydro_geometry.c, hydro_round.c: one primitive in its own frame, water {n.x < delta} */
+/* hydro_geometry.c, hydro_polyhedron.c, hydro_round.c: one primitive in its own frame,
+   water {n.x < delta} */
 double hydro_clip_sphere(double r, const double n[3], double delta, double c[3]);
 double hydro_clip_ellipsoid(const double s[3], const double n[3], double delta, double c[3]);
 double hydro_clip_box(const double e[3], const double n[3], double delta, double c[3]);

@@ -6,7 +6,10 @@
    the step is delivered in that step, with no correction needed.
 
    * medium: each rotor delivers its effectiveness (hydro_rotor.c) times its actuator force;
-   * gyroscopic: the rotors' spin momenta, from this stage's commands (hydro_gyroscopic);
+   * gyroscopic: each rotor's spin momentum h_i = gyro_i sign(u_i) sqrt(|u_i|) along its
+     site's z axis gives -omega x h on the rotor's body (u_i: its clamped command, or its
+     activation where the rotor lags); it depends on the commands, so it is computed here,
+     where MuJoCo's finite differences in the controls recompute it (hydro_gyroscopic);
    * added mass: hydro_added.c.
    What it adds to qfrc_passive is kept in contrib and taken back when the passive stage was
    skipped (mj_forwardSkip, mjd_transitionFD), so repeated passes do not pile up; so is the
@@ -28,11 +31,6 @@ static void rotors(mjData* d, hydro_instance* h, mjtNum* state) {
     d->actuator_force[h->rotor[r].out] = f;
     row[OUT_THRUST] = f;
   }
-}
-
-/* MuJoCo skips passive plugins when springs and dampers are both disabled: the fluid is off */
-int hydro_fluid_on(const mjModel* m) {
-  return !((m->opt.disableflags & mjDSBL_SPRING) && (m->opt.disableflags & mjDSBL_DAMPER));
 }
 
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
@@ -70,13 +68,6 @@ void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
   h->contributed = 1;
 }
 
-/* MuJoCo skips the actuator stage of a model without actuators, or with actuation disabled:
-   then the added mass is solved at the end of the passive stage, which has every smooth
-   force but the bias, computed here */
-int hydro_actuator_stage_runs(const mjModel* m) {
-  return m->nactuator > 0 && !(m->opt.disableflags & mjDSBL_ACTUATION);
-}
-
 void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h) {
   if (!h->nadded || h->paper) return;
   double* early = h->contrib + 2 * m->nv;
@@ -84,4 +75,33 @@ void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h) {
   hydro_added_mass(m, d, h, 1, early);
   for (int i = 0; i < m->nv; i++) d->qfrc_passive[i] += early[i];
   h->early_applied = 1;
+}
+
+/* the rotors' gyroscopic torque on each body, -omega x sum_i h_i, from the rotors' inputs of
+   this actuator stage (a command is the actuator stage's input, so finite differences in the
+   controls see it) */
+void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target) {
+  if (!(h->terms & HYDRO_GYROSCOPIC)) return;
+  for (int i = 0; i < h->nbody; i++) {
+    const hydro_body* b = h->body + i;
+    int id = b->id;
+    double hv[3] = {0.0, 0.0, 0.0};
+    int any = 0;
+    for (int r = 0; r < h->nrotor; r++) {
+      const hydro_rotor* ro = h->rotor + r;
+      if (ro->row != i || ro->gyro == 0.0) continue;
+      double u = hydro_rotor_input(d, ro);
+      if (u == 0.0) continue;
+      const mjtNum* sm = d->site_xmat + 9 * ro->site;
+      double mag = ro->gyro * copysign(sqrt(fabs(u)), u);
+      for (int j = 0; j < 3; j++) hv[j] += mag * sm[3 * j + 2];
+      any = 1;
+    }
+    if (!any) continue;
+    double vel[6], tq[3], zero[3] = {0.0, 0.0, 0.0};
+    hydro_velocity(m, d, h, b, vel);
+    hv_cross(tq, vel, hv);
+    for (int j = 0; j < 3; j++) tq[j] = -tq[j];
+    hydro_apply(m, d, b, zero, tq, hydro_com(d, h, b), target);
+  }
 }

@@ -160,9 +160,7 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
                             mjtNum* target) {
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
-    int any = 0;
-    for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
-    if (!any) continue;
+    if (!hydro_body_added(b)) continue;
     int id = b->id;
     const mjtNum* com = d->xipos + 3 * id;
     const mjtNum* org = d->xpos + 3 * id;
@@ -286,9 +284,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
   int k = 0;
   for (int i = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
-    int any = 0;
-    for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
-    if (!any) continue;
+    if (!hydro_body_added(b)) continue;
     const mjtNum* com = hydro_com(d, h, b);
     const mjtNum* rot = hydro_imat(d, h, b);
     double* Ak = A + 6 * k * nv;
@@ -386,9 +382,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
   k = 0;
   for (int i = 0; i < h->nbody && k < h->nadded; i++) {
     const hydro_body* b = h->body + i;
-    int any = 0;
-    for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
-    if (!any) continue;
+    if (!hydro_body_added(b)) continue;
     const mjtNum* rot = hydro_imat(d, h, b);
     double fw[3], tw[3];
     hv_mul(fw, rot, force + 6 * k);

@@ -2,7 +2,7 @@
    (huauv.fluid): what a step at the surface costs grows with the faces the plane cuts, not
    with all of them.
 
-   The clip (hydro_geometry.c) sums, over the faces below the plane, the tetrahedra from a
+   The clip (hydro_polyhedron.c) sums, over the faces below the plane, the tetrahedra from a
    point p on the plane: volume (D - p.N) / 6 and first moment (D - p.N)(p + s) / 24, with
    D = a.(b x c), N = a x b + b x c + c x a and s = a + b + c for the face (a, b, c). For the
    faces of a box that lies wholly below the plane these sum in closed form,

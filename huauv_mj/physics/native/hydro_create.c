@@ -154,18 +154,6 @@ static void welded_frame(const mjModel* m, int w, hydro_body* body) {
   mju_eig3(body->inertia, vec, body->iquat, big);
 }
 
-void hydro_frames(const mjData* d, hydro_instance* h) {
-  for (int i = 0; i < h->nbody; i++) {
-    const hydro_body* b = h->body + i;
-    if (!b->composite) continue;
-    double* f = h->frame + 12 * i, ri[9], p[3];
-    mju_mulMatVec3(p, d->xmat + 9 * b->id, b->ipos);
-    mju_add3(f, d->xpos + 3 * b->id, p);
-    mju_quat2Mat(ri, b->iquat);
-    mju_mulMatMat(f + 3, d->xmat + 9 * b->id, ri, 3, 3, 3);
-  }
-}
-
 /* a mesh of many faces gets its tree of boxes (hydro_bvh.c): at the surface a step clips
    only the faces near the water */
 static void index_mesh(hydro_ctx* c, hydro_instance* h, int g) {
@@ -281,8 +269,7 @@ static void parse_bodies(hydro_ctx* c, hydro_instance* h) {
     } else {
       for (int j = 0; j < 6; j++) body->amat[7 * j] = body->added[j];
     }
-    int any = 0;
-    for (int i = 0; i < 6; i++) any |= body->added[i] > 0.0;
+    int any = hydro_body_added(body);
     h->nadded += any && (h->terms & HYDRO_ADDED_MASS);
     if (any && !body->lone) h->all_lone = 0;
   }
@@ -397,6 +384,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->contrib = calloc(m->nv ? 3 * (size_t)m->nv : 1, sizeof(double)); /* + scratch, early */
   if (!h->paper_u || !h->contrib) hydro_fail(&c, "instance", "out of memory");
   h->paper = hydro_paper_eligible(m, h);
+  h->passive = h->paper ? hydro_paper_passive : hydro_passive; /* the mode, once */
   if (h->nadded) {
     int n6 = 6 * h->nadded, nv = m->nv;
     size_t n = (size_t)n6 * nv + (size_t)nv * nv + 32 * (size_t)n6 + 18 * (size_t)nv;

@@ -1,6 +1,6 @@
 /* huauv.fluid's passive stage: buoyancy, drag by medium and the matched disturbance, added
-   to qfrc_passive; and the rotors' gyroscopic torque, added in the actuator stage (the
-   plugin's README.md, beside this file, has every equation).
+   to qfrc_passive (the plugin's README.md, beside this file, has every equation; the rotors'
+   gyroscopic torque is the actuator stage's, hydro_actuate.c).
 
    Frames: a body's "inertial frame" is MuJoCo's, centred on its CoM (xipos) along its
    principal axes (ximat), or, for a body with welded descendants with mass, that of the
@@ -19,11 +19,7 @@
      step with the drag frozen, which never reverses a velocity (m_j includes added mass).
      The angular drag is the same with D_zeta, omega and the moments of inertia.
    * disturbance: Lambda(t) = b + a sin(f t) on all six channels, as m Lambda along world x,
-     y, z and I_j Lambda about the inertial axes (the paper's matched uncertainty).
-   * gyroscopic: each rotor's spin momentum h_i = gyro_i sign(u_i) sqrt(|u_i|) along its
-     site's z axis gives -omega x h on the rotor's body (u_i: its clamped command, or its
-     activation where the rotor lags). It depends on the commands, so it is computed in the
-     actuator stage, where MuJoCo's finite differences in the controls recompute it. */
+     y, z and I_j Lambda about the inertial axes (the paper's matched uncertainty). */
 
 #include <math.h>
 #include <string.h>
@@ -65,11 +61,7 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
                       double s, double* area, double* rec);
 
 static int b_added(const hydro_instance* h, const hydro_body* b) {
-  /* (added is the diagonal of amat, which is positive definite where any is non-zero) */
-  if (!(h->terms & HYDRO_ADDED_MASS)) return 0;
-  int any = 0;
-  for (int j = 0; j < 6; j++) any |= b->added[j] > 0.0;
-  return any;
+  return (h->terms & HYDRO_ADDED_MASS) && hydro_body_added(b);
 }
 
 /* df/dt, the submerged fraction's rate along the body's motion (the added mass's rate of
@@ -235,48 +227,6 @@ static void wave_inertia(const mjData* d, const hydro_instance* h, const hydro_b
   }
 }
 
-void hydro_velocity(const mjModel* m, const mjData* d, const hydro_instance* h,
-                    const hydro_body* b, double vel[6]) {
-  const mjtNum* com = hydro_com(d, h, b);
-  if (b->dof < 0) {
-    mj_objectVelocity(m, d, mjOBJ_BODY, b->id, vel, 0); /* at MuJoCo's CoM of the body */
-    if (b->composite) { /* at the row's */
-      const mjtNum* own = d->xipos + 3 * b->id;
-      double r[3] = {com[0] - own[0], com[1] - own[1], com[2] - own[2]}, wr[3];
-      hv_cross(wr, vel, r);
-      for (int i = 0; i < 3; i++) vel[3 + i] += wr[i];
-    }
-    return;
-  }
-  /* free joint: linear velocity of the body origin (world), angular in the body frame */
-  const mjtNum* q = d->qvel + b->dof;
-  const mjtNum* org = d->xpos + 3 * b->id;
-  double r[3] = {com[0] - org[0], com[1] - org[1], com[2] - org[2]}, wr[3];
-  hv_mul(vel, d->xmat + 9 * b->id, q + 3);
-  hv_cross(wr, vel, r);
-  for (int i = 0; i < 3; i++) vel[3 + i] = q[i] + wr[i];
-}
-
-void hydro_apply(const mjModel* m, mjData* d, const hydro_body* b, const double f[3],
-                 const double t[3], const double* point, mjtNum* qfrc) {
-  if (b->dof < 0) {
-    mj_applyFT(m, d, f, t, point, b->id, qfrc);
-    return;
-  }
-  /* free joint: the force on the translational dofs, the torque about the body origin on
-     the rotational ones, in the body frame */
-  const mjtNum* org = d->xpos + 3 * b->id;
-  double r[3] = {point[0] - org[0], point[1] - org[1], point[2] - org[2]}, rf[3], tw[3], tl[3];
-  hv_cross(rf, r, f);
-  for (int i = 0; i < 3; i++) tw[i] = t[i] + rf[i];
-  hv_mult(tl, d->xmat + 9 * b->id, tw);
-  mjtNum* q = qfrc + b->dof;
-  for (int i = 0; i < 3; i++) {
-    q[i] += f[i];
-    q[3 + i] += tl[i];
-  }
-}
-
 /* heave radiation damping of a body that pierces the surface: the waves it makes carry its
    heave energy away. B = rho w^3 A^2 exp(-2 k T) / (2 g) at its heave natural frequency
    w^2 = rho g A / (m + a33), k = w^2 / g, A its waterplane area (dV_sub/d eta, the volume's
@@ -313,11 +263,6 @@ static void radiation(const mjModel* m, const mjData* d, const hydro_instance* h
 }
 
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state) {
-  h->passive_ran = 1;
-  if (h->paper) {
-    hydro_paper_passive(m, d, h, state);
-    return;
-  }
   const hydro_env* env = &h->env;
   /* read live (a model edited after its data was made), and off with the gravity flag */
   static const mjtNum nog[3] = {0.0, 0.0, 0.0};
@@ -457,31 +402,3 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
   hydro_rotor_media(d, h, state);
 }
 
-/* the rotors' gyroscopic torque on each body, -omega x sum_i h_i, from the rotors' inputs of
-   this actuator stage (a command is the actuator stage's input, so finite differences in the
-   controls see it) */
-void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target) {
-  if (!(h->terms & HYDRO_GYROSCOPIC)) return;
-  for (int i = 0; i < h->nbody; i++) {
-    const hydro_body* b = h->body + i;
-    int id = b->id;
-    double hv[3] = {0.0, 0.0, 0.0};
-    int any = 0;
-    for (int r = 0; r < h->nrotor; r++) {
-      const hydro_rotor* ro = h->rotor + r;
-      if (ro->row != i || ro->gyro == 0.0) continue;
-      double u = hydro_rotor_input(d, ro);
-      if (u == 0.0) continue;
-      const mjtNum* sm = d->site_xmat + 9 * ro->site;
-      double mag = ro->gyro * copysign(sqrt(fabs(u)), u);
-      for (int j = 0; j < 3; j++) hv[j] += mag * sm[3 * j + 2];
-      any = 1;
-    }
-    if (!any) continue;
-    double vel[6], tq[3], zero[3] = {0.0, 0.0, 0.0};
-    hydro_velocity(m, d, h, b, vel);
-    hv_cross(tq, vel, hv);
-    for (int j = 0; j < 3; j++) tq[j] = -tq[j];
-    hydro_apply(m, d, b, zero, tq, hydro_com(d, h, b), target);
-  }
-}

@@ -1,6 +1,6 @@
 /* Whether a mesh encloses a volume (huauv.fluid), and its convex hull's faces.
 
-   Buoyancy of a mesh is the divergence theorem over its faces (hydro_geometry.c): exact for a
+   Buoyancy of a mesh is the divergence theorem over its faces (hydro_polyhedron.c): exact for a
    closed, consistently oriented surface, silently wrong for any other. A mesh is closed here
    when, after welding vertices at the same position, every directed edge a->b of a face has
    exactly one opposite edge b->a in another face, and none is repeated: each edge is shared by

@@ -80,7 +80,8 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability) {
   hydro_frames(d, h);
   if (capability == mjPLUGIN_PASSIVE) {
     h->early_applied = 0; /* MuJoCo has just made qfrc_passive afresh */
-    hydro_passive(m, d, h, state);
+    h->passive_ran = 1;
+    h->passive(m, d, h, state);
     if (!hydro_actuator_stage_runs(m)) hydro_actuate_early(m, d, h);
     /* (MuJoCo calls this stage only when springs or dampers are enabled: hydro_fluid_on) */
   } else if (capability == mjPLUGIN_ACTUATOR) {
