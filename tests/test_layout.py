@@ -10,6 +10,7 @@ core -> controllers -> physics -> sim -> experiments -> suite -> gym -> training
 from __future__ import annotations
 
 import ast
+import re
 import tomllib
 from pathlib import Path
 
@@ -53,24 +54,13 @@ def _layer(module: str) -> str | None:
     return None
 
 
-def _type_checking_lines(tree: ast.Module) -> set[int]:
-    lines: set[int] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
-            for sub in ast.walk(node):
-                lines.add(getattr(sub, "lineno", -1))
-    return lines
-
-
 def _imports(path: Path) -> list[tuple[int, str]]:
-    """Every module of ours that ``path`` imports, at any depth (function-level imports
-    included, ``if TYPE_CHECKING`` ones not): (line, dotted name)."""
+    """Every module of ours that ``path`` imports, at any depth (function-level imports and
+    ``if TYPE_CHECKING`` ones included: a type-only import is a dependency too): (line,
+    dotted name)."""
     tree = ast.parse(path.read_text())
-    skip = _type_checking_lines(tree)
     out = []
     for node in ast.walk(tree):
-        if getattr(node, "lineno", None) in skip:
-            continue
         if isinstance(node, ast.Import):
             out += [(node.lineno, a.name) for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
@@ -78,6 +68,60 @@ def _imports(path: Path) -> list[tuple[int, str]]:
                 full = f"{node.module}.{a.name}"
                 out.append((node.lineno, full if full in MODULES else node.module))
     return [(n, m) for n, m in out if m.split(".")[0] in ("huauv_mj", "controllers")]
+
+
+def _cycles(graph: dict[str, list[str]]) -> list[list[str]]:
+    """Tarjan's strongly connected components of more than one node: the cycles."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    cycles = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                cycles.append(sorted(component))
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return cycles
+
+
+NATIVE = PACKAGE / "physics" / "native"
+
+
+def _c_graph() -> dict[str, list[str]]:
+    """The plugin's C files, each to the files whose functions it uses (calls, or takes
+    the address of): from the definitions of non-static functions, comments and strings
+    left out."""
+    texts = {}
+    for path in sorted(NATIVE.glob("*.c")):
+        text = re.sub(r"/\*.*?\*/|//[^\n]*", "", path.read_text(), flags=re.S)
+        texts[path.name] = re.sub(r'"(\\.|[^"\\])*"', '""', text)
+    owner = {}
+    for name, text in texts.items():
+        for m in re.finditer(r"^(?!static)\w[\w \*]*?\b(\w+)\s*\([^;{]*\)\s*\{", text, re.M):
+            owner[m.group(1)] = name
+    graph = {}
+    for name, text in texts.items():
+        used = set(re.findall(r"\b(\w+)\b", text))
+        graph[name] = sorted({f for fn, f in owner.items() if fn in used and f != name})
+    return graph
 
 
 def test_the_package_root_holds_only_the_layers():
@@ -116,39 +160,23 @@ def test_the_control_laws_import_only_the_core_and_no_mujoco():
 
 
 def test_no_import_cycle():
-    """Tarjan's strongly connected components over every import of ours (lazy ones too)."""
+    """No cycle among every import of ours (lazy and type-only ones too)."""
     graph = {m: sorted({t for _, t in _imports(p) if t in MODULES and t != m})
              for m, p in MODULES.items()}  # fmt: skip
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    cycles = []
-
-    def visit(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        for w in graph[v]:
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = []
-            while True:
-                w = stack.pop()
-                component.append(w)
-                if w == v:
-                    break
-            if len(component) > 1:
-                cycles.append(sorted(component))
-
-    for v in graph:
-        if v not in index:
-            visit(v)
+    cycles = _cycles(graph)
     # a package's __init__ that re-exports its own modules is not a cycle of modules
     cycles = [c for c in cycles if not all(m.startswith(c[0] + ".") or m == c[0] for m in c)]
     assert cycles == []
+    assert _cycles({"a": ["b"], "b": ["a"], "c": []}) == [["a", "b"]]
+
+
+def test_no_cycle_among_the_plugins_c_files():
+    """The C stages use leaves (kinematics, checks, geometry) and never each other in a
+    circle: the files' use of each other's functions has no cycle."""
+    graph = _c_graph()
+    assert {"hydro_body.c", "hydro_forces.c", "hydro_actuate.c"} <= graph.keys()
+    assert "hydro_body.c" in graph["hydro_forces.c"]  # the graph sees the stages' calls
+    assert _cycles(graph) == []
 
 
 @pytest.mark.parametrize("module", sorted(MODULES))

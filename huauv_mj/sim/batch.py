@@ -46,14 +46,12 @@ from huauv_mj.core.vehicles import info
 from huauv_mj.physics import native
 from huauv_mj.physics.model import load_model
 from huauv_mj.physics.python_fluid import PluginFluid
-from huauv_mj.sim import control_update
-from huauv_mj.sim.batch_parts import Outcome, Part
+from huauv_mj.sim.batch_parts import Outcome, Part, Plan
 from huauv_mj.sim.control_loop import ControlLoop, steps_per_period
-from huauv_mj.sim.log import Log
+from huauv_mj.sim.episode import Start
+from huauv_mj.sim.log import Log, log_every
 from huauv_mj.sim.profile import Profile
-from huauv_mj.sim.run_loops import log_every, table_log
 from huauv_mj.sim.sensing import SensorNoise
-from huauv_mj.sim.simulation import Start
 
 __all__ = ["BatchSimulation", "Outcome", "Vehicle", "fleet", "layout_key", "plant_model"]
 
@@ -180,9 +178,19 @@ class BatchSimulation:
         parts: dict[tuple[int, ...], list[int]] = {}
         for i, m in enumerate(self.models):
             parts.setdefault((piece[i], *layout_key(m)), []).append(i)
-        self.parts = [Part(self, ids) for ids in parts.values()]
-        self.stopping = threading.Event()  # set when a part fails, so that the others stop
         self.profile = profile  # where the run's clocks go (huauv_mj.sim.profile), or None
+        kinds = [info(v.params) for v in self.vehicles]  # each vehicle's body and joint
+        self.plan = Plan(
+            models=tuple(self.models), loops=tuple(self.loops),
+            entries=tuple(self.inside) if self.inside else None,
+            starts=tuple(v.start for v in self.vehicles),
+            durations=tuple(v.duration for v in self.vehicles),
+            bodies=tuple(k.body for k in kinds), joints=tuple(k.joint for k in kinds),
+            rate=self.rate, steps=self.steps, timestep=self.timestep,
+            world_limit=world_limit, profile=profile,
+        )  # fmt: skip
+        self.parts = [Part(self.plan, ids) for ids in parts.values()]
+        self.stopping = threading.Event()  # set when a part fails, so that the others stop
         if profile is not None:
             profile.add("compile", time.thread_time() - start)
 
@@ -257,13 +265,8 @@ class BatchSimulation:
         return [outcomes[i] for i in range(self.nsim)]
 
     def log(self, i: int, tables: list[np.ndarray]) -> Log:
-        loop = self.loops[i]
-        width = control_update.row_width(loop.n_rotors)
-        table = np.concatenate(tables) if tables else np.zeros((0, width))
-        log = table_log(table, loop.n_rotors)
-        log.meta = {"controller": loop.controller.name, "rate": str(self.rate),
-                    "timestep": str(self.timestep)}  # fmt: skip
-        return log
+        """Vehicle ``i``'s log from its row tables (:meth:`Plan.log`)."""
+        return self.plan.log(i, tables)
 
 
 def fleet(

@@ -16,24 +16,21 @@ import math
 import time
 from collections.abc import Generator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import mujoco
 import numpy as np
 from mujoco import batch as mj_batch
 
-from huauv_mj.core.vehicles import info
 from huauv_mj.physics import native
 from huauv_mj.sim import control_update, python_law
 from huauv_mj.sim.contact_gate import ContactGate
 from huauv_mj.sim.control_loop import REF_MAX, ControlLoop, ControlLoopError
+from huauv_mj.sim.episode import Start, assemble, final_cause, first_bad_row, meta, place
 from huauv_mj.sim.log import Log
-from huauv_mj.sim.run_loops import divergence
+from huauv_mj.sim.profile import Profile
 
-if TYPE_CHECKING:
-    from huauv_mj.sim.batch import BatchSimulation
-
-__all__ = ["Group", "Outcome", "Part"]
+__all__ = ["Group", "Outcome", "Part", "Plan"]
 
 # a part's clocks (huauv_mj.sim.profile.CATEGORIES): the contact gate's set_models is
 # "compile", what it spends between the steps is its own
@@ -47,6 +44,33 @@ class Outcome:
     log: Log
     cause: str | None = None
     time: float | None = None
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a part runs, fixed for the batch: per vehicle its model, control loop, entry
+    for the rate divider (or None: updated between steps), start, duration, body and joint
+    names; and the batch's control rate, physics steps per period and timestep, world
+    half-width and profile (or None)."""
+
+    models: tuple[mujoco.MjModel, ...]
+    loops: tuple[ControlLoop, ...]
+    entries: tuple[Any, ...] | None
+    starts: tuple[Start, ...]
+    durations: tuple[float, ...]
+    bodies: tuple[str, ...]
+    joints: tuple[str, ...]
+    rate: float
+    steps: int
+    timestep: float
+    world_limit: float
+    profile: Profile | None
+
+    def log(self, i: int, tables: list[np.ndarray]) -> Log:
+        """Vehicle ``i``'s log from its row tables."""
+        loop = self.loops[i]
+        info = meta(loop.controller.name, self.rate, self.timestep)
+        return assemble(tables, loop.n_rotors, info)
 
 
 class Group:
@@ -88,33 +112,32 @@ class Group:
 
 
 class Part:
-    """The vehicles ``ids`` of a :class:`BatchSimulation` whose models share a layout, in one
+    """The vehicles ``ids`` of a batch's :class:`Plan` whose models share a layout, in one
     persistent ``mujoco.batch``."""
 
-    def __init__(self, owner: BatchSimulation, ids: list[int]) -> None:
-        self.owner, self.ids = owner, ids
-        models = [owner.models[i] for i in ids]
+    def __init__(self, plan: Plan, ids: list[int]) -> None:
+        self.plan, self.ids = plan, ids
+        models = [plan.models[i] for i in ids]
         self.batch = mj_batch.Batch(models[0], len(ids), 1, persistent=True)
         self.batch.set_models(models)
-        self.loops = [owner.loops[i] for i in ids]
+        self.loops = [plan.loops[i] for i in ids]
         # the vehicles whose compiled updates run inside the steps, and their entries
         self.entries = (native.BatchVehicle * len(ids))()
         self.native: list[int] = []
         groups: dict[Any, list[int]] = {}
         for j, i in enumerate(ids):
-            entry = owner.inside[i] if owner.inside else None
+            entry = plan.entries[i] if plan.entries else None
             if entry is None:
                 groups.setdefault((self.loops[j].law, self.loops[j].fast), []).append(j)
                 continue
             self.entries[j].update, self.entries[j].context = entry
-            self.entries[j].period = owner.steps
+            self.entries[j].period = plan.steps
             self.native.append(j)
         self.groups = [Group([self.loops[j] for j in js], js) for js in groups.values()]
         self.models = models
-        kinds = [info(owner.vehicles[i].params) for i in ids]  # each vehicle's body and joint
-        unique = {id(m): (m, k.body) for m, k in zip(models, kinds)}
+        unique = {id(m): (m, plan.bodies[i]) for m, i in zip(models, ids)}
         self.gates = {key: ContactGate(m, body) for key, (m, body) in unique.items()}
-        joints = [m.joint(k.joint) for m, k in zip(models, kinds)]
+        joints = [m.joint(plan.joints[i]) for m, i in zip(models, ids)]
         self._joints = [(int(jt.qposadr[0]), int(jt.dofadr[0])) for jt in joints]
 
     def _gate(self, horizon: float, alive: np.ndarray) -> None:
@@ -129,15 +152,12 @@ class Part:
             key = id(self.models[j])
             gate = self.gates[key]
             if gate.active:
-                clearance = float(qpos[j, qa + 2]) - gate.radius - gate.floor
-                far = clearance > gate.margin + 2.0 * math.sqrt(float(v @ v)) * horizon
+                far = gate.far(float(qpos[j, qa + 2]), math.sqrt(float(v @ v)), horizon)
                 near[key] = near.get(key, False) or not far
         changed = False
         for key, gate in self.gates.items():
             if key in near:
-                before = int(gate.model.opt.disableflags)
-                gate.update(math.inf if not near[key] else -math.inf, 0.0, 0.0)
-                changed |= before != int(gate.model.opt.disableflags)
+                changed |= gate.allow(near[key])
         if changed:
             self.batch.set_models(self.models)
             # set_models drops the stages the next step would continue from (it would run
@@ -152,17 +172,14 @@ class Part:
         b.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
         qpos, qvel = b.bind("qpos"), b.bind("qvel")
         for j, i in enumerate(self.ids):
-            v = self.owner.vehicles[i]
             qa, va = self._joints[j]
-            q = np.asarray(v.start.quat, dtype=float)
-            qpos[j, qa : qa + 7] = (*v.start.pos, *(q / np.linalg.norm(q)))
-            qvel[j, va : va + 6] = (*v.start.vel, *v.start.omega)
+            place(qpos[j], qvel[j], qa, va, self.plan.starts[i])
             self.loops[j].reset()
         userdata = b.bind("userdata")
         for j in self.native:  # the divider's schedule from the start, as Simulation's
             e = self.entries[j]
             e.next_step, e.last_step, e.failed, e.seconds = 0, -1, 0, 0.0
-            e.timed = int(self.owner.profile is not None)
+            e.timed = int(self.plan.profile is not None)
             address = ctypes.addressof(e)
             assert address < 2**53  # exact in a double
             userdata[j, -2:] = (float(address), native.TAG)
@@ -186,8 +203,8 @@ class Part:
         t0 = clock()
         self._reset()
         spent["compile"] += clock() - t0  # the set-up, as the models' compiles
-        owner, b, n = self.owner, self.batch, len(self.ids)
-        periods = np.array([round(owner.vehicles[i].duration * owner.rate) for i in self.ids])
+        plan, b, n = self.plan, self.batch, len(self.ids)
+        periods = np.array([round(plan.durations[i] * plan.rate) for i in self.ids])
         done = np.zeros(n, dtype=np.int64)
         alive = np.ones(n, dtype=bool)
         first = np.ones(n, dtype=bool)
@@ -211,7 +228,7 @@ class Part:
                     predicted[t] = self.loops[j].update_times(t, k)
                 self.loops[j].prepare(t, k, times=predicted[t])
             t1 = clock()
-            self._gate(k / owner.rate, alive)
+            self._gate(k / plan.rate, alive)
             for g, mask in zip(self.groups, masks):
                 mask[:] = alive[g.sims]
             ids = None if alive.all() else live.astype(np.int32)
@@ -220,7 +237,7 @@ class Part:
             spent["compile"] += t2 - t1
             if whole:
                 t1 = clock()
-                b.step(ids, nstep=k * owner.steps)
+                b.step(ids, nstep=k * plan.steps)
                 spent["physics"] += clock() - t1
             for _ in range(0 if whole else k):
                 t0 = clock()
@@ -229,7 +246,7 @@ class Part:
                         g.many(*g.args, *data, g.sims, mask)
                         g.raise_failure()
                 t1 = clock()
-                b.step(ids, nstep=owner.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
+                b.step(ids, nstep=plan.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
                 spent["control"] += t1 - t0
                 spent["physics"] += clock() - t1
             done[live] += k
@@ -238,7 +255,7 @@ class Part:
                 t0 = clock()
                 i = self.ids[j]
                 table = self.loops[j].take_rows()
-                bad = self._check(table, first[j])
+                bad = first_bad_row(table, first[j], plan.world_limit)
                 first[j] = False
                 if bad is None:
                     tables[j].append(table)
@@ -251,11 +268,11 @@ class Part:
                     tables[j].append(table[:row])
                     t = float(table[row, 0])
                 else:
-                    why = self._final(j, data[0][j], data[1][j])
+                    why = final_cause(data[0][j], data[1][j], self._joints[j][0], plan.world_limit)
                     t = float(times[j]) if why is not None else None
                 alive[j] = False
                 t1 = clock()
-                outcomes[i] = Outcome(owner.log(i, tables[j]), why, t)
+                outcomes[i] = Outcome(plan.log(i, tables[j]), why, t)
                 spent["checks"] += t1 - t0
                 spent["logs"] += clock() - t1
             if alive.any():
@@ -263,9 +280,9 @@ class Part:
         inside = sum(self.entries[j].seconds for j in self.native)  # in the steps' clock
         spent["control"] += inside
         spent["physics"] -= inside
-        if owner.profile is not None:
+        if plan.profile is not None:
             for key, seconds in spent.items():
-                owner.profile.add(key, seconds)
+                plan.profile.add(key, seconds)
         return outcomes
 
     def _raise_native(self, alive: np.ndarray, done: np.ndarray) -> None:
@@ -286,24 +303,5 @@ class Part:
                 if lp.error == 4:
                     self.loops[j].raise_failure()
                 why = control_update.ERRORS.get(int(lp.error), "unknown error")
-                t = (e.failed - 1) * self.owner.timestep
+                t = (e.failed - 1) * self.plan.timestep
                 raise ControlLoopError(f"control update at t = {t:.6f} s: {why}")
-
-    def _final(self, j: int, qpos: np.ndarray, qvel: np.ndarray) -> str | None:
-        """Why the part's vehicle j's last state is a divergence (Simulation checks it at
-        the end)."""
-        qa = self._joints[j][0]
-        finite = math.isfinite(sum(qpos.tolist()) + sum(qvel.tolist()))
-        return divergence(finite, qpos[qa : qa + 3].tolist(), self.owner.world_limit)
-
-    def _check(self, table: np.ndarray, first: bool) -> tuple[int, str] | None:
-        """The first bad row of ``table`` (its index and the cause), as Simulation checks."""
-        limit = self.owner.world_limit
-        check = table[1:] if first else table
-        state = check[:, 1:17]
-        if np.isfinite(state).all() and np.abs(check[:, 1:4]).max(initial=0.0) <= limit:
-            return None  # the common case, in two passes
-        bad = ~np.isfinite(state).all(axis=1) | (np.abs(check[:, 1:4]) > limit).any(axis=1)
-        row = int(np.argmax(bad)) + (1 if first else 0)
-        s = table[row, 1:17]
-        return row, str(divergence(bool(np.isfinite(s).all()), s[:3].tolist(), limit))

@@ -6,10 +6,12 @@ collider is the seabed, a horizontal plane, so contact is impossible while the v
 bounding sphere is more than a margin above it, with room for twice its speed over the time
 ahead. :class:`ContactGate` switches ``mjDSBL_CONTACT`` on there and off near the floor:
 once per log row in an open-loop run, once per table of control updates in a closed-loop
-run (:func:`huauv_mj.sim.run_loops.loop_rows`), per part and table in a batch. No contact is
-ever missed (``tests/test_hydro_paper.py``: sinking from -8 m, the vehicle comes to rest on
-the seabed). For any other scene (obstacles, tilted planes, a second collidable body) the
-gate stays open and never touches the flag.
+run (:func:`huauv_mj.sim.run_loops.loop_rows`), per part and table in a batch
+(:mod:`huauv_mj.sim.batch_parts`: a part's model off while every live vehicle on it is far,
+by the same :meth:`ContactGate.far`). No contact is ever missed
+(``tests/test_hydro_paper.py``: sinking from -8 m, the vehicle comes to rest on the seabed).
+For any other scene (obstacles, tilted planes, a second collidable body) the gate stays open
+and never touches the flag.
 """
 
 from __future__ import annotations
@@ -60,16 +62,26 @@ class ContactGate:
         """Whether the gate may ever switch contacts off for this model."""
         return self.floor is not None and not self._user_disabled
 
+    def far(self, z: float, speed: float, horizon: float) -> bool:
+        """Whether the vehicle at height ``z`` moving at ``speed`` cannot reach the floor
+        within ``horizon`` s (the one rule, for one vehicle and for a batch's part)."""
+        clearance = z - self.radius - self.floor  # type: ignore[operator]
+        return clearance > self.margin + 2.0 * speed * horizon
+
+    def allow(self, contacts: bool) -> bool:
+        """Contacts on (``contacts``) or off in the model's flags; whether the flags changed."""
+        opt = self.model.opt
+        before = int(opt.disableflags)
+        if contacts:
+            opt.disableflags &= ~_CONTACT
+        else:
+            opt.disableflags |= _CONTACT
+        return int(opt.disableflags) != before
+
     def update(self, z: float, speed: float, horizon: float) -> None:
         """Allow contacts if the vehicle at ``z`` could reach the floor within ``horizon`` s."""
-        if not self.active:
-            return
-        clearance = z - self.radius - self.floor  # type: ignore[operator]
-        opt = self.model.opt
-        if clearance > self.margin + 2.0 * speed * horizon:
-            opt.disableflags |= _CONTACT
-        else:
-            opt.disableflags &= ~_CONTACT
+        if self.active:
+            self.allow(not self.far(z, speed, horizon))
 
     def restore(self) -> None:
         """Put the flag back as the model had it."""

@@ -1,7 +1,8 @@
-"""The simulation log: named arrays, saved atomically as ``.npz``."""
+"""The simulation log: its schema, its rows as named arrays, saved atomically as ``.npz``."""
 
 from __future__ import annotations
 
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,7 +12,16 @@ import numpy as np
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.files import atomic_write
 
-__all__ = ["LOG_KEYS", "ROTOR_KEYS", "ROW", "Log", "row_layout", "row_width"]
+__all__ = [
+    "LOG_KEYS",
+    "ROTOR_KEYS",
+    "ROW",
+    "Log",
+    "log_every",
+    "row_layout",
+    "row_width",
+    "table_log",
+]
 
 # The log's schema, the one source: key -> (columns or None for a vector, meaning), in the
 # order of a row's columns (the control loop's rows, huauv_mj.sim.control_update, derive their
@@ -57,8 +67,20 @@ class Log:
     @classmethod
     def empty(cls, n: int, rotors: int = 8) -> Log:
         """``n`` rows of NaN; the per-rotor keys get ``rotors`` columns (4 for a quadrotor).
-        Raises ParameterError for a log larger than the machine's memory (a duration typed
-        wrong), before allocating it."""
+        Raises ParameterError for a log larger than the machine's memory, before allocating
+        it (:meth:`check_size`)."""
+        cls.check_size(n, rotors)
+        arrays = {}
+        for key, (cols, _) in LOG_KEYS.items():
+            cols = rotors if cols == 8 else cols
+            shape = (n,) if cols is None else (n, cols)
+            arrays[key] = np.full(shape, np.nan)
+        return cls(arrays)
+
+    @staticmethod
+    def check_size(n: int, rotors: int = 8) -> None:
+        """Raise ParameterError for a log of ``n`` rows larger than the machine's memory (a
+        duration typed wrong), before a run makes it."""
         need = 8 * n * row_width(rotors)
         try:
             have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
@@ -69,12 +91,6 @@ class Log:
                 f"the run's log would be {n} rows, {need / 2**30:.3g} GiB, more than this "
                 f"machine's {have / 2**30:.3g} GiB of memory: a shorter duration"
             )
-        arrays = {}
-        for key, (cols, _) in LOG_KEYS.items():
-            cols = rotors if cols == 8 else cols
-            shape = (n,) if cols is None else (n, cols)
-            arrays[key] = np.full(shape, np.nan)
-        return cls(arrays)
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self.arrays[key]
@@ -97,3 +113,25 @@ class Log:
             arrays = {k: data[k] for k in data.files if not k.startswith("meta_")}
             meta = {k[5:]: str(data[k]) for k in data.files if k.startswith("meta_")}
         return cls(arrays, meta)
+
+
+def table_log(table: np.ndarray, rotors: int) -> Log:
+    """A log whose arrays are views of ``table``'s columns (:data:`ROW`'s, for ``rotors``
+    rotors; no copy)."""
+    arrays, col = {}, 0
+    for key, width in row_layout(rotors):
+        arrays[key] = table[:, col] if width == 1 else table[:, col : col + width]
+        col += width
+    return Log(arrays)
+
+
+def log_every(rate: float, log_rate: float | None) -> int:
+    """Control periods per log row for ``log_rate`` [Hz] (None: every period); raises unless
+    it divides the control ``rate``."""
+    if log_rate is None:
+        return 1
+    ratio = rate / log_rate if log_rate and math.isfinite(log_rate) else 0.0
+    every = round(ratio)
+    if every < 1 or abs(ratio - every) > 1e-9 * ratio:
+        raise ParameterError(f"log_rate must divide the control rate {rate:g} Hz, got {log_rate!r}")
+    return every

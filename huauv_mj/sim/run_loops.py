@@ -16,54 +16,45 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from huauv_mj.core.errors import ParameterError
-from huauv_mj.sim.log import ROW, Log, row_layout
+from huauv_mj.sim.contact_gate import ContactGate
+from huauv_mj.sim.control_loop import ControlLoop
+from huauv_mj.sim.episode import SimulationDiverged, final_cause, first_bad_row
 from huauv_mj.sim.sensing import quat_to_euler
 
-if TYPE_CHECKING:
-    from huauv_mj.sim.simulation import Simulation
-
-__all__ = [
-    "ROW",
-    "SimulationDiverged",
-    "loop_rows",
-    "divergence",
-    "fill",
-    "log_every",
-    "table_log",
-    "progress_bar",
-    "python_rows",
-    "request_stop",
-    "row_layout",
-]
-
-_STATE = slice(1, 17)  # pos, quat, euler, vel, omega (the schema: huauv_mj.sim.log.ROW)
-_POS = slice(1, 4)
+__all__ = ["OneVehicle", "loop_rows", "progress_bar", "python_rows", "request_stop"]
 
 _STOP = {"requested": False}
 
 
-class SimulationDiverged(RuntimeError):
-    """The state became non-finite or left the world. ``time`` and ``cause`` say where and why."""
+@dataclass(frozen=True)
+class OneVehicle:
+    """What the loops step: one vehicle's model and data, its free joint's slots (qpos at
+    ``qa``, qvel at ``va``) and its rotors' controls, the physics steps per control period
+    at ``rate``, its contact gate, the world's half-width and its control loop (or None)."""
 
-    def __init__(self, cause: str, time: float) -> None:
-        super().__init__(f"simulation diverged at t = {time:.3f} s: {cause}")
-        self.cause = cause
-        self.time = time
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    qa: int
+    va: int
+    ctrl_ids: np.ndarray
+    steps: int
+    rate: float
+    gate: ContactGate
+    world_limit: float
+    loop: ControlLoop | None
 
-
-def divergence(finite: bool, pos: list[float], world_limit: float) -> str | None:
-    """Why a state with position ``pos`` is a divergence (None: it is not)."""
-    if not finite:
-        return "non-finite state (NaN or Inf)"
-    if max(abs(x) for x in pos) > world_limit:
-        return f"left the world (|position| > {world_limit} m)"
-    return None
+    def check_state(self) -> None:
+        """Raise :class:`SimulationDiverged` if the state is non-finite or out of the world."""
+        d = self.data
+        cause = final_cause(d.qpos, d.qvel, self.qa, self.world_limit)
+        if cause is not None:
+            raise SimulationDiverged(cause, d.time)
 
 
 def _stop_if_requested() -> None:
@@ -84,7 +75,7 @@ def request_stop(*_args: object) -> None:
 
 
 def python_rows(
-    sim: Simulation,
+    sim: OneVehicle,
     fm: Any,
     periods: int,
     every: int,
@@ -95,9 +86,9 @@ def python_rows(
     """Step ``periods`` open-loop periods (``command``: t -> thrusts), appending a row every
     ``every`` to ``rows``."""
     m, d = sim.model, sim.data
-    qa, va, ids, steps = sim.qadr, sim.vadr, sim.ctrl_ids, sim.steps
+    qa, va, ids, steps = sim.qa, sim.va, sim.ctrl_ids, sim.steps
     id_list = ids.tolist()
-    gate, horizon = sim.contact_gate, every / sim.rate
+    gate, horizon = sim.gate, every / sim.rate
     nan3, nan4 = [math.nan] * 3, [math.nan] * 4
     j = 0
     while j < periods:
@@ -128,7 +119,7 @@ def python_rows(
         bar.update(1)
 
 
-def loop_rows(sim: Simulation, periods: int, every: int, tables: list, bar: Any) -> None:
+def loop_rows(sim: OneVehicle, periods: int, every: int, tables: list, bar: Any) -> None:
     """Step ``periods`` closed-loop periods, appending row tables to ``tables``.
 
     The state in each row is checked (a row's state is the previous row's end), for the
@@ -139,7 +130,7 @@ def loop_rows(sim: Simulation, periods: int, every: int, tables: list, bar: Any)
     m, d, steps, loop = sim.model, sim.data, sim.steps, sim.loop
     assert loop is not None
     loop.start_log(every)
-    qa, va, gate = sim.qadr, sim.vadr, sim.contact_gate
+    qa, va, gate = sim.qa, sim.va, sim.gate
     first = True
     offset = loop.first_offset(d.time)  # whole periods keep it for every table
     j = 0
@@ -151,51 +142,15 @@ def loop_rows(sim: Simulation, periods: int, every: int, tables: list, bar: Any)
         j += k
         _stop_if_requested()
         table = loop.take_rows()
-        check = table[1:] if first else table  # the start state is not checked
-        bad = ~np.isfinite(check[:, _STATE]).all(axis=1)
-        bad |= (np.abs(check[:, _POS]) > sim.world_limit).any(axis=1)
-        if bad.any():
-            i = int(np.argmax(bad)) + (1 if first else 0)
-            tables.append(table[:i])
-            state = table[i, _STATE]
-            cause = divergence(bool(np.isfinite(state).all()), state[:3].tolist(), sim.world_limit)
-            raise SimulationDiverged(str(cause), float(table[i, 0]))
+        bad = first_bad_row(table, first, sim.world_limit)
+        if bad is not None:
+            row, cause = bad
+            tables.append(table[:row])
+            raise SimulationDiverged(cause, float(table[row, 0]))
         tables.append(table)
         first = False
         bar.update(len(table))
     sim.check_state()
-
-
-def log_every(rate: float, log_rate: float | None) -> int:
-    """Control periods per log row for ``log_rate`` [Hz] (None: every period); raises unless
-    it divides the control ``rate``."""
-    if log_rate is None:
-        return 1
-    ratio = rate / log_rate if log_rate and math.isfinite(log_rate) else 0.0
-    every = round(ratio)
-    if every < 1 or abs(ratio - every) > 1e-9 * ratio:
-        raise ParameterError(f"log_rate must divide the control rate {rate:g} Hz, got {log_rate!r}")
-    return every
-
-
-def table_log(table: np.ndarray, rotors: int) -> Log:
-    """A log whose arrays are views of ``table``'s columns (no copy)."""
-    arrays, col = {}, 0
-    for key, width in row_layout(rotors):
-        arrays[key] = table[:, col] if width == 1 else table[:, col : col + width]
-        col += width
-    return Log(arrays)
-
-
-def fill(log: Log, table: np.ndarray) -> None:
-    """Write a table of rows (``ROW``'s columns, for the log's rotor count) into ``log``."""
-    if not len(table):
-        return
-    col = 0
-    for key, width in row_layout(log["ctrl"].shape[1]):
-        block = table[:, col : col + width]
-        log.arrays[key][: len(table)] = block[:, 0] if width == 1 else block
-        col += width
 
 
 def progress_bar(total: int, enabled: bool, label: str, position: int):

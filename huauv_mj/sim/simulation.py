@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import math
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -18,38 +17,14 @@ from huauv_mj.physics import dispatch, native, python_fluid
 from huauv_mj.physics.model import load_model
 from huauv_mj.sim.contact_gate import ContactGate
 from huauv_mj.sim.control_loop import ControlLoop, steps_per_period
-from huauv_mj.sim.log import Log
-from huauv_mj.sim.run_loops import (
-    SimulationDiverged,
-    divergence,
-    fill,
-    log_every,
-    loop_rows,
-    progress_bar,
-    python_rows,
-    request_stop,
-    row_layout,
-)
+from huauv_mj.sim.episode import SimulationDiverged, Start, assemble, meta, place
+from huauv_mj.sim.log import Log, log_every, row_layout, row_width
+from huauv_mj.sim.run_loops import OneVehicle, loop_rows, progress_bar, python_rows, request_stop
 from huauv_mj.sim.sensing import SensorNoise
 
-__all__ = ["SimulationDiverged", "Simulation", "Start", "request_stop"]
+__all__ = ["SimulationDiverged", "Simulation", "Start", "request_stop"]  # (re-exported)
 
 Thrusts = Sequence[float] | np.ndarray | Callable[[float], Sequence[float]]
-
-
-@dataclass(frozen=True)
-class Start:
-    """Initial state: CoM position, world velocity, quaternion (w x y z), body rates."""
-
-    pos: tuple[float, float, float] = (0.0, 0.0, 2.0)
-    vel: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-    omega: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def __post_init__(self) -> None:
-        for name in ("pos", "vel", "quat", "omega"):
-            if not all(math.isfinite(v) for v in getattr(self, name)):
-                raise ParameterError(f"start {name} must be finite, got {getattr(self, name)!r}")
 
 
 class Simulation:
@@ -136,10 +111,7 @@ class Simulation:
         """Put the vehicle at ``start`` (default: the constructor's) at t = 0."""
         self.start = start or self.start
         mujoco.mj_resetData(self.model, self.data)
-        qa, va = self.qadr, self.vadr
-        q = np.asarray(self.start.quat, dtype=float)
-        self.data.qpos[qa : qa + 7] = (*self.start.pos, *(q / np.linalg.norm(q)))
-        self.data.qvel[va : va + 6] = (*self.start.vel, *self.start.omega)
+        place(self.data.qpos, self.data.qvel, self.qadr, self.vadr, self.start)
         if self.loop is not None:
             self.loop.reset()
 
@@ -220,48 +192,39 @@ class Simulation:
                 f"duration {duration!r} s is shorter than one control period ({1 / self.rate:g} s)"
             )
         n = -(-periods // every)
-        log = Log.empty(n, len(self.vehicle.rotors))
-        log.meta = {
-            "controller": self.loop.controller.name if self.loop else "open-loop",
-            "rate": str(self.rate),
-            "timestep": str(self.params.timestep),
-        }
+        rotors = len(self.vehicle.rotors)
+        Log.check_size(n, rotors)
+        info = meta(self.loop.controller.name if self.loop else "open-loop", self.rate,
+                    self.params.timestep)  # fmt: skip
         command = None
         if thrusts is not None and not callable(thrusts):
             fixed = np.asarray(thrusts, float)
-            nrotor = len(self.vehicle.rotors)
-            if fixed.shape != (nrotor,):
-                raise ParameterError(f"thrusts must have {nrotor} values, got shape {fixed.shape}")
+            if fixed.shape != (rotors,):
+                raise ParameterError(f"thrusts must have {rotors} values, got shape {fixed.shape}")
             command = lambda t: fixed  # noqa: E731
         elif thrusts is not None:
             command = lambda t: np.asarray(thrusts(t), float)  # type: ignore[operator]  # noqa: E731
         rows: list = []
         bar = progress_bar(n, progress, label, position)
+        vehicle = self._one()
         try:
             with self.session() as fm:
                 if command is None:
-                    loop_rows(self, periods, every, rows, bar)
+                    loop_rows(vehicle, periods, every, rows, bar)
                 else:
-                    python_rows(self, fm, periods, every, command, rows, bar)
-        except SimulationDiverged:
-            table = _table(rows, len(self.vehicle.rotors))
-            fill(log, table)
-            log.truncate(len(table))
-            raise
+                    python_rows(vehicle, fm, periods, every, command, rows, bar)
         finally:
             self.contact_gate.restore()
             bar.close()
-        fill(log, _table(rows, len(self.vehicle.rotors)))
-        return log
+        return assemble([_table(rows, rotors)], rotors, info)
+
+    def _one(self) -> OneVehicle:
+        return OneVehicle(self.model, self.data, self.qadr, self.vadr, self.ctrl_ids, self.steps,
+                          self.rate, self.contact_gate, self.world_limit, self.loop)  # fmt: skip
 
     def check_state(self) -> None:
         """Raise :class:`SimulationDiverged` if the state is non-finite or out of the world."""
-        d = self.data
-        qa = self.qadr
-        finite = math.isfinite(sum(d.qpos.tolist()) + sum(d.qvel.tolist()))
-        cause = divergence(finite, d.qpos[qa : qa + 3].tolist(), self.world_limit)
-        if cause is not None:
-            raise SimulationDiverged(cause, d.time)
+        self._one().check_state()
 
 
 def _fluid_columns(fm: python_fluid.FluidModel) -> Callable[[np.ndarray], None]:
@@ -284,4 +247,4 @@ def _table(rows: list, rotors: int) -> np.ndarray:
     """Rows (lists, from the Python loop) or row tables (arrays, from C) as one array."""
     if rows and isinstance(rows[0], np.ndarray):
         return np.concatenate(rows)
-    return np.array(rows, dtype=float).reshape(len(rows), sum(w for _, w in row_layout(rotors)))
+    return np.array(rows, dtype=float).reshape(len(rows), row_width(rotors))
