@@ -31,9 +31,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 
-import mujoco
 import numpy as np
 
 from controllers import CONTROLLERS, Backstepping
@@ -233,11 +232,7 @@ def vehicle(job: Job) -> Vehicle:
     noise = SensorNoise(*(s.noise_level * v for v in asdict(NOISE).values()))
     start, reference = sc.start, sc.reference()
     if job.start_offset != (0.0, 0.0, 0.0) or job.heading != 0.0:
-        quat = np.zeros(4)
-        mujoco.mju_euler2Quat(quat, np.array([0.0, 0.0, job.heading]), "xyz")
-        pos = tuple(float(a + b) for a, b in zip(start.pos, job.start_offset))
-        start = replace(start, pos=pos, quat=tuple(float(q) for q in quat))
-        reference = scenarios.Heading(reference, job.heading)
+        start, reference = scenarios.turned(start, reference, job.start_offset, job.heading)
     return Vehicle(controller(job), reference, sc.duration, plant(job), start, noise,
                    s.seed, s.delay)  # fmt: skip
 

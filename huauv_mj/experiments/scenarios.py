@@ -11,13 +11,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
 
 from controllers import Reference
 from huauv_mj.core.errors import ParameterError
-from huauv_mj.sim.simulation import Start
+from huauv_mj.sim.episode import Start
 
-__all__ = ["MISSION", "SCENARIOS", "Heading", "Scenario", "Segment", "get"]
+__all__ = ["MISSION", "SCENARIOS", "Heading", "Scenario", "Segment", "Shifted", "get", "turned"]
 
 Vec3 = tuple[float, float, float]
 
@@ -136,6 +139,32 @@ class Heading:
 
     def __call__(self, t: float) -> Reference:
         return self.reference(t)._replace(yaw=self.yaw)
+
+
+class Shifted:
+    """``reference`` moved horizontally by ``offset`` (x, y) [m]."""
+
+    def __init__(self, reference: Callable[[float], Reference], offset: tuple[float, float]):
+        self.reference, self.offset = reference, offset
+
+    def __call__(self, t: float) -> Reference:
+        r = self.reference(t)
+        p = (r.pos[0] + self.offset[0], r.pos[1] + self.offset[1], r.pos[2])
+        return r._replace(pos=p)
+
+
+def turned(start: Start, reference: Callable[[float], Reference], offset: Vec3,
+           heading: float, carried: bool = False) -> tuple[Start, Heading]:  # fmt: skip
+    """A run's start moved by ``offset`` [m] and turned to yaw ``heading`` [rad], and its
+    reference turned with it (its yaw set point ``heading``); with ``carried`` the set
+    points move with the start (by the offset's x and y). The rule for every campaign
+    that places its runs (a sweep's jobs, a sea's draws)."""
+    quat = np.zeros(4)
+    mujoco.mju_euler2Quat(quat, np.array([0.0, 0.0, heading]), "xyz")
+    pos = tuple(float(a + b) for a, b in zip(start.pos, offset))
+    moved = replace(start, pos=pos, quat=tuple(float(q) for q in quat))
+    ref = Shifted(reference, (offset[0], offset[1])) if carried else reference
+    return moved, Heading(ref, heading)
 
 
 def figure8(t: float) -> Reference:

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -121,27 +121,11 @@ def draw(index: int, seed: int, hs: float, steepness: float | None = None) -> Dr
 def _vehicle(controller: str, crossing: str, hs: float, d: Draw, immersion: str = IMMERSION,
              tp: float | None = None):  # fmt: skip
     sc = scenarios.get(crossing)
-    quat = np.zeros(4)
-    mujoco.mju_euler2Quat(quat, np.array([0.0, 0.0, d.heading]), "xyz")
-    start = sc.start
-    pos = (start.pos[0] + d.offset[0], start.pos[1] + d.offset[1], start.pos[2])
-    start = replace(start, pos=pos, quat=tuple(float(q) for q in quat))
-    ref = scenarios.Heading(_Shifted(sc.reference(), d.offset), d.heading)
+    offset = (d.offset[0], d.offset[1], 0.0)
+    start, ref = scenarios.turned(sc.start, sc.reference(), offset, d.heading, carried=True)
     water = sea_water(hs, d.sea_seed, immersion, tp)
     params = VehicleParams(terms=ForceTerms(uncertainty=False), water=water)
     return Vehicle(controller, ref, DURATION, params, start, SURFACE_NOISE, d.index)
-
-
-class _Shifted:
-    """A reference moved horizontally by ``offset``."""
-
-    def __init__(self, reference, offset: tuple[float, float]) -> None:
-        self.reference, self.offset = reference, offset
-
-    def __call__(self, t: float):
-        r = self.reference(t)
-        p = (r.pos[0] + self.offset[0], r.pos[1] + self.offset[1], r.pos[2])
-        return r._replace(pos=p)
 
 
 @functools.lru_cache(maxsize=4)  # the six runs of a draw share their sea
