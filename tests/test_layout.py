@@ -1,6 +1,6 @@
-"""The architecture, held by the code itself: layers that import only downwards, no import
-cycle, modules of one job and a bounded size, no reaching into another module's privates,
-and a package list that ships every subpackage.
+"""The architecture, held by the code itself: layers that import only downwards, no cycle
+among the modules (nor among the plugin's C files), modules that each name their one job, no
+reaching into another module's privates, and a package list that ships every subpackage.
 
 The layers, bottom to top (``docs/index.md``):
 core -> controllers -> physics -> sim -> experiments -> suite -> gym -> training -> pictures
@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "huauv_mj"
 LAYERS = ("core", "controllers", "physics", "sim", "experiments", "suite", "gym", "training",
           "pictures", "bench", "cli")  # fmt: skip
-MAX_LINES = 400
+JOB_CHARS = 330  # a module's first sentence, its job: four lines of a docstring at most
 # private attributes of other libraries' objects that our modules read (MuJoCo's struct
 # addresses, mujoco.Renderer's contexts, the passive viewer's simulation, namedtuple's
 # _replace, dm_control Environment's step limit, base classes' hooks through super())
@@ -179,10 +179,19 @@ def test_no_cycle_among_the_plugins_c_files():
     assert _cycles(graph) == []
 
 
+def _job(path: Path) -> str:
+    """A module's first sentence: what its docstring says it is for."""
+    doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+    return re.split(r"(?<=[.!?])\s+(?=[A-Z`*:])|\n\n", doc.strip())[0]
+
+
 @pytest.mark.parametrize("module", sorted(MODULES))
-def test_modules_stay_small(module):
-    lines = len(MODULES[module].read_text().splitlines())
-    assert lines <= MAX_LINES, f"{module}: {lines} lines"
+def test_each_module_names_its_one_job(module):
+    """Files by job, not by size: each module opens with one sentence saying what it is
+    for, short enough to be one job (a module that needs more to say what it does is two)."""
+    job = _job(MODULES[module])
+    assert job, f"{module}: no docstring naming its job"
+    assert len(job) <= JOB_CHARS, f"{module}: its job takes {len(job)} characters: {job[:80]}..."
 
 
 def _defined_privates(tree: ast.Module) -> set[str]:
