@@ -17,8 +17,9 @@ of ``docs/`` (or the README). Each is written by the code or the command that me
   ``seas.md`` and ``seas.csv`` of a ``huauv seas`` run (``--seas DIR``, whose ``seas.png``
   is copied to docs/figures/); ``--seas-map DIR`` (a ``huauv seas --map`` run) copies its
   ``seas_map.png`` and ``seas_map.csv`` there;
-* ``learning`` (docs/learning.md): ``studies/learning_table.py``'s table (``--learning``,
-  which scores the classical controllers now, about a minute);
+* ``learning`` (docs/learning.md): the learning table,
+  :func:`huauv_mj.training.table.learning_table` (``--learning``, which scores the committed
+  policies and the classical controllers now, about a minute);
 * ``bench`` (docs/performance.md): the figures table, from :data:`BENCH`, the report of
   ``huauv bench --json`` (committed);
 * ``surface`` (docs/performance.md): one surface step term by term, from :data:`SURFACE`,
@@ -39,11 +40,13 @@ observation, profile, meshes, bench, surface) are written.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
+os.environ.setdefault("MUJOCO_GL", "osmesa")  # before huauv_mj is imported (its OSMesa guard)
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))  # this checkout's huauv_mj, whichever is installed
 PAGES = {"cli": "docs/cli.md", "observation": "docs/suite.md", "mission": "docs/results.md",
@@ -216,11 +219,10 @@ def meshes() -> str:
 
 
 def learning() -> str:
-    import subprocess
+    """The learning table (:func:`huauv_mj.training.table.learning_table`), scored now."""
+    from huauv_mj.training.table import learning_table
 
-    script = ROOT / "studies" / "learning_table.py"
-    out = subprocess.run([sys.executable, str(script)], check=True, capture_output=True, text=True)
-    return out.stdout
+    return learning_table()
 
 
 def sources(args: argparse.Namespace) -> dict[str, Callable[[], str]]:
@@ -260,7 +262,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sweep", metavar="DIR", help="a huauv sweep --samples 200 output folder")
     parser.add_argument("--seas", metavar="DIR", help="a huauv seas output folder")
     parser.add_argument("--seas-map", metavar="DIR", help="a huauv seas --map output folder")
-    parser.add_argument("--learning", action="store_true", help="run studies/learning_table.py")
+    parser.add_argument("--learning", action="store_true", help="score the learning table now")
     parser.add_argument("--profile", metavar="FILE", help="a huauv bench --profile sweep --json")
     args = parser.parse_args(argv)
     if args.profile and not args.check:

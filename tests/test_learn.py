@@ -207,7 +207,7 @@ def test_gamma_is_recorded_kept_on_resume_and_a_run_on_another_reward_is_refused
 
 def test_the_learning_table_is_the_committed_runs():
     """Each row of the learning table (docs/learning.md): the steps, wall minutes and return of its
-    run.json (studies/learning_table.py prints the rows from there)."""
+    run.json (huauv_mj.training.table writes the rows from there)."""
     import re
 
     readme = (Path(__file__).resolve().parents[1] / "docs" / "learning.md").read_text()
@@ -227,3 +227,14 @@ def test_the_learning_table_is_the_committed_runs():
         assert int(steps.replace(",", "")) == run["steps"]
         assert int(minutes) == round(run["wall_s"] / 60)
         assert float(ret) == round(run["eval_return_5"], 1)
+
+
+def test_the_learning_table_heads_the_page_and_names_an_unknown_task():
+    """huauv_mj.training.table: its header is the page's, and an unknown task is refused by
+    name before anything is scored."""
+    from huauv_mj.training.table import HEADER, learning_table
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "learning.md").read_text()
+    assert f"<!-- generated: learning -->\n{HEADER}" in page
+    with pytest.raises(ParameterError, match="unknown task 'swim'; tasks: hover_air"):
+        learning_table(["hover_air", "swim"])
