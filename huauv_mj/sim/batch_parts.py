@@ -26,7 +26,7 @@ from huauv_mj.physics import native
 from huauv_mj.sim import control_update, python_law
 from huauv_mj.sim.contact_gate import ContactGate
 from huauv_mj.sim.control_loop import REF_MAX, ControlLoop, ControlLoopError
-from huauv_mj.sim.episode import Start, assemble, final_cause, first_bad_row, meta, place
+from huauv_mj.sim.episode import Start, assemble, final_cause, meta, place, stretch
 from huauv_mj.sim.log import Log
 from huauv_mj.sim.profile import Profile
 
@@ -200,66 +200,34 @@ class Part:
         # CPU time on this thread (huauv_mj.sim.profile; the batch steps on its caller's
         # thread): what the part computes, not what it waits for
         clock, spent = time.thread_time, dict.fromkeys(_CLOCKS, 0.0)
+        self._spent = spent
         t0 = clock()
         self._reset()
         spent["compile"] += clock() - t0  # the set-up, as the models' compiles
-        plan, b, n = self.plan, self.batch, len(self.ids)
+        plan, n = self.plan, len(self.ids)
         periods = np.array([round(plan.durations[i] * plan.rate) for i in self.ids])
-        done = np.zeros(n, dtype=np.int64)
-        alive = np.ones(n, dtype=bool)
+        self._done = np.zeros(n, dtype=np.int64)
+        self._alive = alive = np.ones(n, dtype=bool)
         first = np.ones(n, dtype=bool)
         tables: list[list[np.ndarray]] = [[] for _ in range(n)]
         outcomes: dict[int, Outcome] = {}
         for loop in self.loops:
             loop.start_log(every)
-        data = [b.bind(k) for k in ("qpos", "qvel", "ctrl", "act", "plugin_state", "time")]
-        times = data[-1]
-        masks = [np.zeros(len(g.loops), dtype=np.bool_) for g in self.groups]
-        # with only compiled updates, a call runs k periods; else one, the groups between
-        whole = not self.groups
+        b = self.batch
+        self._data = [b.bind(k) for k in ("qpos", "qvel", "ctrl", "act", "plugin_state", "time")]
+        self._masks = [np.zeros(len(g.loops), dtype=np.bool_) for g in self.groups]
         while alive.any():
-            t0 = clock()
             live = np.flatnonzero(alive)
-            k = int(min((periods - done)[live].min(), REF_MAX))
-            predicted: dict[float, np.ndarray] = {}  # vehicles at one time share the times
-            for j in live:
-                t = float(times[j])
-                if t not in predicted:
-                    predicted[t] = self.loops[j].update_times(t, k)
-                self.loops[j].prepare(t, k, times=predicted[t])
-            t1 = clock()
-            self._gate(k / plan.rate, alive)
-            for g, mask in zip(self.groups, masks):
-                mask[:] = alive[g.sims]
-            ids = None if alive.all() else live.astype(np.int32)
-            t2 = clock()
-            spent["references"] += t1 - t0
-            spent["compile"] += t2 - t1
-            if whole:
-                t1 = clock()
-                b.step(ids, nstep=k * plan.steps)
-                spent["physics"] += clock() - t1
-            for _ in range(0 if whole else k):
+            t0, before = clock(), sum(spent.values())
+            remaining = int((periods - self._done)[live].min())
+            _, checked = stretch(self, live, remaining, first, plan.world_limit)
+            spent["checks"] += clock() - t0 - (sum(spent.values()) - before)
+            first[live] = False
+            for j, table, bad in checked:
                 t0 = clock()
-                for g, mask in zip(self.groups, masks):
-                    if mask.any():
-                        g.many(*g.args, *data, g.sims, mask)
-                        g.raise_failure()
-                t1 = clock()
-                b.step(ids, nstep=plan.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
-                spent["control"] += t1 - t0
-                spent["physics"] += clock() - t1
-            done[live] += k
-            self._raise_native(alive, done)
-            for j in live:
-                t0 = clock()
-                i = self.ids[j]
-                table = self.loops[j].take_rows()
-                bad = first_bad_row(table, first[j], plan.world_limit)
-                first[j] = False
                 if bad is None:
                     tables[j].append(table)
-                if bad is None and done[j] < periods[j]:
+                if bad is None and self._done[j] < periods[j]:
                     spent["checks"] += clock() - t0
                     continue
                 why, t = None, None
@@ -268,11 +236,12 @@ class Part:
                     tables[j].append(table[:row])
                     t = float(table[row, 0])
                 else:
-                    why = final_cause(data[0][j], data[1][j], self._joints[j][0], plan.world_limit)
-                    t = float(times[j]) if why is not None else None
+                    qpos, qvel = self._data[0][j], self._data[1][j]
+                    why = final_cause(qpos, qvel, self._joints[j][0], plan.world_limit)
+                    t = float(self._data[-1][j]) if why is not None else None
                 alive[j] = False
                 t1 = clock()
-                outcomes[i] = Outcome(plan.log(i, tables[j]), why, t)
+                outcomes[self.ids[j]] = Outcome(plan.log(self.ids[j], tables[j]), why, t)
                 spent["checks"] += t1 - t0
                 spent["logs"] += clock() - t1
             if alive.any():
@@ -284,6 +253,57 @@ class Part:
             for key, seconds in spent.items():
                 plan.profile.add(key, seconds)
         return outcomes
+
+    # the stages of a stretch (huauv_mj.sim.episode.Engine), over the live vehicles
+
+    def prepare(self, periods: int) -> int:
+        """Tabulate the live vehicles' next ``k`` updates (their references and update
+        times; vehicles at one time share the times)."""
+        t0 = time.thread_time()
+        k = min(periods, REF_MAX)
+        times = self._data[-1]
+        predicted: dict[float, np.ndarray] = {}
+        for j in np.flatnonzero(self._alive):
+            t = float(times[j])
+            if t not in predicted:
+                predicted[t] = self.loops[j].update_times(t, k)
+            self.loops[j].prepare(t, k, times=predicted[t])
+        self._spent["references"] += time.thread_time() - t0
+        return k
+
+    def gate(self, k: int) -> None:
+        t0 = time.thread_time()
+        self._gate(k / self.plan.rate, self._alive)
+        for g, mask in zip(self.groups, self._masks):
+            mask[:] = self._alive[g.sims]
+        self._spent["compile"] += time.thread_time() - t0
+
+    def step(self, k: int) -> None:
+        """``k`` control periods: with only compiled updates, one call (the updates inside
+        the steps); else one call per period, the groups' updates between them."""
+        clock, spent, b, plan = time.thread_time, self._spent, self.batch, self.plan
+        alive = self._alive
+        live = np.flatnonzero(alive)
+        ids = None if alive.all() else live.astype(np.int32)
+        if not self.groups:
+            t1 = clock()
+            b.step(ids, nstep=k * plan.steps)
+            spent["physics"] += clock() - t1
+        for _ in range(0 if not self.groups else k):
+            t0 = clock()
+            for g, mask in zip(self.groups, self._masks):
+                if mask.any():
+                    g.many(*g.args, *self._data, g.sims, mask)
+                    g.raise_failure()
+            t1 = clock()
+            b.step(ids, nstep=plan.steps, stage=mujoco.mjtStage.mjSTAGE_VEL)
+            spent["control"] += t1 - t0
+            spent["physics"] += clock() - t1
+        self._done[live] += k
+        self._raise_native(alive, self._done)
+
+    def take_rows(self, j: int) -> np.ndarray:
+        return self.loops[j].take_rows()
 
     def _raise_native(self, alive: np.ndarray, done: np.ndarray) -> None:
         """Raise where an update inside the steps could not run (the divider held that

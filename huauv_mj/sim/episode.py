@@ -1,16 +1,17 @@
-"""One vehicle's run, the rules of it, written once for one vehicle and for many.
+"""A vehicle's run, its pipeline and its rules, written once for one vehicle and for many.
 
-The stepping engine differs (``mujoco.mj_step`` on one ``MjData`` in
-:mod:`~huauv_mj.sim.run_loops`, ``mujoco.batch`` in :mod:`~huauv_mj.sim.batch_parts`); what
-a run does with each vehicle does not, and lives here, over plain arrays:
+The stepping engine differs (:class:`~huauv_mj.sim.run_loops.OneEngine`: ``mujoco.mj_step``
+on one ``MjData``; :class:`~huauv_mj.sim.batch_parts.Part`: ``mujoco.batch``); what a run
+does with each vehicle does not, and lives here, over plain arrays:
 
-1. :func:`place`: the vehicle at its :class:`Start`, t = 0;
-2. contacts gated: :meth:`~huauv_mj.sim.contact_gate.ContactGate.far` decides, for the time
-   ahead, whether the vehicle can touch the floor;
-3. the engine steps a stretch of control periods; the control loop's update writes the rows;
-4. :func:`first_bad_row`: each stretch's rows checked for a divergence;
-5. :func:`final_cause`: the last state checked at the end;
-6. :func:`assemble`: the log, from the stretches' rows, with :func:`meta`.
+1. :func:`place`: each vehicle at its :class:`Start`, t = 0;
+2. :func:`stretch`, the table of contents of a run, repeated until the vehicles are through:
+   the engine tabulates the next control periods' references (``prepare``), gates contacts
+   (:meth:`~huauv_mj.sim.contact_gate.ContactGate.far`: whether a vehicle can touch the
+   floor in the time ahead), steps them with the control updates inside (``step``) and hands
+   each vehicle's rows back (``take_rows``), and :func:`first_bad_row` checks them;
+3. :func:`final_cause`: the last state checked at the end;
+4. :func:`assemble`: the log, from the stretches' rows, with :func:`meta`.
 
 A run that diverges stops with :class:`SimulationDiverged` (one vehicle) or an outcome with
 its cause and time (a batch), and the rows before it.
@@ -19,7 +20,9 @@ its cause and time (a batch), and the rows before it.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -29,6 +32,7 @@ from huauv_mj.sim.log import Log, row_layout, row_width, table_log
 __all__ = [
     "POS",
     "STATE",
+    "Engine",
     "SimulationDiverged",
     "Start",
     "assemble",
@@ -37,6 +41,7 @@ __all__ = [
     "first_bad_row",
     "meta",
     "place",
+    "stretch",
 ]
 
 
@@ -131,3 +136,38 @@ def assemble(tables: list[np.ndarray], rotors: int, info: dict[str, str]) -> Log
     log = table_log(table, rotors)
     log.meta = dict(info)
     return log
+
+
+class Engine(Protocol):
+    """What steps the vehicles of a run: one ``MjData`` or a ``mujoco.batch``."""
+
+    def prepare(self, periods: int) -> int:
+        """Tabulate the live vehicles' next updates, at most ``periods``; how many."""
+
+    def gate(self, k: int) -> None:
+        """Contacts off on a model while no live vehicle on it can touch the floor in the
+        next ``k`` control periods, on otherwise."""
+
+    def step(self, k: int) -> None:
+        """Step the live vehicles ``k`` control periods, their updates inside the steps."""
+
+    def take_rows(self, j: int) -> np.ndarray:
+        """Vehicle ``j``'s rows since the last call (an array of ROW's columns)."""
+
+
+def stretch(
+    engine: Engine, live: Sequence[int], periods: int, first: Sequence[bool], world_limit: float
+) -> tuple[int, list[tuple[int, np.ndarray, tuple[int, str] | None]]]:
+    """One stretch of a run: up to ``periods`` control periods of the vehicles ``live``.
+
+    Returns how many periods it stepped and, per live vehicle, its rows and the first that
+    diverged (:func:`first_bad_row`; ``first[j]``: vehicle j's rows start its run).
+    """
+    k = engine.prepare(periods)
+    engine.gate(k)
+    engine.step(k)
+    checked = []
+    for j in live:
+        table = engine.take_rows(j)
+        checked.append((j, table, first_bad_row(table, first[j], world_limit)))
+    return k, checked

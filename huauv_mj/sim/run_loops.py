@@ -24,10 +24,10 @@ import numpy as np
 
 from huauv_mj.sim.contact_gate import ContactGate
 from huauv_mj.sim.control_loop import ControlLoop
-from huauv_mj.sim.episode import SimulationDiverged, final_cause, first_bad_row
+from huauv_mj.sim.episode import SimulationDiverged, final_cause, stretch
 from huauv_mj.sim.sensing import quat_to_euler
 
-__all__ = ["OneVehicle", "loop_rows", "progress_bar", "python_rows", "request_stop"]
+__all__ = ["OneEngine", "OneVehicle", "loop_rows", "progress_bar", "python_rows", "request_stop"]
 
 _STOP = {"requested": False}
 
@@ -119,36 +119,52 @@ def python_rows(
         bar.update(1)
 
 
+class OneEngine:
+    """One vehicle's :class:`~huauv_mj.sim.episode.Engine`: ``mujoco.mj_step`` on its data,
+    its update inside ``mjcb_control``."""
+
+    def __init__(self, sim: OneVehicle) -> None:
+        assert sim.loop is not None
+        self.sim, self.loop = sim, sim.loop
+        self.offset = sim.loop.first_offset(sim.data.time)  # whole periods keep it
+
+    def prepare(self, periods: int) -> int:
+        return self.loop.prepare(self.sim.data.time, periods, self.offset)
+
+    def gate(self, k: int) -> None:
+        sim, d = self.sim, self.sim.data
+        v = d.qvel[sim.va : sim.va + 3]
+        sim.gate.update(float(d.qpos[sim.qa + 2]), math.sqrt(float(v @ v)), k / sim.rate)
+
+    def step(self, k: int) -> None:
+        mujoco.mj_step(self.sim.model, self.sim.data, nstep=k * self.sim.steps)
+
+    def take_rows(self, j: int) -> np.ndarray:
+        return self.loop.take_rows()
+
+
 def loop_rows(sim: OneVehicle, periods: int, every: int, tables: list, bar: Any) -> None:
-    """Step ``periods`` closed-loop periods, appending row tables to ``tables``.
+    """Step ``periods`` closed-loop periods, appending row tables to ``tables``, a
+    :func:`~huauv_mj.sim.episode.stretch` at a time.
 
     The state in each row is checked (a row's state is the previous row's end), for the
     vehicle's joint; the last state is checked at the end. A divergence gives the cause and
     time of the first bad row and the rows before it; the data has been stepped on to the
     end of its table of updates.
     """
-    m, d, steps, loop = sim.model, sim.data, sim.steps, sim.loop
-    assert loop is not None
-    loop.start_log(every)
-    qa, va, gate = sim.qa, sim.va, sim.gate
-    first = True
-    offset = loop.first_offset(d.time)  # whole periods keep it for every table
-    j = 0
+    assert sim.loop is not None
+    sim.loop.start_log(every)
+    engine, first, j = OneEngine(sim), [True], 0
     while j < periods:
-        k = loop.prepare(d.time, periods - j, offset)
-        v = d.qvel[va : va + 3]
-        gate.update(float(d.qpos[qa + 2]), math.sqrt(float(v @ v)), k / sim.rate)
-        mujoco.mj_step(m, d, nstep=k * steps)
+        k, [(_, table, bad)] = stretch(engine, (0,), periods - j, first, sim.world_limit)
         j += k
         _stop_if_requested()
-        table = loop.take_rows()
-        bad = first_bad_row(table, first, sim.world_limit)
         if bad is not None:
             row, cause = bad
             tables.append(table[:row])
             raise SimulationDiverged(cause, float(table[row, 0]))
         tables.append(table)
-        first = False
+        first[0] = False
         bar.update(len(table))
     sim.check_state()
 
