@@ -6,8 +6,9 @@ import argparse
 
 from controllers import CONTROLLERS
 
-__all__ = ["controller", "controller_list", "count", "current", "manoeuvre_list", "positive",
-           "rotor_effects", "rotor_radius", "scenario", "task_list", "water", "waves"]  # fmt: skip
+__all__ = ["bench_sections", "controller", "controller_list", "count", "current",
+           "manoeuvre_list", "positive", "rotor_effects", "rotor_radius", "scenario", "task_list",
+           "water", "waves"]  # fmt: skip
 
 CONTROLLER_NAMES = tuple(CONTROLLERS)  # the registry in controllers/ is the one list
 
@@ -53,6 +54,22 @@ def task_list(value: str) -> list[str]:
             raise argparse.ArgumentTypeError(f"unknown task {n!r}; valid names: {', '.join(SUITE)}")
     if not names:
         raise argparse.ArgumentTypeError("no tasks given")
+    return names
+
+
+def bench_sections(value: str) -> list[str]:
+    """``huauv bench --only``: comma-separated sections of :data:`huauv_mj.bench.sections.SECTIONS`
+    (each once, in the order given)."""
+    from huauv_mj.bench.sections import SECTIONS
+
+    names = list(dict.fromkeys(v.strip() for v in value.split(",") if v.strip()))
+    for n in names:
+        if n not in SECTIONS:
+            raise argparse.ArgumentTypeError(
+                f"unknown section {n!r}; valid names: {', '.join(SECTIONS)}"
+            )
+    if not names:
+        raise argparse.ArgumentTypeError(f"no sections given; valid names: {', '.join(SECTIONS)}")
     return names
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 from huauv_mj.cli.args import CONTROLLER_NAMES, water_of
 from huauv_mj.core.errors import ParameterError
 
-__all__ = ["cmd_bench", "cmd_fluid_check", "cmd_list", "cmd_mission", "cmd_render", "cmd_run",
+__all__ = ["cmd_fluid_check", "cmd_list", "cmd_mission", "cmd_render", "cmd_run",
            "cmd_suite_bench", "cmd_suite_list", "cmd_sweep"]  # fmt: skip
 
 
@@ -270,20 +270,3 @@ def cmd_fluid_check(args: argparse.Namespace) -> int:
         end="\n" if args.json else "",
     )
     return 0 if report.ok else 1
-
-
-def cmd_bench(args: argparse.Namespace) -> int:
-    import json
-
-    from huauv_mj.bench import measure as bench
-
-    if args.profile is not None:
-        from huauv_mj.bench import profile
-
-        report = profile.profile(args.profile, args.sweep or 200)
-        print(json.dumps(report, indent=1) if args.json else profile.table(report))
-        return 0
-    figures = bench.measure(steps=args.steps, mission=args.mission, sweep=args.sweep,
-                            progress=not args.quiet)  # fmt: skip
-    print(json.dumps(figures, indent=1) if args.json else bench.table(figures), end="\n")
-    return 0

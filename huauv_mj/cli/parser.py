@@ -12,9 +12,8 @@ from collections.abc import Sequence
 
 from controllers import PAPER_CONTROLLERS
 from huauv_mj import __version__
-from huauv_mj.bench.profile import TARGETS as PROFILE_TARGETS
 from huauv_mj.cli import args as argtypes
-from huauv_mj.cli import commands
+from huauv_mj.cli import bench, commands
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.water import IMMERSION
 
@@ -204,23 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
     p_claims.add_argument("--quiet", action="store_true")
     p_claims.set_defaults(func=commands.cmd_claims)
 
-    p_benchmark = sub.add_parser("bench", help="what the simulator costs, measured now")
-    p_benchmark.add_argument("--json", action="store_true", help="one JSON object")
-    p_benchmark.add_argument("--quiet", action="store_true", help="no progress bar")
-    p_benchmark.add_argument("--steps", type=argtypes.count, default=50000, help="steps per figure")
-    p_benchmark.add_argument("--mission", type=argtypes.positive, default=3000.0, help="mission s")
-    p_benchmark.add_argument(
-        "--sweep", type=argtypes.count0, default=200, help="campaign samples to time (0: none)"
-    )
-    p_benchmark.add_argument(
-        "--profile",
-        choices=tuple(PROFILE_TARGETS),
-        default=None,
-        help="only TARGET: sweep (where the --sweep campaign's wall goes, by category), "
-        "meshes (a mesh's cost by its faces) or surface (each term of a surface step)",
-        metavar="TARGET",
-    )
-    p_benchmark.set_defaults(func=commands.cmd_bench)
+    bench.add_parser(sub)
 
     p_check = sub.add_parser(
         "fluid-check", help="is a model ready for the water? checks and a table (exit 1: not)"
