@@ -30,8 +30,9 @@ time, not a crash.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field, fields
+from typing import TypeVar
 
 import numpy as np
 
@@ -39,10 +40,11 @@ from controllers import CONTROLLERS, Backstepping
 from controllers.tuning import BacksteppingGains
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.params import VehicleParams
+from huauv_mj.core.progress import bar
 from huauv_mj.core.water import Water, Wave
 from huauv_mj.experiments import scenarios
 from huauv_mj.experiments.runs import segment_metrics
-from huauv_mj.sim.batch import BatchSimulation, Vehicle
+from huauv_mj.sim.batch import BatchSimulation, Outcome, Vehicle
 from huauv_mj.sim.log import Log
 from huauv_mj.sim.profile import Profile, timed
 from huauv_mj.sim.sensing import SensorNoise
@@ -55,14 +57,18 @@ __all__ = [
     "Sample",
     "batch_of",
     "draw",
+    "job_record",
     "parse_spreads",
     "record",
     "records_of",
+    "run_pieces",
     "spread_items",
     "run_job",
     "run_jobs",
     "vehicle",
 ]
+
+T = TypeVar("T")
 
 DEFAULT_SPREADS = {
     "mass": 0.1,
@@ -311,3 +317,34 @@ def records_of(jobs: list[Job], outcomes: list, profile: Profile | None = None) 
     """The records of ``jobs`` from their batch's outcomes, in order."""
     with timed(profile, "metrics"):
         return [record(job, o.log, o.cause, o.time) for job, o in zip(jobs, outcomes)]
+
+
+def run_pieces(
+    items: Sequence[T],
+    vehicle_of: Callable[[T], Vehicle],
+    record_of: Callable[[T, Vehicle, Outcome], dict],
+    piece: int,
+    label: str,
+    progress: bool = True,
+    nthread: int = 0,
+    log_rate: float | None = None,
+) -> list[dict]:
+    """The engine of every campaign: ``items`` (a sweep's jobs, the claims' runs, a sea's
+    draws) run ``piece`` at a time, each piece one
+    :class:`~huauv_mj.sim.batch.BatchSimulation` (so that only a piece's logs are held at
+    once), a progress bar over them; each item's record from its vehicle's outcome, in
+    order."""
+    records: list[dict] = []
+    with bar(len(items), label, progress) as shown:
+        for start in range(0, len(items), piece):
+            part = items[start : start + piece]
+            vehicles = [vehicle_of(item) for item in part]
+            outcomes = BatchSimulation(vehicles, nthread=nthread).run(log_rate=log_rate)
+            records += [record_of(i, v, o) for i, v, o in zip(part, vehicles, outcomes)]
+            shown.update(len(part))
+    return records
+
+
+def job_record(job: Job, _vehicle: Vehicle, outcome: Outcome) -> dict:
+    """A job's record from its outcome (:func:`record`), for :func:`run_pieces`."""
+    return record(job, outcome.log, outcome.cause, outcome.time)

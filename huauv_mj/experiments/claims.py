@@ -32,7 +32,6 @@ import numpy as np
 
 from huauv_mj.core.errors import ParameterError
 from huauv_mj.core.params import VehicleParams
-from huauv_mj.core.progress import bar
 from huauv_mj.experiments import campaign
 
 __all__ = [
@@ -159,10 +158,5 @@ def run(
     if not isinstance(draws, int) or draws < 1:
         raise ParameterError(f"draws must be an integer >= 1, got {draws!r}")
     todo = jobs(parse_claims(",".join(claims)), draws, seed, spreads or dict(SPREADS))
-    records: list[dict] = []
-    with bar(len(todo), "claims", progress) as shown:
-        for start in range(0, len(todo), CHUNK):
-            done = campaign.run_jobs(todo[start : start + CHUNK])
-            records += done
-            shown.update(len(done))
-    return records
+    return campaign.run_pieces(todo, campaign.vehicle, campaign.job_record, CHUNK, "claims",
+                               progress)  # fmt: skip

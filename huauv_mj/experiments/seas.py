@@ -33,14 +33,13 @@ import numpy as np
 
 from controllers import PAPER_CONTROLLERS
 from huauv_mj.core.params import ForceTerms, VehicleParams
-from huauv_mj.core.progress import bar
 from huauv_mj.core.rotor_effects import ROTOR_EFFECTS, RotorEffects
 from huauv_mj.core.vehicles import info
 from huauv_mj.core.water import G, Sea, Water
-from huauv_mj.experiments import scenarios, tables
+from huauv_mj.experiments import campaign, scenarios, tables
 from huauv_mj.physics import hydro
 from huauv_mj.physics.model import load_model
-from huauv_mj.sim.batch import BatchSimulation, Vehicle
+from huauv_mj.sim.batch import Vehicle
 from huauv_mj.sim.sensing import SensorNoise
 
 __all__ = ["CONTROLLERS", "HEIGHTS", "CROSSINGS", "MAP_HEIGHTS", "MAP_STEEPNESS",
@@ -190,12 +189,12 @@ def run(
     steepness=None,
     progress: bool = True,
 ) -> list[dict]:
-    """Every controller x crossing x sea state x draw, on one :class:`BatchSimulation`;
-    records. The sea states: each of ``heights`` with the wind sea's peak period, or, with
+    """Every controller x crossing x sea state x draw, on the campaigns' engine
+    (:func:`~huauv_mj.experiments.campaign.run_pieces`); records. The sea states: each of ``heights`` with the wind sea's peak period, or, with
     ``steepness`` (peak steepnesses Hs / lambda_p), each height at each steepness."""
     states = [(hs, None) for hs in heights] if steepness is None else [
         (hs, st) for hs in heights for st in steepness]  # fmt: skip
-    keys, vehicles = [], []
+    keys = []
     for hs, st in states:
         tp = steep_period(hs, st) if st else (peak_period(hs) if hs > 0 else None)
         for i in range(draws):
@@ -203,16 +202,9 @@ def run(
             for c in controllers:
                 for crossing in CROSSINGS:
                     keys.append((c, crossing, hs, tp, d))
-                    vehicles.append(_vehicle(c, crossing, hs, d, immersion, tp))
-    outcomes = []  # in pieces, for the progress bar (each vehicle's run is its own)
-    piece = max(1, -(-len(vehicles) // PIECES))
-    with bar(len(vehicles), "seas", progress) as shown:
-        for k in range(0, len(vehicles), piece):
-            part = vehicles[k : k + piece]
-            outcomes += BatchSimulation(part, nthread=nthread).run(log_rate=LOG_RATE)
-            shown.update(len(part))
-    records = []
-    for (c, crossing, hs, tp, d), v, o in zip(keys, vehicles, outcomes):
+
+    def record(key: tuple, vehicle: Vehicle, outcome) -> dict:
+        c, crossing, hs, tp, d = key
         rec = {
             "controller": c,
             "crossing": crossing,
@@ -224,8 +216,11 @@ def run(
             "offset_m": list(d.offset),
             "heading_rad": d.heading,
         }
-        records.append(rec | evaluate(o, v, crossing))  # fmt: skip
-    return records
+        return rec | evaluate(outcome, vehicle, crossing)
+
+    piece = max(1, -(-len(keys) // PIECES))  # the runs in PIECES batches, a bar step each
+    return campaign.run_pieces(keys, lambda key: _vehicle(*key[:3], key[4], immersion, key[3]),
+                               record, piece, "seas", progress, nthread, LOG_RATE)  # fmt: skip
 
 
 def summary(records: list[dict]) -> list[dict]:
