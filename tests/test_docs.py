@@ -127,3 +127,20 @@ def test_the_performance_pages_figures_all_come_from_its_generated_tables():
     hits = [line.strip() for line in prose.splitlines() if MEASURED.search(line)]
     assert hits == []
     assert MEASURED.search("took 70.3 µs a call") and MEASURED.search("at 1.36x")
+
+
+def test_the_layout_page_names_every_module():
+    """docs/index.md's tree names every module of each package (a module added and left out
+    of the map fails here)."""
+    text = (ROOT / "docs" / "index.md").read_text()
+    tree = text[text.index("controllers/   ") : text.index("tests/         ")]
+    words = set(re.findall(r"[a-z_]+", tree))
+    missing = []
+    for folder in [
+        ROOT / "controllers",
+        *sorted(p for p in (ROOT / "huauv_mj").iterdir() if p.is_dir() and p.name != "__pycache__"),
+    ]:
+        for path in sorted(folder.glob("*.py")):
+            if path.stem not in ("__init__", "__main__") and path.stem not in words:
+                missing.append(str(path.relative_to(ROOT)))
+    assert missing == []

@@ -4,7 +4,8 @@
 - :mod:`~huauv_mj.experiments.metrics`: overshoot, settling, RMSE and the rest;
 - :mod:`~huauv_mj.experiments.runs`: :func:`run` one scenario, :func:`mission` (the main job);
 - :mod:`~huauv_mj.experiments.plots`: the mission's figures;
-- :mod:`~huauv_mj.experiments.campaign`: Monte Carlo draws and jobs;
+- :mod:`~huauv_mj.experiments.campaign`: Monte Carlo draws and jobs, and the campaigns' engine
+  (:func:`~huauv_mj.experiments.campaign.run_pieces`);
 - :mod:`~huauv_mj.experiments.sweep`: a campaign run and summarised (local, batch or Ray);
 - :mod:`~huauv_mj.experiments.claims`: the paper's claims over seeded draws;
 - :mod:`~huauv_mj.experiments.claims_report`: the claims' statistics and verdicts;
