@@ -190,8 +190,9 @@ def run(
     progress: bool = True,
 ) -> list[dict]:
     """Every controller x crossing x sea state x draw, on the campaigns' engine
-    (:func:`~huauv_mj.experiments.campaign.run_pieces`); records. The sea states: each of ``heights`` with the wind sea's peak period, or, with
-    ``steepness`` (peak steepnesses Hs / lambda_p), each height at each steepness."""
+    (:func:`~huauv_mj.experiments.campaign.run_pieces`); records. The sea states: each of
+    ``heights`` with the wind sea's peak period, or, with ``steepness`` (peak steepnesses
+    Hs / lambda_p), each height at each steepness."""
     states = [(hs, None) for hs in heights] if steepness is None else [
         (hs, st) for hs in heights for st in steepness]  # fmt: skip
     keys = []
