@@ -124,3 +124,47 @@ def test_the_surface_a_step_uses_is_the_seas_own_bits():
             com = data.xipos[body]
             eta, _ = hydro.surface(model, data, "huauv", np.array(com[:2]), data.time)
             assert hydro.Readout(model).body(data, "huauv").surface == float(eta) - com[2]
+
+
+def test_the_seas_sine_and_cosine_are_libms_to_a_unit_in_the_last_place():
+    """The plugin's sin and cos of a wave phase (one reduction for both, fdlibm's kernels)
+    against libm (Python's math), on phases from a step's range to a long run's: within
+    2.3e-16, one unit in the last place of 1; beyond 1.6e6 rad it is libm's own."""
+    import ctypes
+
+    from huauv_mj.physics.plugin_lib import lib
+
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(-4, 4, 50_000), rng.uniform(-2e4, 2e4, 50_000),
+                        rng.uniform(-1.5e6, 1.5e6, 20_000), [0.0, -0.0, math.pi / 4,
+                        math.pi / 2, math.pi, 1e6 * math.pi, 2e6, -3e7]])  # fmt: skip
+    s, c = np.empty_like(x), np.empty_like(x)
+    f = lib().huauv_hydro_sincos
+    f.argtypes = [ctypes.c_int] + [ctypes.POINTER(ctypes.c_double)] * 3
+    as_ptr = lambda a: a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))  # noqa: E731
+    f(len(x), as_ptr(x), as_ptr(s), as_ptr(c))
+    want_s = np.array([math.sin(v) for v in x])
+    want_c = np.array([math.cos(v) for v in x])
+    assert np.abs(s - want_s).max() <= 2.3e-16 and np.abs(c - want_c).max() <= 2.3e-16
+    beyond = np.abs(x) >= 1.6e6
+    assert (s[beyond] == want_s[beyond]).all() and (c[beyond] == want_c[beyond]).all()
+
+
+def test_the_seas_exponential_is_libms_to_a_unit_in_the_last_place():
+    """The plugin's e^{k z} of the orbital motion's decay against libm, over a depth's range
+    and beyond: within one unit in the last place (relative 2.3e-16), and held at e^-700."""
+    import ctypes
+
+    from huauv_mj.physics.plugin_lib import lib
+
+    rng = np.random.default_rng(6)
+    x = np.concatenate([rng.uniform(-40, 0, 100_000), rng.uniform(-700, 700, 20_000),
+                        [0.0, -1e-300, math.log(2), -745.0, -1e4]])  # fmt: skip
+    y = np.empty_like(x)
+    f = lib().huauv_hydro_exp
+    f.argtypes = [ctypes.c_int] + [ctypes.POINTER(ctypes.c_double)] * 2
+    f(len(x), *(a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for a in (x, y)))
+    inside = np.abs(x) <= 700
+    want = np.array([math.exp(v) for v in x[inside]])
+    assert (np.abs(y[inside] - want) <= 2.3e-16 * want).all()
+    assert (y[~inside] == math.exp(-700.0)).all() and y[-5] == 1.0  # e^0

@@ -64,9 +64,12 @@ enum {
 enum { ROTOR_NEAR_WATER = 1 << 0, ROTOR_LOST_AREA = 1 << 1, ROTOR_VENTILATION = 1 << 2 };
 #define ROTOR_ALL_EFFECTS ((1 << 3) - 1)
 
+/* the waves' components, one array per quantity (so that the sea's loops run several
+   components at once): amplitude, wavenumber, angular frequency, heading cos and sin, phase */
 typedef struct {
-  double amp, k, omega, dx, dy, phase;
-} hydro_wave;
+  double amp[HYDRO_MAX_WAVES], k[HYDRO_MAX_WAVES], omega[HYDRO_MAX_WAVES];
+  double dx[HYDRO_MAX_WAVES], dy[HYDRO_MAX_WAVES], phase[HYDRO_MAX_WAVES];
+} hydro_waves;
 
 /* the surface at the last points asked for: a step asks for some more than once (the
    rotors' discs in two stages, the CoM), and each answer is a sine and a cosine per wave
@@ -100,7 +103,7 @@ typedef struct {
   int nwave;
   double reach;            /* sum of the wave amplitudes: the surface stays within it */
   double slope;            /* sum of a_i k_i: no part of the surface is steeper */
-  hydro_wave wave[HYDRO_MAX_WAVES];
+  hydro_waves wave;
 } hydro_env;
 
 typedef struct {

@@ -228,18 +228,18 @@ void hydro_parse_env(hydro_ctx* c, hydro_env* e) {
     e->reach += a;
     if (a < 0.0) hydro_fail(c, "waves", "amplitude must be >= 0, got %g", a);
     if (period <= 0.0) hydro_fail(c, "waves", "period must be > 0, got %g", period);
-    hydro_wave* wv = e->wave + i;
-    wv->amp = a;
-    wv->omega = 2.0 * M_PI / period;
-    wv->k = wv->omega * wv->omega / g;
-    if (a * wv->k > 0.44) {
+    hydro_waves* wv = &e->wave;
+    wv->amp[i] = a;
+    wv->omega[i] = 2.0 * M_PI / period;
+    wv->k[i] = wv->omega[i] * wv->omega[i] / g;
+    if (a * wv->k[i] > 0.44) {
       hydro_fail(c, "waves", "component %d is steeper than a wave stays (a k = %g > 0.44)", i + 1,
-                 a * wv->k);
+                 a * wv->k[i]);
     }
-    e->slope += a * wv->k;
-    wv->dx = cos(w[4 * i + 2]);
-    wv->dy = sin(w[4 * i + 2]);
-    wv->phase = w[4 * i + 3];
+    e->slope += a * wv->k[i];
+    wv->dx[i] = cos(w[4 * i + 2]);
+    wv->dy[i] = sin(w[4 * i + 2]);
+    wv->phase[i] = w[4 * i + 3];
   }
 }
 

@@ -13,24 +13,134 @@
    with depth, u_c(z) = current + shear min(z - surface, 0); the wind is uniform. */
 
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 #include "hydro.h"
+
+/* The sea's loops over its components are written so that the compiler runs several at once
+   (optimize, below): four wide with AVX2, picked at load time where the processor has it
+   (target_clones), two wide otherwise. The same operations in every lane and no fused
+   multiply-add, so every clone gives the same bits; the sums over the components are taken
+   after, in the components' order, as a plain loop would. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define HYDRO_WIDE                                                          \
+  __attribute__((optimize("O3", "no-trapping-math", "fp-contract=off"), \
+                 target_clones("avx2", "default")))
+#elif defined(__GNUC__) && !defined(__clang__)
+#define HYDRO_WIDE __attribute__((optimize("O3", "no-trapping-math", "fp-contract=off")))
+#else
+#define HYDRO_WIDE
+#endif
+
+/* sin and cos of wave phases, n at a time: a reduction by pi/2 in three parts (fdlibm's
+   33-bit pi/2 split, exact products for |n| < 2^20) and fdlibm's kernels on [-pi/4, pi/4],
+   the quadrant chosen by arithmetic rather than a branch; within 2.3e-16 of libm's
+   (tests/test_sea.py, against libm on 120 000 phases). A phase beyond 1.6e6 rad (or not
+   finite) is libm's own. They are the sea's cost: at the bench's surface pose one
+   mj_forward evaluates some 1500 (docs/performance.md). */
+HYDRO_WIDE static void sincos_many(int n, const double* restrict x, double* restrict s,
+                                   double* restrict c) {
+  static const double invpio2 = 6.36619772367581382433e-01, shift = 0x1.8p52;
+  static const double pio2_1 = 1.57079632673412561417e+00; /* pi/2's first 33 bits */
+  static const double pio2_2 = 6.07710050630396597660e-11; /* the next 33 */
+  static const double pio2_2t = 2.02226624879595063154e-21; /* the rest */
+  static const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                      S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                      S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+  static const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                      C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                      C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+  for (int i = 0; i < n; i++) {
+    double v = fabs(x[i]) < 1.6e6 ? x[i] : 0.0; /* (beyond: libm's, below) */
+    double fn = (v * invpio2 + shift) - shift;  /* the nearest whole number */
+    double r = ((v - fn * pio2_1) - fn * pio2_2) - fn * pio2_2t;
+    double z = r * r;
+    double sr = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+    double cr = 1.0 - (0.5 * z - z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+    double h = fn * 0.5, hr = (h + shift) - shift; /* fn / 2 rounded: an odd fn ties */
+    double odd = fabs(fn - 2.0 * hr);              /* 1 for an odd fn, 0 for an even one */
+    double y = fn * 0.25, yr = (y + shift) - shift;
+    double m = fn - 4.0 * (yr - (yr > y ? 1.0 : 0.0)); /* fn mod 4: the quadrant */
+    double sign_s = m >= 2.0 ? -1.0 : 1.0, sign_c = (m == 1.0 || m == 2.0) ? -1.0 : 1.0;
+    s[i] = sign_s * (sr * (1.0 - odd) + cr * odd);
+    c[i] = sign_c * (cr * (1.0 - odd) + sr * odd);
+  }
+  for (int i = 0; i < n; i++) {
+    if (!(fabs(x[i]) < 1.6e6)) s[i] = sin(x[i]), c[i] = cos(x[i]);
+  }
+}
+
+/* e^x of n values, several at once: Tang's reduction by ln 2 (fdlibm's split, x = k ln 2 +
+   r) and fdlibm's rational kernel, scaled by 2^k built in the exponent bits; within one unit
+   in the last place of libm's (tests/test_sea.py). x is held to [-700, 700]: e^-700 is
+   below 1e-304, nothing beside the orbital speeds it scales. */
+HYDRO_WIDE static void exp_many(int n, const double* restrict x, double* restrict y) {
+  static const double invln2 = 1.44269504088896338700e+00, shift = 0x1.8p52;
+  static const double ln2hi = 6.93147180369123816490e-01, ln2lo = 1.90821492927058770002e-10;
+  static const double P1 = 1.66666666666666019037e-01, P2 = -2.77777777770155933842e-03,
+                      P3 = 6.61375632143793436117e-05, P4 = -1.65339022054652515390e-06,
+                      P5 = 4.13813679705723846039e-08;
+  for (int i = 0; i < n; i++) {
+    double v = x[i] < -700.0 ? -700.0 : (x[i] > 700.0 ? 700.0 : x[i]);
+    double tk = v * invln2 + shift, k = tk - shift; /* k: the nearest whole number */
+    double hi = v - k * ln2hi, lo = k * ln2lo, r = hi - lo;
+    double t = r * r;
+    double c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
+    double e = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
+    int64_t bits, base; /* tk's low bits hold k: 2^k from them */
+    memcpy(&bits, &tk, sizeof(bits));
+    memcpy(&base, &shift, sizeof(base));
+    int64_t scale = (bits - base + 1023) << 52;
+    double two;
+    memcpy(&two, &scale, sizeof(two));
+    y[i] = e * two;
+  }
+}
+
+enum { CHUNK = 32 }; /* phases evaluated together */
 
 double hydro_smoothstep(double x) {
   return x <= 0.0 ? 0.0 : (x >= 1.0 ? 1.0 : x * x * (3.0 - 2.0 * x));
 }
 
-double hydro_surface(const hydro_env* e, double x, double y, double t, double grad[2]) {
-  double eta = e->surface;
-  grad[0] = grad[1] = 0.0;
-  for (int i = 0; i < e->nwave; i++) {
-    const hydro_wave* w = e->wave + i;
-    double psi = w->k * (x * w->dx + y * w->dy) - w->omega * t + w->phase;
-    eta += w->amp * cos(psi);
-    double s = -w->amp * w->k * sin(psi);
-    grad[0] += s * w->dx;
-    grad[1] += s * w->dy;
+/* the phases of components [i0, i0 + n) at (x, y, t), several at once */
+HYDRO_WIDE static void phases(int n, const hydro_waves* restrict w, int i0, double x, double y,
+                              double t, double* restrict psi) {
+  const double *k = w->k + i0, *dx = w->dx + i0, *dy = w->dy + i0;
+  const double *omega = w->omega + i0, *phase = w->phase + i0;
+  for (int i = 0; i < n; i++) psi[i] = k[i] * (x * dx[i] + y * dy[i]) - omega[i] * t + phase[i];
+}
+
+/* each component's share of eta and of its gradient, several at once (summed in order after) */
+HYDRO_WIDE static void surface_terms(int n, const hydro_waves* restrict w, int i0,
+                                     const double* restrict sn, const double* restrict cs,
+                                     double* restrict e, double* restrict gx,
+                                     double* restrict gy) {
+  const double *amp = w->amp + i0, *k = w->k + i0, *dx = w->dx + i0, *dy = w->dy + i0;
+  for (int i = 0; i < n; i++) {
+    e[i] = amp[i] * cs[i];
+    double s = -amp[i] * k[i] * sn[i];
+    gx[i] = s * dx[i];
+    gy[i] = s * dy[i];
   }
+}
+
+double hydro_surface(const hydro_env* e, double x, double y, double t, double grad[2]) {
+  double eta = e->surface, g0 = 0.0, g1 = 0.0, psi[CHUNK], sn[CHUNK], cs[CHUNK];
+  double ea[CHUNK], gx[CHUNK], gy[CHUNK];
+  for (int i0 = 0; i0 < e->nwave; i0 += CHUNK) {
+    int n = e->nwave - i0 < CHUNK ? e->nwave - i0 : CHUNK;
+    phases(n, &e->wave, i0, x, y, t, psi);
+    sincos_many(n, psi, sn, cs);
+    surface_terms(n, &e->wave, i0, sn, cs, ea, gx, gy);
+    for (int i = 0; i < n; i++) { /* in the components' order */
+      eta += ea[i];
+      g0 += gx[i];
+      g1 += gy[i];
+    }
+  }
+  grad[0] = g0, grad[1] = g1;
   return eta;
 }
 
@@ -52,6 +162,36 @@ double hydro_surface_at(const hydro_instance* h, double x, double y, double t, d
   return m->eta[k];
 }
 
+/* each component's share of the water's velocity (term[0..3)) and, with acc, of its local
+   acceleration (term[3..6)) and velocity gradient (term[6..15), row-major), several at once:
+   v_i = speed f_i(psi), f = (c dx, c dy, s), along x, y through psi and along z through the
+   decay e^{k z'} */
+HYDRO_WIDE static void motion_terms(int n, const hydro_waves* restrict w, int i0,
+                                    const double* restrict sn, const double* restrict cs,
+                                    const double* restrict speed, int acc,
+                                    double (*restrict term)[CHUNK]) {
+  const double *k = w->k + i0, *dx = w->dx + i0, *dy = w->dy + i0, *omega = w->omega + i0;
+  for (int i = 0; i < n; i++) {
+    double c = cs[i], s = sn[i], sp = speed[i];
+    term[0][i] = sp * c * dx[i];
+    term[1][i] = sp * c * dy[i];
+    term[2][i] = sp * s;
+  }
+  if (!acc) return;
+  for (int i = 0; i < n; i++) {
+    double c = cs[i], s = sn[i], sp = speed[i], ac = sp * omega[i];
+    term[3][i] = ac * s * dx[i];
+    term[4][i] = ac * s * dy[i];
+    term[5][i] = -(ac * c);
+    double f0 = c * dx[i], f1 = c * dy[i], f2 = s;
+    double d0 = -s * dx[i], d1 = -s * dy[i], d2 = c;
+    double kx = sp * k[i] * dx[i], ky = sp * k[i] * dy[i], kz = sp * k[i];
+    term[6][i] = kx * d0, term[7][i] = ky * d0, term[8][i] = kz * f0;
+    term[9][i] = kx * d1, term[10][i] = ky * d1, term[11][i] = kz * f1;
+    term[12][i] = kx * d2, term[13][i] = ky * d2, term[14][i] = kz * f2;
+  }
+}
+
 /* the water's velocity v and its acceleration a = Dv/Dt at p (a may be NULL): the local
    rate dv/dt plus the convection (v . grad) v, the acceleration of the water that passes
    through p (the Euler equation's -grad p / rho - g). Linear waves are linear in a; the
@@ -71,27 +211,21 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
     grad[3 * i + 2] = e->shear[i];
   }
   if (a) a[0] = a[1] = a[2] = 0.0;
-  for (int i = 0; i < e->nwave; i++) {
-    const hydro_wave* w = e->wave + i;
-    double psi = w->k * (p[0] * w->dx + p[1] * w->dy) - w->omega * t + w->phase;
-    double speed = w->amp * w->omega * exp(w->k * depth), c = cos(psi), s = sin(psi);
-    v[0] += speed * c * w->dx;
-    v[1] += speed * c * w->dy;
-    v[2] += speed * s;
-    if (a) {
-      double acc = speed * w->omega;
-      a[0] += acc * s * w->dx;
-      a[1] += acc * s * w->dy;
-      a[2] -= acc * c;
-      /* v_i = speed f_i(psi), f = (c dx, c dy, s): along x, y through psi, along z through
-         the decay e^{k z'} */
-      double f[3] = {c * w->dx, c * w->dy, s}, df[3] = {-s * w->dx, -s * w->dy, c};
-      double kx = speed * w->k * w->dx, ky = speed * w->k * w->dy, kz = speed * w->k;
-      for (int r = 0; r < 3; r++) {
-        grad[3 * r] += kx * df[r];
-        grad[3 * r + 1] += ky * df[r];
-        grad[3 * r + 2] += kz * f[r];
-      }
+  double psi[CHUNK], sn[CHUNK], cs[CHUNK], speed[CHUNK], decay[CHUNK], term[15][CHUNK];
+  const hydro_waves* w = &e->wave;
+  for (int i0 = 0; i0 < e->nwave; i0 += CHUNK) {
+    int n = e->nwave - i0 < CHUNK ? e->nwave - i0 : CHUNK;
+    phases(n, w, i0, p[0], p[1], t, psi);
+    sincos_many(n, psi, sn, cs);
+    for (int i = 0; i < n; i++) decay[i] = w->k[i0 + i] * depth;
+    exp_many(n, decay, speed); /* e^{k z'} */
+    for (int i = 0; i < n; i++) speed[i] = w->amp[i0 + i] * w->omega[i0 + i] * speed[i];
+    motion_terms(n, w, i0, sn, cs, speed, a != NULL, term);
+    for (int i = 0; i < n; i++) { /* in the components' order */
+      for (int r = 0; r < 3; r++) v[r] += term[r][i];
+      if (!a) continue;
+      for (int r = 0; r < 3; r++) a[r] += term[3 + r][i];
+      for (int r = 0; r < 9; r++) grad[r] += term[6 + r][i];
     }
   }
   if (a) {
@@ -99,4 +233,14 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
       a[r] += grad[3 * r] * v[0] + grad[3 * r + 1] * v[1] + grad[3 * r + 2] * v[2];
     }
   }
+}
+
+/* The exported entry for tests: the sea's sin and cos of n phases. */
+void huauv_hydro_sincos(int n, const double* x, double* s, double* c) {
+  for (int i = 0; i < n; i += CHUNK) sincos_many(n - i < CHUNK ? n - i : CHUNK, x + i, s + i, c + i);
+}
+
+/* The exported entry for tests: the sea's e^x of n values. */
+void huauv_hydro_exp(int n, const double* x, double* y) {
+  for (int i = 0; i < n; i += CHUNK) exp_many(n - i < CHUNK ? n - i : CHUNK, x + i, y + i);
 }
