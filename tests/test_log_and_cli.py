@@ -118,7 +118,7 @@ def test_bench_json_has_the_documented_keys(capsys):
                 "training_batch_steps_per_s", "training_dummy_steps_per_s",
                 "plant_thread_scaling", "wave_inertia_waves_surface_ratio",
                 "wave_inertia_sea_surface_ratio", "mesh_100000_over_1000_surface",
-                "mesh_100000_over_box_deep"):  # fmt: skip
+                "mesh_100000_over_box_deep", "cross_waves_over_hover_air"):  # fmt: skip
         assert key in figures
     assert set(figures["batch_steps_per_s"]) == {"64", "256"}
     assert all(set(r) == {"1_thread", "2_thread"} for r in figures["batch_steps_per_s"].values())
@@ -127,6 +127,7 @@ def test_bench_json_has_the_documented_keys(capsys):
     assert figures["batch_nsim"] == 64 and figures["batch_thread_speedup"] > 0
     assert figures["vector_env_num_envs"] == 16 and figures["vector_env_speedup"] > 0
     assert 0 < figures["python_controller_ratio"] < 10 and figures["training_batch_speedup"] > 0
+    assert 0 < figures["cross_waves_over_hover_air"] < 2  # the sea is no cheaper than air
     assert set(figures["mission_wall_s"]) == {"pid", "backstepping", "robust"}
     assert all(v > 0 for v in figures["mission_wall_s"].values())
 

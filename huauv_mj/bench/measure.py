@@ -237,6 +237,35 @@ def vector_rates(num_envs: int = 16, steps: int = 200, env_id: str = "huauv/Cros
     return out
 
 
+def env_pair_rates(steps: int = 400, repeats: int = 3) -> dict:
+    """Steps/s of one huauv/CrossWaves-v0 (the paper's vehicle crossing a 64-component sea)
+    against one huauv/HoverAir-v0, random actions, timed in turn (best of ``repeats``)."""
+    import gymnasium
+    import numpy as np
+
+    import huauv_mj.gym  # noqa: F401 - registers the IDs
+    from huauv_mj.bench.fluid import best_of
+
+    envs = {name: gymnasium.make(f"huauv/{name}-v0") for name in ("CrossWaves", "HoverAir")}
+    actions = np.random.default_rng(0).uniform(-1, 1, (steps, 8)).astype(np.float32)
+
+    def rate(name: str) -> float:
+        env = envs[name]
+        env.reset(seed=0)
+        t = time.perf_counter()
+        for a in actions:
+            if any(env.step(a[: env.action_space.shape[0]])[2:4]):
+                env.reset()
+        return steps / (time.perf_counter() - t)
+
+    best = best_of([(n,) for n in envs], repeats, lambda n: 1.0 / rate(n))
+    for env in envs.values():
+        env.close()
+    waves, air = 1.0 / best[("CrossWaves",)], 1.0 / best[("HoverAir",)]
+    return {"cross_waves_env_steps_per_s": waves, "hover_air_env_steps_per_s": air,
+            "cross_waves_over_hover_air": waves / air}  # fmt: skip
+
+
 def measure(
     steps: int = 50000,
     mission: float = 3000.0,
@@ -271,6 +300,7 @@ def measure(
         lambda: render_costs(frames),
         suite_rates,
         vector_rates,
+        env_pair_rates,
         training_rates,
     ]
     with bar(len(sections), "bench", progress, unit="section") as shown:
@@ -375,6 +405,12 @@ def table(m: dict) -> str:
             f"{m['single_env_steps_per_s']:.0f} steps/s ({m['vector_env_speedup']:.2f}x one env)",
         )
     )
+    if "cross_waves_over_hover_air" in m:
+        rows.append((
+            "one huauv/CrossWaves-v0 (the 64-component sea) vs one huauv/HoverAir-v0",
+            f"{m['cross_waves_env_steps_per_s']:.0f} vs {m['hover_air_env_steps_per_s']:.0f} "
+            f"steps/s ({m['cross_waves_over_hover_air']:.2f}x)",
+        ))  # fmt: skip
     if "training_batch_steps_per_s" in m:
         rows.append((
             f"PPO training on {m['training_task']} (8 envs, learner included): batch vs Dummy",
