@@ -14,7 +14,7 @@ import pytest  # noqa: E402
 def compile_error():
     """``compile_error(xml, config)``: the message of the ValueError that compiling ``xml``
     with its body "hull" attached to the fluid under ``config`` raises (it must raise, with
-    the plugin's message once)."""
+    the plugin's message once: :func:`huauv_mj.physics.hydro.compile_spec`)."""
 
     def error(xml: str, config: dict[str, str]) -> str:
         from huauv_mj.physics import hydro
@@ -24,7 +24,7 @@ def compile_error():
         hydro.attach(spec, "hull")
         spec.plugins[0].config = config
         with pytest.raises(ValueError) as err:
-            spec.compile()
+            hydro.compile_spec(spec)
         message = str(err.value)
         assert message.count("huauv.fluid:") == 1, message
         return message

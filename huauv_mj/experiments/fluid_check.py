@@ -235,7 +235,7 @@ class _Model:
 
     def _compiled(self, spec: mujoco.MjSpec) -> mujoco.MjModel:
         try:
-            return spec.compile()
+            return hydro.compile_spec(spec)
         except ValueError as exc:
             raise ParameterError(
                 f"model {str(self.path)!r} does not compile in the fluid: {exc}"
@@ -271,7 +271,7 @@ class _Model:
             if self.settings.open_meshes == "hull" and fluid_sampling.mesh_is_open(m, g):
                 probe.meshes[0].inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX
             geom.meshname = "m"
-        return float(probe.compile().body_mass[1])
+        return float(hydro.compile_spec(probe).body_mass[1])
 
     def selected(self) -> list[int]:
         m, test = self.model, geom_selection.geom_selector(self.geoms)

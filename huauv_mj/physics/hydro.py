@@ -19,7 +19,7 @@ or on a :class:`mujoco.MjSpec`, without editing its file::
     hydro.load_plugin()
     spec = mujoco.MjSpec.from_file("any_model.xml")
     hydro.attach(spec, "box", immersion="geometric")   # water at z = 0, documented defaults
-    model = spec.compile()
+    model = hydro.compile_spec(spec)  # spec.compile(), a bad attribute's message once
 
 Every attribute, its units and default, and every force's equation are in the plugin's
 README (``huauv_mj/physics/native/README.md``). The plugin must be loaded
@@ -52,6 +52,7 @@ __all__ = [
     "attach",
     "attributes",
     "coefficients",
+    "compile_spec",
     "added_mass_matrix",
     "config_value",
     "detach",
@@ -133,6 +134,20 @@ def attach(
     return plugin
 
 
+def compile_spec(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    """``spec.compile()``, with its error's lines each once: MuJoCo's compiler appends the
+    warning a plugin's ``init`` fails with to its error twice (``mjCModel::Compile``), and a
+    bad attribute of ``huauv.fluid`` is such a warning. Raises the same ValueError."""
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        lines = str(exc).split("\n")
+        once = list(dict.fromkeys(lines))
+        if once == lines:
+            raise
+        raise ValueError("\n".join(once)) from None
+
+
 def add_hulls(spec: mujoco.MjSpec) -> list[str]:
     """Give every open mesh of ``spec`` that MuJoCo makes no hull for the project's convex
     hull (:mod:`~huauv_mj.physics.mesh_hull`), for ``open_meshes="hull"``; for a model that
@@ -141,7 +156,7 @@ def add_hulls(spec: mujoco.MjSpec) -> list[str]:
     probe = spec.copy()
     detach(probe)
     try:
-        model = probe.compile()
+        model = compile_spec(probe)
     except ValueError as exc:
         raise ParameterError(f"the model does not compile: {exc}") from exc
     return mesh_hull.add_hulls(spec, model)

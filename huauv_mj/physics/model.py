@@ -171,7 +171,7 @@ def load_model(
                 spec.delete(texture)
             for material in spec.materials:
                 material.textures = [""] * len(material.textures)
-        model = spec.compile()
+        model = hydro.compile_spec(spec)
         if params is not None:
             apply_params(model, params)
     return model

@@ -230,8 +230,8 @@ static inline double hydro_rotor_input(const mjData* d, const hydro_rotor* r) {
   return u < r->lo ? r->lo : (u > r->hi ? r->hi : u);
 }
 
-/* hydro_create.c: make an instance from the model's attributes (on a bad one, mju_error
-   naming the body and the key); hydro_config.c: free it, and the counts and frames */
+/* hydro_create.c: make an instance from the model's attributes (NULL, with a warning naming
+   the body and the key, on a bad one); hydro_config.c: free it, and the counts and frames */
 hydro_instance* hydro_create(const mjModel* m, int instance);
 void hydro_free(hydro_instance* h);
 int hydro_count_bodies(const mjModel* m, int instance);

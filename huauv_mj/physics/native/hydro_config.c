@@ -33,8 +33,7 @@ void hydro_fail(hydro_ctx* c, const char* key, const char* fmt, ...) {
   va_start(ap, fmt);
   vsnprintf(why, sizeof(why), fmt, ap);
   va_end(ap);
-  snprintf(c->error, sizeof(c->error), "%s: %s, attribute '%s': %s", HYDRO_NAME, c->who, key,
-           why);
+  mju_warning("%s: %s, attribute '%s': %s", HYDRO_NAME, c->who, key, why);
   longjmp(c->fail, 1);
 }
 

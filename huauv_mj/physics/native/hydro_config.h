@@ -15,11 +15,9 @@ typedef struct {
   char who[200];      /* "body 'name'" or "instance 'name'", for the messages */
   hydro_instance* h;  /* freed on error */
   jmp_buf fail;       /* where an error returns to, in hydro_create */
-  char error[700];    /* the message hydro_fail composed, raised by hydro_create */
 } hydro_ctx;
 
-/* the error "huauv.fluid: <who>, attribute '<key>': <why>" composed, then back to
-   hydro_create, which frees what was taken and raises it (mju_error) */
+/* a warning "huauv.fluid: <who>, attribute '<key>': <why>", then back to hydro_create */
 void hydro_fail(hydro_ctx* c, const char* key, const char* fmt, ...);
 /* the attribute's text, or NULL where it is absent or empty */
 const char* hydro_raw(hydro_ctx* c, const char* key);

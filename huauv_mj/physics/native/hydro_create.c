@@ -1,7 +1,8 @@
 /* Making a huauv.fluid instance: its bodies (geoms, defaults from the geometry, explicit
    coefficients), its rotors and its scratch memory. Any error returns through hydro_fail's
-   longjmp to hydro_create, which frees what was taken and raises it with mju_error: the
-   compile fails with that one message (through the compiler's handler, or the bindings'). */
+   longjmp to hydro_create, which frees what was taken and returns NULL: init then fails, and
+   MuJoCo frees the mjData it was making and raises, the warning in its message. (An
+   mju_error from inside init would leave that mjData unfreed.) */
 
 #include <math.h>
 #include <stdio.h>
@@ -294,10 +295,9 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   memset(&c, 0, sizeof(c));
   c.m = m;
   c.instance = instance;
-  if (setjmp(c.fail)) { /* hydro_fail composed the message */
+  if (setjmp(c.fail)) { /* hydro_fail has issued the warning */
     hydro_free(c.h);
-    mju_error("%s", c.error); /* the compiler's (or the bindings') handler: one clear error */
-    return NULL;              /* a handler that returns */
+    return NULL; /* init fails: MuJoCo frees the mjData it was making, then raises */
   }
   int nbody = hydro_count_bodies(m, instance);
   const char* iname = m->names + m->name_pluginadr[instance];

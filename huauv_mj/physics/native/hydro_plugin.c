@@ -16,7 +16,7 @@ static int nstate(const mjModel* m, int instance) {
 }
 
 static int init(const mjModel* m, mjData* d, int instance) {
-  hydro_instance* h = hydro_create(m, instance); /* mju_error on a bad attribute */
+  hydro_instance* h = hydro_create(m, instance); /* NULL, with a warning, on a bad attribute */
   if (!h) return -1;
   d->plugin_data[instance] = (uintptr_t)h;
   return 0;
