@@ -114,7 +114,10 @@ def test_the_docs_stretch_of_control_periods_is_the_codes():
     assert len(said) >= 3 and set(said) == {REF_MAX}
 
 
-MEASURED = re.compile(r"\b\d[\d ,]*(?:\.\d+)?\s*(?:µs|ms|s|x|×|%|steps/s|GB|MB)(?![\w-])")
+MEASURED = re.compile(
+    r"\b\d[\d ,]*(?:\.\d+)?\s*(?:µs|ms|ns|s|x|×|%|steps/s|GB|MB|GiB|MiB|seconds?|minutes?"
+    r"|min|hours?|times)(?![\w-])"
+)
 
 
 def test_the_performance_pages_figures_all_come_from_its_generated_tables():
@@ -127,20 +130,29 @@ def test_the_performance_pages_figures_all_come_from_its_generated_tables():
     hits = [line.strip() for line in prose.splitlines() if MEASURED.search(line)]
     assert hits == []
     assert MEASURED.search("took 70.3 µs a call") and MEASURED.search("at 1.36x")
+    assert MEASURED.search("in 35 seconds") and MEASURED.search("3 times faster")
 
 
 def test_the_layout_page_names_every_module():
-    """docs/index.md's tree names every module of each package (a module added and left out
-    of the map fails here)."""
+    """docs/index.md's tree names every module of each package on that package's own lines
+    (a module added and left out of the map fails here)."""
     text = (ROOT / "docs" / "index.md").read_text()
     tree = text[text.index("controllers/   ") : text.index("tests/         ")]
-    words = set(re.findall(r"[a-z_]+", tree))
+    sections: dict[str, set[str]] = {}
+    name = None
+    for line in tree.splitlines():
+        head = re.match(r"\s*([a-z_]+)/\s", line)
+        if head and not line.startswith("               "):
+            name = head.group(1)
+        if name:
+            sections.setdefault(name, set()).update(re.findall(r"[a-z_]+", line))
     missing = []
-    for folder in [
-        ROOT / "controllers",
-        *sorted(p for p in (ROOT / "huauv_mj").iterdir() if p.is_dir() and p.name != "__pycache__"),
-    ]:
+    folders = [ROOT / "controllers"] + sorted(
+        p for p in (ROOT / "huauv_mj").iterdir() if p.is_dir() and p.name != "__pycache__"
+    )
+    for folder in folders:
+        words = sections.get(folder.name, set())
         for path in sorted(folder.glob("*.py")):
             if path.stem not in ("__init__", "__main__") and path.stem not in words:
                 missing.append(str(path.relative_to(ROOT)))
-    assert missing == []
+    assert missing == [] and len(sections) >= len(folders)

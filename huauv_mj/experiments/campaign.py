@@ -329,8 +329,9 @@ def run_pieces(
     nthread: int = 0,
     log_rate: float | None = None,
 ) -> list[dict]:
-    """The engine of every campaign: ``items`` (a sweep's jobs, the claims' runs, a sea's
-    draws) run ``piece`` at a time, each piece one
+    """The engine of the batched campaigns: ``items`` (the claims' runs, a sea's draws; the
+    sweep streams its jobs through :func:`batch_of` and :func:`records_of` on its backends)
+    run ``piece`` at a time, each piece one
     :class:`~huauv_mj.sim.batch.BatchSimulation` (so that only a piece's logs are held at
     once), a progress bar over them; each item's record from its vehicle's outcome, in
     order."""

@@ -23,7 +23,7 @@
    (target_clones), two wide otherwise. The same operations in every lane and no fused
    multiply-add, so every clone gives the same bits; the sums over the components are taken
    after, in the components' order, as a plain loop would. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__)
 #define HYDRO_WIDE                                                          \
   __attribute__((optimize("O3", "no-trapping-math", "fp-contract=off"), \
                  target_clones("avx2", "default")))
@@ -88,10 +88,10 @@ HYDRO_WIDE static void exp_many(int n, const double* restrict x, double* restric
     double t = r * r;
     double c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
     double e = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
-    int64_t bits, base; /* tk's low bits hold k: 2^k from them */
+    uint64_t bits, base; /* tk's low bits hold k: 2^k from them (unsigned: defined for any) */
     memcpy(&bits, &tk, sizeof(bits));
     memcpy(&base, &shift, sizeof(base));
-    int64_t scale = (bits - base + 1023) << 52;
+    uint64_t scale = (bits - base + 1023u) << 52;
     double two;
     memcpy(&two, &scale, sizeof(two));
     y[i] = e * two;
@@ -235,12 +235,12 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
   }
 }
 
-/* The exported entry for tests: the sea's sin and cos of n phases. */
+/* The exported entry for tests: the sea's sin and cos of n phases (x, s, c distinct). */
 void huauv_hydro_sincos(int n, const double* x, double* s, double* c) {
   for (int i = 0; i < n; i += CHUNK) sincos_many(n - i < CHUNK ? n - i : CHUNK, x + i, s + i, c + i);
 }
 
-/* The exported entry for tests: the sea's e^x of n values. */
+/* The exported entry for tests: the sea's e^x of n values (x, y distinct). */
 void huauv_hydro_exp(int n, const double* x, double* y) {
   for (int i = 0; i < n; i += CHUNK) exp_many(n - i < CHUNK ? n - i : CHUNK, x + i, y + i);
 }
