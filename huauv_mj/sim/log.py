@@ -64,19 +64,6 @@ class Log:
     arrays: dict[str, np.ndarray]
     meta: dict[str, str] = field(default_factory=dict)
 
-    @classmethod
-    def empty(cls, n: int, rotors: int = 8) -> Log:
-        """``n`` rows of NaN; the per-rotor keys get ``rotors`` columns (4 for a quadrotor).
-        Raises ParameterError for a log larger than the machine's memory, before allocating
-        it (:meth:`check_size`)."""
-        cls.check_size(n, rotors)
-        arrays = {}
-        for key, (cols, _) in LOG_KEYS.items():
-            cols = rotors if cols == 8 else cols
-            shape = (n,) if cols is None else (n, cols)
-            arrays[key] = np.full(shape, np.nan)
-        return cls(arrays)
-
     @staticmethod
     def check_size(n: int, rotors: int = 8) -> None:
         """Raise ParameterError for a log of ``n`` rows larger than the machine's memory (a

@@ -216,7 +216,7 @@ class Simulation:
         finally:
             self.contact_gate.restore()
             bar.close()
-        return assemble([_table(rows, rotors)], rotors, info)
+        return assemble(_tables(rows, rotors), rotors, info)
 
     def _one(self) -> OneVehicle:
         return OneVehicle(self.model, self.data, self.qadr, self.vadr, self.ctrl_ids, self.steps,
@@ -243,8 +243,9 @@ def _fluid_columns(fm: python_fluid.FluidModel) -> Callable[[np.ndarray], None]:
     return patch
 
 
-def _table(rows: list, rotors: int) -> np.ndarray:
-    """Rows (lists, from the Python loop) or row tables (arrays, from C) as one array."""
+def _tables(rows: list, rotors: int) -> list[np.ndarray]:
+    """The run's row tables: as they came from C (arrays), or the Python loop's rows (lists)
+    as one table; :func:`~huauv_mj.sim.episode.assemble` joins them once."""
     if rows and isinstance(rows[0], np.ndarray):
-        return np.concatenate(rows)
-    return np.array(rows, dtype=float).reshape(len(rows), row_width(rotors))
+        return rows
+    return [np.array(rows, dtype=float).reshape(len(rows), row_width(rotors))]
