@@ -118,10 +118,16 @@ def test_bench_json_has_the_documented_keys(capsys):
                 "training_batch_steps_per_s", "training_dummy_steps_per_s",
                 "plant_thread_scaling", "wave_inertia_waves_surface_ratio",
                 "wave_inertia_sea_surface_ratio", "mesh_100000_over_1000_surface",
-                "mesh_100000_over_box_deep", "cross_waves_over_hover_air"):  # fmt: skip
+                "mesh_100000_over_box_deep", "cross_waves_over_hover_air", "plant_us_per_step",
+                "closed_loop_plant_floor_ratio", "plant_floor_ratio",
+                "batch_mujoco_thread_scaling", "memory_bandwidth_gb_s"):  # fmt: skip
         assert key in figures
     assert set(figures["batch_steps_per_s"]) == {"64", "256"}
-    assert all(set(r) == {"1_thread", "2_thread"} for r in figures["batch_steps_per_s"].values())
+    assert all(set(r) == {"1_thread", "2_thread", "mujoco_1_thread", "mujoco_2_thread"}
+               for r in figures["batch_steps_per_s"].values())  # fmt: skip
+    assert set(figures["batch_mujoco_thread_scaling"]) == {"64", "256"}
+    assert 1024 < figures["batch_world_bytes"] < 2**20  # a 6-dof vehicle's MjData arrays
+    assert all(v > 0 for v in figures["memory_bandwidth_gb_s"].values())
     assert figures["sweep_runs"] == 4 and figures["sweep_floor_ratio"] > 1.0
     assert figures["sweep_plant_floor_ratio"] > 0 and figures["sweep_backend_ratio"] > 0
     assert figures["batch_nsim"] == 64 and figures["batch_thread_speedup"] > 0

@@ -2,7 +2,7 @@
 
 * :func:`batch_rates`: vehicle steps per second of :class:`~huauv_mj.sim.batch.BatchSimulation`
   in closed loop (robust backstepping on the water-to-air takeoff), for N vehicles on 1 and
-  2 threads, best of ``repeats`` runs interleaved;
+  2 threads, beside MuJoCo's own ``mujoco.batch`` of the same plants, in interleaved rounds;
 * :func:`sweep_wall`: the wall time of ``huauv sweep --samples 200`` (the README's campaign)
   on the batch backend and on the process pool (``--backend local``), in a temporary
   folder, and the campaign's plant floor: the seconds its own plants' ``mujoco.batch`` steps
@@ -22,28 +22,63 @@ __all__ = ["batch_rates", "plant_scaling", "replay", "sweep_wall"]
 CONTROLLERS, MANOEUVRES = ("pid", "robust"), ("water-to-air", "surface-to-air")
 
 
-def batch_rates(
-    sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, repeats: int = 2
-) -> dict:
+def batch_rates(sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, rounds: int = 4) -> dict:
+    """Closed-loop vehicle steps per second of N vehicles on 1 and on 2 threads, beside
+    MuJoCo's own ``mujoco.batch`` of the same plants (nothing of ours between its steps: the
+    machine's own two-core scaling for this work), in ``rounds`` interleaved rounds. The
+    rates are each configuration's best round; a scaling is the median of its rounds' own
+    2-thread over 1-thread ratios, which are taken seconds apart, within one of the host's
+    speed swings (docs/performance.md). Also what a world touches, in bytes: its MjData's
+    arrays (and the stack a step used) and the plant model they share."""
+    import statistics
+
+    import mujoco
+    import numpy as np
+    from mujoco import batch as mj_batch
+
     from huauv_mj.experiments import scenarios
-    from huauv_mj.sim.batch import BatchSimulation, Vehicle
+    from huauv_mj.sim.batch import BatchSimulation, Vehicle, plant_model
 
     sc = scenarios.get("water-to-air")
     rates: dict[str, dict[str, float]] = {}
     scaling: dict[str, float] = {}
+    own: dict[str, float] = {}
+    steps = round(duration * 1000)  # per vehicle, at the plants' 1 kHz
     for n in sizes:
         vehicles = [Vehicle("robust", sc.reference(), duration, start=sc.start, seed=i)
                     for i in range(n)]  # fmt: skip
         sims = {t: BatchSimulation(vehicles, nthread=t) for t in (1, 2)}
-        best = {1: 0.0, 2: 0.0}
-        for _ in range(repeats):
+        plant = plant_model(vehicles[0].params)
+        plant.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        bare = {t: mj_batch.Batch(plant, n, t, persistent=True) for t in (1, 2)}
+        seen: dict[str, list[float]] = {f"{t}_thread": [] for t in (1, 2)}
+        seen |= {f"mujoco_{t}_thread": [] for t in (1, 2)}
+        for sim in sims.values():
+            sim.run()  # compiled (or loaded) before timing
+        for _ in range(rounds):
             for t, sim in sims.items():
                 start = time.perf_counter()
                 sim.run()
-                best[t] = max(best[t], n * duration * 1000 / (time.perf_counter() - start))
-        rates[str(n)] = {f"{t}_thread": v for t, v in best.items()}
-        scaling[str(n)] = best[2] / best[1]
-    return {"batch_steps_per_s": rates, "batch_thread_scaling": scaling}
+                seen[f"{t}_thread"].append(n * steps / (time.perf_counter() - start))
+            for t, b in bare.items():
+                b.reset()
+                b.bind("qpos")[:] = plant.key_qpos[0]  # the hover keyframe, falling from it
+                start = time.perf_counter()
+                b.step(None, nstep=steps)
+                seen[f"mujoco_{t}_thread"].append(n * steps / (time.perf_counter() - start))
+        rates[str(n)] = {k: max(v) for k, v in seen.items()}
+        pairs = [b / a for a, b in zip(seen["1_thread"], seen["2_thread"])]
+        scaling[str(n)] = statistics.median(pairs)
+        pairs = [b / a for a, b in zip(seen["mujoco_1_thread"], seen["mujoco_2_thread"])]
+        own[str(n)] = statistics.median(pairs)
+    data = mujoco.MjData(plant)
+    mujoco.mj_step(plant, data, nstep=10)
+    fields = (getattr(data, k, None) for k in dir(data) if not k.startswith("_"))
+    arrays = sum(a.nbytes for a in fields if isinstance(a, np.ndarray))
+    return {"batch_steps_per_s": rates, "batch_thread_scaling": scaling,
+            "batch_mujoco_thread_scaling": own,
+            "batch_world_bytes": int(arrays + data.maxuse_stack),
+            "batch_model_bytes": int(plant.nbuffer)}  # fmt: skip
 
 
 def sweep_wall(samples: int = 200, floor_us_per_step: float | None = None) -> dict:
@@ -161,3 +196,37 @@ def replay(vehicles, logs, steps: int, nthread: int = 2):
         for j, i in enumerate(ids):
             final[i] = np.array(qpos[j])
     return total, final, gap
+
+
+def memory_bandwidth(mib: int = 256, repeats: int = 5) -> dict:
+    """The machine's memory bandwidth in GB/s on 1 and on 2 threads, as STREAM's add counts
+    it (``a = b + c`` over arrays of ``mib`` MiB, far beyond the caches: 3 arrays' bytes
+    moved; numpy's loop runs without Python's lock), each thread on arrays of its own,
+    best of ``repeats``."""
+    import threading
+
+    import numpy as np
+
+    n = mib * 2**20 // 8
+    arrays = [[np.ones(n), np.ones(n), np.ones(n)] for _ in range(2)]
+    out = {}
+    for t in (1, 2):
+        best = float("inf")
+        for _ in range(repeats):
+            gate = threading.Barrier(t + 1)
+
+            def add(k: int, gate: threading.Barrier = gate) -> None:
+                a, b, c = arrays[k]
+                gate.wait()
+                np.add(b, c, out=a)
+
+            threads = [threading.Thread(target=add, args=(k,)) for k in range(t)]
+            for th in threads:
+                th.start()
+            gate.wait()
+            start = time.perf_counter()
+            for th in threads:
+                th.join()
+            best = min(best, time.perf_counter() - start)
+        out[f"{t}_thread"] = t * 3 * n * 8 / best / 1e9
+    return {"memory_bandwidth_gb_s": out}

@@ -15,111 +15,9 @@ from __future__ import annotations
 import os
 import time
 
+from huauv_mj.bench.steps import per_step, step_costs
+
 __all__ = ["measure", "mission_walls", "render_costs", "step_costs", "suite_rates", "table"]
-
-
-def _per_step(fn, steps: int) -> float:
-    t = time.perf_counter()
-    fn()
-    return (time.perf_counter() - t) / steps * 1e6
-
-
-def step_costs(steps: int = 50000) -> dict:
-    """µs per physics step: bare, MuJoCo's share of our loop, and closed loop.
-
-    ``bare`` is ``mj_step`` as the bindings ship it (profiler clock and sensors on) from the
-    hover keyframe; ``floor`` is the same with what :class:`~huauv_mj.sim.simulation.Simulation`
-    leaves out (the profiler clock, the MJCF sensors, contacts far from the seabed), i.e.
-    MuJoCo's own share of a closed-loop step. Closed loop is a ``Simulation`` hovering at
-    2 m with each controller at 100 Hz (a set point, tabulated as the manoeuvres' are), its
-    loop compiled (numba) and in Python; the compiled figure is the best of three runs.
-    """
-    import mujoco
-
-    from huauv_mj.core import jit
-    from huauv_mj.experiments.scenarios import Segment, StepReference
-    from huauv_mj.physics import native
-    from huauv_mj.physics.model import load_model
-    from huauv_mj.sim.simulation import Simulation
-
-    model = load_model(plugin=False)  # the scene without any fluid
-    data = mujoco.MjData(model)
-
-    block = min(steps, 10000)  # from the keyframe again every 10 s: it drifts without fluid
-
-    def stepping() -> float:
-        def blocks() -> None:
-            for _ in range(max(steps // block, 1)):
-                mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
-                mujoco.mj_step(model, data, nstep=block)
-
-        return _per_step(blocks, max(steps // block, 1) * block)
-
-    out: dict = {"bare_us_per_step": stepping()}
-    flags = model.opt.disableflags
-    model.opt.disableflags |= int(
-        mujoco.mjtDisableBit.mjDSBL_SENSOR | mujoco.mjtDisableBit.mjDSBL_CONTACT
-    )
-    with native.profiler_suspended():
-        out["floor_us_per_step"] = stepping()
-    model.opt.disableflags = flags
-    for fast, key in ((None, ""), (False, "_python")):
-        closed = {}
-        for name in ("pid", "backstepping", "robust"):
-            hover = StepReference((0.0, 0.0, 2.0), (Segment(0.0, (0.0, 0.0, 2.0), "hover"),))
-            sim = Simulation(controller=name, reference=hover, fast=fast)
-            sim.run(sim.params.timestep * sim.steps)  # compiled (or loaded) before timing
-            n = max(sim.steps, steps - steps % sim.steps)  # whole control periods
-            runs = 3 if fast is None else 1
-            closed[name] = min(
-                _per_step(lambda s=sim, n=n: s.run(n * s.params.timestep), n) for _ in range(runs)
-            )
-        out[f"closed_loop{key}_us_per_step_by_controller"] = closed
-    out.update(_python_controller(steps, hover_reference=StepReference(
-        (0.0, 0.0, 2.0), (Segment(0.0, (0.0, 0.0, 2.0), "hover"),))))  # fmt: skip
-    out["closed_loop_compiled"] = jit.enabled()
-    out["closed_loop_us_per_step"] = max(out["closed_loop_us_per_step_by_controller"].values())
-    out["closed_loop_ratio"] = out["closed_loop_us_per_step"] / out["bare_us_per_step"]
-    out["closed_loop_floor_ratio"] = out["closed_loop_us_per_step"] / out["floor_us_per_step"]
-    return out
-
-
-class _UserPD:
-    """A user's trivial controller of the README's Controller shape (not a law function)."""
-
-    name = "user_pd"
-
-    def reset(self) -> None:
-        pass
-
-    def update(self, state, ref, t):
-        from controllers import Wrench
-
-        ex, ey, ez = (ref.pos[i] - state.pos[i] for i in range(3))
-        vx, vy = state.vel[0], state.vel[1]  # tilt towards the set point: it holds for minutes
-        return Wrench(14.7 + 8.0 * ez - 4.0 * state.vel[2],
-                      (-2.0 * state.euler[0] - 0.4 * state.omega[0] - (0.3 * ey - 0.4 * vy),
-                       -2.0 * state.euler[1] - 0.4 * state.omega[1] + (0.3 * ex - 0.4 * vx),
-                       0.0))  # fmt: skip
-
-
-def _python_controller(steps: int, hover_reference) -> dict:
-    """A user's Python controller (its update in Python, the loop compiled) against the
-    compiled PID, both hovering at 100 Hz, timed in turn, best of three each."""
-    from huauv_mj.sim.simulation import Simulation
-
-    sims = {name: Simulation(controller=c, reference=hover_reference)
-            for name, c in (("pid", "pid"), ("python", _UserPD()))}  # fmt: skip
-    best = dict.fromkeys(sims, float("inf"))
-    for sim in sims.values():
-        sim.run(sim.params.timestep * sim.steps)  # compiled (or loaded) before timing
-    n = max(10, steps - steps % 10)
-    for _ in range(3):
-        for name, sim in sims.items():
-            best[name] = min(best[name], _per_step(lambda s=sim: s.run(n * s.params.timestep), n))
-    return {"python_controller_us_per_step": best["python"],
-            "python_controller_pid_us_per_step": best["pid"],
-            "python_controller_ratio": best["python"] / best["pid"]}  # fmt: skip
 
 
 def mission_walls(duration: float = 3000.0) -> dict:
@@ -176,8 +74,8 @@ def render_costs(frames: int = 30, width: int = 480, height: int = 270) -> dict:
                     r.render()
 
             stream = render.frames(log, model, settings, "bench", r, params)
-            bare = _per_step(bare_frames, frames) / 1000.0 if w * h < 1280 * 720 else float("nan")
-            ours = _per_step(lambda: [next(stream) for _ in range(frames)], frames) / 1000.0
+            bare = per_step(bare_frames, frames) / 1000.0 if w * h < 1280 * 720 else float("nan")
+            ours = per_step(lambda: [next(stream) for _ in range(frames)], frames) / 1000.0
         return ours, bare
 
     ours, bare = costs(None, width, height)
@@ -294,6 +192,7 @@ def measure(
         lambda: bench_fluid.batch_rates(nstep=max(steps // 50, 20)),
         lambda: step_costs(steps),
         lambda: bench_batch.batch_rates(duration=max(0.1, round(steps / 25000, 1))),
+        lambda: bench_batch.memory_bandwidth(max(32, min(256, steps // 200))),
         lambda: bench_batch.plant_scaling(duration=max(0.5, round(steps / 5000, 1))),
         lambda: bench_batch.sweep_wall(sweep, out["floor_us_per_step"]) if sweep else {},
         lambda: mission_walls(mission),
@@ -359,6 +258,14 @@ def table(m: dict) -> str:
     ))  # fmt: skip
     rows.append(("closed-loop / bare (worst controller)", f"{m['closed_loop_ratio']:.2f}x"))
     rows.append(("closed-loop / MuJoCo's share", f"{m['closed_loop_floor_ratio']:.2f}x"))
+    if "plant_us_per_step" in m:
+        rows.append(
+            (
+                "the plant (its fluid, its command held, no controller) / MuJoCo's share",
+                f"{m['plant_us_per_step']:.2f} µs/step ({m['plant_floor_ratio']:.2f}x)",
+            )
+        )
+        rows.append(("closed-loop / the plant", f"{m['closed_loop_plant_floor_ratio']:.2f}x"))
     rows.append((f"the campaign's plants open loop ({m['plant_runs']} runs), 1 vs 2 threads",
                  f"{m['plant_1_thread_s']:.2f} vs {m['plant_2_thread_s']:.2f} s "
                  f"({m['plant_thread_scaling']:.2f}x)"))  # fmt: skip
@@ -366,6 +273,16 @@ def table(m: dict) -> str:
         rows.append((f"closed-loop batch of {n}, 1 vs 2 threads",
                      f"{r['1_thread']:.0f} vs {r['2_thread']:.0f} steps/s "
                      f"({m['batch_thread_scaling'][n]:.2f}x)"))  # fmt: skip
+        if "batch_mujoco_thread_scaling" in m:
+            rows.append((f"MuJoCo's own mujoco.batch of the same {n} plants, 1 vs 2 threads",
+                         f"{r['mujoco_1_thread']:.0f} vs {r['mujoco_2_thread']:.0f} steps/s "
+                         f"({m['batch_mujoco_thread_scaling'][n]:.2f}x)"))  # fmt: skip
+    if "memory_bandwidth_gb_s" in m:
+        bw = m["memory_bandwidth_gb_s"]
+        rows.append(("memory bandwidth (STREAM's add), 1 vs 2 threads",
+                     f"{bw['1_thread']:.1f} vs {bw['2_thread']:.1f} GB/s; a world's data "
+                     f"{m['batch_world_bytes'] / 1024:.1f} KiB, its plant model "
+                     f"{m['batch_model_bytes'] / 1024:.0f} KiB"))  # fmt: skip
     if "sweep_samples" in m:
         n = m["sweep_samples"]
         wall = m[f"sweep_{n}_wall_s"]

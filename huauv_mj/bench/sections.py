@@ -7,8 +7,8 @@ calls:
   ``mj_step``, in air and at the surface (:func:`huauv_mj.bench.fluid.fluid_costs`), and a
   ``mujoco.batch`` of 64 vehicles on 1 and on 2 threads
   (:func:`huauv_mj.bench.fluid.batch_rates`);
-* ``step``: one physics step, bare, MuJoCo's share and closed loop
-  (:func:`huauv_mj.bench.measure.step_costs`), beside the fluid at the surface;
+* ``step``: one physics step, bare, MuJoCo's share, the plant and closed loop
+  (:func:`huauv_mj.bench.steps.step_costs`), beside the fluid at the surface;
 * ``render``: huauv's frames against a bare ``mujoco.Renderer``
   (:func:`huauv_mj.bench.measure.render_costs`);
 * ``suite``: environment steps/s of every task against dm_control's cartpole/swingup
@@ -154,12 +154,18 @@ def _step(m: dict) -> list[str]:
     lines.append(
         f"MuJoCo's share           {floor:7.2f} us/step  (no profiler clock, sensors, contacts)"
     )
+    plant = m["plant_us_per_step"]
+    lines.append(
+        f"the plant                {plant:7.2f} us/step  (its fluid, its command held, "
+        f"{plant / floor:.2f}x MuJoCo's share)"
+    )
     python = m["closed_loop_python_us_per_step_by_controller"]
     kind = "compiled" if m["closed_loop_compiled"] else "Python"
     for name, closed in m["closed_loop_us_per_step_by_controller"].items():
         lines.append(
-            f"closed loop {name:<12} {closed:7.2f} us/step  ({closed / bare:.1f}x bare, "
-            f"{closed / floor:.1f}x MuJoCo's share; {kind}); Python loop {python[name]:.2f}"
+            f"closed loop {name:<12} {closed:7.2f} us/step  ({closed / bare:.2f}x bare, "
+            f"{closed / floor:.2f}x MuJoCo's share, {closed / plant:.2f}x the plant; {kind}); "
+            f"Python loop {python[name]:.2f}"
         )
     lines.append("(a Simulation run takes out the bindings' profiler clock and the MJCF "
                  "sensors, and")  # fmt: skip
