@@ -202,6 +202,9 @@ typedef struct hydro_instance_ {
   int early_applied;       /* that last part is in qfrc_passive */
   int all_lone;            /* every one of them a lone free body: the closed-form solve */
   double* work;            /* scratch for the added-mass solve */
+  int* added_cols;         /* nadded x nv: each added-mass body's dofs, ascending (the
+                              columns where its jacobian can be nonzero), then nadded:
+                              how many each (hydro_added_columns) */
 } hydro_instance;
 
 /* small 3-vector helpers, inlined (MuJoCo's mju_* are calls across the library boundary) */
@@ -323,6 +326,8 @@ void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target);
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
+/* each added-mass body's dofs into h->added_cols; 0: out of memory */
+int hydro_added_columns(const mjModel* m, hydro_instance* h);
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
                       mjtNum* target);
 void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h);

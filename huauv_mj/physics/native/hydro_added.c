@@ -41,6 +41,7 @@
    CoM (Kirchhoff's equations are for a uniform flow). */
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "hydro.h"
@@ -241,12 +242,33 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
   }
 }
 
+int hydro_added_columns(const mjModel* m, hydro_instance* h) {
+  int nv = m->nv;
+  h->added_cols = calloc((size_t)h->nadded * (nv + 1), sizeof(int));
+  if (!h->added_cols) return 0;
+  int k = 0;
+  for (int i = 0; i < h->nbody && k < h->nadded; i++) {
+    const hydro_body* b = h->body + i;
+    if (!hydro_body_added(b)) continue;
+    int *cols = h->added_cols + (size_t)k * nv, n = 0;
+    for (int j = 0; j < nv; j++) { /* dof j moves b when its body is b or an ancestor */
+      int a = b->id, owner = m->dof_bodyid[j];
+      while (a > 0 && a != owner) a = m->body_parentid[a];
+      if (a == owner && owner > 0) cols[n++] = j;
+    }
+    h->added_cols[(size_t)h->nadded * nv + k++] = n;
+  }
+  return 1;
+}
+
 /* the general case: bodies coupled through the mass matrix (articulated, or with armature),
    solved in joint space, with the added mass in the mass matrix:
      (M + sum_k A_k' X_k A_k) qacc = f - sum_k A_k' (X_k beta_k + c_k),
      F_k = -(X_k (A_k qacc + beta_k) + c_k),
    X_k = M_A,k + dt/2 K+_k, c_k = C_A(nu_mid) nu_mid + K+ nu + K- nu_mid: the same as
-   (I + X G) F = -b, at the cost of an nv x nv factorization, once for both passes. */
+   (I + X G) F = -b, at the cost of an nv x nv factorization, once for both passes. A_k is
+   zero but on the dofs that move body k (h->added_cols): the products run over those,
+   in the same order, so that they add the same terms as over every dof. */
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
                       mjtNum* target) {
   int nv = m->nv, n6 = 6 * h->nadded;
@@ -288,8 +310,11 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     const mjtNum* com = hydro_com(d, h, b);
     const mjtNum* rot = hydro_imat(d, h, b);
     double* Ak = A + 6 * k * nv;
+    const int* cols = h->added_cols + (size_t)k * nv;
+    int ncol = h->added_cols[(size_t)h->nadded * nv + k];
     mj_jac(m, d, jp, jr, com, b->id);
-    for (int col = 0; col < nv; col++) { /* rows: R' jacp, R' jacr */
+    for (int c = 0; c < ncol; c++) { /* rows: R' jacp, R' jacr */
+      int col = cols[c];
       for (int a = 0; a < 3; a++) {
         Ak[a * nv + col] =
             rot[a] * jp[col] + rot[3 + a] * jp[nv + col] + rot[6 + a] * jp[2 * nv + col];
@@ -303,7 +328,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     hv_mult(vel + 3, rot, vw + 3);
     mj_jacDot(m, d, jp, jr, com, b->id);
     for (int a = 0; a < 3; a++) {
-      for (int col = 0; col < nv; col++) {
+      for (int c = 0; c < ncol; c++) {
+        int col = cols[c];
         dp[a] += jp[a * nv + col] * d->qvel[col];
         dr[a] += jr[a * nv + col] * d->qvel[col];
       }
@@ -330,14 +356,17 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     for (int a = 0; a < 36; a++) x[a] = mix[a] + dt2 * mix[36 + a];
     /* H += A_k' X_k A_k, by AX = (X_k A_k) (6 x nv) */
     for (int a = 0; a < 6; a++) {
-      for (int col = 0; col < nv; col++) {
+      for (int c = 0; c < ncol; c++) {
+        int col = cols[c];
         double sum = 0.0;
         for (int l = 0; l < 6; l++) sum += x[6 * a + l] * Ak[l * nv + col];
         AX[a * nv + col] = sum;
       }
     }
-    for (int r = 0; r < nv; r++) {
-      for (int col = 0; col < nv; col++) {
+    for (int cr = 0; cr < ncol; cr++) {
+      int r = cols[cr];
+      for (int c = 0; c < ncol; c++) {
+        int col = cols[c];
         double sum = 0.0;
         for (int a = 0; a < 6; a++) sum += Ak[a * nv + r] * AX[a * nv + col];
         H[r * nv + col] += sum;
@@ -354,7 +383,10 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
       int o = 6 * kk;
       known_part(fixed + o, ma + 36 * kk, kn + 36 * kk, mid + o, 1, ck + o); /* X beta + c */
       const double* Ak = A + 6 * kk * nv;
-      for (int col = 0; col < nv; col++) {
+      const int* cols = h->added_cols + (size_t)kk * nv;
+      int ncol = h->added_cols[(size_t)h->nadded * nv + kk];
+      for (int c = 0; c < ncol; c++) {
+        int col = cols[c];
         double sum = 0.0;
         for (int a = 0; a < 6; a++) sum += Ak[a * nv + col] * ck[o + a];
         rhs[col] -= sum;
@@ -365,10 +397,12 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
       int o = 6 * kk;
       const double* Ak = A + 6 * kk * nv;
       const double* x = xm + 36 * kk;
+      const int* cols = h->added_cols + (size_t)kk * nv;
+      int ncol = h->added_cols[(size_t)h->nadded * nv + kk];
       double aq[6];
       for (int a = 0; a < 6; a++) {
         double sum = 0.0;
-        for (int col = 0; col < nv; col++) sum += Ak[a * nv + col] * qacc[col];
+        for (int c = 0; c < ncol; c++) sum += Ak[a * nv + cols[c]] * qacc[cols[c]];
         aq[a] = sum;
       }
       for (int a = 0; a < 6; a++) {
