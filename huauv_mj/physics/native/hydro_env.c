@@ -162,22 +162,17 @@ double hydro_surface_at(const hydro_instance* h, double x, double y, double t, d
   return m->eta[k];
 }
 
-/* each component's k z' (the exponent of its decay), several at once */
-HYDRO_WIDE static void decays(int n, const hydro_waves* restrict w, int i0, double depth,
-                              double* restrict out) {
-  const double* k = w->k + i0;
-  for (int i = 0; i < n; i++) out[i] = k[i] * depth;
-}
-
 /* each component's share of the water's velocity (term[0..3)) and, with acc, of its local
    acceleration (term[3..6)) and velocity gradient (term[6..15), row-major), several at once,
-   from its decay e^{k z'} in speed (which becomes its orbital speed a omega e^{k z'}):
+   from its decay e^{k z'} in speed (which becomes its orbital speed a omega e^{k z'}), and
+   added to sum[0..3) (or [0..15)), each sum in the components' order, the sums apart in
+   registers (so that a component's adds do not wait for the last one's):
    v_i = speed f_i(psi), f = (c dx, c dy, s), along x, y through psi and along z through the
    decay e^{k z'} */
 HYDRO_WIDE static void motion_terms(int n, const hydro_waves* restrict w, int i0,
                                     const double* restrict sn, const double* restrict cs,
                                     double* restrict speed, int acc,
-                                    double (*restrict term)[CHUNK]) {
+                                    double (*restrict term)[CHUNK], double* restrict sum) {
   const double *k = w->k + i0, *dx = w->dx + i0, *dy = w->dy + i0, *omega = w->omega + i0;
   const double* amp = w->amp + i0;
   for (int i = 0; i < n; i++) speed[i] = amp[i] * omega[i] * speed[i]; /* a omega e^{k z'} */
@@ -187,7 +182,12 @@ HYDRO_WIDE static void motion_terms(int n, const hydro_waves* restrict w, int i0
     term[1][i] = sp * c * dy[i];
     term[2][i] = sp * s;
   }
-  if (!acc) return;
+  if (!acc) {
+    double s0 = sum[0], s1 = sum[1], s2 = sum[2];
+    for (int i = 0; i < n; i++) s0 += term[0][i], s1 += term[1][i], s2 += term[2][i];
+    sum[0] = s0, sum[1] = s1, sum[2] = s2;
+    return;
+  }
   for (int i = 0; i < n; i++) {
     double c = cs[i], s = sn[i], sp = speed[i], ac = sp * omega[i];
     term[3][i] = ac * s * dx[i];
@@ -200,25 +200,12 @@ HYDRO_WIDE static void motion_terms(int n, const hydro_waves* restrict w, int i0
     term[9][i] = kx * d1, term[10][i] = ky * d1, term[11][i] = kz * f1;
     term[12][i] = kx * d2, term[13][i] = ky * d2, term[14][i] = kz * f2;
   }
-}
-
-/* sum[r] += term[r][i] for the first 3 (or 15) terms, each in the components' order: the
-   sums kept apart in registers, so that each component's adds do not wait for the last's */
-HYDRO_WIDE static void accumulate3(int n, const double (*restrict term)[CHUNK],
-                                   double* restrict sum) {
-  double s0 = sum[0], s1 = sum[1], s2 = sum[2];
-  for (int i = 0; i < n; i++) s0 += term[0][i], s1 += term[1][i], s2 += term[2][i];
-  sum[0] = s0, sum[1] = s1, sum[2] = s2;
-}
-
-HYDRO_WIDE static void accumulate15(int n, const double (*restrict term)[CHUNK],
-                                    double* restrict sum) {
-  double s[15];
-  for (int r = 0; r < 15; r++) s[r] = sum[r];
+  double sums[15];
+  for (int r = 0; r < 15; r++) sums[r] = sum[r];
   for (int i = 0; i < n; i++) {
-    for (int r = 0; r < 15; r++) s[r] += term[r][i];
+    for (int r = 0; r < 15; r++) sums[r] += term[r][i];
   }
-  for (int r = 0; r < 15; r++) sum[r] = s[r];
+  for (int r = 0; r < 15; r++) sum[r] = sums[r];
 }
 
 /* the water's velocity v and its acceleration a = Dv/Dt at p (a may be NULL): the local
@@ -249,14 +236,9 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
     int n = e->nwave - i0 < CHUNK ? e->nwave - i0 : CHUNK;
     phases(n, w, i0, p[0], p[1], t, psi);
     sincos_many(n, psi, sn, cs);
-    decays(n, w, i0, depth, decay);
+    for (int i = 0; i < n; i++) decay[i] = w->k[i0 + i] * depth;
     exp_many(n, decay, speed); /* e^{k z'} */
-    motion_terms(n, w, i0, sn, cs, speed, a != NULL, term);
-    if (a) {
-      accumulate15(n, term, sum);
-    } else {
-      accumulate3(n, term, sum);
-    }
+    motion_terms(n, w, i0, sn, cs, speed, a != NULL, term, sum);
   }
   for (int r = 0; r < 3; r++) v[r] = sum[r];
   if (a) {
