@@ -315,3 +315,57 @@ def test_the_octorotor_sinks_in_geometric_mode_as_table_1_says():
     assert data.qvel[2] == pytest.approx(-terminal, rel=0.01)
     assert 1.0 - 2.0 * (data.qpos[4] ** 2 + data.qpos[5] ** 2) > math.cos(0.01)  # under 0.6 deg
     assert abs(data.qpos[3] - 1.0) < 1e-6  # level
+
+
+def _two_trees(first: str, second: str):
+    """The bodies' MJCF in that order, all in the water (buoyancy and added mass)."""
+    hydro.load_plugin()
+    xml = f"""<mujoco><option timestep="0.001"/><worldbody>{first}{second}</worldbody></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    hydro.attach(spec, "world", subtree=True, terms="buoyancy added_mass")
+    return spec.compile()
+
+
+_ARM = """<body name="a" pos="1 0 -2"><freejoint/>
+  <geom type="capsule" size="0.05 0.2" density="900"/>
+  <body name="a2" pos="0 0 0.25"><joint name="hinge" type="hinge" axis="1 0 0"/>
+    <geom type="box" size="0.1 0.05 0.02" density="800"/></body></body>"""
+_ELLIPSOID = """<body name="b" pos="0 0 -3"><freejoint/>
+  <geom type="ellipsoid" size="0.3 0.1 0.05" density="1000"/></body>"""
+
+
+def _motion(model, body: str, seconds: float = 1.0) -> np.ndarray:
+    """``body``'s free joint's qpos and qvel every 0.1 s, from a tumble (and a swinging
+    hinge, where there is one)."""
+    data = mujoco.MjData(model)
+    kicks = {"a": (0.1, 0.2, -0.3, 1.0, -0.5, 0.3), "b": (0.4, -0.2, 0.1, 0.5, 1.0, -0.7)}
+    for name, kick in kicks.items():
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name) >= 0:
+            adr = model.jnt_dofadr[model.body(name).jntadr[0]]
+            data.qvel[adr : adr + 6] = kick
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hinge") >= 0:
+        data.qvel[model.jnt_dofadr[model.joint("hinge").id]] = 2.0
+    j = model.body(body).jntadr[0]
+    qa, va = model.jnt_qposadr[j], model.jnt_dofadr[j]
+    out = []
+    for _ in range(round(seconds / 0.1)):
+        mujoco.mj_step(model, data, nstep=100)
+        out.append(np.r_[data.qpos[qa : qa + 7], data.qvel[va : va + 6]])
+    return np.array(out)
+
+
+def test_the_joint_space_added_mass_solve_agrees_with_the_lone_bodys_closed_form():
+    """An articulated body in the water makes the plugin solve the added mass in joint space
+    for every body, each over the dofs that move it. A free ellipsoid beside it (its dofs
+    after the arm's, or before them) moves as it does alone, where its 6 x 6 closed form
+    solves it, to 1e-12 over 1 s of tumbling; and the arm moves the same whichever side of
+    its dofs the ellipsoid's lie."""
+    alone = _motion(_two_trees(_ELLIPSOID, ""), "b")
+    beside = _motion(_two_trees(_ARM, _ELLIPSOID), "b")
+    before = _motion(_two_trees(_ELLIPSOID, _ARM), "b")
+    assert np.abs(beside - alone).max() < 1e-12 and np.abs(before - alone).max() < 1e-12
+    assert np.abs(alone[-1] - alone[0]).max() > 0.1  # it did tumble
+    arm_first = _motion(_two_trees(_ARM, _ELLIPSOID), "a")
+    arm_second = _motion(_two_trees(_ELLIPSOID, _ARM), "a")
+    assert np.abs(arm_first - arm_second).max() < 1e-12
+    assert np.abs(arm_first - _motion(_two_trees(_ARM, ""), "a")).max() < 1e-12

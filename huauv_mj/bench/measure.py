@@ -135,14 +135,17 @@ def vector_rates(num_envs: int = 16, steps: int = 200, env_id: str = "huauv/Cros
     return out
 
 
-def env_pair_rates(steps: int = 400, repeats: int = 3) -> dict:
+def env_pair_rates(steps: int = 400, repeats: int = 7) -> dict:
     """Steps/s of one huauv/CrossWaves-v0 (the paper's vehicle crossing a 64-component sea)
-    against one huauv/HoverAir-v0, random actions, timed in turn (best of ``repeats``)."""
+    against one huauv/HoverAir-v0, random actions, timed in turn, ``repeats`` rounds: each
+    rate its best round, their ratio the median of the rounds' own ratios (docs/performance.md,
+    Variation)."""
+    import statistics
+
     import gymnasium
     import numpy as np
 
     import huauv_mj.gym  # noqa: F401 - registers the IDs
-    from huauv_mj.bench.fluid import best_of
 
     envs = {name: gymnasium.make(f"huauv/{name}-v0") for name in ("CrossWaves", "HoverAir")}
     actions = np.random.default_rng(0).uniform(-1, 1, (steps, 8)).astype(np.float32)
@@ -156,12 +159,14 @@ def env_pair_rates(steps: int = 400, repeats: int = 3) -> dict:
                 env.reset()
         return steps / (time.perf_counter() - t)
 
-    best = best_of([(n,) for n in envs], repeats, lambda n: 1.0 / rate(n))
+    rounds = [{name: rate(name) for name in envs} for _ in range(repeats)]
     for env in envs.values():
         env.close()
-    waves, air = 1.0 / best[("CrossWaves",)], 1.0 / best[("HoverAir",)]
+    waves = max(r["CrossWaves"] for r in rounds)
+    air = max(r["HoverAir"] for r in rounds)
+    ratio = statistics.median(r["CrossWaves"] / r["HoverAir"] for r in rounds)
     return {"cross_waves_env_steps_per_s": waves, "hover_air_env_steps_per_s": air,
-            "cross_waves_over_hover_air": waves / air}  # fmt: skip
+            "cross_waves_over_hover_air": ratio}  # fmt: skip
 
 
 def measure(
