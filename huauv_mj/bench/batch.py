@@ -17,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-__all__ = ["batch_rates", "plant_scaling", "replay", "sweep_wall"]
+__all__ = ["batch_rates", "memory_bandwidth", "plant_scaling", "replay", "sweep_wall"]
 
 CONTROLLERS, MANOEUVRES = ("pid", "robust"), ("water-to-air", "surface-to-air")
 
@@ -27,7 +27,7 @@ def batch_rates(sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, round
     MuJoCo's own ``mujoco.batch`` of the same plants (nothing of ours between its steps: the
     machine's own two-core scaling for this work), in ``rounds`` interleaved rounds. The
     rates are each configuration's best round; a scaling is the median of its rounds' own
-    2-thread over 1-thread ratios, which are taken seconds apart, within one of the host's
+    2-thread over 1-thread ratios, each pair timed back to back, within one of the host's
     speed swings (docs/performance.md). Also what a world touches, in bytes: its MjData's
     arrays (and the stack a step used) and the plant model they share."""
     import statistics
@@ -43,11 +43,11 @@ def batch_rates(sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, round
     rates: dict[str, dict[str, float]] = {}
     scaling: dict[str, float] = {}
     own: dict[str, float] = {}
-    steps = round(duration * 1000)  # per vehicle, at the plants' 1 kHz
     for n in sizes:
         vehicles = [Vehicle("robust", sc.reference(), duration, start=sc.start, seed=i)
                     for i in range(n)]  # fmt: skip
         sims = {t: BatchSimulation(vehicles, nthread=t) for t in (1, 2)}
+        steps = round(duration / sims[1].timestep)  # each vehicle's physics steps
         plant = plant_model(vehicles[0].params)
         plant.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         bare = {t: mj_batch.Batch(plant, n, t, persistent=True) for t in (1, 2)}
