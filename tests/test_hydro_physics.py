@@ -354,6 +354,21 @@ def _motion(model, body: str, seconds: float = 1.0) -> np.ndarray:
     return np.array(out)
 
 
+def _kinetic_energy(model, data) -> float:
+    """The bodies' kinetic energy and the fluid's, 1/2 nu' M_A nu for each body in the water
+    (nu: its twist at its CoM in its inertial frame, from MuJoCo's own jacobians)."""
+    mass = np.empty((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass)
+    energy = 0.5 * data.qvel @ mass @ data.qvel
+    jacp, jacr = np.empty((3, model.nv)), np.empty((3, model.nv))
+    for b in hydro.Readout(model).bodies():
+        mujoco.mj_jac(model, data, jacp, jacr, data.xipos[b], b)
+        rot = data.ximat[b].reshape(3, 3)
+        nu = np.r_[rot.T @ (jacp @ data.qvel), rot.T @ (jacr @ data.qvel)]
+        energy += 0.5 * nu @ hydro.added_mass_matrix(model, data, model.body(b).name) @ nu
+    return float(energy)
+
+
 def test_the_joint_space_added_mass_solve_agrees_with_the_lone_bodys_closed_form():
     """An articulated body in the water makes the plugin solve the added mass in joint space
     for every body, each over the dofs that move it. A free ellipsoid beside it (its dofs
@@ -369,3 +384,28 @@ def test_the_joint_space_added_mass_solve_agrees_with_the_lone_bodys_closed_form
     arm_second = _motion(_two_trees(_ELLIPSOID, _ARM), "a")
     assert np.abs(arm_first - arm_second).max() < 1e-12
     assert np.abs(arm_first - _motion(_two_trees(_ARM, ""), "a")).max() < 1e-12
+
+
+def test_an_articulated_neutral_body_keeps_its_and_the_fluids_kinetic_energy():
+    """The arm of the test above, neutral (each body of the water's density, buoyed at its
+    CoM), no drag, deep, its hinge swinging as it tumbles: the added-mass forces solved in
+    joint space do no work, so the bodies' and the fluid's kinetic energy stays constant, as
+    for the lone ellipsoid (within 0.2 % over 2 s; the fluid's share is most of it). Each body's
+    twist comes from MuJoCo's own jacobian, so a body whose solve left out a dof that moves
+    it (its parent's) would be pushed by forces that do work."""
+    arm = _ARM.replace('density="900"', 'density="1000"').replace('density="800"', 'density="1000"')
+    model = _two_trees(arm.replace('pos="1 0 -2"', 'pos="0 0 -3"'), "")
+    data = mujoco.MjData(model)
+    data.qvel[:6] = (0.1, 0.2, -0.3, 1.0, -0.5, 0.3)
+    data.qvel[6] = 2.0
+    mujoco.mj_step(model, data)  # the matrices as a step uses them
+    mass = np.empty((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass)
+    first, bodies = _kinetic_energy(model, data), 0.5 * data.qvel @ mass @ data.qvel
+    energies = []
+    for _ in range(20):
+        mujoco.mj_step(model, data, nstep=100)
+        energies.append(_kinetic_energy(model, data))
+    assert max(abs(e / first - 1) for e in energies) < 2e-3
+    assert first - bodies > 0.3 * first  # the fluid's share is no rounding error
+    assert abs(data.qvel[6] - 2.0) > 0.1  # the hinge's speed traded energy with the rest

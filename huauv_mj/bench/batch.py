@@ -24,20 +24,26 @@ CONTROLLERS, MANOEUVRES = ("pid", "robust"), ("water-to-air", "surface-to-air")
 
 def batch_rates(sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, rounds: int = 4) -> dict:
     """Closed-loop vehicle steps per second of N vehicles on 1 and on 2 threads, beside
-    MuJoCo's own ``mujoco.batch`` of the same plants (nothing of ours between its steps: the
-    machine's own two-core scaling for this work), in ``rounds`` interleaved rounds. The
+    MuJoCo's own ``mujoco.batch`` of the same plants from the same start, the hover
+    keyframe's command held (no controller and nothing of ours between its steps: the
+    machine's own two-core scaling for this work; its rates are of another trajectory), in
+    ``rounds`` interleaved rounds. The
     rates are each configuration's best round; a scaling is the median of its rounds' own
     2-thread over 1-thread ratios, each pair timed back to back, within one of the host's
-    speed swings (docs/performance.md). Also what a world touches, in bytes: its MjData's
-    arrays (and the stack a step used) and the plant model they share."""
+    speed swings (docs/performance.md). Also a world's bytes: its MjData's arrays (all of
+    them, an upper bound of what a step touches) and the stack a step used, and the plant
+    model they share."""
     import statistics
 
     import mujoco
     import numpy as np
     from mujoco import batch as mj_batch
 
+    from huauv_mj.core.vehicles import info
     from huauv_mj.experiments import scenarios
+    from huauv_mj.physics import native
     from huauv_mj.sim.batch import BatchSimulation, Vehicle, plant_model
+    from huauv_mj.sim.episode import place
 
     sc = scenarios.get("water-to-air")
     rates: dict[str, dict[str, float]] = {}
@@ -50,6 +56,9 @@ def batch_rates(sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, round
         steps = round(duration / sims[1].timestep)  # each vehicle's physics steps
         plant = plant_model(vehicles[0].params)
         plant.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        hover = plant.key("hover").id
+        joint = plant.joint(info(vehicles[0].params).joint)
+        qa, va = int(joint.qposadr[0]), int(joint.dofadr[0])
         bare = {t: mj_batch.Batch(plant, n, t, persistent=True) for t in (1, 2)}
         seen: dict[str, list[float]] = {f"{t}_thread": [] for t in (1, 2)}
         seen |= {f"mujoco_{t}_thread": [] for t in (1, 2)}
@@ -61,11 +70,16 @@ def batch_rates(sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, round
                 sim.run()
                 seen[f"{t}_thread"].append(n * steps / (time.perf_counter() - start))
             for t, b in bare.items():
-                b.reset()
-                b.bind("qpos")[:] = plant.key_qpos[0]  # the hover keyframe, falling from it
-                start = time.perf_counter()
-                b.step(None, nstep=steps)
-                seen[f"mujoco_{t}_thread"].append(n * steps / (time.perf_counter() - start))
+                b.reset(keyframe=hover, stage=mujoco.mjtStage.mjSTAGE_NONE)  # its command
+                qpos, qvel = b.bind("qpos"), b.bind("qvel")
+                for j in range(n):  # from the closed loop's start
+                    place(qpos[j], qvel[j], qa, va, sc.start)
+                b.forward()
+                with native.profiler_suspended():  # as BatchSimulation steps
+                    start = time.perf_counter()
+                    b.step(None, nstep=steps)
+                    wall = time.perf_counter() - start
+                seen[f"mujoco_{t}_thread"].append(n * steps / wall)
         rates[str(n)] = {k: max(v) for k, v in seen.items()}
         pairs = [b / a for a, b in zip(seen["1_thread"], seen["2_thread"])]
         scaling[str(n)] = statistics.median(pairs)

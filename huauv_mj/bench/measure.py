@@ -197,7 +197,7 @@ def measure(
         lambda: bench_fluid.batch_rates(nstep=max(steps // 50, 20)),
         lambda: step_costs(steps),
         lambda: bench_batch.batch_rates(duration=max(0.1, round(steps / 25000, 1))),
-        lambda: bench_batch.memory_bandwidth(max(32, min(256, steps // 200))),
+        lambda: bench_batch.memory_bandwidth(max(128, min(256, steps // 200))),
         lambda: bench_batch.plant_scaling(duration=max(0.5, round(steps / 5000, 1))),
         lambda: bench_batch.sweep_wall(sweep, out["floor_us_per_step"]) if sweep else {},
         lambda: mission_walls(mission),

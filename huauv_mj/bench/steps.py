@@ -107,7 +107,7 @@ def _plant(sim):
 
     m = sim.model
     d = mujoco.MjData(m)
-    src = sim.data
+    src, when = sim.data, float(sim.data.time)
     state = [a.copy() for a in (src.qpos, src.qvel, src.act, src.ctrl, src.plugin_state)]
     contact = int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
 
@@ -117,7 +117,7 @@ def _plant(sim):
         try:
             for _ in range(n // HOLD):
                 d.qpos[:], d.qvel[:], d.act[:], d.ctrl[:], d.plugin_state[:] = state
-                d.time = 0.0
+                d.time = when
                 mujoco.mj_step(m, d, nstep=HOLD)
         finally:
             m.opt.disableflags = flags
