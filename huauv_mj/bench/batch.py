@@ -27,64 +27,28 @@ def batch_rates(sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, round
     MuJoCo's own ``mujoco.batch`` of the same plants from the same start, the hover
     keyframe's command held (no controller and nothing of ours between its steps: the
     machine's own two-core scaling for this work; its rates are of another trajectory), in
-    ``rounds`` interleaved rounds. The
-    rates are each configuration's best round; a scaling is the median of its rounds' own
-    2-thread over 1-thread ratios, each pair timed back to back, within one of the host's
-    speed swings (docs/performance.md). Also a world's bytes: its MjData's arrays (all of
-    them, an upper bound of what a step touches) and the stack a step used, and the plant
-    model they share."""
-    import statistics
-
+    ``rounds`` interleaved rounds (:func:`~huauv_mj.bench.fluid.rounds_of`). The rates are
+    each configuration's best round; a scaling is the median of its rounds' own 2-thread
+    over 1-thread ratios (:func:`~huauv_mj.bench.fluid.median_ratio`). Also a world's
+    bytes: its MjData's arrays (all of them, an upper bound of what a step touches) and the
+    stack a step used, and the plant model they share."""
     import mujoco
     import numpy as np
-    from mujoco import batch as mj_batch
 
-    from huauv_mj.core.vehicles import info
-    from huauv_mj.experiments import scenarios
-    from huauv_mj.physics import native
-    from huauv_mj.sim.batch import BatchSimulation, Vehicle, plant_model
-    from huauv_mj.sim.episode import place
+    from huauv_mj.bench.fluid import median_ratio
+    from huauv_mj.core.params import VehicleParams
+    from huauv_mj.sim.batch import plant_model
 
-    sc = scenarios.get("water-to-air")
     rates: dict[str, dict[str, float]] = {}
     scaling: dict[str, float] = {}
     own: dict[str, float] = {}
     for n in sizes:
-        vehicles = [Vehicle("robust", sc.reference(), duration, start=sc.start, seed=i)
-                    for i in range(n)]  # fmt: skip
-        sims = {t: BatchSimulation(vehicles, nthread=t) for t in (1, 2)}
-        steps = round(duration / sims[1].timestep)  # each vehicle's physics steps
-        plant = plant_model(vehicles[0].params)
-        plant.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        hover = plant.key("hover").id
-        joint = plant.joint(info(vehicles[0].params).joint)
-        qa, va = int(joint.qposadr[0]), int(joint.dofadr[0])
-        bare = {t: mj_batch.Batch(plant, n, t, persistent=True) for t in (1, 2)}
-        seen: dict[str, list[float]] = {f"{t}_thread": [] for t in (1, 2)}
-        seen |= {f"mujoco_{t}_thread": [] for t in (1, 2)}
-        for sim in sims.values():
-            sim.run()  # compiled (or loaded) before timing
-        for _ in range(rounds):
-            for t, sim in sims.items():
-                start = time.perf_counter()
-                sim.run()
-                seen[f"{t}_thread"].append(n * steps / (time.perf_counter() - start))
-            for t, b in bare.items():
-                b.reset(keyframe=hover, stage=mujoco.mjtStage.mjSTAGE_NONE)  # its command
-                qpos, qvel = b.bind("qpos"), b.bind("qvel")
-                for j in range(n):  # from the closed loop's start
-                    place(qpos[j], qvel[j], qa, va, sc.start)
-                b.forward()
-                with native.profiler_suspended():  # as BatchSimulation steps
-                    start = time.perf_counter()
-                    b.step(None, nstep=steps)
-                    wall = time.perf_counter() - start
-                seen[f"mujoco_{t}_thread"].append(n * steps / wall)
-        rates[str(n)] = {k: max(v) for k, v in seen.items()}
-        pairs = [b / a for a, b in zip(seen["1_thread"], seen["2_thread"])]
-        scaling[str(n)] = statistics.median(pairs)
-        pairs = [b / a for a, b in zip(seen["mujoco_1_thread"], seen["mujoco_2_thread"])]
-        own[str(n)] = statistics.median(pairs)
+        seen = _size_rounds(n, duration, rounds)
+        rates[str(n)] = {name: max(v) for name, v in seen.items()}
+        scaling[str(n)] = median_ratio(seen["2_thread"], seen["1_thread"])
+        own[str(n)] = median_ratio(seen["mujoco_2_thread"], seen["mujoco_1_thread"])
+    plant = plant_model(VehicleParams())
+    plant.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     data = mujoco.MjData(plant)
     mujoco.mj_step(plant, data, nstep=10)
     fields = (getattr(data, k, None) for k in dir(data) if not k.startswith("_"))
@@ -93,6 +57,53 @@ def batch_rates(sizes: tuple[int, ...] = (64, 256), duration: float = 2.0, round
             "batch_mujoco_thread_scaling": own,
             "batch_world_bytes": int(arrays + data.maxuse_stack),
             "batch_model_bytes": int(plant.nbuffer)}  # fmt: skip
+
+
+def _size_rounds(n: int, duration: float, rounds: int) -> dict[str, list[float]]:
+    """:func:`batch_rates`' four configurations for ``n`` vehicles, steps/s round by round,
+    by key (``1_thread``, ``2_thread``, ``mujoco_1_thread``, ``mujoco_2_thread``)."""
+    import mujoco
+    from mujoco import batch as mj_batch
+
+    from huauv_mj.bench.fluid import rounds_of
+    from huauv_mj.core.vehicles import info
+    from huauv_mj.experiments import scenarios
+    from huauv_mj.physics import native
+    from huauv_mj.sim.batch import BatchSimulation, Vehicle, plant_model
+    from huauv_mj.sim.episode import place
+
+    sc = scenarios.get("water-to-air")
+    vehicles = [Vehicle("robust", sc.reference(), duration, start=sc.start, seed=i)
+                for i in range(n)]  # fmt: skip
+    sims = {t: BatchSimulation(vehicles, nthread=t) for t in (1, 2)}
+    steps = round(duration / sims[1].timestep)  # each vehicle's physics steps
+    plant = plant_model(vehicles[0].params)
+    plant.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    joint = plant.joint(info(vehicles[0].params).joint)
+    qa, va = int(joint.qposadr[0]), int(joint.dofadr[0])
+    bare = {t: mj_batch.Batch(plant, n, t, persistent=True) for t in (1, 2)}
+    for sim in sims.values():
+        sim.run()  # compiled (or loaded) before timing
+
+    def rate(kind: str, t: int) -> float:
+        if kind == "ours":
+            start = time.perf_counter()
+            sims[t].run()
+            return n * steps / (time.perf_counter() - start)
+        b = bare[t]
+        b.reset(keyframe=plant.key("hover").id, stage=mujoco.mjtStage.mjSTAGE_NONE)  # its ctrl
+        qpos, qvel = b.bind("qpos"), b.bind("qvel")
+        for j in range(n):  # from the closed loop's start
+            place(qpos[j], qvel[j], qa, va, sc.start)
+        b.forward()
+        with native.profiler_suspended():  # as BatchSimulation steps
+            start = time.perf_counter()
+            b.step(None, nstep=steps)
+            return n * steps / (time.perf_counter() - start)
+
+    seen = rounds_of([(k, t) for k in ("ours", "mujoco") for t in (1, 2)], rounds, rate)
+    return {(f"{t}_thread" if k == "ours" else f"mujoco_{t}_thread"): v
+            for (k, t), v in seen.items()}  # fmt: skip
 
 
 def sweep_wall(samples: int = 200, floor_us_per_step: float | None = None) -> dict:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import time
 
-__all__ = ["batch_rates", "best_of", "fluid_costs", "public_costs"]
+__all__ = ["batch_rates", "best_of", "fluid_costs", "median_ratio", "public_costs", "rounds_of"]
 
 PUBLIC = ("quadruped", "torso")  # dm_control's suite model and its free body
 
@@ -70,14 +70,27 @@ def _models() -> dict:
     return models
 
 
-def best_of(cases: list[tuple], repeats: int, time_case) -> dict:
-    """``time_case(*case)`` for every case, ``repeats`` times over with the cases in turn (so
-    that the machine's drift hits them alike), the best of each."""
-    best = dict.fromkeys(cases, float("inf"))
+def rounds_of(cases: list[tuple], repeats: int, time_case) -> dict[tuple, list[float]]:
+    """``time_case(*case)`` for every case, ``repeats`` rounds with the cases in turn (so
+    that the machine's drift hits them alike): each case's figures, round by round."""
+    seen: dict[tuple, list[float]] = {c: [] for c in cases}
     for _ in range(repeats):
         for c in cases:
-            best[c] = min(best[c], time_case(*c))
-    return best
+            seen[c].append(time_case(*c))
+    return seen
+
+
+def best_of(cases: list[tuple], repeats: int, time_case) -> dict:
+    """The least of each case's :func:`rounds_of` (a time: the best round)."""
+    return {c: min(v) for c, v in rounds_of(cases, repeats, time_case).items()}
+
+
+def median_ratio(num: list[float], den: list[float]) -> float:
+    """The median of the rounds' own ratios ``num[i] / den[i]`` (each pair timed in one
+    round, within one of the host's speed swings: docs/performance.md, Variation)."""
+    import statistics
+
+    return statistics.median(a / b for a, b in zip(num, den, strict=True))
 
 
 def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:

@@ -140,12 +140,11 @@ def env_pair_rates(steps: int = 400, repeats: int = 7) -> dict:
     against one huauv/HoverAir-v0, random actions, timed in turn, ``repeats`` rounds: each
     rate its best round, their ratio the median of the rounds' own ratios (docs/performance.md,
     Variation)."""
-    import statistics
-
     import gymnasium
     import numpy as np
 
     import huauv_mj.gym  # noqa: F401 - registers the IDs
+    from huauv_mj.bench.fluid import median_ratio, rounds_of
 
     envs = {name: gymnasium.make(f"huauv/{name}-v0") for name in ("CrossWaves", "HoverAir")}
     actions = np.random.default_rng(0).uniform(-1, 1, (steps, 8)).astype(np.float32)
@@ -159,12 +158,11 @@ def env_pair_rates(steps: int = 400, repeats: int = 7) -> dict:
                 env.reset()
         return steps / (time.perf_counter() - t)
 
-    rounds = [{name: rate(name) for name in envs} for _ in range(repeats)]
+    seen = rounds_of([(name,) for name in envs], repeats, rate)
     for env in envs.values():
         env.close()
-    waves = max(r["CrossWaves"] for r in rounds)
-    air = max(r["HoverAir"] for r in rounds)
-    ratio = statistics.median(r["CrossWaves"] / r["HoverAir"] for r in rounds)
+    waves, air = max(seen["CrossWaves",]), max(seen["HoverAir",])
+    ratio = median_ratio(seen["CrossWaves",], seen["HoverAir",])
     return {"cross_waves_env_steps_per_s": waves, "hover_air_env_steps_per_s": air,
             "cross_waves_over_hover_air": ratio}  # fmt: skip
 

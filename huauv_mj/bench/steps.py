@@ -39,6 +39,7 @@ def step_costs(steps: int = 50000) -> dict:
     """
     import mujoco
 
+    from huauv_mj.bench.fluid import best_of
     from huauv_mj.core import jit
     from huauv_mj.experiments.scenarios import Segment, StepReference
     from huauv_mj.physics import native
@@ -67,21 +68,26 @@ def step_costs(steps: int = 50000) -> dict:
         sim.run(5.0)  # compiled (or loaded), and settled at the hover, before timing
     plant = _plant(sims["robust"])
     per = max(HOLD, (steps // ROUNDS) - (steps // ROUNDS) % HOLD)
-    best = dict.fromkeys(("floor", "plant", *sims), float("inf"))
     off = int(mujoco.mjtDisableBit.mjDSBL_SENSOR | mujoco.mjtDisableBit.mjDSBL_CONTACT)
     flags = model.opt.disableflags
-    for _ in range(ROUNDS):
-        model.opt.disableflags = flags | off
+
+    def case(name: str) -> float:
+        if name in sims:
+            sim = sims[name]
+            return per_step(lambda: sim.run(per * sim.params.timestep), per)
         with native.profiler_suspended():
-            best["floor"] = min(best["floor"], stepping(per))
-            best["plant"] = min(best["plant"], per_step(lambda: plant(per), per))
-        model.opt.disableflags = flags
-        for name, sim in sims.items():
-            run = lambda s=sim: s.run(per * s.params.timestep)  # noqa: E731
-            best[name] = min(best[name], per_step(run, per))
-    out["floor_us_per_step"] = best["floor"]
-    out["plant_us_per_step"] = best["plant"]
-    out["closed_loop_us_per_step_by_controller"] = {k: best[k] for k in sims}
+            if name == "plant":
+                return per_step(lambda: plant(per), per)
+            model.opt.disableflags = flags | off
+            try:
+                return stepping(per)
+            finally:
+                model.opt.disableflags = flags
+
+    best = best_of([(name,) for name in ("floor", "plant", *sims)], ROUNDS, case)
+    out["floor_us_per_step"] = best["floor",]
+    out["plant_us_per_step"] = best["plant",]
+    out["closed_loop_us_per_step_by_controller"] = {k: best[k,] for k in sims}
     python = {}
     for name in sims:
         sim = Simulation(controller=name, reference=hover(), fast=False)

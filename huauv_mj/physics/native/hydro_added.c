@@ -261,6 +261,12 @@ int hydro_added_columns(const mjModel* m, hydro_instance* h) {
   return 1;
 }
 
+/* added-mass body k's dofs (h->added_cols), and how many */
+static const int* columns(const hydro_instance* h, int nv, int k, int* ncol) {
+  *ncol = h->added_cols[(size_t)h->nadded * nv + k];
+  return h->added_cols + (size_t)k * nv;
+}
+
 /* the general case: bodies coupled through the mass matrix (articulated, or with armature),
    solved in joint space, with the added mass in the mass matrix:
      (M + sum_k A_k' X_k A_k) qacc = f - sum_k A_k' (X_k beta_k + c_k),
@@ -310,8 +316,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     const mjtNum* com = hydro_com(d, h, b);
     const mjtNum* rot = hydro_imat(d, h, b);
     double* Ak = A + 6 * k * nv;
-    const int* cols = h->added_cols + (size_t)k * nv;
-    int ncol = h->added_cols[(size_t)h->nadded * nv + k];
+    int ncol;
+    const int* cols = columns(h, nv, k, &ncol);
     mj_jac(m, d, jp, jr, com, b->id);
     for (int c = 0; c < ncol; c++) { /* rows: R' jacp, R' jacr */
       int col = cols[c];
@@ -383,8 +389,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
       int o = 6 * kk;
       known_part(fixed + o, ma + 36 * kk, kn + 36 * kk, mid + o, 1, ck + o); /* X beta + c */
       const double* Ak = A + 6 * kk * nv;
-      const int* cols = h->added_cols + (size_t)kk * nv;
-      int ncol = h->added_cols[(size_t)h->nadded * nv + kk];
+      int ncol;
+      const int* cols = columns(h, nv, kk, &ncol);
       for (int c = 0; c < ncol; c++) {
         int col = cols[c];
         double sum = 0.0;
@@ -397,8 +403,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
       int o = 6 * kk;
       const double* Ak = A + 6 * kk * nv;
       const double* x = xm + 36 * kk;
-      const int* cols = h->added_cols + (size_t)kk * nv;
-      int ncol = h->added_cols[(size_t)h->nadded * nv + kk];
+      int ncol;
+      const int* cols = columns(h, nv, kk, &ncol);
       double aq[6];
       for (int a = 0; a < 6; a++) {
         double sum = 0.0;
