@@ -13,89 +13,27 @@
    with depth, u_c(z) = current + shear min(z - surface, 0); the wind is uniform. */
 
 #include <math.h>
-#include <stdint.h>
 #include <string.h>
 
 #include "hydro.h"
+#include "hydro_wide.h"
 
-/* The sea's loops over its components are written so that the compiler runs several at once
-   (optimize, below): four wide with AVX2, picked at load time where the processor has it
-   (target_clones), two wide otherwise. The same operations in every lane and no fused
-   multiply-add, so every clone gives the same bits; the sums over the components are taken
-   after, in the components' order, as a plain loop would. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__GLIBC__)
-#define HYDRO_WIDE                                                          \
-  __attribute__((optimize("O3", "no-trapping-math", "fp-contract=off"), \
-                 target_clones("avx2", "default")))
-#elif defined(__GNUC__) && !defined(__clang__)
-#define HYDRO_WIDE __attribute__((optimize("O3", "no-trapping-math", "fp-contract=off")))
-#else
-#define HYDRO_WIDE
-#endif
-
-/* sin and cos of wave phases, n at a time: a reduction by pi/2 in three parts (fdlibm's
-   33-bit pi/2 split, exact products for |n| < 2^20) and fdlibm's kernels on [-pi/4, pi/4],
-   the quadrant chosen by arithmetic rather than a branch; within 2.3e-16 of libm's
-   (tests/test_sea.py, against libm on 120 000 phases). A phase beyond 1.6e6 rad (or not
-   finite) is libm's own. They are the sea's cost: at the bench's surface pose one
-   mj_forward evaluates some 1500 (docs/performance.md). */
+/* sin and cos of wave phases, n at a time (hydro_sincos, hydro_wide.h); a phase beyond
+   HYDRO_PHASE_FAR (or not finite) is libm's own. They are the sea's cost: at the bench's
+   surface pose one mj_forward evaluates some 1500 (docs/performance.md). */
 HYDRO_WIDE static void sincos_many(int n, const double* restrict x, double* restrict s,
                                    double* restrict c) {
-  static const double invpio2 = 6.36619772367581382433e-01, shift = 0x1.8p52;
-  static const double pio2_1 = 1.57079632673412561417e+00; /* pi/2's first 33 bits */
-  static const double pio2_2 = 6.07710050630396597660e-11; /* the next 33 */
-  static const double pio2_2t = 2.02226624879595063154e-21; /* the rest */
-  static const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
-                      S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
-                      S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
-  static const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
-                      C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
-                      C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
-  for (int i = 0; i < n; i++) {
-    double v = fabs(x[i]) < 1.6e6 ? x[i] : 0.0; /* (beyond: libm's, below) */
-    double fn = (v * invpio2 + shift) - shift;  /* the nearest whole number */
-    double r = ((v - fn * pio2_1) - fn * pio2_2) - fn * pio2_2t;
-    double z = r * r;
-    double sr = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
-    double cr = 1.0 - (0.5 * z - z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
-    double h = fn * 0.5, hr = (h + shift) - shift; /* fn / 2 rounded: an odd fn ties */
-    double odd = fabs(fn - 2.0 * hr);              /* 1 for an odd fn, 0 for an even one */
-    double y = fn * 0.25, yr = (y + shift) - shift;
-    double m = fn - 4.0 * (yr - (yr > y ? 1.0 : 0.0)); /* fn mod 4: the quadrant */
-    double sign_s = m >= 2.0 ? -1.0 : 1.0, sign_c = (m == 1.0 || m == 2.0) ? -1.0 : 1.0;
-    s[i] = sign_s * (sr * (1.0 - odd) + cr * odd);
-    c[i] = sign_c * (cr * (1.0 - odd) + sr * odd);
-  }
-  for (int i = 0; i < n; i++) {
-    if (!(fabs(x[i]) < 1.6e6)) s[i] = sin(x[i]), c[i] = cos(x[i]);
+  int far = 0;
+  for (int i = 0; i < n; i++) hydro_sincos(x[i], s + i, c + i);
+  for (int i = 0; i < n; i++) far |= !(fabs(x[i]) < HYDRO_PHASE_FAR);
+  for (int i = 0; far && i < n; i++) {
+    if (!(fabs(x[i]) < HYDRO_PHASE_FAR)) s[i] = sin(x[i]), c[i] = cos(x[i]);
   }
 }
 
-/* e^x of n values, several at once: Tang's reduction by ln 2 (fdlibm's split, x = k ln 2 +
-   r) and fdlibm's rational kernel, scaled by 2^k built in the exponent bits; within one unit
-   in the last place of libm's (tests/test_sea.py). x is held to [-700, 700]: e^-700 is
-   below 1e-304, nothing beside the orbital speeds it scales. */
+/* e^x of n values, several at once (hydro_exp, hydro_wide.h) */
 HYDRO_WIDE static void exp_many(int n, const double* restrict x, double* restrict y) {
-  static const double invln2 = 1.44269504088896338700e+00, shift = 0x1.8p52;
-  static const double ln2hi = 6.93147180369123816490e-01, ln2lo = 1.90821492927058770002e-10;
-  static const double P1 = 1.66666666666666019037e-01, P2 = -2.77777777770155933842e-03,
-                      P3 = 6.61375632143793436117e-05, P4 = -1.65339022054652515390e-06,
-                      P5 = 4.13813679705723846039e-08;
-  for (int i = 0; i < n; i++) {
-    double v = x[i] < -700.0 ? -700.0 : (x[i] > 700.0 ? 700.0 : x[i]);
-    double tk = v * invln2 + shift, k = tk - shift; /* k: the nearest whole number */
-    double hi = v - k * ln2hi, lo = k * ln2lo, r = hi - lo;
-    double t = r * r;
-    double c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
-    double e = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
-    uint64_t bits, base; /* tk's low bits hold k: 2^k from them (unsigned: defined for any) */
-    memcpy(&bits, &tk, sizeof(bits));
-    memcpy(&base, &shift, sizeof(base));
-    uint64_t scale = (bits - base + 1023u) << 52;
-    double two;
-    memcpy(&two, &scale, sizeof(two));
-    y[i] = e * two;
-  }
+  for (int i = 0; i < n; i++) y[i] = hydro_exp(x[i]);
 }
 
 enum { CHUNK = 32 }; /* phases evaluated together */
@@ -109,7 +47,7 @@ HYDRO_WIDE static void phases(int n, const hydro_waves* restrict w, int i0, doub
                               double t, double* restrict psi) {
   const double *k = w->k + i0, *dx = w->dx + i0, *dy = w->dy + i0;
   const double *omega = w->omega + i0, *phase = w->phase + i0;
-  for (int i = 0; i < n; i++) psi[i] = k[i] * (x * dx[i] + y * dy[i]) - omega[i] * t + phase[i];
+  for (int i = 0; i < n; i++) psi[i] = hydro_phase(k[i], dx[i], dy[i], omega[i], phase[i], x, y, t);
 }
 
 /* each component's share of eta and of its gradient, several at once (summed in order after) */
@@ -162,43 +100,25 @@ double hydro_surface_at(const hydro_instance* h, double x, double y, double t, d
   return m->eta[k];
 }
 
-/* each component's share of the water's velocity (term[0..3)) and, with acc, of its local
-   acceleration (term[3..6)) and velocity gradient (term[6..15), row-major), several at once,
-   from its decay e^{k z'} in speed (which becomes its orbital speed a omega e^{k z'}), and
+/* each component's share of the water's velocity and, with acc, of its local acceleration
+   and velocity gradient (hydro_motion_share), several at once, from its decay e^{k z'}, and
    added to sum[0..3) (or [0..15)), each sum in the components' order, the sums apart in
-   registers (so that a component's adds do not wait for the last one's):
-   v_i = speed f_i(psi), f = (c dx, c dy, s), along x, y through psi and along z through the
-   decay e^{k z'} */
+   registers (so that a component's adds do not wait for the last one's) */
 HYDRO_WIDE static void motion_terms(int n, const hydro_waves* restrict w, int i0,
                                     const double* restrict sn, const double* restrict cs,
-                                    double* restrict speed, int acc,
+                                    const double* restrict decay, int acc,
                                     double (*restrict term)[CHUNK], double* restrict sum) {
   const double *k = w->k + i0, *dx = w->dx + i0, *dy = w->dy + i0, *omega = w->omega + i0;
   const double* amp = w->amp + i0;
-  for (int i = 0; i < n; i++) speed[i] = amp[i] * omega[i] * speed[i]; /* a omega e^{k z'} */
   for (int i = 0; i < n; i++) {
-    double c = cs[i], s = sn[i], sp = speed[i];
-    term[0][i] = sp * c * dx[i];
-    term[1][i] = sp * c * dy[i];
-    term[2][i] = sp * s;
+    hydro_motion_share(amp[i], k[i], omega[i], dx[i], dy[i], sn[i], cs[i], decay[i], acc,
+                       &term[0][i], CHUNK);
   }
   if (!acc) {
     double s0 = sum[0], s1 = sum[1], s2 = sum[2];
     for (int i = 0; i < n; i++) s0 += term[0][i], s1 += term[1][i], s2 += term[2][i];
     sum[0] = s0, sum[1] = s1, sum[2] = s2;
     return;
-  }
-  for (int i = 0; i < n; i++) {
-    double c = cs[i], s = sn[i], sp = speed[i], ac = sp * omega[i];
-    term[3][i] = ac * s * dx[i];
-    term[4][i] = ac * s * dy[i];
-    term[5][i] = -(ac * c);
-    double f0 = c * dx[i], f1 = c * dy[i], f2 = s;
-    double d0 = -s * dx[i], d1 = -s * dy[i], d2 = c;
-    double kx = sp * k[i] * dx[i], ky = sp * k[i] * dy[i], kz = sp * k[i];
-    term[6][i] = kx * d0, term[7][i] = ky * d0, term[8][i] = kz * f0;
-    term[9][i] = kx * d1, term[10][i] = ky * d1, term[11][i] = kz * f1;
-    term[12][i] = kx * d2, term[13][i] = ky * d2, term[14][i] = kz * f2;
   }
   double sums[15];
   for (int r = 0; r < 15; r++) sums[r] = sum[r];
