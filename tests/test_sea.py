@@ -168,3 +168,33 @@ def test_the_seas_exponential_is_libms_to_a_unit_in_the_last_place():
     want = np.array([math.exp(v) for v in x[inside]])
     assert (np.abs(y[inside] - want) <= 2.3e-16 * want).all()
     assert (y[~inside] == math.exp(-700.0)).all() and y[-5] == 1.0  # e^0
+
+
+def test_a_few_components_one_at_a_time_give_the_chunked_loops_bits():
+    """A sea of fewer than four components runs them one at a time, a larger one in loops
+    over several at once: the same arithmetic. Three waves, and the same three with a
+    fourth of zero amplitude (which adds exact zeros, so only the loop differs), give the
+    same surface and the same forces on a submerged sphere (orbital drag, the waves'
+    inertia force), bit for bit, over 300 steps."""
+    waves = [0.2, 4.0, 0.0, 0.3, 0.1, 2.5, 0.7, 1.1, 0.05, 1.5, 2.0, 2.2]
+
+    def run(numbers: list[float]) -> tuple[np.ndarray, np.ndarray]:
+        xml = """<mujoco><worldbody><body name="b" pos="0.2 -0.1 -0.3"><freejoint/>
+          <geom type="sphere" size="0.1" density="1100"/></body></worldbody></mujoco>"""
+        spec = mujoco.MjSpec.from_string(xml)
+        hydro.attach(spec, "b", waves=numbers, wave_inertia=1.0)
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        data.qvel[:6] = (0.2, -0.1, 0.05, 0.3, 0.1, -0.2)
+        forces = []
+        for _ in range(300):
+            mujoco.mj_step(model, data)
+            forces.append(data.qfrc_passive.copy())
+        xy = np.random.default_rng(0).uniform(-3.0, 3.0, (50, 2))
+        eta, grad = hydro.surface(model, data, "b", xy, 12.3)
+        return np.array(forces), np.concatenate([eta, grad.ravel()])
+
+    few, with_zero = run(waves), run(waves + [0.0, 3.0, 1.0, 0.4])
+    assert np.array_equal(few[1], with_zero[1])
+    assert np.array_equal(few[0], with_zero[0])
+    assert np.abs(few[0]).max() > 1.0  # the sea pushes it

@@ -37,6 +37,7 @@ HYDRO_WIDE static void exp_many(int n, const double* restrict x, double* restric
 }
 
 enum { CHUNK = 32 }; /* phases evaluated together */
+enum { FEW = 4 };    /* fewer components than this: one at a time, each the same bits */
 
 double hydro_smoothstep(double x) {
   return x <= 0.0 ? 0.0 : (x >= 1.0 ? 1.0 : x * x * (3.0 - 2.0 * x));
@@ -57,17 +58,24 @@ HYDRO_WIDE static void surface_terms(int n, const hydro_waves* restrict w, int i
                                      double* restrict gy) {
   const double *amp = w->amp + i0, *k = w->k + i0, *dx = w->dx + i0, *dy = w->dy + i0;
   for (int i = 0; i < n; i++) {
-    e[i] = amp[i] * cs[i];
-    double s = -amp[i] * k[i] * sn[i];
-    gx[i] = s * dx[i];
-    gy[i] = s * dy[i];
+    hydro_surface_share(amp[i], k[i], dx[i], dy[i], sn[i], cs[i], e + i, gx + i, gy + i);
   }
 }
 
 double hydro_surface(const hydro_env* e, double x, double y, double t, double grad[2]) {
   double eta = e->surface, g0 = 0.0, g1 = 0.0, psi[CHUNK], sn[CHUNK], cs[CHUNK];
   double ea[CHUNK], gx[CHUNK], gy[CHUNK];
-  for (int i0 = 0; i0 < e->nwave; i0 += CHUNK) {
+  const hydro_waves* w = &e->wave;
+  for (int i = 0; e->nwave < FEW && i < e->nwave; i++) { /* the same, one at a time */
+    double s, c, de, dgx, dgy;
+    hydro_sincos_any(hydro_phase(w->k[i], w->dx[i], w->dy[i], w->omega[i], w->phase[i], x, y, t),
+                     &s, &c);
+    hydro_surface_share(w->amp[i], w->k[i], w->dx[i], w->dy[i], s, c, &de, &dgx, &dgy);
+    eta += de;
+    g0 += dgx;
+    g1 += dgy;
+  }
+  for (int i0 = 0; e->nwave >= FEW && i0 < e->nwave; i0 += CHUNK) {
     int n = e->nwave - i0 < CHUNK ? e->nwave - i0 : CHUNK;
     phases(n, &e->wave, i0, x, y, t, psi);
     sincos_many(n, psi, sn, cs);
@@ -152,7 +160,16 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
   for (int r = 0; r < 3; r++) sum[r] = v[r], sum[3 + r] = 0.0;
   for (int r = 0; r < 9; r++) sum[6 + r] = grad[r];
   const hydro_waves* w = &e->wave;
-  for (int i0 = 0; i0 < e->nwave; i0 += CHUNK) {
+  for (int i = 0; e->nwave < FEW && i < e->nwave; i++) { /* the same, one at a time */
+    double s, c, one[15];
+    hydro_sincos_any(
+        hydro_phase(w->k[i], w->dx[i], w->dy[i], w->omega[i], w->phase[i], p[0], p[1], t), &s,
+        &c);
+    hydro_motion_share(w->amp[i], w->k[i], w->omega[i], w->dx[i], w->dy[i], s, c,
+                       hydro_exp(w->k[i] * depth), a != NULL, one, 1);
+    for (int r = 0; r < (a ? 15 : 3); r++) sum[r] += one[r];
+  }
+  for (int i0 = 0; e->nwave >= FEW && i0 < e->nwave; i0 += CHUNK) {
     int n = e->nwave - i0 < CHUNK ? e->nwave - i0 : CHUNK;
     phases(n, w, i0, p[0], p[1], t, psi);
     sincos_many(n, psi, sn, cs);

@@ -95,6 +95,21 @@ HYDRO_INLINE double hydro_phase(double k, double dx, double dy, double omega, do
   return k * (x * dx + y * dy) - omega * t + phase;
 }
 
+/* sin and cos of any phase: hydro_sincos, or libm's beyond HYDRO_PHASE_FAR */
+HYDRO_INLINE void hydro_sincos_any(double x, double* s, double* c) {
+  if (fabs(x) < HYDRO_PHASE_FAR) hydro_sincos(x, s, c);
+  else *s = sin(x), *c = cos(x);
+}
+
+/* one component's share of the surface: a cos psi into *e, of its gradient into *gx, *gy */
+HYDRO_INLINE void hydro_surface_share(double amp, double k, double dx, double dy, double s,
+                                      double c, double* e, double* gx, double* gy) {
+  *e = amp * c;
+  double sl = -amp * k * s;
+  *gx = sl * dx;
+  *gy = sl * dy;
+}
+
 /* one component's share of the water's motion at a point, from its sin s and cos c of the
    phase and its decay e^{k z'} (which becomes its orbital speed a omega e^{k z'}):
    v = speed f(psi), f = (c dx, c dy, s), into term[0..3); with acc, its local acceleration
