@@ -290,10 +290,8 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
   double* ck = mid + n6;
   double* force = ck + n6;
   double* fixed = force + n6;
-  double* ma = fixed + n6; /* 6 x n6 each: the bodies' 6 x 6 blocks */
-  double* kp = ma + 6 * n6;
-  double* kn = kp + 6 * n6;
-  double* xm = kn + 6 * n6;
+  double* xm = fixed + n6; /* 6 x n6: the bodies' 6 x 6 blocks X_k (their M_A, K+ and K- are
+                              in h->amix) */
   double* jp = xm + 6 * n6; /* 3 x nv, then the jacobian derivative */
   double* jr = jp + 3 * nv;
   double* bias = jr + 3 * nv;
@@ -356,10 +354,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
     }
     const double* mix = h->amix + AMIX_WIDTH * i;
     double* x = xm + 36 * k;
-    memcpy(ma + 36 * k, mix, 36 * sizeof(double));
-    memcpy(kp + 36 * k, mix + AMIX_KPOS, 36 * sizeof(double));
-    memcpy(kn + 36 * k, mix + AMIX_KNEG, 36 * sizeof(double));
-    for (int a = 0; a < 36; a++) x[a] = mix[a] + dt2 * mix[36 + a];
+    for (int a = 0; a < 36; a++) x[a] = mix[a] + dt2 * mix[AMIX_KPOS + a];
     /* H += A_k' X_k A_k, by AX = (X_k A_k) (6 x nv) */
     for (int a = 0; a < 6; a++) {
       for (int c = 0; c < ncol; c++) {
@@ -369,25 +364,30 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
         AX[a * nv + col] = sum;
       }
     }
-    for (int cr = 0; cr < ncol; cr++) {
+    for (int cr = 0; cr < ncol; cr++) { /* the lower triangle, which the factor reads */
       int r = cols[cr];
-      for (int c = 0; c < ncol; c++) {
+      for (int c = 0; c <= cr; c++) {
         int col = cols[c];
         double sum = 0.0;
         for (int a = 0; a < 6; a++) sum += Ak[a * nv + r] * AX[a * nv + col];
         H[r * nv + col] += sum;
       }
     }
-    fixed_part(x, bk, kp + 36 * k, nu + 6 * k, 1, fixed + 6 * k); /* X beta + K+ nu */
+    fixed_part(x, bk, mix + AMIX_KPOS, nu + 6 * k, 1, fixed + 6 * k); /* X beta + K+ nu */
     k++;
+  }
+  for (int r = 0; r < nv; r++) { /* H symmetric: its upper triangle from the lower */
+    for (int c = 0; c < r; c++) H[c * nv + r] = H[r * nv + c];
   }
   if (mju_cholFactor(H, nv, 0.0) < nv) return;
   memcpy(mid, nu, sizeof(double) * n6);
   for (int pass = 0; pass < 2; pass++) {
     memcpy(rhs, f, sizeof(double) * nv);
-    for (int kk = 0; kk < h->nadded; kk++) {
+    for (int i = 0, kk = 0; i < h->nbody; i++) {
+      if (!hydro_body_added(h->body + i)) continue;
       int o = 6 * kk;
-      known_part(fixed + o, ma + 36 * kk, kn + 36 * kk, mid + o, 1, ck + o); /* X beta + c */
+      const double* mix = h->amix + AMIX_WIDTH * i;
+      known_part(fixed + o, mix, mix + AMIX_KNEG, mid + o, 1, ck + o); /* X beta + c */
       const double* Ak = A + 6 * kk * nv;
       int ncol;
       const int* cols = columns(h, nv, kk, &ncol);
@@ -397,6 +397,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
         for (int a = 0; a < 6; a++) sum += Ak[a * nv + col] * ck[o + a];
         rhs[col] -= sum;
       }
+      kk++;
     }
     mju_cholSolve(qacc, H, rhs, nv);
     for (int kk = 0; kk < h->nadded; kk++) { /* F = -(X (A qacc) + X beta + c) */

@@ -387,7 +387,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->passive = h->paper ? hydro_paper_passive : hydro_passive; /* the mode, once */
   if (h->nadded) {
     int n6 = 6 * h->nadded, nv = m->nv;
-    size_t n = (size_t)n6 * nv + (size_t)nv * nv + 32 * (size_t)n6 + 18 * (size_t)nv;
+    size_t n = (size_t)n6 * nv + (size_t)nv * nv + 12 * (size_t)n6 + 18 * (size_t)nv;
     h->work = calloc(n, sizeof(double));
     if (!h->work || !hydro_added_columns(m, h)) hydro_fail(&c, "added_mass", "out of memory");
   }
