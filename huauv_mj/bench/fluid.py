@@ -193,10 +193,14 @@ def batch_rates(nsim: int = 64, nstep: int = 1000, repeats: int = 5) -> dict:
     return out
 
 
-def public_costs(steps: int = 5000, repeats: int = 5) -> dict:
+def public_costs(steps: int = 5000, repeats: int = 5, states: int = 10) -> dict:
     """µs per step of a public model nobody here wrote, dm_control's quadruped (17 bodies),
     bare and with ``huauv.fluid`` in geometric immersion, every term on, its CoM at the
-    surface (as ``huauv fluid-check`` runs it: contacts off), best of ``repeats``."""
+    surface (as ``huauv fluid-check`` runs it: contacts off). Both step from the same
+    ``states`` states of the wet run, ``steps / states`` steps from each: a bare run of its
+    own falls, and its rangefinders then cast over other ground, which costs MuJoCo
+    differently. Each round times both in turn; the times are each one's best round, the
+    ratio the median of the rounds' own (:func:`median_ratio`)."""
     import os
 
     import dm_control
@@ -208,17 +212,29 @@ def public_costs(steps: int = 5000, repeats: int = 5) -> dict:
     path = os.path.join(os.path.dirname(dm_control.__file__), "suite", f"{PUBLIC[0]}.xml")
     wet, qadr = in_the_water(path, PUBLIC[1])
     bare, _ = in_the_water(path, PUBLIC[1], terms="none")
-    best = {"bare": float("inf"), "geometric": float("inf")}
-    for _ in range(repeats):
-        for name, model in (("bare", bare), ("geometric", wet)):
-            data = mujoco.MjData(model)
-            place(model, data, qadr, "com", 0.0)
+    block = max(steps // states, 1)
+    data = mujoco.MjData(wet)
+    place(wet, data, qadr, "com", 0.0)
+    starts = []
+    for _ in range(states):
+        starts.append((data.qpos.copy(), data.qvel.copy(), data.time))
+        mujoco.mj_step(wet, data, nstep=block)
+    runs = {"bare": (bare, mujoco.MjData(bare)), "geometric": (wet, data)}
+
+    def case(name: str) -> float:
+        model, d = runs[name]
+        total = 0.0
+        for qpos, qvel, time0 in starts:
+            d.qpos[:], d.qvel[:], d.time = qpos, qvel, time0
             t = time.perf_counter()
-            mujoco.mj_step(model, data, nstep=steps)
-            best[name] = min(best[name], (time.perf_counter() - t) / steps * 1e6)
+            mujoco.mj_step(model, d, nstep=block)
+            total += time.perf_counter() - t
+        return total / (block * len(starts)) * 1e6
+
+    seen = rounds_of([("bare",), ("geometric",)], repeats, case)
     name = PUBLIC[0]
     return {
-        f"{name}_bare_us_per_step": best["bare"],
-        f"{name}_geometric_us_per_step": best["geometric"],
-        f"{name}_geometric_ratio": best["geometric"] / best["bare"],
+        f"{name}_bare_us_per_step": min(seen["bare",]),
+        f"{name}_geometric_us_per_step": min(seen["geometric",]),
+        f"{name}_geometric_ratio": median_ratio(seen["geometric",], seen["bare",]),
     }
