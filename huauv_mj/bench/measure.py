@@ -231,7 +231,7 @@ def table(m: dict) -> str:
                      f"{m[f'no_wave_inertia_{sea}_forward_us']:.2f} µs without it "
                      f"({m[f'wave_inertia_{sea}_surface_ratio']:.2f}x)"))  # fmt: skip
     rows.append((
-        "dm_control's quadruped in huauv.fluid, geometric, at the surface",
+        "dm_control's quadruped in huauv.fluid, geometric, at the surface (same states)",
         f"{m['quadruped_geometric_us_per_step']:.2f} vs bare "
         f"{m['quadruped_bare_us_per_step']:.2f} µs/step ({m['quadruped_geometric_ratio']:.2f}x)",
     ))  # fmt: skip
