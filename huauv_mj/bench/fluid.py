@@ -2,8 +2,9 @@
 
 All in one run, on the vehicle scene with the profiler clock and sensors on, as the bindings
 ship it, and contacts off (the bare vehicle would fall onto the seabed; far from it, a
-``Simulation`` gates them off too). Each case is timed in turn, five times over, and the
-best of each is kept, so that the machine's drift hits all cases alike:
+``Simulation`` gates them off too). Each case is timed in turn, five rounds over: its time
+is its best round, its ratio to ``bare`` the median of the rounds' own ratios, so that the
+host's swings (docs/performance.md, Variation) hit the cases of a ratio alike:
 
 * ``bare``: ``mj_step`` of the scene without any fluid (the plugin taken out of the spec);
 * the ``huauv.fluid`` plugin in the paper's blend immersion, and in geometric immersion with
@@ -94,7 +95,9 @@ def median_ratio(num: list[float], den: list[float]) -> float:
 
 
 def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
-    """µs per step of each fluid at the keyframe and at the surface (best of ``repeats``)."""
+    """µs per step of each fluid at the keyframe and at the surface (the best of ``repeats``
+    rounds, the cases in turn in each), and each one's ratio to ``bare`` there: the median
+    of the rounds' own (:func:`median_ratio`)."""
     import mujoco
 
     from huauv_mj.physics import python_fluid
@@ -115,14 +118,14 @@ def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
             mujoco.mj_step(model, data, nstep=steps)
             return (time.perf_counter() - t) / steps * 1e6
 
-    best = best_of([(w, n) for w in ("air", "surface") for n in models], repeats, case)
-    for (where, name), value in best.items():
-        out[f"{name}_{where}_us_per_step"] = value
+    seen = rounds_of([(w, n) for w in ("air", "surface") for n in models], repeats, case)
+    for (where, name), value in seen.items():
+        out[f"{name}_{where}_us_per_step"] = min(value)
     for name in models:
         if name == "bare":
             continue
         for where in ("air", "surface"):
-            ratio = out[f"{name}_{where}_us_per_step"] / out[f"bare_{where}_us_per_step"]
+            ratio = median_ratio(seen[where, name], seen[where, "bare"])
             out[f"{name}_{where}_ratio"] = ratio
     out.update(wave_inertia_costs())
     return out
@@ -131,8 +134,8 @@ def fluid_costs(steps: int = 10000, repeats: int = 5) -> dict:
 def wave_inertia_costs(calls: int = 5000, repeats: int = 5) -> dict:
     """What the waves' inertia force costs at the surface: ``mj_forward`` at one state (the
     CoM 5 cm above still water, moving; a stepped run would leave the two models in different
-    states), with the force and without, in the wave and in the sea (best of ``repeats``, the
-    four cases in turn)."""
+    states), with the force and without, in the wave and in the sea (the best of ``repeats``
+    rounds, the four cases in turn in each; the ratios the median of the rounds' own)."""
     import mujoco
 
     from huauv_mj.core.params import VehicleParams
@@ -158,12 +161,12 @@ def wave_inertia_costs(calls: int = 5000, repeats: int = 5) -> dict:
             mujoco.mj_forward(model, data)
         return (time.perf_counter() - t) / calls * 1e6
 
-    best = best_of(list(runs), repeats, case)
+    seen = rounds_of(list(runs), repeats, case)
     out: dict = {}
     for name in ("waves", "sea"):
-        out[f"wave_inertia_{name}_forward_us"] = best[name, 1.0]
-        out[f"no_wave_inertia_{name}_forward_us"] = best[name, 0.0]
-        out[f"wave_inertia_{name}_surface_ratio"] = best[name, 1.0] / best[name, 0.0]
+        out[f"wave_inertia_{name}_forward_us"] = min(seen[name, 1.0])
+        out[f"no_wave_inertia_{name}_forward_us"] = min(seen[name, 0.0])
+        out[f"wave_inertia_{name}_surface_ratio"] = median_ratio(seen[name, 1.0], seen[name, 0.0])
     return out
 
 
