@@ -120,8 +120,10 @@ def library_path() -> Path:
             "$HUAUV_NATIVE_CACHE to a writable folder"
         ) from exc
     os.close(fd)
-    # -ffp-contract=off: no fused multiply-adds, so the paper's mode rounds as Python does
-    cmd = [compiler, "-O2", "-shared", "-fPIC", "-ffp-contract=off", f"-I{include}"]
+    # -ffp-contract=off: no fused multiply-adds, so the paper's mode rounds as Python does;
+    # -O3 runs more loops several elements at once, each element's operations unchanged (no
+    # fast-math: nothing is reassociated), so the same bits as -O2
+    cmd = [compiler, "-O3", "-shared", "-fPIC", "-ffp-contract=off", f"-I{include}"]
     link = [f"-L{libmujoco.parent}", f"-l:{libmujoco.name}", f"-Wl,-rpath,{libmujoco.parent}"]
     try:
         out = subprocess.run(
