@@ -1,7 +1,7 @@
-/* huauv.fluid's sea arithmetic, one element at a time, inlined into loops that the compiler
-   runs several elements at once: the sine and cosine of a wave phase, e^x, and one wave
-   component's share of the water's motion. hydro_env.c (one point, its components several
-   at once) and hydro_sea.c (many points, several at once) both run these, so a point's
+/* huauv.fluid's sea arithmetic, one element at a time: the sine and cosine of a wave phase,
+   e^x, a component's phase and its share of the surface and of the water's motion.
+   hydro_env.c inlines these both into its loops over many components, which the compiler
+   runs several at once, and into its path for a few components one at a time, so a sea's
    answer is the same bits either way. Internal to the plugin. */
 
 #ifndef HUAUV_HYDRO_WIDE_H
