@@ -225,6 +225,34 @@ def test_the_drag_of_a_part_follows_the_flow_at_its_own_centre():
     np.testing.assert_allclose(wrench[4], -h * drags[0] + h * drags[1], rtol=1e-6)
 
 
+def test_in_a_wave_each_part_is_dragged_by_the_orbital_velocity_at_its_centre():
+    """The same two boxes at rest under a deep-water Airy wave: each is dragged by
+    -1/2 rho A |u| u, u the wave's orbital velocity at its own centre (written here in
+    numpy). With the waves' inertia force on, which takes the water's motion at those
+    centres too and shares it with the drag, the drag is the same."""
+    e, h, a, period = 0.05, 0.3, 0.2, 2.0
+    w = 2 * math.pi / period
+    k = w * w / 9.81
+    body = _free(_two_boxes(e, h), -1.0, 80.0, 80.0)
+    wave = {"waves": (a, period, 0.0, 0.0)}
+
+    def wrench(terms: str, inertia: float) -> np.ndarray:
+        model = _compile(body, dt=1e-7, terms=terms, wave_inertia=inertia, **wave)
+        data = mujoco.MjData(model)
+        data.time = 0.3
+        return _wrench(model, data)
+
+    area, force = (2 * e) ** 2, np.zeros(3)
+    for z in (-1 - h, -1 + h):
+        psi, decay = -w * 0.3, math.exp(k * z)
+        u = a * w * decay * np.array([math.cos(psi), 0.0, math.sin(psi)])
+        force += 0.5 * RHO * area * np.linalg.norm(u) * u
+    drag = wrench("linear_drag", 0.0)
+    np.testing.assert_allclose(drag[:3], force, rtol=1e-6)
+    shared = wrench("buoyancy linear_drag", 1.0) - wrench("buoyancy", 1.0)
+    np.testing.assert_allclose(shared, drag, rtol=1e-12, atol=1e-12 * np.abs(drag).max())
+
+
 @pytest.mark.parametrize("key", ["drag_water", "angular_drag_air"])
 def test_an_explicit_drag_attribute_makes_the_drag_per_body(key):
     body = """<body name="b" pos="0 0 -1"><freejoint/><geom type="box" size=".1 .1 .1"/></body>"""

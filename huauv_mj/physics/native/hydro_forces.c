@@ -208,6 +208,22 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
    feels rho V (1 + C_a) Du/Dt. V_k and c_k follow the geom continuously through the
    surface, and so does the force. It is part of the pressure force: on with the buoyancy
    term. */
+/* the water's velocity, and with acc its acceleration, at each wet geom's submerged centroid
+   (need: a term asks), once a step for both terms that read them there: the waves' inertia
+   force and the geoms' drag (hydro_drag.c) */
+static void geom_flows(const hydro_instance* h, const hydro_body* b, double t, int need,
+                       int acc) {
+  for (int k = 0; k < b->ngeom; k++) {
+    double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + k);
+    int wet = need && gn[GNOW_FRACTION] > 0.0;
+    gn[GNOW_FLOWS] = wet;
+    if (wet) {
+      hydro_water_motion(&h->env, gn + GNOW_CENTROID, t, gn + GNOW_FLOW,
+                         acc ? gn + GNOW_FLOW_ACC : NULL);
+    }
+  }
+}
+
 static void wave_inertia(const mjData* d, const hydro_instance* h, const hydro_body* b,
                          const mjtNum* com, double force[3], double torque[3]) {
   for (int k = 0; k < b->ngeom; k++) {
@@ -215,8 +231,8 @@ static void wave_inertia(const mjData* d, const hydro_instance* h, const hydro_b
     double frac = gn[GNOW_FRACTION];
     if (frac <= 0.0) continue;
     double w = h->env.rho_water * h->wave_inertia * frac * h->full[4 * (b->geomadr + k)];
-    double u[3], a[3], f[3], r[3], tq[3];
-    hydro_water_motion(&h->env, gn + GNOW_CENTROID, d->time, u, a);
+    const double* a = gn + GNOW_FLOW_ACC; /* geom_flows' */
+    double f[3], r[3], tq[3];
     for (int i = 0; i < 3; i++) {
       f[i] = w * a[i];
       r[i] = gn[GNOW_CENTROID + i] - com[i];
@@ -296,9 +312,10 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, wp, h->gnow + GNOW_WIDTH * b->geomadr);
       frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
-      if ((h->terms & HYDRO_BUOYANCY) && h->wave_inertia > 0.0 && env->nwave > 0 && vsub > 0.0) {
-        wave_inertia(d, h, b, com, force, torque);
-      }
+      int inertia =
+          (h->terms & HYDRO_BUOYANCY) && h->wave_inertia > 0.0 && env->nwave > 0 && vsub > 0.0;
+      geom_flows(h, b, t, inertia || (b->geomdrag && (h->terms & HYDRO_LINEAR_DRAG)), inertia);
+      if (inertia) wave_inertia(d, h, b, com, force, torque);
       if (h->terms & HYDRO_BUOYANCY) {
         double cv[3], dry[3], vdry = b->volume - vsub;
         hv_mul(cv, rot, b->cvol);
