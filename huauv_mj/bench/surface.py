@@ -21,7 +21,8 @@ NO_FX = {"rotor_effects": "none", "near_water": "", "ventilation": ""}  # and th
 ALL = "buoyancy linear_drag angular_drag added_mass radiation gyroscopic medium disturbance"
 ROWS = (  # (label, plugin attributes over the full sea's; None: the bare step)
     ("bare mj_forward (no plugin)", None),
-    ("the plugin, no term", {"terms": "none", "wave_inertia": 0.0, **NO_FX}),
+    ("the plugin, no term, still water", {"terms": "none", "waves": "", "wave_inertia": 0.0,
+                                          **NO_FX}),
     ("buoyancy, still water", {"terms": "buoyancy", "waves": "", "wave_inertia": 0.0,
                                **NO_FX}),
     ("buoyancy in the sea", {"terms": "buoyancy", "wave_inertia": 0.0, **NO_FX}),
