@@ -7,8 +7,9 @@ is its best round, its ratio to ``bare`` the median of the rounds' own ratios, s
 host's swings (docs/performance.md, Variation) hit the cases of a ratio alike:
 
 * ``bare``: ``mj_step`` of the scene without any fluid (the plugin taken out of the spec);
-* the ``huauv.fluid`` plugin in the paper's blend immersion, and in geometric immersion with
-  a 0.5 m, 4 s wave and with a 64-component JONSWAP sea (Hs 0.5 m, Tp 4 s), that sea with
+* the ``huauv.fluid`` plugin in the paper's blend immersion, and in geometric immersion in
+  still water (``plugin_geometric_still``: the geometric machinery without a sea), with a
+  0.5 m, 4 s wave and with a 64-component JONSWAP sea (Hs 0.5 m, Tp 4 s), that sea with
   every rotor surface effect on (``plugin_geometric_sea_rotors``); the Python fluid in
   ``mjcb_passive``; and what the waves' inertia force costs at the surface
   (:func:`wave_inertia_costs`: ``wave_inertia_waves_surface_ratio``,
@@ -53,6 +54,7 @@ def _models() -> dict:
     from huauv_mj.physics.model import load_model
 
     octorotor = VehicleParams()
+    still = octorotor.replace(water=Water(immersion="geometric"))
     waves = octorotor.replace(water=Water(immersion="geometric", waves=(Wave(*WAVE),)))
     sea = octorotor.replace(water=Water(immersion="geometric", waves=Sea(*SEA).waves()))
     fx = RotorEffects(effects=ROTOR_EFFECTS)
@@ -61,6 +63,7 @@ def _models() -> dict:
     models = {
         "bare": load_model(params=octorotor, plugin=False),
         "plugin_blend": load_model(params=octorotor),
+        "plugin_geometric_still": load_model(params=still),
         "plugin_geometric_waves": load_model(params=waves),
         "plugin_geometric_sea": load_model(params=sea),
         "plugin_geometric_sea_rotors": load_model(params=rotors),

@@ -216,6 +216,7 @@ def table(m: dict) -> str:
     rows = [("bare mj_step, at rest at the hover keyframe", f"{m['bare_us_per_step']:.2f} µs/step")]
     for name, what in (
         ("plugin_blend", "huauv.fluid, blend mode"),
+        ("plugin_geometric_still", "huauv.fluid, geometric in still water"),
         ("plugin_geometric_waves", "huauv.fluid, geometric with a 0.5 m 4 s wave"),
         ("plugin_geometric_sea", "huauv.fluid, geometric in a 64-component sea, Hs 0.5 m"),
         ("plugin_geometric_sea_rotors", "the same sea, with the rotors' surface effects on"),

@@ -131,7 +131,12 @@ def _fluid(f: dict) -> list[str]:
     lines = []
     for where in ("air", "surface"):
         lines.append(f"{where}: bare mj_step {f[f'bare_{where}_us_per_step']:.2f} us/step")
-        for name in ("plugin_blend", "plugin_geometric_waves", "python_blend"):
+        for name in (
+            "plugin_blend",
+            "plugin_geometric_still",
+            "plugin_geometric_waves",
+            "python_blend",
+        ):
             us, ratio = f[f"{name}_{where}_us_per_step"], f[f"{name}_{where}_ratio"]
             lines.append(f"  {name:<24} {us:6.2f} us/step  {ratio:.2f}x bare")
     lines.append(
