@@ -97,12 +97,13 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
       }
       if (lin) {
         double u[3], wr[3], rel[3], loc[3], kk[3], fl[3], fw[3], tq[3], pm[9];
-        if (md == 0 && gn[GNOW_FLOWS] != 0.0) { /* hydro_forces.c's, at this centroid */
+        if (md != 0) {
+          u[0] = env->wind[0], u[1] = env->wind[1], u[2] = env->wind[2];
+        } else if (gn[GNOW_FLOWS] != 0.0) { /* hydro_forces.c's geom_flows, at this centroid */
           u[0] = gn[GNOW_FLOW], u[1] = gn[GNOW_FLOW + 1], u[2] = gn[GNOW_FLOW + 2];
-        } else if (md == 0) {
+        } else {
           hydro_water_motion(env, p, t, u, NULL);
         }
-        else u[0] = env->wind[0], u[1] = env->wind[1], u[2] = env->wind[2];
         hv_cross(wr, vel, r);
         for (int i = 0; i < 3; i++) rel[i] = vel[3 + i] + wr[i] - u[i];
         double speed = hv_norm(rel);

@@ -192,22 +192,6 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
   return vol;
 }
 
-/* the waves' inertia force (Froude-Krylov; Morison et al., J. Petroleum Technology 2(5),
-   1950; Faltinsen, Sea Loads on Ships and Offshore Structures, 1990, ch. 2-3): each geom's
-   submerged part, of volume V_k and centroid c_k, feels rho_w C V_k du/dt(c_k), du/dt the
-   water's local acceleration there (C: wave_inertia, 1 for the linear wave's pressure). It is
-   the dynamic pressure's gradient, -grad p_d = rho Du/Dt, over the submerged volume, taken at
-   its centroid, and the buoyancy is the hydrostatic gradient's over the same volume, whose
-   extent follows the local surface: their sum is the linear wave's pressure force on the
-   wetted part, so nothing is counted twice (a vertical column of section A from depth T to
-   eta: rho g A (T + eta) from the buoyancy, -rho g A eta (1 - e^{-kT}) from this force
-   integrated over the column, together rho g A (T + a e^{-kT} cos psi), the linear pressure
-   on its bottom). The centroid's value is that integral to leading order in k L, L the
-   geom's size along the gradient: 0.7 % short at k L = 0.4, 4 % at 1, 15 % at 2 (a geom
-   long against the wave should be split). With the added mass's -M_A (nudot - Du/Dt) a submerged sphere
-   feels rho V (1 + C_a) Du/Dt. V_k and c_k follow the geom continuously through the
-   surface, and so does the force. It is part of the pressure force: on with the buoyancy
-   term. */
 /* the water's velocity, and with acc its acceleration, at each wet geom's submerged centroid
    (need: a term asks), once a step for both terms that read them there: the waves' inertia
    force and the geoms' drag (hydro_drag.c) */
@@ -224,6 +208,22 @@ static void geom_flows(const hydro_instance* h, const hydro_body* b, double t, i
   }
 }
 
+/* the waves' inertia force (Froude-Krylov; Morison et al., J. Petroleum Technology 2(5),
+   1950; Faltinsen, Sea Loads on Ships and Offshore Structures, 1990, ch. 2-3): each geom's
+   submerged part, of volume V_k and centroid c_k, feels rho_w C V_k du/dt(c_k), du/dt the
+   water's local acceleration there (C: wave_inertia, 1 for the linear wave's pressure). It is
+   the dynamic pressure's gradient, -grad p_d = rho Du/Dt, over the submerged volume, taken at
+   its centroid, and the buoyancy is the hydrostatic gradient's over the same volume, whose
+   extent follows the local surface: their sum is the linear wave's pressure force on the
+   wetted part, so nothing is counted twice (a vertical column of section A from depth T to
+   eta: rho g A (T + eta) from the buoyancy, -rho g A eta (1 - e^{-kT}) from this force
+   integrated over the column, together rho g A (T + a e^{-kT} cos psi), the linear pressure
+   on its bottom). The centroid's value is that integral to leading order in k L, L the
+   geom's size along the gradient: 0.7 % short at k L = 0.4, 4 % at 1, 15 % at 2 (a geom
+   long against the wave should be split). With the added mass's -M_A (nudot - Du/Dt) a submerged sphere
+   feels rho V (1 + C_a) Du/Dt. V_k and c_k follow the geom continuously through the
+   surface, and so does the force. It is part of the pressure force: on with the buoyancy
+   term. */
 static void wave_inertia(const mjData* d, const hydro_instance* h, const hydro_body* b,
                          const mjtNum* com, double force[3], double torque[3]) {
   for (int k = 0; k < b->ngeom; k++) {
