@@ -126,6 +126,46 @@ def test_the_surface_a_step_uses_is_the_seas_own_bits():
             assert hydro.Readout(model).body(data, "huauv").surface == float(eta) - com[2]
 
 
+def test_a_state_evaluated_again_takes_its_surface_from_the_memo():
+    """The vehicle at the surface of a 64-component sea, its rotors' effects on: one
+    mj_forward evaluates the sea at every point it asks for (some dozens, more than a memo of
+    sixteen answers would hold); mj_forward again at that state, and mj_step from it,
+    evaluate it at none; the state a step on asks for new points again."""
+    import ctypes
+
+    import mujoco
+
+    from huauv_mj.core.params import VehicleParams
+    from huauv_mj.core.rotor_effects import ROTOR_EFFECTS, RotorEffects
+    from huauv_mj.core.water import Sea, Water
+    from huauv_mj.physics.model import load_model
+    from huauv_mj.physics.plugin_lib import lib
+
+    water = Water(immersion="geometric", waves=Sea(0.5, 4.0, 3.3, 0.0, 10.0, 64).waves(),
+                  rotor_effects=RotorEffects(effects=ROTOR_EFFECTS))  # fmt: skip
+    model = load_model(params=VehicleParams(water=water))
+    data = mujoco.MjData(model)
+    data.qpos[:3] = (0.0, 0.0, 0.05)
+    data.qvel[:6] = (0.3, -0.2, 0.1, 0.5, -0.4, 0.2)
+    data.ctrl[:] = 0.4
+    fn = lib().huauv_hydro_memo
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_long)]
+
+    def evaluations() -> int:
+        n = ctypes.c_long()
+        assert fn(data._address, 0, ctypes.byref(n)) == 0
+        return n.value
+
+    mujoco.mj_forward(model, data)
+    first = evaluations()
+    assert first > 16
+    mujoco.mj_forward(model, data)
+    mujoco.mj_step(model, data)
+    assert evaluations() == first
+    mujoco.mj_forward(model, data)
+    assert evaluations() - first > 16
+
+
 def test_the_seas_sine_and_cosine_are_libms_to_a_unit_in_the_last_place():
     """The plugin's sin and cos of a wave phase (one reduction for both, fdlibm's kernels)
     against libm (Python's math), on phases from a step's range to a long run's: within

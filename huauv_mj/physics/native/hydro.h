@@ -71,13 +71,20 @@ typedef struct {
   double dx[HYDRO_MAX_WAVES], dy[HYDRO_MAX_WAVES], phase[HYDRO_MAX_WAVES];
 } hydro_waves;
 
-/* the surface at the last points asked for: a step asks for some more than once (the
-   rotors' discs in two stages, the CoM), and each answer is a sine and a cosine per wave
-   component; an answer is kept by its exact (x, y, t), so a repeat is the same bits */
-enum { HYDRO_MEMO = 16 };
+/* the surface at the points asked for lately: a state evaluated again (mj_forward, then
+   mj_step from that state) asks for the same points, some dozens of them in a sea at the
+   surface, and each answer is a sine and a cosine per wave component. An answer is kept by
+   its exact (x, y, t), so a repeat is the same bits: in a set picked by a hash of the three,
+   two ways, the one used last kept (HYDRO_MEMO_SETS x 2 answers). */
+enum { HYDRO_MEMO_SETS = 64 };
 typedef struct {
-  double x[HYDRO_MEMO], y[HYDRO_MEMO], t[HYDRO_MEMO], eta[HYDRO_MEMO], grad[HYDRO_MEMO][2];
-  int used, next;
+  double x, y, t, eta, grad[2];
+  int used;
+} hydro_answer;
+typedef struct {
+  hydro_answer way[HYDRO_MEMO_SETS][2];
+  unsigned char stale[HYDRO_MEMO_SETS]; /* the way to fill next: the one used longer ago */
+  long evaluations;                     /* the sea evaluated afresh (huauv_hydro_memo) */
 } hydro_memo;
 
 /* a mesh's convex hull: outward triangles as indices into its vertices, the project's

@@ -13,6 +13,7 @@
    with depth, u_c(z) = current + shear min(z - surface, 0); the wind is uniform. */
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "hydro.h"
@@ -90,22 +91,36 @@ double hydro_surface(const hydro_env* e, double x, double y, double t, double gr
   return eta;
 }
 
+/* the set of (x, y, t) in the memo: their bits mixed (splitmix64's finalizer) */
+static int memo_set(double x, double y, double t) {
+  uint64_t a, b, c;
+  memcpy(&a, &x, sizeof a), memcpy(&b, &y, sizeof b), memcpy(&c, &t, sizeof c);
+  uint64_t z = a ^ (b * 0x9E3779B97F4A7C15ull) ^ (c * 0xC2B2AE3D27D4EB4Full);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return (int)((z ^ (z >> 31)) & (HYDRO_MEMO_SETS - 1));
+}
+
 double hydro_surface_at(const hydro_instance* h, double x, double y, double t, double grad[2]) {
   hydro_memo* m = h->memo;
   if (!h->env.nwave) return hydro_surface(&h->env, x, y, t, grad);
-  for (int i = 0; i < m->used; i++) {
-    if (m->x[i] == x && m->y[i] == y && m->t[i] == t) {
-      grad[0] = m->grad[i][0], grad[1] = m->grad[i][1];
-      return m->eta[i];
+  int s = memo_set(x, y, t);
+  for (int w = 0; w < 2; w++) {
+    const hydro_answer* a = &m->way[s][w];
+    if (a->used && a->x == x && a->y == y && a->t == t) {
+      m->stale[s] = (unsigned char)(1 - w);
+      grad[0] = a->grad[0], grad[1] = a->grad[1];
+      return a->eta;
     }
   }
-  int k = m->next;
-  m->eta[k] = hydro_surface(&h->env, x, y, t, m->grad[k]);
-  m->x[k] = x, m->y[k] = y, m->t[k] = t;
-  m->next = (k + 1) % HYDRO_MEMO;
-  if (m->used < HYDRO_MEMO) m->used++;
-  grad[0] = m->grad[k][0], grad[1] = m->grad[k][1];
-  return m->eta[k];
+  int w = m->stale[s];
+  hydro_answer* a = &m->way[s][w];
+  a->eta = hydro_surface(&h->env, x, y, t, a->grad);
+  a->x = x, a->y = y, a->t = t, a->used = 1;
+  m->stale[s] = (unsigned char)(1 - w);
+  m->evaluations++;
+  grad[0] = a->grad[0], grad[1] = a->grad[1];
+  return a->eta;
 }
 
 /* each component's share of the water's velocity and, with acc, of its local acceleration

@@ -189,6 +189,15 @@ int huauv_hydro_surface(const mjData* d, int instance, int n, const double* xy, 
   return 0;
 }
 
+/* How many times the instance has evaluated its sea afresh for its own physics (the
+   memo's misses, hydro_surface_at), for tests. Returns 0, or -1 for no such instance. */
+int huauv_hydro_memo(const mjData* d, int instance, long* evaluations) {
+  const hydro_instance* h = ours(d, instance);
+  if (!h) return -1;
+  *evaluations = h->memo->evaluations;
+  return 0;
+}
+
 /* a body's added-mass matrix as the last step used it: 6 x 6, its inertial frame, twist
    [v, omega] at the CoM, blended by the immersion the passive stage found (geom by geom, or
    the body's fraction). Returns 0, or -1 for no such instance or body. */
