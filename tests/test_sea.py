@@ -127,10 +127,12 @@ def test_the_surface_a_step_uses_is_the_seas_own_bits():
 
 
 def test_a_state_evaluated_again_takes_its_surface_from_the_memo():
-    """The vehicle at the surface of a 64-component sea, its rotors' effects on: one
-    mj_forward evaluates the sea at every point it asks for (some dozens, more than a memo of
-    sixteen answers would hold); mj_forward again at that state, and mj_step from it,
-    evaluate it at none; the state a step on asks for new points again."""
+    """The vehicle moving at the surface of a 64-component sea, its rotors' effects on, for
+    200 steps: each state's first mj_forward evaluates the sea at every point it asks for
+    (some dozens, more than a memo of sixteen answers would hold); mj_forward again at that
+    state and mj_step from it evaluate it again at under 1 % of those (a point misses only
+    where more of a state's points than a set holds share one); the same positions a quarter
+    second later are new points, and their forces are those of a memo that holds nothing."""
     import ctypes
 
     import mujoco
@@ -156,14 +158,25 @@ def test_a_state_evaluated_again_takes_its_surface_from_the_memo():
         assert fn(data._address, 0, ctypes.byref(n)) == 0
         return n.value
 
+    firsts = repeats = 0
+    for _ in range(200):
+        before = evaluations()
+        mujoco.mj_forward(model, data)
+        first = evaluations()
+        mujoco.mj_forward(model, data)
+        mujoco.mj_step(model, data)
+        firsts, repeats = firsts + first - before, repeats + evaluations() - first
+    assert firsts > 16 * 200 and repeats <= 0.01 * firsts, (firsts, repeats)
     mujoco.mj_forward(model, data)
-    first = evaluations()
-    assert first > 16
+    before = evaluations()
+    data.time += 0.25
     mujoco.mj_forward(model, data)
-    mujoco.mj_step(model, data)
-    assert evaluations() == first
-    mujoco.mj_forward(model, data)
-    assert evaluations() - first > 16
+    assert evaluations() - before > 16
+    fresh = mujoco.MjData(model)  # its memo empty: every point evaluated afresh
+    mujoco.mj_copyData(fresh, model, data)
+    mujoco.mj_forward(model, fresh)
+    assert (fresh.qfrc_passive == data.qfrc_passive).all()
+    assert (fresh.plugin_state == data.plugin_state).all()
 
 
 def test_the_seas_sine_and_cosine_are_libms_to_a_unit_in_the_last_place():

@@ -75,16 +75,17 @@ typedef struct {
    mj_step from that state) asks for the same points, some dozens of them in a sea at the
    surface, and each answer is a sine and a cosine per wave component. An answer is kept by
    its exact (x, y, t), so a repeat is the same bits: in a set picked by a hash of the three,
-   two ways, the one used last kept (HYDRO_MEMO_SETS x 2 answers). */
-enum { HYDRO_MEMO_SETS = 64 };
+   HYDRO_MEMO_WAYS answers a set, the one used longest ago replaced (a state's points miss
+   on a repeat only where more than HYDRO_MEMO_WAYS of them share a set). */
+enum { HYDRO_MEMO_SETS = 64, HYDRO_MEMO_WAYS = 4 };
 typedef struct {
   double x, y, t, eta, grad[2];
-  int used;
+  long used; /* the memo's clock when last used; 0: empty */
 } hydro_answer;
 typedef struct {
-  hydro_answer way[HYDRO_MEMO_SETS][2];
-  unsigned char stale[HYDRO_MEMO_SETS]; /* the way to fill next: the one used longer ago */
-  long evaluations;                     /* the sea evaluated afresh (huauv_hydro_memo) */
+  hydro_answer way[HYDRO_MEMO_SETS][HYDRO_MEMO_WAYS];
+  long clock;       /* counts the lookups */
+  long evaluations; /* the sea evaluated afresh (huauv_hydro_memo) */
 } hydro_memo;
 
 /* a mesh's convex hull: outward triangles as indices into its vertices, the project's
@@ -155,7 +156,8 @@ enum {
   GNOW_FRACTION = 0,       /* its submerged fraction */
   GNOW_RATE,               /* that fraction's rate along the body's motion [1/s] */
   GNOW_CENTROID,           /* its submerged part's centroid, world [m] (3) */
-  GNOW_FLOWS = 5,          /* 1 when the next two hold this step's water there, else 0 */
+  GNOW_FLOWS = 5,          /* 1 when the velocity below (and, with the waves' inertia force
+                              on, the acceleration) is this step's water there, else 0 */
   GNOW_FLOW,               /* the water's velocity at that centroid [m/s] (3) */
   GNOW_FLOW_ACC = 9,       /* and its acceleration Du/Dt, for the waves' inertia [m/s^2] (3) */
   GNOW_WIDTH = 12

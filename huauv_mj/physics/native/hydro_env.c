@@ -104,20 +104,20 @@ static int memo_set(double x, double y, double t) {
 double hydro_surface_at(const hydro_instance* h, double x, double y, double t, double grad[2]) {
   hydro_memo* m = h->memo;
   if (!h->env.nwave) return hydro_surface(&h->env, x, y, t, grad);
-  int s = memo_set(x, y, t);
-  for (int w = 0; w < 2; w++) {
-    const hydro_answer* a = &m->way[s][w];
-    if (a->used && a->x == x && a->y == y && a->t == t) {
-      m->stale[s] = (unsigned char)(1 - w);
-      grad[0] = a->grad[0], grad[1] = a->grad[1];
-      return a->eta;
+  hydro_answer* set = m->way[memo_set(x, y, t)];
+  hydro_answer* a = set;
+  m->clock++;
+  for (int w = 0; w < HYDRO_MEMO_WAYS; w++) {
+    hydro_answer* b = set + w;
+    if (b->used && b->x == x && b->y == y && b->t == t) {
+      b->used = m->clock;
+      grad[0] = b->grad[0], grad[1] = b->grad[1];
+      return b->eta;
     }
+    if (b->used < a->used) a = b; /* the one used longest ago, or an empty one */
   }
-  int w = m->stale[s];
-  hydro_answer* a = &m->way[s][w];
   a->eta = hydro_surface(&h->env, x, y, t, a->grad);
-  a->x = x, a->y = y, a->t = t, a->used = 1;
-  m->stale[s] = (unsigned char)(1 - w);
+  a->x = x, a->y = y, a->t = t, a->used = m->clock;
   m->evaluations++;
   grad[0] = a->grad[0], grad[1] = a->grad[1];
   return a->eta;
