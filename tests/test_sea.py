@@ -95,18 +95,14 @@ def test_a_sea_checks_its_own_parameters():
         Sea(-0.1, 3.0)
 
 
-def test_the_surface_a_step_uses_is_the_seas_own_bits():
-    """The plugin keeps the surface at the last points a step asked for (by their exact x, y
-    and t) and answers a repeat from it: the CoM's surface in its outputs equals the sea
-    evaluated afresh (hydro.surface, no memory) bit for bit, over steps of a moving vehicle
-    with its rotors in the sea."""
+def _moving_in_the_sea():
+    """The vehicle just above the still level of a 64-component sea, moving, its rotors'
+    surface effects on: (model, data)."""
     import mujoco
-    import numpy as np
 
     from huauv_mj.core.params import VehicleParams
     from huauv_mj.core.rotor_effects import ROTOR_EFFECTS, RotorEffects
     from huauv_mj.core.water import Sea, Water
-    from huauv_mj.physics import hydro
     from huauv_mj.physics.model import load_model
 
     water = Water(immersion="geometric", waves=Sea(0.5, 4.0, 3.3, 0.0, 10.0, 64).waves(),
@@ -116,6 +112,20 @@ def test_the_surface_a_step_uses_is_the_seas_own_bits():
     data.qpos[:3] = (0.0, 0.0, 0.05)
     data.qvel[:6] = (0.3, -0.2, 0.1, 0.5, -0.4, 0.2)
     data.ctrl[:] = 0.4
+    return model, data
+
+
+def test_the_surface_a_step_uses_is_the_seas_own_bits():
+    """The plugin keeps the surface at the points asked for lately (by their exact x, y and
+    t) and answers a repeat from it: the CoM's surface in its outputs equals the sea
+    evaluated afresh (hydro.surface, no memory) bit for bit, over steps of a moving vehicle
+    with its rotors in the sea."""
+    import mujoco
+    import numpy as np
+
+    from huauv_mj.physics import hydro
+
+    model, data = _moving_in_the_sea()
     body = model.body("huauv").id
     for _ in range(200):
         mujoco.mj_step(model, data)
@@ -137,19 +147,9 @@ def test_a_state_evaluated_again_takes_its_surface_from_the_memo():
 
     import mujoco
 
-    from huauv_mj.core.params import VehicleParams
-    from huauv_mj.core.rotor_effects import ROTOR_EFFECTS, RotorEffects
-    from huauv_mj.core.water import Sea, Water
-    from huauv_mj.physics.model import load_model
     from huauv_mj.physics.plugin_lib import lib
 
-    water = Water(immersion="geometric", waves=Sea(0.5, 4.0, 3.3, 0.0, 10.0, 64).waves(),
-                  rotor_effects=RotorEffects(effects=ROTOR_EFFECTS))  # fmt: skip
-    model = load_model(params=VehicleParams(water=water))
-    data = mujoco.MjData(model)
-    data.qpos[:3] = (0.0, 0.0, 0.05)
-    data.qvel[:6] = (0.3, -0.2, 0.1, 0.5, -0.4, 0.2)
-    data.ctrl[:] = 0.4
+    model, data = _moving_in_the_sea()
     fn = lib().huauv_hydro_memo
     fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_long)]
 
