@@ -156,11 +156,10 @@ enum {
   GNOW_FRACTION = 0,       /* its submerged fraction */
   GNOW_RATE,               /* that fraction's rate along the body's motion [1/s] */
   GNOW_CENTROID,           /* its submerged part's centroid, world [m] (3) */
-  GNOW_FLOWS = 5,          /* 1 when the velocity below (and, with the waves' inertia force
-                              on, the acceleration) is this step's water there, else 0 */
-  GNOW_FLOW,               /* the water's velocity at that centroid [m/s] (3) */
-  GNOW_FLOW_ACC = 9,       /* and its acceleration Du/Dt, for the waves' inertia [m/s^2] (3) */
-  GNOW_WIDTH = 12
+  GNOW_FLOW = 5,           /* the water's velocity at that centroid [m/s] (3), of a wet geom
+                              whose inertia force or drag asks (hydro_forces.c, geom_flows) */
+  GNOW_FLOW_ACC = 8,       /* and its acceleration Du/Dt, for the waves' inertia [m/s^2] (3) */
+  GNOW_WIDTH = 11
 };
 
 typedef struct {

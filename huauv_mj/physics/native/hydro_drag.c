@@ -72,7 +72,7 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
   int lin = (h->terms & HYDRO_LINEAR_DRAG) != 0, ang = (h->terms & HYDRO_ANGULAR_DRAG) != 0;
   if (!lin && !ang) return;
   const mjtNum* com = hydro_com(d, h, b);
-  double dmat[36], w0[6] = {0.0}, t = d->time, dt = m->opt.timestep;
+  double dmat[36], w0[6] = {0.0}, dt = m->opt.timestep;
   memset(dmat, 0, sizeof(dmat));
   double spin = hv_norm(vel);
   const mjtNum* ri = hydro_imat(d, h, b);
@@ -97,13 +97,10 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
       }
       if (lin) {
         double u[3], wr[3], rel[3], loc[3], kk[3], fl[3], fw[3], tq[3], pm[9];
-        if (md != 0) {
-          u[0] = env->wind[0], u[1] = env->wind[1], u[2] = env->wind[2];
-        } else if (gn[GNOW_FLOWS] != 0.0) { /* hydro_forces.c's geom_flows, at this centroid */
-          u[0] = gn[GNOW_FLOW], u[1] = gn[GNOW_FLOW + 1], u[2] = gn[GNOW_FLOW + 2];
-        } else {
-          hydro_water_motion(env, p, t, u, NULL);
-        }
+        /* the water at this wet geom's centroid: hydro_forces.c's geom_flows took it this
+           step (a geom-by-geom drag is geometric immersion's, hydro_create.c) */
+        const double* uw = md == 0 ? gn + GNOW_FLOW : env->wind;
+        u[0] = uw[0], u[1] = uw[1], u[2] = uw[2];
         hv_cross(wr, vel, r);
         for (int i = 0; i < 3; i++) rel[i] = vel[3 + i] + wr[i] - u[i];
         double speed = hv_norm(rel);

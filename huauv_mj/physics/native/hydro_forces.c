@@ -192,16 +192,13 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
   return vol;
 }
 
-/* the water's velocity, and with acc its acceleration, at each wet geom's submerged centroid
-   (need: a term asks), once a step for both terms that read them there: the waves' inertia
-   force and the geoms' drag (hydro_drag.c) */
-static void geom_flows(const hydro_instance* h, const hydro_body* b, double t, int need,
-                       int acc) {
+/* the water's velocity, and with acc its acceleration, at each wet geom's submerged
+   centroid, once a step for both terms that read them there: the waves' inertia force and
+   the geoms' drag (hydro_drag.c) */
+static void geom_flows(const hydro_instance* h, const hydro_body* b, double t, int acc) {
   for (int k = 0; k < b->ngeom; k++) {
     double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + k);
-    int wet = need && gn[GNOW_FRACTION] > 0.0;
-    gn[GNOW_FLOWS] = wet;
-    if (wet) {
+    if (gn[GNOW_FRACTION] > 0.0) {
       hydro_water_motion(&h->env, gn + GNOW_CENTROID, t, gn + GNOW_FLOW,
                          acc ? gn + GNOW_FLOW_ACC : NULL);
     }
@@ -224,8 +221,8 @@ static void geom_flows(const hydro_instance* h, const hydro_body* b, double t, i
    feels rho V (1 + C_a) Du/Dt. V_k and c_k follow the geom continuously through the
    surface, and so does the force. It is part of the pressure force: on with the buoyancy
    term. */
-static void wave_inertia(const mjData* d, const hydro_instance* h, const hydro_body* b,
-                         const mjtNum* com, double force[3], double torque[3]) {
+static void wave_inertia(const hydro_instance* h, const hydro_body* b, const mjtNum* com,
+                         double force[3], double torque[3]) {
   for (int k = 0; k < b->ngeom; k++) {
     const double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + k);
     double frac = gn[GNOW_FRACTION];
@@ -314,8 +311,10 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
       int inertia =
           (h->terms & HYDRO_BUOYANCY) && h->wave_inertia > 0.0 && env->nwave > 0 && vsub > 0.0;
-      geom_flows(h, b, t, inertia || (b->geomdrag && (h->terms & HYDRO_LINEAR_DRAG)), inertia);
-      if (inertia) wave_inertia(d, h, b, com, force, torque);
+      if (inertia || (b->geomdrag && (h->terms & HYDRO_LINEAR_DRAG))) {
+        geom_flows(h, b, t, inertia);
+      }
+      if (inertia) wave_inertia(h, b, com, force, torque);
       if (h->terms & HYDRO_BUOYANCY) {
         double cv[3], dry[3], vdry = b->volume - vsub;
         hv_mul(cv, rot, b->cvol);
