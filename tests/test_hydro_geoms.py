@@ -262,3 +262,44 @@ def test_an_explicit_drag_attribute_makes_the_drag_per_body(key):
     model = _compile(body, added_inertia=(0.01, 0.02, 0.03))
     coef = hydro.coefficients(model, mujoco.MjData(model), "b")
     assert coef["geom_drag"] and not coef["geom_added_mass"]
+
+
+def test_a_body_as_wet_as_a_step_ago_keeps_its_added_mass_and_its_factor():
+    """The blended added-mass matrix and the lone solve's Cholesky factor are kept while
+    every geom is as wet, and entering or leaving as fast, as the step before (a body wholly
+    under water, or in air). A body rising from deep water, tumbling, through the surface to
+    float there is at every state bit for bit what a fresh mjData (nothing kept) computes
+    there; it blends afresh only while some geom's immersion changes, and factors afresh
+    only then too."""
+    import ctypes
+
+    from huauv_mj.physics.plugin_lib import lib
+
+    model = _compile(_symmetric_xml((0.0, 0.0, 0.0)).replace('pos="0 0 -3"', 'pos="0 0 -0.8"'))
+    data = mujoco.MjData(model)
+    data.qvel[:6] = (0.2, -0.1, 1.6, 2.0, -1.5, 1.0)
+    fn = lib().huauv_hydro_afresh
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_long)]
+
+    def afresh() -> tuple[int, int]:
+        n = (ctypes.c_long * 3)()
+        assert fn(data._address, 0, n) == 0
+        return n[1], n[2]
+
+    kept = changed = 0
+    for step in range(1500):
+        mujoco.mj_step(model, data)
+        if step % 4:
+            continue
+        fresh = mujoco.MjData(model)
+        fresh.qpos[:], fresh.qvel[:], fresh.time = data.qpos, data.qvel, data.time
+        mujoco.mj_forward(model, fresh)
+        before = afresh()
+        mujoco.mj_forward(model, data)  # the warm one: it keeps what its last step blended
+        blended, factored = (a - b for a, b in zip(afresh(), before, strict=True))
+        assert (data.qfrc_passive == fresh.qfrc_passive).all(), step
+        assert (data.qacc == fresh.qacc).all(), step
+        assert factored <= blended  # a kept row keeps its system
+        kept, changed = kept + (blended == 0), changed + (blended > 0)
+    fraction = hydro.Readout(model).body(data, "b").fraction
+    assert kept > 100 and changed > 20 and 0.0 < fraction, (kept, changed, fraction)

@@ -150,13 +150,13 @@ def test_a_state_evaluated_again_takes_its_surface_from_the_memo():
     from huauv_mj.physics.plugin_lib import lib
 
     model, data = _moving_in_the_sea()
-    fn = lib().huauv_hydro_memo
+    fn = lib().huauv_hydro_afresh
     fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_long)]
 
     def evaluations() -> int:
-        n = ctypes.c_long()
-        assert fn(data._address, 0, ctypes.byref(n)) == 0
-        return n.value
+        n = (ctypes.c_long * 3)()
+        assert fn(data._address, 0, n) == 0
+        return n[0]
 
     firsts = repeats = 0
     for _ in range(200):
@@ -224,16 +224,23 @@ def test_the_seas_exponential_is_libms_to_a_unit_in_the_last_place():
 
 
 def test_a_few_components_one_at_a_time_give_the_chunked_loops_bits():
-    """A sea of fewer than four components runs them one at a time, a larger one in loops
-    over several at once: the same arithmetic. Three waves, and the same three with a
-    fourth of zero amplitude (which adds exact zeros, so only the loop differs), give the
-    same surface and the same forces on a submerged sphere (orbital drag, the waves'
-    inertia force), bit for bit, over 300 steps."""
+    """A sea of fewer than four components runs them one at a time (the water's motion:
+    each over a step's points, the CoM and the wet geoms, several points at once), a larger
+    one in loops over several components at once: the same arithmetic. Three waves, and the
+    same three with a fourth of zero amplitude (which adds exact zeros, so only the loops
+    differ), give the same surface and the same forces on a submerged ring of 20 spheres
+    (more points than one pass takes; orbital drag, the waves' inertia force), bit for bit,
+    over 300 steps."""
     waves = [0.2, 4.0, 0.0, 0.3, 0.1, 2.5, 0.7, 1.1, 0.05, 1.5, 2.0, 2.2]
+    ring = "".join(
+        f'<geom type="sphere" size="0.04" density="1100" pos="{0.3 * math.cos(a):.6f} '
+        f'{0.3 * math.sin(a):.6f} {0.05 * math.sin(3 * a):.6f}"/>'
+        for a in np.linspace(0.0, 2.0 * math.pi, 20, endpoint=False)
+    )
 
     def run(numbers: list[float]) -> tuple[np.ndarray, np.ndarray]:
-        xml = """<mujoco><worldbody><body name="b" pos="0.2 -0.1 -0.3"><freejoint/>
-          <geom type="sphere" size="0.1" density="1100"/></body></worldbody></mujoco>"""
+        xml = f"""<mujoco><worldbody><body name="b" pos="0.2 -0.1 -0.4"><freejoint/>
+          {ring}</body></worldbody></mujoco>"""
         spec = mujoco.MjSpec.from_string(xml)
         hydro.attach(spec, "b", waves=numbers, wave_inertia=1.0)
         model = spec.compile()

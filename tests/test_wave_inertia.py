@@ -256,3 +256,43 @@ def test_on_dm_controls_fish_the_force_is_each_geoms_against_a_second_implementa
         want += qfrc
     assert model.nv == 13 and np.abs(want).max() > 0.01
     np.testing.assert_allclose(with_it - without, want, rtol=0, atol=1e-9 * np.abs(want).max())
+
+
+def test_each_of_more_parts_than_one_pass_takes_feels_its_own_force():
+    """One body of 20 spheres (more wet parts than the plugin takes the water's motion at in
+    one pass) 1.5 m down in a 0.1 m, 2 s wave: the force the inertia term adds equals
+    sum_k rho V_k Du/Dt(c_k) applied at each centre c_k, the wave's Du/Dt written here in
+    numpy, to 1e-9."""
+    a, period, depth, r = 0.1, 2.0, 1.5, 0.05
+    w = 2 * math.pi / period
+    k = w * w / G
+    angles = np.linspace(0.0, 2.0 * math.pi, 20, endpoint=False)
+    spots = [(0.6 * math.cos(t), 0.4 * math.sin(t), 0.2 * math.sin(2 * t)) for t in angles]
+    ring = "".join(f'<geom type="sphere" size="{r}" pos="{x:.6f} {y:.6f} {z:.6f}"/>'
+                   for x, y, z in spots)  # fmt: skip
+
+    def passive(inertia: float):
+        xml = f"""<mujoco><option density="0"/><worldbody><body name="b" pos="0 0 {-depth}">
+          <freejoint/>{ring}</body></worldbody></mujoco>"""
+        spec = mujoco.MjSpec.from_string(xml)
+        hydro.attach(spec, "b", terms="buoyancy", waves=(a, period, 0.0, 0.0),
+                     wave_inertia=inertia)  # fmt: skip
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        data.time = 0.3
+        mujoco.mj_forward(model, data)
+        return model, data, data.qfrc_passive.copy()
+
+    model, data, with_it = passive(1.0)
+    _, _, without = passive(0.0)
+    want, vol = np.zeros(model.nv), 4 / 3 * math.pi * r**3
+    for g in range(model.ngeom):
+        x, _, z = data.geom_xpos[g]
+        psi, e = k * x - w * data.time, math.exp(k * z)
+        accel = np.array([a * w * w * e * math.sin(psi), 0.0,
+                          -a * w * w * e * math.cos(psi) + k * a * a * w * w * e * e])  # fmt: skip
+        qfrc = np.zeros(model.nv)
+        mujoco.mj_applyFT(model, data, RHO * vol * accel, np.zeros(3), data.geom_xpos[g], 1, qfrc)
+        want += qfrc
+    assert model.ngeom == 20 and np.abs(want).max() > 0.01
+    np.testing.assert_allclose(with_it - without, want, rtol=0, atol=1e-9 * np.abs(want).max())

@@ -85,7 +85,7 @@ typedef struct {
 typedef struct {
   hydro_answer way[HYDRO_MEMO_SETS][HYDRO_MEMO_WAYS];
   long clock;       /* counts the lookups */
-  long evaluations; /* the sea evaluated afresh (huauv_hydro_memo) */
+  long evaluations; /* the sea evaluated afresh (huauv_hydro_afresh) */
 } hydro_memo;
 
 /* a mesh's convex hull: outward triangles as indices into its vertices, the project's
@@ -151,15 +151,21 @@ enum {
 enum { AMIX_MATRIX = 0, AMIX_KPOS = 36, AMIX_KNEG = 72, AMIX_RATES = 108 };
 #define AMIX_WIDTH 109
 
+/* a lone body's row of lone (hydro_added.c): the last 6 x 6 system of its added-mass solve,
+   its Cholesky factor, and 1 where that factor is whole (rank 6) */
+enum { LONE_SYSTEM = 0, LONE_FACTOR = 36, LONE_FULL = 72, LONE_WIDTH = 73 };
+
 /* per selected geom, this step (hydro_forces.c): what the passive stage found */
 enum {
   GNOW_FRACTION = 0,       /* its submerged fraction */
-  GNOW_RATE,               /* that fraction's rate along the body's motion [1/s] */
+  GNOW_RATE = 1,           /* that fraction's rate along the body's motion [1/s] */
   GNOW_CENTROID,           /* its submerged part's centroid, world [m] (3) */
   GNOW_FLOW = 5,           /* the water's velocity at that centroid [m/s] (3), of a wet geom
-                              whose inertia force or drag asks (hydro_forces.c, geom_flows) */
+                              whose inertia force or drag asks (hydro_forces.c, flows) */
   GNOW_FLOW_ACC = 8,       /* and its acceleration Du/Dt, for the waves' inertia [m/s^2] (3) */
-  GNOW_WIDTH = 11
+  GNOW_MIXED = 11,         /* the fraction and rate (2) its body's amix row was blended from
+                              (hydro_added_matrix; NaN: none yet) */
+  GNOW_WIDTH = 13
 };
 
 typedef struct {
@@ -213,6 +219,8 @@ typedef struct hydro_instance_ {
   int early_applied;       /* that last part is in qfrc_passive */
   int all_lone;            /* every one of them a lone free body: the closed-form solve */
   double* work;            /* scratch for the added-mass solve */
+  double* lone;            /* per body, LONE_WIDTH: its lone solve's last factor */
+  long blends, factors;    /* amix rows blended, lone systems factored (huauv_hydro_afresh) */
   int* added_cols;         /* nadded x nv: each added-mass body's dofs, ascending (the
                               columns where its jacobian can be nonzero), then nadded:
                               how many each (hydro_added_columns) */
@@ -296,6 +304,10 @@ double hydro_surface(const hydro_env* e, double x, double y, double t, double gr
 double hydro_surface_at(const hydro_instance* h, double x, double y, double t, double grad[2]);
 void hydro_water_motion(const hydro_env* e, const double p[3], double t, double v[3],
                         double* a);
+/* hydro_water_motion at n points, several at once where the sea has few components (a:
+   NULL, or n accelerations); each point the same bits as alone */
+void hydro_water_motions(const hydro_env* e, int n, const double (*p)[3], double t,
+                         double (*v)[3], double (*a)[3]);
 double hydro_smoothstep(double x);
 
 /* hydro_body.c, the stages' leaf: a row's inertial frame this step (every stage, before
@@ -318,9 +330,10 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
                      double torque[3]);
 
 /* hydro_added.c: the body's added-mass matrix in the inertial frame, blended by immersion
-   (phi), and half its rate split by sign (may be NULL); returns 1 if that rate is not zero */
-int hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac, double rate,
-                       double ma[36], double* kpos, double* kneg);
+   (phi), and half its rate split by sign, into its amix row mix (AMIX_WIDTH), with 1 at
+   AMIX_RATES where that rate is not zero */
+void hydro_added_matrix(hydro_instance* h, const hydro_body* b, double frac, double rate,
+                        double* mix);
 
 /* hydro_rotor.c: each rotor's medium effectiveness, from its disc against the local surface */
 void hydro_rotor_media(const mjData* d, const hydro_instance* h, mjtNum* state);

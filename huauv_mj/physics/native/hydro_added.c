@@ -82,27 +82,38 @@ static void smooth_force(const mjModel* m, mjData* d, const mjtNum* bias, double
   }
 }
 
-int hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac, double rate,
-                       double ma[36], double* kpos, double* kneg) {
+void hydro_added_matrix(hydro_instance* h, const hydro_body* b, double frac, double rate,
+                        double* mix) {
   double ra = h->env.rho_air / h->env.rho_water;
+  double *ma = mix + AMIX_MATRIX, *kpos = mix + AMIX_KPOS, *kneg = mix + AMIX_KNEG;
   int rates = 0;
-  if (kpos) memset(kpos, 0, 36 * sizeof(double));
-  if (kneg) memset(kneg, 0, 36 * sizeof(double));
   if (!b->geomadded) { /* the body's own per-axis coefficients, blended by its fraction */
     double phi = frac + (1.0 - frac) * ra, hr = 0.5 * (1.0 - ra) * rate;
-    memset(ma, 0, 36 * sizeof(double));
+    memset(mix, 0, AMIX_RATES * sizeof(double));
     for (int j = 0; j < 6; j++) {
       ma[7 * j] = phi * b->added[j];
-      double* k = hr > 0.0 ? kpos : kneg;
-      if (k) k[7 * j] = hr * b->added[j];
+      (hr > 0.0 ? kpos : kneg)[7 * j] = hr * b->added[j];
     }
-    return hr != 0.0;
+    mix[AMIX_RATES] = hr != 0.0;
+    return;
   }
+  /* every geom as wet and as fast as when the row was blended: it stands, the same bits (a
+     body wholly under water or in air blends nothing step after step) */
+  int same = b->ngeom > 0;
+  for (int g = 0; same && g < b->ngeom; g++) {
+    const double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + g);
+    same = !memcmp(gn + GNOW_FRACTION, gn + GNOW_MIXED, 2 * sizeof(double)); /* and GNOW_RATE */
+  }
+  if (same) return;
+  h->blends++;
+  memset(kpos, 0, 36 * sizeof(double));
+  memset(kneg, 0, 36 * sizeof(double));
   /* each geom's, blended by its own fraction: phi_k = ra + (1 - ra) f_k, so the air's share
      is ra times the sum, and only the wet geoms add */
   for (int j = 0; j < 36; j++) ma[j] = ra * b->amat[j];
   for (int g = 0; g < b->ngeom; g++) {
-    const double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + g);
+    double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + g);
+    gn[GNOW_MIXED] = gn[GNOW_FRACTION], gn[GNOW_MIXED + 1] = gn[GNOW_RATE];
     double f = gn[GNOW_FRACTION], hr = 0.5 * (1.0 - ra) * gn[GNOW_RATE];
     if (f == 0.0 && hr == 0.0) continue;
     const double* mg = h->gshape + GEOM_WIDTH * (b->geomadr + g) + GEOM_ADDED;
@@ -111,12 +122,12 @@ int hydro_added_matrix(const hydro_instance* h, const hydro_body* b, double frac
       for (int j = 0; j < 36; j++) ma[j] += w * mg[j];
     }
     double* k = hr > 0.0 ? kpos : kneg;
-    if (k && hr != 0.0) {
+    if (hr != 0.0) {
       for (int j = 0; j < 36; j++) k[j] += hr * mg[j];
       rates = 1;
     }
   }
-  return rates;
+  mix[AMIX_RATES] = rates;
 }
 
 /* the Coriolis-centripetal forces of added mass ma at body velocity nu = [v, w] (inertial
@@ -223,12 +234,22 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
       sys[7 * a] += mass[a];
       if (sys[7 * a] == 0.0) sys[7 * a] = 1.0; /* an axis without inertia or added mass */
     }
-    if (mju_cholFactor(sys, 6, 0.0) < 6) continue;
+    /* its factor: the last one's where the system has the same bits (a body wholly under
+       water or in air, step after step) */
+    double* last = h->lone + LONE_WIDTH * i;
+    double* fac = last + LONE_FACTOR;
+    if (memcmp(sys, last, 36 * sizeof(double))) {
+      memcpy(last, sys, 36 * sizeof(double));
+      memcpy(fac, sys, 36 * sizeof(double));
+      last[LONE_FULL] = mju_cholFactor(fac, 6, 0.0) == 6;
+      h->factors++;
+    }
+    if (last[LONE_FULL] == 0.0) continue;
     double fixed[6];
     fixed_part(x, nudot, kp, nu, rates, fixed);
     for (int pass = 0; pass < 2; pass++) {
       known_part(fixed, ma, kn, mid, rates, bk);
-      mju_cholSolve(fl, sys, bk, 6);
+      mju_cholSolve(fl, fac, bk, 6);
       for (int a = 0; a < 6; a++) fl[a] = -mass[a] * fl[a];
       if (pass) break;
       for (int a = 0; a < 6; a++) {

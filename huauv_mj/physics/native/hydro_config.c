@@ -200,6 +200,7 @@ void hydro_free(hydro_instance* h) {
   free(h->paper_u);
   free(h->contrib);
   free(h->work);
+  free(h->lone);
   free(h->added_cols);
   free(h);
 }

@@ -344,6 +344,9 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
       !h->gnow || !h->amix || !h->frame || !h->memo) {
     hydro_fail(&c, "instance", "out of memory");
   }
+  for (int g = 0; g < m->ngeom; g++) { /* no added-mass row blended yet */
+    h->gnow[GNOW_WIDTH * g + GNOW_MIXED] = h->gnow[GNOW_WIDTH * g + GNOW_MIXED + 1] = NAN;
+  }
   const char* mode = hydro_raw(&c, "immersion");
   if (!mode || !strcmp(mode, "geometric")) h->mode = HYDRO_GEOMETRIC;
   else if (!strcmp(mode, "blend")) h->mode = HYDRO_BLEND;
@@ -389,7 +392,11 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
     int n6 = 6 * h->nadded, nv = m->nv;
     size_t n = (size_t)n6 * nv + (size_t)nv * nv + 12 * (size_t)n6 + 18 * (size_t)nv;
     h->work = calloc(n, sizeof(double));
-    if (!h->work || !hydro_added_columns(m, h)) hydro_fail(&c, "added_mass", "out of memory");
+    h->lone = calloc(LONE_WIDTH * (size_t)nbody, sizeof(double));
+    if (!h->work || !h->lone || !hydro_added_columns(m, h)) {
+      hydro_fail(&c, "added_mass", "out of memory");
+    }
+    for (int i = 0; i < nbody; i++) h->lone[LONE_WIDTH * i] = NAN; /* no system yet */
   }
   return h;
 }

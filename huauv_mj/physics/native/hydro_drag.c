@@ -97,7 +97,7 @@ void hydro_geom_drag(const mjModel* m, const mjData* d, const hydro_instance* h,
       }
       if (lin) {
         double u[3], wr[3], rel[3], loc[3], kk[3], fl[3], fw[3], tq[3], pm[9];
-        /* the water at this wet geom's centroid: hydro_forces.c's geom_flows took it this
+        /* the water at this wet geom's centroid: hydro_forces.c's flows took it this
            step (a geom-by-geom drag is geometric immersion's, hydro_create.c) */
         const double* uw = md == 0 ? gn + GNOW_FLOW : env->wind;
         u[0] = uw[0], u[1] = uw[1], u[2] = uw[2];

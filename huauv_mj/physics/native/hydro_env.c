@@ -151,6 +151,69 @@ HYDRO_WIDE static void motion_terms(int n, const hydro_waves* restrict w, int i0
   for (int r = 0; r < 15; r++) sum[r] = sums[r];
 }
 
+/* the sums of the water's motion at a point of depth z' (depth) before any wave: its velocity
+   (the current and its shear), no local acceleration, and the shear's velocity gradient
+   (row-major); sum[r] is at sum + r * stride */
+HYDRO_INLINE void motion_start(const hydro_env* e, double depth, double* sum, int stride) {
+  for (int r = 0; r < 3; r++) {
+    sum[r * stride] = e->current[r] + e->shear[r] * depth;
+    sum[(3 + r) * stride] = 0.0;
+  }
+  for (int r = 0; r < 9; r++) sum[(6 + r) * stride] = r % 3 == 2 ? e->shear[r / 3] : 0.0;
+}
+
+/* v and, where a is not NULL, a from the sums: the local rate plus the convection (v . grad) v */
+HYDRO_INLINE void motion_end(const double* sum, int stride, double* v, double* a) {
+  for (int r = 0; r < 3; r++) v[r] = sum[r * stride];
+  if (!a) return;
+  double grad[9];
+  for (int r = 0; r < 3; r++) a[r] = sum[(3 + r) * stride];
+  for (int r = 0; r < 9; r++) grad[r] = sum[(6 + r) * stride];
+  for (int r = 0; r < 3; r++) {
+    a[r] += grad[3 * r] * v[0] + grad[3 * r + 1] * v[1] + grad[3 * r + 2] * v[2];
+  }
+}
+
+enum { POINTS = 16 }; /* points evaluated together where the sea has few components */
+
+/* the water's motion at n <= POINTS points p of a sea of fewer than FEW components (a:
+   NULL, or their accelerations): each component in turn over the points, several points at
+   once. Each point sees the same operations in the same order as it would alone, so the
+   same bits. */
+HYDRO_WIDE static void motion_points(const hydro_env* restrict e, int n,
+                                     const double (*restrict p)[3], double t,
+                                     double (*restrict v)[3], double (*restrict a)[3]) {
+  const hydro_waves* w = &e->wave;
+  int acc = a != NULL;
+  double x[POINTS], y[POINTS], depth[POINTS], sum[15][POINTS];
+  double psi[POINTS], sn[POINTS], cs[POINTS], decay[POINTS], term[15][POINTS];
+  for (int j = 0; j < n; j++) {
+    x[j] = p[j][0], y[j] = p[j][1];
+    depth[j] = fmin(p[j][2] - e->surface, 0.0);
+  }
+  for (int j = 0; j < n; j++) motion_start(e, depth[j], &sum[0][j], POINTS);
+  for (int i = 0; i < e->nwave; i++) {
+    for (int j = 0; j < n; j++) {
+      psi[j] = hydro_phase(w->k[i], w->dx[i], w->dy[i], w->omega[i], w->phase[i], x[j], y[j], t);
+    }
+    int far = 0;
+    for (int j = 0; j < n; j++) hydro_sincos(psi[j], sn + j, cs + j);
+    for (int j = 0; j < n; j++) far |= !(fabs(psi[j]) < HYDRO_PHASE_FAR);
+    for (int j = 0; far && j < n; j++) {
+      if (!(fabs(psi[j]) < HYDRO_PHASE_FAR)) sn[j] = sin(psi[j]), cs[j] = cos(psi[j]);
+    }
+    for (int j = 0; j < n; j++) decay[j] = hydro_exp(w->k[i] * depth[j]); /* e^{k z'} */
+    for (int j = 0; j < n; j++) {
+      hydro_motion_share(w->amp[i], w->k[i], w->omega[i], w->dx[i], w->dy[i], sn[j], cs[j],
+                         decay[j], acc, &term[0][j], POINTS);
+    }
+    for (int r = 0; r < (acc ? 15 : 3); r++) {
+      for (int j = 0; j < n; j++) sum[r][j] += term[r][j];
+    }
+  }
+  for (int j = 0; j < n; j++) motion_end(&sum[0][j], POINTS, v[j], acc ? a[j] : NULL);
+}
+
 /* the water's velocity v and its acceleration a = Dv/Dt at p (a may be NULL): the local
    rate dv/dt plus the convection (v . grad) v, the acceleration of the water that passes
    through p (the Euler equation's -grad p / rho - g). Linear waves are linear in a; the
@@ -163,28 +226,16 @@ HYDRO_WIDE static void motion_terms(int n, const hydro_waves* restrict w, int i0
    (the held field's own gradient would jump there). */
 void hydro_water_motion(const hydro_env* e, const double p[3], double t, double v[3],
                         double* a) {
-  double depth = fmin(p[2] - e->surface, 0.0);
-  double grad[9] = {0.0}; /* dv_i / dx_j, row-major */
-  for (int i = 0; i < 3; i++) {
-    v[i] = e->current[i] + e->shear[i] * depth;
-    grad[3 * i + 2] = e->shear[i];
+  if (e->nwave < FEW) { /* the few components' path, one point */
+    hydro_water_motions(e, 1, (const double(*)[3])p, t, (double(*)[3])v, (double(*)[3])a);
+    return;
   }
-  if (a) a[0] = a[1] = a[2] = 0.0;
+  double depth = fmin(p[2] - e->surface, 0.0);
   double psi[CHUNK], sn[CHUNK], cs[CHUNK], speed[CHUNK], decay[CHUNK], term[15][CHUNK];
   double sum[15]; /* v, a and grad, summed here */
-  for (int r = 0; r < 3; r++) sum[r] = v[r], sum[3 + r] = 0.0;
-  for (int r = 0; r < 9; r++) sum[6 + r] = grad[r];
+  motion_start(e, depth, sum, 1);
   const hydro_waves* w = &e->wave;
-  for (int i = 0; e->nwave < FEW && i < e->nwave; i++) { /* the same, one at a time */
-    double s, c, one[15];
-    hydro_sincos_any(
-        hydro_phase(w->k[i], w->dx[i], w->dy[i], w->omega[i], w->phase[i], p[0], p[1], t), &s,
-        &c);
-    hydro_motion_share(w->amp[i], w->k[i], w->omega[i], w->dx[i], w->dy[i], s, c,
-                       hydro_exp(w->k[i] * depth), a != NULL, one, 1);
-    for (int r = 0; r < (a ? 15 : 3); r++) sum[r] += one[r];
-  }
-  for (int i0 = 0; e->nwave >= FEW && i0 < e->nwave; i0 += CHUNK) {
+  for (int i0 = 0; i0 < e->nwave; i0 += CHUNK) {
     int n = e->nwave - i0 < CHUNK ? e->nwave - i0 : CHUNK;
     phases(n, w, i0, p[0], p[1], t, psi);
     sincos_many(n, psi, sn, cs);
@@ -192,13 +243,18 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
     exp_many(n, decay, speed); /* e^{k z'} */
     motion_terms(n, w, i0, sn, cs, speed, a != NULL, term, sum);
   }
-  for (int r = 0; r < 3; r++) v[r] = sum[r];
-  if (a) {
-    for (int r = 0; r < 3; r++) a[r] = sum[3 + r];
-    for (int r = 0; r < 9; r++) grad[r] = sum[6 + r];
-    for (int r = 0; r < 3; r++) {
-      a[r] += grad[3 * r] * v[0] + grad[3 * r + 1] * v[1] + grad[3 * r + 2] * v[2];
-    }
+  motion_end(sum, 1, v, a);
+}
+
+void hydro_water_motions(const hydro_env* e, int n, const double (*p)[3], double t,
+                         double (*v)[3], double (*a)[3]) {
+  if (e->nwave >= FEW) { /* each point's components several at once */
+    for (int j = 0; j < n; j++) hydro_water_motion(e, p[j], t, v[j], a ? a[j] : NULL);
+    return;
+  }
+  for (int j0 = 0; j0 < n; j0 += POINTS) {
+    int m = n - j0 < POINTS ? n - j0 : POINTS;
+    motion_points(e, m, p + j0, t, v + j0, a ? a + j0 : NULL);
   }
 }
 

@@ -140,15 +140,25 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
     double rb = m->geom_rbound[g], v, cl[3], cw[3];
     /* under the geom the surface is within slope * (its distance + rb) of eta at the CoM */
     double up[3] = {gr[6], gr[7], gr[8]}, dx = gp[0] - c0[0], dy = gp[1] - c0[1];
-    double ez = hydro_geom_extent(m, g, up), near = e->slope * (sqrt(dx * dx + dy * dy) + rb);
+    double near = e->slope * (sqrt(dx * dx + dy * dy) + rb);
     double* out = rec ? rec + GNOW_WIDTH * k : NULL;
     if (out) out[s != 0.0 ? GNOW_RATE : GNOW_FRACTION] = 0.0;
     if (out && s == 0.0) hv_mul(out + GNOW_CENTROID, gr, full + 1);
     if (out && s == 0.0) {
       for (int i = 0; i < 3; i++) out[GNOW_CENTROID + i] += gp[i];
     }
-    if (gp[2] - ez > eta_c + near + 1e-12) continue; /* wholly above the water */
-    if (gp[2] + ez < eta_c - near - 1e-12) {         /* wholly below it */
+    /* wholly above the water, or below it: by its bounding sphere where that settles it
+       (it holds the geom's extent ez along any direction, with room for ez's rounding), else
+       by ez, hydro_geom_extent's (the same answer wherever the sphere gives one) */
+    double top = eta_c + near + 1e-12, bottom = eta_c - near - 1e-12, rs = rb * (1.0 + 1e-9);
+    int above = gp[2] - rs > top, below = gp[2] + rs < bottom;
+    if (!above && !below) {
+      double ez = hydro_geom_extent(m, g, up);
+      above = gp[2] - ez > top;
+      below = !above && gp[2] + ez < bottom;
+    }
+    if (above) continue;
+    if (below) {
       v = full[0];
       for (int i = 0; i < 3; i++) cl[i] = full[1 + i];
     } else {
@@ -192,15 +202,33 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
   return vol;
 }
 
-/* the water's velocity, and with acc its acceleration, at each wet geom's submerged
-   centroid, once a step for both terms that read them there: the waves' inertia force and
-   the geoms' drag (hydro_drag.c) */
-static void geom_flows(const hydro_instance* h, const hydro_body* b, double t, int acc) {
-  for (int k = 0; k < b->ngeom; k++) {
-    double* gn = h->gnow + GNOW_WIDTH * (b->geomadr + k);
-    if (gn[GNOW_FRACTION] > 0.0) {
-      hydro_water_motion(&h->env, gn + GNOW_CENTROID, t, gn + GNOW_FLOW,
-                         acc ? gn + GNOW_FLOW_ACC : NULL);
+/* the water's motion that this step's terms read, in one pass (hydro_water_motions): with
+   geoms, the velocity at each wet geom's submerged centroid and, with inertia, its
+   acceleration (for the waves' inertia force and the geoms' drag, hydro_drag.c); with
+   moving, the velocity at the CoM into uw[0..3) and, with added mass, its acceleration into
+   uw[3..6) (the drag's and the added mass's); without, uw is zero */
+static void flows(const hydro_instance* h, const hydro_body* b, double t, int geoms,
+                  int inertia, const mjtNum* com, int moving, double* uw) {
+  enum { MOST = 16 }; /* points a pass */
+  double p[MOST][3], v[MOST][3], a[MOST][3];
+  int at[MOST], n = 0, acc = (geoms && inertia) || (moving && h->nadded);
+  if (!moving) uw[0] = uw[1] = uw[2] = uw[3] = uw[4] = uw[5] = 0.0;
+  for (int k = -1; k < b->ngeom; k++) { /* k = -1: the CoM */
+    const double* gn = k < 0 ? NULL : h->gnow + GNOW_WIDTH * (b->geomadr + k);
+    if (k < 0 ? moving : geoms && gn[GNOW_FRACTION] > 0.0) {
+      for (int i = 0; i < 3; i++) p[n][i] = k < 0 ? com[i] : gn[GNOW_CENTROID + i];
+      at[n++] = k;
+    }
+    if (n == MOST || (n && k == b->ngeom - 1)) {
+      hydro_water_motions(&h->env, n, (const double(*)[3])p, t, v, acc ? a : NULL);
+      for (int j = 0; j < n; j++) {
+        int add = at[j] < 0 ? h->nadded : inertia;
+        double* out = at[j] < 0 ? uw : h->gnow + GNOW_WIDTH * (b->geomadr + at[j]) + GNOW_FLOW;
+        double* out_acc = at[j] < 0 ? uw + 3 : out + (GNOW_FLOW_ACC - GNOW_FLOW);
+        for (int i = 0; i < 3; i++) out[i] = v[j][i];
+        for (int i = 0; add && i < 3; i++) out_acc[i] = a[j][i];
+      }
+      n = 0;
     }
   }
 }
@@ -228,7 +256,7 @@ static void wave_inertia(const hydro_instance* h, const hydro_body* b, const mjt
     double frac = gn[GNOW_FRACTION];
     if (frac <= 0.0) continue;
     double w = h->env.rho_water * h->wave_inertia * frac * h->full[4 * (b->geomadr + k)];
-    const double* a = gn + GNOW_FLOW_ACC; /* geom_flows' */
+    const double* a = gn + GNOW_FLOW_ACC; /* flows' */
     double f[3], r[3], tq[3];
     for (int i = 0; i < 3; i++) {
       f[i] = w * a[i];
@@ -304,6 +332,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
         hv_cross(tq, arm, fb);
         for (int q_ = 0; q_ < 3; q_++) torque[q_] += tq[q_];
       }
+      flows(h, b, t, 0, 0, com, h->nadded || frac > 0.0, h->flow + 6 * i);
     } else {
       double* wp = (h->terms & HYDRO_RADIATION) ? &area : NULL;
       vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, wp, h->gnow + GNOW_WIDTH * b->geomadr);
@@ -311,9 +340,8 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
       int inertia =
           (h->terms & HYDRO_BUOYANCY) && h->wave_inertia > 0.0 && env->nwave > 0 && vsub > 0.0;
-      if (inertia || (b->geomdrag && (h->terms & HYDRO_LINEAR_DRAG))) {
-        geom_flows(h, b, t, inertia);
-      }
+      int geoms = inertia || (b->geomdrag && (h->terms & HYDRO_LINEAR_DRAG));
+      flows(h, b, t, geoms, inertia, com, h->nadded || frac > 0.0, h->flow + 6 * i);
       if (inertia) wave_inertia(h, b, com, force, torque);
       if (h->terms & HYDRO_BUOYANCY) {
         double cv[3], dry[3], vdry = b->volume - vsub;
@@ -344,14 +372,9 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     int added = b_added(h, b);
     double rate = added ? fraction_rate(m, d, h, b, vel, frac, dt) : 0.0;
     if (added) {
-      double* mix = h->amix + AMIX_WIDTH * i;
-      mix[AMIX_RATES] =
-          hydro_added_matrix(h, b, frac, rate, mix, mix + AMIX_KPOS, mix + AMIX_KNEG);
+      hydro_added_matrix(h, b, frac, rate, h->amix + AMIX_WIDTH * i);
     }
-    double* uw = h->flow + 6 * i; /* kept for the actuator stage of this step */
-    int moving = h->nadded || frac > 0.0;
-    if (moving) hydro_water_motion(env, com, t, uw, h->nadded ? uw + 3 : NULL);
-    else uw[0] = uw[1] = uw[2] = uw[3] = uw[4] = uw[5] = 0.0;
+    const double* uw = h->flow + 6 * i; /* flows' (kept for the actuator stage of this step) */
     double blendm = frac + (1.0 - frac) * env->rho_air / env->rho_water;
     int am = (h->terms & HYDRO_ADDED_MASS) != 0;
     const double rhos[2] = {env->rho_water * frac, env->rho_air * (1.0 - frac)};

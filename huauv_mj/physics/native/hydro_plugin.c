@@ -189,12 +189,14 @@ int huauv_hydro_surface(const mjData* d, int instance, int n, const double* xy, 
   return 0;
 }
 
-/* How many times the instance has evaluated its sea afresh for its own physics (the
-   memo's misses, hydro_surface_at), for tests. Returns 0, or -1 for no such instance. */
-int huauv_hydro_memo(const mjData* d, int instance, long* evaluations) {
+/* What the instance has worked out afresh for its own physics rather than kept, for tests:
+   out[0] its sea's evaluations (the surface memo's misses, hydro_surface_at), out[1] the
+   added-mass rows it blended (hydro_added_matrix), out[2] the lone bodies' systems it
+   factored (hydro_added.c). Returns 0, or -1 for no such instance. */
+int huauv_hydro_afresh(const mjData* d, int instance, long out[3]) {
   const hydro_instance* h = ours(d, instance);
   if (!h) return -1;
-  *evaluations = h->memo->evaluations;
+  out[0] = h->memo->evaluations, out[1] = h->blends, out[2] = h->factors;
   return 0;
 }
 
