@@ -178,37 +178,39 @@ enum { POINTS = 16 }; /* points evaluated together where the sea has few compone
 
 /* the water's motion at n <= POINTS points p of a sea of fewer than FEW components (a:
    NULL, or their accelerations): each component in turn over the points, several points at
-   once. Each point sees the same operations in the same order as it would alone, so the
-   same bits. */
+   once (n rounded up to eight, the last lanes repeating the first point and thrown away, so
+   that no loop has a tail). Each point sees the same operations in the same order as it
+   would alone, so the same bits. */
 HYDRO_WIDE static void motion_points(const hydro_env* restrict e, int n,
                                      const double (*restrict p)[3], double t,
                                      double (*restrict v)[3], double (*restrict a)[3]) {
   const hydro_waves* w = &e->wave;
-  int acc = a != NULL;
+  int acc = a != NULL, lanes = (n + 7) & ~7;
   double x[POINTS], y[POINTS], depth[POINTS], sum[15][POINTS];
   double psi[POINTS], sn[POINTS], cs[POINTS], decay[POINTS], term[15][POINTS];
-  for (int j = 0; j < n; j++) {
-    x[j] = p[j][0], y[j] = p[j][1];
-    depth[j] = fmin(p[j][2] - e->surface, 0.0);
+  for (int j = 0; j < lanes; j++) {
+    const double* q = p[j < n ? j : 0];
+    x[j] = q[0], y[j] = q[1];
+    depth[j] = fmin(q[2] - e->surface, 0.0);
   }
-  for (int j = 0; j < n; j++) motion_start(e, depth[j], &sum[0][j], POINTS);
+  for (int j = 0; j < lanes; j++) motion_start(e, depth[j], &sum[0][j], POINTS);
   for (int i = 0; i < e->nwave; i++) {
-    for (int j = 0; j < n; j++) {
-      psi[j] = hydro_phase(w->k[i], w->dx[i], w->dy[i], w->omega[i], w->phase[i], x[j], y[j], t);
-    }
     int far = 0;
-    for (int j = 0; j < n; j++) hydro_sincos(psi[j], sn + j, cs + j);
-    for (int j = 0; j < n; j++) far |= !(fabs(psi[j]) < HYDRO_PHASE_FAR);
-    for (int j = 0; far && j < n; j++) {
+    for (int j = 0; j < lanes; j++) {
+      psi[j] = hydro_phase(w->k[i], w->dx[i], w->dy[i], w->omega[i], w->phase[i], x[j], y[j], t);
+      hydro_sincos(psi[j], sn + j, cs + j);
+      far |= !(fabs(psi[j]) < HYDRO_PHASE_FAR);
+    }
+    for (int j = 0; far && j < lanes; j++) {
       if (!(fabs(psi[j]) < HYDRO_PHASE_FAR)) sn[j] = sin(psi[j]), cs[j] = cos(psi[j]);
     }
-    for (int j = 0; j < n; j++) decay[j] = hydro_exp(w->k[i] * depth[j]); /* e^{k z'} */
-    for (int j = 0; j < n; j++) {
+    for (int j = 0; j < lanes; j++) decay[j] = hydro_exp(w->k[i] * depth[j]); /* e^{k z'} */
+    for (int j = 0; j < lanes; j++) {
       hydro_motion_share(w->amp[i], w->k[i], w->omega[i], w->dx[i], w->dy[i], sn[j], cs[j],
                          decay[j], acc, &term[0][j], POINTS);
     }
     for (int r = 0; r < (acc ? 15 : 3); r++) {
-      for (int j = 0; j < n; j++) sum[r][j] += term[r][j];
+      for (int j = 0; j < lanes; j++) sum[r][j] += term[r][j];
     }
   }
   for (int j = 0; j < n; j++) motion_end(&sum[0][j], POINTS, v[j], acc ? a[j] : NULL);
