@@ -243,6 +243,10 @@ static inline void hv_mult(double r[3], const double* mat, const double v[3]) { 
   double z = mat[2] * v[0] + mat[5] * v[1] + mat[8] * v[2];
   r[0] = x, r[1] = y, r[2] = z;
 }
+/* fmax and fmin as x86-64's libm takes them (maxsd, minsd: the second where the two are
+   equal, the other where one is NaN), inlined, where the compiler would call libm's */
+static inline double hv_fmax(double x, double y) { return x > y ? x : (y == y ? y : x); }
+static inline double hv_fmin(double x, double y) { return x < y ? x : (y == y ? y : x); }
 static inline double hv_norm(const double v[3]) { return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 /* what drives a rotor: its activation where it lags, else its command clamped to ctrlrange */

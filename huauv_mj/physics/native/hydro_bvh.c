@@ -67,9 +67,9 @@ static int build(hydro_bvh* t, keyed* keys, int* scratch, int start, int count) 
     for (int j = 0; j < 3; j++) {
       n[j] = ab[j] + u[j] + ca[j];
       s[j] = a[j] + b[j] + c[j];
-      double lo = fmin(a[j], fmin(b[j], c[j])), hi = fmax(a[j], fmax(b[j], c[j]));
-      nd->lo[j] = fmin(nd->lo[j], lo), nd->hi[j] = fmax(nd->hi[j], hi);
-      clo[j] = fmin(clo[j], s[j] / 3), chi[j] = fmax(chi[j], s[j] / 3);
+      double lo = hv_fmin(a[j], hv_fmin(b[j], c[j])), hi = hv_fmax(a[j], hv_fmax(b[j], c[j]));
+      nd->lo[j] = hv_fmin(nd->lo[j], lo), nd->hi[j] = hv_fmax(nd->hi[j], hi);
+      clo[j] = hv_fmin(clo[j], s[j] / 3), chi[j] = hv_fmax(chi[j], s[j] / 3);
     }
     nd->d += dd;
     for (int j = 0; j < 3; j++) {

@@ -191,7 +191,7 @@ HYDRO_WIDE static void motion_points(const hydro_env* restrict e, int n,
   for (int j = 0; j < lanes; j++) {
     const double* q = p[j < n ? j : 0];
     x[j] = q[0], y[j] = q[1];
-    depth[j] = fmin(q[2] - e->surface, 0.0);
+    depth[j] = hv_fmin(q[2] - e->surface, 0.0);
   }
   for (int j = 0; j < lanes; j++) motion_start(e, depth[j], &sum[0][j], POINTS);
   for (int i = 0; i < e->nwave; i++) {
@@ -232,7 +232,7 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
     hydro_water_motions(e, 1, (const double(*)[3])p, t, (double(*)[3])v, (double(*)[3])a);
     return;
   }
-  double depth = fmin(p[2] - e->surface, 0.0);
+  double depth = hv_fmin(p[2] - e->surface, 0.0);
   double psi[CHUNK], sn[CHUNK], cs[CHUNK], speed[CHUNK], decay[CHUNK], term[15][CHUNK];
   double sum[15]; /* v, a and grad, summed here */
   motion_start(e, depth, sum, 1);

@@ -80,9 +80,9 @@ static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h
       int g = h->geoms[b->geomadr + k];
       const mjtNum* gp = d->geom_xpos + 3 * g;
       double rb = m->geom_rbound[g], dx = gp[0] - com[0], dy = gp[1] - com[1], dz = gp[2] - com[2];
-      rad = fmax(rad, sqrt(dx * dx + dy * dy + dz * dz) + rb);
-      lo = fmin(lo, gp[2] - rb);
-      hi = fmax(hi, gp[2] + rb);
+      rad = hv_fmax(rad, sqrt(dx * dx + dy * dy + dz * dz) + rb);
+      lo = hv_fmin(lo, gp[2] - rb);
+      hi = hv_fmax(hi, gp[2] + rb);
     }
     double w = sqrt(vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2]);
     double move = dt * (fabs(vel[5]) + w * rad) + 1e-9;
@@ -102,7 +102,7 @@ static double fraction_rate(const mjModel* m, const mjData* d, hydro_instance* h
   } else {
     double* rec = b->geomadded ? h->gnow + GNOW_WIDTH * b->geomadr : NULL;
     double v = immerse(m, d, h, b, eta, cb, vel, dt, NULL, rec);
-    next = b->volume > 0.0 ? fmin(v / b->volume, 1.0) : 0.0;
+    next = b->volume > 0.0 ? hv_fmin(v / b->volume, 1.0) : 0.0;
     for (int k = 0; rec && k < b->ngeom; k++) { /* each geom's own rate */
       double* gk = rec + GNOW_WIDTH * k;
       gk[GNOW_RATE] = (gk[GNOW_RATE] - gk[GNOW_FRACTION]) / dt;
@@ -192,7 +192,7 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
     vol += v;
     for (int i = 0; i < 3; i++) mom[i] += v * (gp[i] + cw[i]);
     if (out) {
-      out[s != 0.0 ? GNOW_RATE : GNOW_FRACTION] = full[0] > 0.0 ? fmin(v / full[0], 1.0) : 0.0;
+      out[s != 0.0 ? GNOW_RATE : GNOW_FRACTION] = full[0] > 0.0 ? hv_fmin(v / full[0], 1.0) : 0.0;
       if (s == 0.0 && v > 0.0) {
         for (int i = 0; i < 3; i++) out[GNOW_CENTROID + i] = gp[i] + cw[i];
       }
@@ -336,7 +336,7 @@ void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state
     } else {
       double* wp = (h->terms & HYDRO_RADIATION) ? &area : NULL;
       vsub = immerse(m, d, h, b, eta, cb, NULL, 0.0, wp, h->gnow + GNOW_WIDTH * b->geomadr);
-      frac = b->volume > 0.0 ? fmin(vsub / b->volume, 1.0) : 0.0;
+      frac = b->volume > 0.0 ? hv_fmin(vsub / b->volume, 1.0) : 0.0;
       rho = env->rho_air + frac * (env->rho_water - env->rho_air);
       int inertia =
           (h->terms & HYDRO_BUOYANCY) && h->wave_inertia > 0.0 && env->nwave > 0 && vsub > 0.0;

@@ -66,7 +66,7 @@ void hydro_polyacc_init(polyacc* a, const double n[3], double delta) {
 }
 
 double hydro_polyacc_cap(const polyacc* a) { /* (>= 0: round-off where the plane grazes it) */
-  return fmax(0.0, -(a->n[0] * a->area[0] + a->n[1] * a->area[1] + a->n[2] * a->area[2]));
+  return hv_fmax(0.0, -(a->n[0] * a->area[0] + a->n[1] * a->area[1] + a->n[2] * a->area[2]));
 }
 
 double hydro_polyacc_result(const polyacc* a, double c[3]) {

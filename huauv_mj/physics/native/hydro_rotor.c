@@ -55,7 +55,7 @@ static double surface_effects(const mjData* d, const hydro_instance* h, const hy
   double c = (x[8] - g[0] * x[2] - g[1] * x[5]) / sn; /* the disc axis against that normal */
   double air;
   if (h->rotor_effects & ROTOR_LOST_AREA) {
-    double e = ro->radius * sqrt(fmax(0.0, 1.0 - c * c));
+    double e = ro->radius * sqrt(hv_fmax(0.0, 1.0 - c * c));
     air = hydro_disc_air(hn, sqrt(e * e + w * w));
   } else {
     air = hydro_smoothstep((p[2] - eta + w) / (2.0 * w));
@@ -63,7 +63,7 @@ static double surface_effects(const mjData* d, const hydro_instance* h, const hy
   double kair = 1.0;
   if (h->rotor_effects & ROTOR_NEAR_WATER) {
     double cw = hydro_rotor_input(d, ro) < 0.0 ? -c : c; /* the wake leaves against the thrust */
-    if (cw > 0.0) kair = hydro_near_water(fmax(hn, 0.0) / (ro->radius * cw), h->near_water);
+    if (cw > 0.0) kair = hydro_near_water(hv_fmax(hn, 0.0) / (ro->radius * cw), h->near_water);
   }
   double vent = 0.0;
   if (h->rotor_effects & ROTOR_VENTILATION) {

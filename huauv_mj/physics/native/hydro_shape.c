@@ -38,8 +38,8 @@ static void mesh_box(const mjModel* m, int g, double half[3], double centre[3]) 
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (int i = 0; i < m->mesh_vertnum[id]; i++) {
     for (int j = 0; j < 3; j++) {
-      lo[j] = fmin(lo[j], v[3 * i + j]);
-      hi[j] = fmax(hi[j], v[3 * i + j]);
+      lo[j] = hv_fmin(lo[j], v[3 * i + j]);
+      hi[j] = hv_fmax(hi[j], v[3 * i + j]);
     }
   }
   for (int j = 0; j < 3; j++) {
@@ -59,7 +59,7 @@ double hydro_geom_extent(const mjModel* m, int g, const double n[3]) {
     case mjGEOM_BOX:
       return fabs(n[0]) * s[0] + fabs(n[1]) * s[1] + fabs(n[2]) * s[2];
     case mjGEOM_CYLINDER:
-      return fabs(n[2]) * s[1] + sqrt(fmax(0.0, 1.0 - n[2] * n[2])) * s[0];
+      return fabs(n[2]) * s[1] + sqrt(hv_fmax(0.0, 1.0 - n[2] * n[2])) * s[0];
     case mjGEOM_CAPSULE:
       return fabs(n[2]) * s[1] + s[0];
     default:
@@ -90,7 +90,7 @@ static double carlson_rd(double x, double y, double z) {
     z = 0.25 * (z + lam);
     double mu = (x + y + 3.0 * z) / 5.0;
     double dx = (mu - x) / mu, dy = (mu - y) / mu, dz = (mu - z) / mu;
-    if (fmax(fabs(dx), fmax(fabs(dy), fabs(dz))) < 1e-4) {
+    if (hv_fmax(fabs(dx), hv_fmax(fabs(dy), fabs(dz))) < 1e-4) {
       double ea = dx * dy, eb = dz * dz, ec = ea - eb, ed = ea - 6.0 * eb, ef = ed + ec + ec;
       double s = 1.0 + ed * (-3.0 / 14.0 + 9.0 / 88.0 * ed - 4.5 / 26.0 * dz * ef) +
                  dz * (ef / 6.0 + dz * (-9.0 / 22.0 * ec + 3.0 / 26.0 * dz * ea));
@@ -151,7 +151,7 @@ static double equivalent_ellipsoid(const mjModel* m, const hydro_hull* hull, int
 static void extent_and_area(const mjModel* m, int g, const double u[3], double* ext,
                             double* area) {
   const mjtNum* size = m->geom_size + 3 * g;
-  double e[3] = {size[0], size[1], size[2]}, ax = fabs(u[2]), side = sqrt(fmax(0.0, 1.0 - ax * ax));
+  double e[3] = {size[0], size[1], size[2]}, ax = fabs(u[2]), side = sqrt(hv_fmax(0.0, 1.0 - ax * ax));
   switch (m->geom_type[g]) {
     case mjGEOM_SPHERE:
       *ext = e[0];
@@ -251,7 +251,7 @@ void hydro_body_shape(const mjModel* m, const hydro_hull* hull, hydro_body* b,
       extent_and_area(m, g, u, &ext, &a);
       area[j] += cd * a;
       mom[j] += vol * (off[j] + cw[j]);
-      big[j] = fmax(big[j], fabs(off[j]) + ext);
+      big[j] = hv_fmax(big[j], fabs(off[j]) + ext);
       for (int l = 0; l < 3; l++) {
         dm[j] += u[l] * u[l] * lm[l];
         dj[j] += u[l] * u[l] * lm[3 + l];
