@@ -269,8 +269,8 @@ def test_a_body_as_wet_as_a_step_ago_keeps_its_added_mass_and_its_factor():
     every geom is as wet, and entering or leaving as fast, as the step before (a body wholly
     under water, or in air). A body rising from deep water, tumbling, through the surface to
     float there is at every state bit for bit what a fresh mjData (nothing kept) computes
-    there; it blends afresh only while some geom's immersion changes, and factors afresh
-    only then too."""
+    there, and so are its mj_copyData copies and the data reset; it blends afresh only while
+    some geom's immersion changes, and factors afresh only then too."""
     import ctypes
 
     from huauv_mj.physics.plugin_lib import lib
@@ -286,20 +286,28 @@ def test_a_body_as_wet_as_a_step_ago_keeps_its_added_mass_and_its_factor():
         assert fn(data._address, 0, n) == 0
         return n[1], n[2]
 
+    def as_fresh(warm: mujoco.MjData, why: object) -> None:
+        fresh = mujoco.MjData(model)
+        fresh.qpos[:], fresh.qvel[:], fresh.time = warm.qpos, warm.qvel, warm.time
+        mujoco.mj_forward(model, fresh)
+        mujoco.mj_forward(model, warm)  # the warm one: it keeps what its last step blended
+        assert (warm.qfrc_passive == fresh.qfrc_passive).all(), why
+        assert (warm.qacc == fresh.qacc).all(), why
+
     kept = changed = 0
     for step in range(1500):
         mujoco.mj_step(model, data)
-        if step % 4:
-            continue
-        fresh = mujoco.MjData(model)
-        fresh.qpos[:], fresh.qvel[:], fresh.time = data.qpos, data.qvel, data.time
-        mujoco.mj_forward(model, fresh)
         before = afresh()
-        mujoco.mj_forward(model, data)  # the warm one: it keeps what its last step blended
+        as_fresh(data, step)
         blended, factored = (a - b for a, b in zip(afresh(), before, strict=True))
-        assert (data.qfrc_passive == fresh.qfrc_passive).all(), step
-        assert (data.qacc == fresh.qacc).all(), step
         assert factored <= blended  # a kept row keeps its system
         kept, changed = kept + (blended == 0), changed + (blended > 0)
+        if step in (300, 1499):  # deep, and floating: a copy carries what it keeps
+            copy = mujoco.MjData(model)
+            mujoco.mj_copyData(copy, model, data)
+            mujoco.mj_step(model, copy)
+            as_fresh(copy, ("copy", step))
     fraction = hydro.Readout(model).body(data, "b").fraction
-    assert kept > 100 and changed > 20 and 0.0 < fraction, (kept, changed, fraction)
+    assert kept > 400 and changed > 80 and 0.0 < fraction, (kept, changed, fraction)
+    mujoco.mj_resetData(model, data)
+    as_fresh(data, "reset")

@@ -223,14 +223,15 @@ def test_the_seas_exponential_is_libms_to_a_unit_in_the_last_place():
     assert (y[~inside] == math.exp(-700.0)).all() and y[-5] == 1.0  # e^0
 
 
-def test_a_few_components_one_at_a_time_give_the_chunked_loops_bits():
+@pytest.mark.parametrize("start", [0.0, 3e6])  # 3e6 s: every phase past 1.6e6 rad, libm's
+def test_a_few_components_one_at_a_time_give_the_chunked_loops_bits(start):
     """A sea of fewer than four components runs them one at a time (the water's motion:
     each over a step's points, the CoM and the wet geoms, several points at once), a larger
     one in loops over several components at once: the same arithmetic. Three waves, and the
     same three with a fourth of zero amplitude (which adds exact zeros, so only the loops
     differ), give the same surface and the same forces on a submerged ring of 20 spheres
     (more points than one pass takes; orbital drag, the waves' inertia force), bit for bit,
-    over 300 steps."""
+    over 300 steps, and so with phases past the reduction's range (libm's sine there)."""
     waves = [0.2, 4.0, 0.0, 0.3, 0.1, 2.5, 0.7, 1.1, 0.05, 1.5, 2.0, 2.2]
     ring = "".join(
         f'<geom type="sphere" size="0.04" density="1100" pos="{0.3 * math.cos(a):.6f} '
@@ -246,12 +247,13 @@ def test_a_few_components_one_at_a_time_give_the_chunked_loops_bits():
         model = spec.compile()
         data = mujoco.MjData(model)
         data.qvel[:6] = (0.2, -0.1, 0.05, 0.3, 0.1, -0.2)
+        data.time = start
         forces = []
         for _ in range(300):
             mujoco.mj_step(model, data)
             forces.append(data.qfrc_passive.copy())
         xy = np.random.default_rng(0).uniform(-3.0, 3.0, (50, 2))
-        eta, grad = hydro.surface(model, data, "b", xy, 12.3)
+        eta, grad = hydro.surface(model, data, "b", xy, start + 12.3)
         return np.array(forces), np.concatenate([eta, grad.ravel()])
 
     few, with_zero = run(waves), run(waves + [0.0, 3.0, 1.0, 0.4])
