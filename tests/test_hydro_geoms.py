@@ -8,6 +8,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from native_counts import afresh
 
 from huauv_mj.physics import hydro
 
@@ -271,20 +272,9 @@ def test_a_body_as_wet_as_a_step_ago_keeps_its_added_mass_and_its_factor():
     float there is at every state bit for bit what a fresh mjData (nothing kept) computes
     there, and so are its mj_copyData copies and the data reset; it blends afresh only while
     some geom's immersion changes, and factors afresh only then too."""
-    import ctypes
-
-    from huauv_mj.physics.plugin_lib import lib
-
     model = _compile(_symmetric_xml((0.0, 0.0, 0.0)).replace('pos="0 0 -3"', 'pos="0 0 -0.8"'))
     data = mujoco.MjData(model)
     data.qvel[:6] = (0.2, -0.1, 1.6, 2.0, -1.5, 1.0)
-    fn = lib().huauv_hydro_afresh
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_long)]
-
-    def afresh() -> tuple[int, int]:
-        n = (ctypes.c_long * 3)()
-        assert fn(data._address, 0, n) == 0
-        return n[1], n[2]
 
     def as_fresh(warm: mujoco.MjData, why: object) -> None:
         fresh = mujoco.MjData(model)
@@ -297,9 +287,9 @@ def test_a_body_as_wet_as_a_step_ago_keeps_its_added_mass_and_its_factor():
     kept = changed = 0
     for step in range(1500):
         mujoco.mj_step(model, data)
-        before = afresh()
+        before = afresh(data)
         as_fresh(data, step)
-        blended, factored = (a - b for a, b in zip(afresh(), before, strict=True))
+        _, blended, factored = (a - b for a, b in zip(afresh(data), before, strict=True))
         assert factored <= blended  # a kept row keeps its system
         kept, changed = kept + (blended == 0), changed + (blended > 0)
         if step in (300, 1499):  # deep, and floating: a copy carries what it keeps

@@ -143,20 +143,13 @@ def test_a_state_evaluated_again_takes_its_surface_from_the_memo():
     state and mj_step from it evaluate it again at under 1 % of those (a point misses only
     where more of a state's points than a set holds share one); the same positions a quarter
     second later are new points, and their forces are those of a memo that holds nothing."""
-    import ctypes
-
     import mujoco
-
-    from huauv_mj.physics.plugin_lib import lib
+    from native_counts import afresh
 
     model, data = _moving_in_the_sea()
-    fn = lib().huauv_hydro_afresh
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_long)]
 
     def evaluations() -> int:
-        n = (ctypes.c_long * 3)()
-        assert fn(data._address, 0, n) == 0
-        return n[0]
+        return afresh(data)[0]
 
     firsts = repeats = 0
     for _ in range(200):

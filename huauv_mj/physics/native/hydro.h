@@ -309,7 +309,8 @@ double hydro_surface_at(const hydro_instance* h, double x, double y, double t, d
 void hydro_water_motion(const hydro_env* e, const double p[3], double t, double v[3],
                         double* a);
 /* hydro_water_motion at n points, several at once where the sea has few components (a:
-   NULL, or n accelerations); each point the same bits as alone */
+   NULL, or n accelerations), HYDRO_POINTS a pass; each point the same bits as alone */
+enum { HYDRO_POINTS = 16 };
 void hydro_water_motions(const hydro_env* e, int n, const double (*p)[3], double t,
                          double (*v)[3], double (*a)[3]);
 double hydro_smoothstep(double x);

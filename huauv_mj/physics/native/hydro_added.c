@@ -238,8 +238,8 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
        water or in air, step after step) */
     double* last = h->lone + LONE_WIDTH * i;
     double* fac = last + LONE_FACTOR;
-    if (memcmp(sys, last, 36 * sizeof(double))) {
-      memcpy(last, sys, 36 * sizeof(double));
+    if (memcmp(sys, last + LONE_SYSTEM, 36 * sizeof(double))) {
+      memcpy(last + LONE_SYSTEM, sys, 36 * sizeof(double));
       memcpy(fac, sys, 36 * sizeof(double));
       last[LONE_FULL] = mju_cholFactor(fac, 6, 0.0) == 6;
       h->factors++;

@@ -396,7 +396,7 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
     if (!h->work || !h->lone || !hydro_added_columns(m, h)) {
       hydro_fail(&c, "added_mass", "out of memory");
     }
-    for (int i = 0; i < nbody; i++) h->lone[LONE_WIDTH * i] = NAN; /* no system yet */
+    for (int i = 0; i < nbody; i++) h->lone[LONE_WIDTH * i + LONE_SYSTEM] = NAN; /* none yet */
   }
   return h;
 }

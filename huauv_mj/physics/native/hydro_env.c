@@ -24,12 +24,8 @@
    surface pose one mj_forward evaluates some 1500 (docs/performance.md). */
 HYDRO_WIDE static void sincos_many(int n, const double* restrict x, double* restrict s,
                                    double* restrict c) {
-  int far = 0;
   for (int i = 0; i < n; i++) hydro_sincos(x[i], s + i, c + i);
-  for (int i = 0; i < n; i++) far |= !(fabs(x[i]) < HYDRO_PHASE_FAR);
-  for (int i = 0; far && i < n; i++) {
-    if (!(fabs(x[i]) < HYDRO_PHASE_FAR)) s[i] = sin(x[i]), c[i] = cos(x[i]);
-  }
+  hydro_far_phases(n, x, s, c);
 }
 
 /* e^x of n values, several at once (hydro_exp, hydro_wide.h) */
@@ -174,10 +170,8 @@ HYDRO_INLINE void motion_end(const double* sum, int stride, double* v, double* a
   }
 }
 
-enum { POINTS = 16 }; /* points evaluated together where the sea has few components */
-
-/* the water's motion at n <= POINTS points p of a sea of fewer than FEW components (a:
-   NULL, or their accelerations): each component in turn over the points, several points at
+/* the water's motion at n <= HYDRO_POINTS points p of a sea of fewer than FEW components
+   (a: NULL, or their accelerations): each component in turn over the points, several points at
    once (n rounded up to eight, the last lanes repeating the first point and thrown away, so
    that no loop has a tail). Each point sees the same operations in the same order as it
    would alone, so the same bits. */
@@ -186,34 +180,31 @@ HYDRO_WIDE static void motion_points(const hydro_env* restrict e, int n,
                                      double (*restrict v)[3], double (*restrict a)[3]) {
   const hydro_waves* w = &e->wave;
   int acc = a != NULL, lanes = (n + 7) & ~7;
-  double x[POINTS], y[POINTS], depth[POINTS], sum[15][POINTS];
-  double psi[POINTS], sn[POINTS], cs[POINTS], decay[POINTS], term[15][POINTS];
+  double x[HYDRO_POINTS], y[HYDRO_POINTS], depth[HYDRO_POINTS], psi[HYDRO_POINTS];
+  double sn[HYDRO_POINTS], cs[HYDRO_POINTS], decay[HYDRO_POINTS];
+  double sum[15][HYDRO_POINTS], term[15][HYDRO_POINTS];
   for (int j = 0; j < lanes; j++) {
     const double* q = p[j < n ? j : 0];
     x[j] = q[0], y[j] = q[1];
     depth[j] = hv_fmin(q[2] - e->surface, 0.0);
   }
-  for (int j = 0; j < lanes; j++) motion_start(e, depth[j], &sum[0][j], POINTS);
+  for (int j = 0; j < lanes; j++) motion_start(e, depth[j], &sum[0][j], HYDRO_POINTS);
   for (int i = 0; i < e->nwave; i++) {
-    int far = 0;
     for (int j = 0; j < lanes; j++) {
       psi[j] = hydro_phase(w->k[i], w->dx[i], w->dy[i], w->omega[i], w->phase[i], x[j], y[j], t);
       hydro_sincos(psi[j], sn + j, cs + j);
-      far |= !(fabs(psi[j]) < HYDRO_PHASE_FAR);
     }
-    for (int j = 0; far && j < lanes; j++) {
-      if (!(fabs(psi[j]) < HYDRO_PHASE_FAR)) sn[j] = sin(psi[j]), cs[j] = cos(psi[j]);
-    }
+    hydro_far_phases(lanes, psi, sn, cs);
     for (int j = 0; j < lanes; j++) decay[j] = hydro_exp(w->k[i] * depth[j]); /* e^{k z'} */
     for (int j = 0; j < lanes; j++) {
       hydro_motion_share(w->amp[i], w->k[i], w->omega[i], w->dx[i], w->dy[i], sn[j], cs[j],
-                         decay[j], acc, &term[0][j], POINTS);
+                         decay[j], acc, &term[0][j], HYDRO_POINTS);
     }
     for (int r = 0; r < (acc ? 15 : 3); r++) {
       for (int j = 0; j < lanes; j++) sum[r][j] += term[r][j];
     }
   }
-  for (int j = 0; j < n; j++) motion_end(&sum[0][j], POINTS, v[j], acc ? a[j] : NULL);
+  for (int j = 0; j < n; j++) motion_end(&sum[0][j], HYDRO_POINTS, v[j], acc ? a[j] : NULL);
 }
 
 /* the water's velocity v and its acceleration a = Dv/Dt at p (a may be NULL): the local
@@ -254,8 +245,8 @@ void hydro_water_motions(const hydro_env* e, int n, const double (*p)[3], double
     for (int j = 0; j < n; j++) hydro_water_motion(e, p[j], t, v[j], a ? a[j] : NULL);
     return;
   }
-  for (int j0 = 0; j0 < n; j0 += POINTS) {
-    int m = n - j0 < POINTS ? n - j0 : POINTS;
+  for (int j0 = 0; j0 < n; j0 += HYDRO_POINTS) {
+    int m = n - j0 < HYDRO_POINTS ? n - j0 : HYDRO_POINTS;
     motion_points(e, m, p + j0, t, v + j0, a ? a + j0 : NULL);
   }
 }

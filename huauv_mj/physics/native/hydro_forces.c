@@ -209,9 +209,8 @@ static double immerse(const mjModel* m, const mjData* d, const hydro_instance* h
    uw[3..6) (the drag's and the added mass's); without, uw is zero */
 static void flows(const hydro_instance* h, const hydro_body* b, double t, int geoms,
                   int inertia, const mjtNum* com, int moving, double* uw) {
-  enum { MOST = 16 }; /* points a pass */
-  double p[MOST][3], v[MOST][3], a[MOST][3];
-  int at[MOST], n = 0, acc = (geoms && inertia) || (moving && h->nadded);
+  double p[HYDRO_POINTS][3], v[HYDRO_POINTS][3], a[HYDRO_POINTS][3];
+  int at[HYDRO_POINTS], n = 0, acc = (geoms && inertia) || (moving && h->nadded);
   if (!moving) uw[0] = uw[1] = uw[2] = uw[3] = uw[4] = uw[5] = 0.0;
   for (int k = -1; k < b->ngeom; k++) { /* k = -1: the CoM */
     const double* gn = k < 0 ? NULL : h->gnow + GNOW_WIDTH * (b->geomadr + k);
@@ -219,7 +218,7 @@ static void flows(const hydro_instance* h, const hydro_body* b, double t, int ge
       for (int i = 0; i < 3; i++) p[n][i] = k < 0 ? com[i] : gn[GNOW_CENTROID + i];
       at[n++] = k;
     }
-    if (n == MOST || (n && k == b->ngeom - 1)) {
+    if (n == HYDRO_POINTS || (n && k == b->ngeom - 1)) {
       hydro_water_motions(&h->env, n, (const double(*)[3])p, t, v, acc ? a : NULL);
       for (int j = 0; j < n; j++) {
         int add = at[j] < 0 ? h->nadded : inertia;

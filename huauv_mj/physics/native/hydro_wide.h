@@ -95,6 +95,17 @@ HYDRO_INLINE double hydro_phase(double k, double dx, double dy, double omega, do
   return k * (x * dx + y * dy) - omega * t + phase;
 }
 
+/* after hydro_sincos of n phases x: libm's sin and cos of those beyond HYDRO_PHASE_FAR (or
+   not finite), which it counted as 0 */
+HYDRO_INLINE void hydro_far_phases(int n, const double* restrict x, double* restrict s,
+                                   double* restrict c) {
+  int far = 0;
+  for (int i = 0; i < n; i++) far |= !(fabs(x[i]) < HYDRO_PHASE_FAR);
+  for (int i = 0; far && i < n; i++) {
+    if (!(fabs(x[i]) < HYDRO_PHASE_FAR)) s[i] = sin(x[i]), c[i] = cos(x[i]);
+  }
+}
+
 /* sin and cos of any phase: hydro_sincos, or libm's beyond HYDRO_PHASE_FAR */
 HYDRO_INLINE void hydro_sincos_any(double x, double* s, double* c) {
   if (fabs(x) < HYDRO_PHASE_FAR) hydro_sincos(x, s, c);
