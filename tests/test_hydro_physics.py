@@ -386,6 +386,46 @@ def test_the_joint_space_added_mass_solve_agrees_with_the_lone_bodys_closed_form
     assert np.abs(arm_first - _motion(_two_trees(_ARM, ""), "a")).max() < 1e-12
 
 
+_STAR = """<body name="s" pos="0 0 -3"><freejoint/>
+  <geom type="box" size="0.15 0.1 0.05" density="1000"/>
+  <body name="s1" pos="0.2 0 0"><joint name="s1" type="hinge" axis="0 1 0"/>
+    <geom type="capsule" fromto="0 0 0 0.2 0 0" size="0.03" density="1000"/>
+    <body name="s2" pos="0.25 0 0"><joint type="hinge" axis="0 0 1"/>
+      <geom type="ellipsoid" size="0.1 0.04 0.02" density="1000"/></body></body>
+  <body name="s3" pos="-0.2 0 0"><joint name="s3" type="ball"/>
+    <geom type="cylinder" fromto="0 0 0 -0.2 0 0" size="0.04" density="1000"/>
+    <body name="s4" pos="-0.25 0 0"><joint type="hinge" axis="1 0 0"/>
+      <geom type="box" size="0.05 0.08 0.01" density="1000"/></body></body></body>"""
+
+
+def test_a_branched_neutral_body_keeps_its_and_the_fluids_kinetic_energy():
+    """A free torso with two limbs, one on a hinge and one on a ball joint, each with a
+    hinged part beyond: neutral, no drag, deep, tumbling fast (up to 2 rad/s at the joints).
+    The added mass is solved along a branched tree (siblings, and a body of three dofs
+    between others), and its forces do no work: under RK4 the bodies' and the fluid's
+    kinetic energy stays constant within 1e-4 over 2 s (2e-6 here, the bare bodies' 2e-11),
+    while the limbs trade energy with the torso. (Under Euler this motion keeps it to 3 %,
+    against the bare bodies' 1e-4: the added mass's first-order terms.)"""
+    hydro.load_plugin()
+    xml = f"""<mujoco><option timestep="0.001" integrator="RK4"><flag contact="disable"/>
+      </option><worldbody>{_STAR}</worldbody></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    hydro.attach(spec, "s", subtree=True, terms="buoyancy added_mass")
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.qvel[:] = np.linspace(-1.5, 2.0, model.nv)
+    mujoco.mj_step(model, data)  # the matrices as a step uses them
+    first = _kinetic_energy(model, data)
+    hinge = model.jnt_dofadr[model.joint("s1").id]
+    start = data.qvel[hinge]
+    energies = []
+    for _ in range(20):
+        mujoco.mj_step(model, data, nstep=100)
+        energies.append(_kinetic_energy(model, data))
+    assert max(abs(e / first - 1) for e in energies) < 1e-4
+    assert abs(data.qvel[hinge] - start) > 0.1  # the limb traded energy with the rest
+
+
 def test_an_articulated_neutral_body_keeps_its_and_the_fluids_kinetic_energy():
     """The arm of the test above, neutral (each body of the water's density, buoyed at its
     CoM), no drag, deep, its hinge swinging as it tumbles: the added-mass forces solved in

@@ -221,9 +221,6 @@ typedef struct hydro_instance_ {
   double* work;            /* scratch for the added-mass solve */
   double* lone;            /* per body, LONE_WIDTH: its lone solve's last factor */
   long blends, factors;    /* amix rows blended, lone systems factored (huauv_hydro_afresh) */
-  int* added_cols;         /* nadded x nv: each added-mass body's dofs, ascending (the
-                              columns where its jacobian can be nonzero), then nadded:
-                              how many each (hydro_added_columns) */
 } hydro_instance;
 
 /* small 3-vector helpers, inlined (MuJoCo's mju_* are calls across the library boundary) */
@@ -355,8 +352,17 @@ void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target);
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
-/* each added-mass body's dofs into h->added_cols; 0: out of memory */
-int hydro_added_columns(const mjModel* m, hydro_instance* h);
+/* hydro_added.c: the added mass's shared parts; hydro_added_tree.c: its general solve */
+double hydro_midpoint_step(const mjModel* m);
+void hydro_added_fixed(const double* x, const double* acc0, const double* kp, const double* nu,
+                       int rates, double* fixed);
+void hydro_added_known(const double* fixed, const double* ma, const double* kn,
+                       const double* mid, int rates, double* b);
+/* the added-mass solve's scratch, in doubles, for nadded bodies of m; its last 4 nv */
+size_t hydro_added_work(const mjModel* m, int nadded);
+double* hydro_added_scratch(const mjModel* m, hydro_instance* h);
+void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const double* f,
+                      mjtNum* target);
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
                       mjtNum* target);
 void hydro_actuate_early(const mjModel* m, mjData* d, hydro_instance* h);

@@ -41,14 +41,13 @@
    CoM (Kirchhoff's equations are for a uniform flow). */
 
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "hydro.h"
 
 /* half a step for Euler-type integrators; RK4 evaluates its own substeps, and a predictor
    there would make it first order */
-static double midpoint_step(const mjModel* m) {
+double hydro_midpoint_step(const mjModel* m) {
   return m->opt.integrator == mjINT_RK4 ? 0.0 : 0.5 * m->opt.timestep;
 }
 
@@ -146,7 +145,7 @@ static void coriolis(const double* ma, const double* nu, double* c) {
 
 /* the added-mass force's known part b = X acc0 + K+ nu + C(mid) + K- mid: fixed holds the
    first two (the same in both passes) */
-static void fixed_part(const double* x, const double* acc0, const double* kp, const double* nu,
+void hydro_added_fixed(const double* x, const double* acc0, const double* kp, const double* nu,
                        int rates, double* fixed) {
   for (int i = 0; i < 6; i++) {
     double s = 0.0;
@@ -155,7 +154,7 @@ static void fixed_part(const double* x, const double* acc0, const double* kp, co
   }
 }
 
-static void known_part(const double* fixed, const double* ma, const double* kn,
+void hydro_added_known(const double* fixed, const double* ma, const double* kn,
                        const double* mid, int rates, double* b) {
   coriolis(ma, mid, b);
   for (int i = 0; i < 6; i++) {
@@ -227,7 +226,7 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
       mass[a] = m->body_mass[id];
       mass[3 + a] = m->body_inertia[3 * id + a];
     }
-    double dt2 = midpoint_step(m);
+    double dt2 = hydro_midpoint_step(m);
     for (int a = 0; a < 36; a++) x[a] = sys[a] = ma[a] + (rates ? dt2 * kp[a] : 0.0);
     for (int a = 0; a < 6; a++) {
       mid[a] = nu[a];
@@ -246,9 +245,9 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
     }
     if (last[LONE_FULL] == 0.0) continue;
     double fixed[6];
-    fixed_part(x, nudot, kp, nu, rates, fixed);
+    hydro_added_fixed(x, nudot, kp, nu, rates, fixed);
     for (int pass = 0; pass < 2; pass++) {
-      known_part(fixed, ma, kn, mid, rates, bk);
+      hydro_added_known(fixed, ma, kn, mid, rates, bk);
       mju_cholSolve(fl, fac, bk, 6);
       for (int a = 0; a < 6; a++) fl[a] = -mass[a] * fl[a];
       if (pass) break;
@@ -263,59 +262,12 @@ static void added_mass_lone(const mjModel* m, mjData* d, hydro_instance* h, cons
   }
 }
 
-int hydro_added_columns(const mjModel* m, hydro_instance* h) {
-  int nv = m->nv;
-  h->added_cols = calloc((size_t)h->nadded * (nv + 1), sizeof(int));
-  if (!h->added_cols) return 0;
-  int k = 0;
-  for (int i = 0; i < h->nbody && k < h->nadded; i++) {
-    const hydro_body* b = h->body + i;
-    if (!hydro_body_added(b)) continue;
-    int *cols = h->added_cols + (size_t)k * nv, n = 0;
-    for (int j = 0; j < nv; j++) { /* dof j moves b when its body is b or an ancestor */
-      int a = b->id, owner = m->dof_bodyid[j];
-      while (a > 0 && a != owner) a = m->body_parentid[a];
-      if (a == owner && owner > 0) cols[n++] = j;
-    }
-    h->added_cols[(size_t)h->nadded * nv + k++] = n;
-  }
-  return 1;
-}
-
-/* added-mass body k's dofs (h->added_cols), and how many */
-static const int* columns(const hydro_instance* h, int nv, int k, int* ncol) {
-  *ncol = h->added_cols[(size_t)h->nadded * nv + k];
-  return h->added_cols + (size_t)k * nv;
-}
-
-/* the general case: bodies coupled through the mass matrix (articulated, or with armature),
-   solved in joint space, with the added mass in the mass matrix:
-     (M + sum_k A_k' X_k A_k) qacc = f - sum_k A_k' (X_k beta_k + c_k),
-     F_k = -(X_k (A_k qacc + beta_k) + c_k),
-   X_k = M_A,k + dt/2 K+_k, c_k = C_A(nu_mid) nu_mid + K+ nu + K- nu_mid: the same as
-   (I + X G) F = -b, at the cost of an nv x nv factorization, once for both passes. A_k is
-   zero but on the dofs that move body k (h->added_cols): the products run over those,
-   in the same order, so that they add the same terms as over every dof. */
+/* the added-mass forces of every body of h, into target: the lone bodies' closed form, or the
+   tree's solve (hydro_added_tree.c) */
 void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
                       mjtNum* target) {
-  int nv = m->nv, n6 = 6 * h->nadded;
-  double* A = h->work;      /* n6 x nv: nudot = A qacc + beta */
-  double* H = A + n6 * nv;  /* nv x nv: M + A' X A, then its Cholesky factor */
-  double* AX = H + nv * nv; /* 6 x nv: A_k' X_k, transposed */
-  double* f = AX + 6 * nv;
-  double* rhs = f + nv;
-  double* qacc = rhs + nv;
-  double* beta = qacc + nv; /* n6 each from here */
-  double* nu = beta + n6;
-  double* mid = nu + n6;
-  double* ck = mid + n6;
-  double* force = ck + n6;
-  double* fixed = force + n6;
-  double* xm = fixed + n6; /* 6 x n6: the bodies' 6 x 6 blocks X_k (their M_A, K+ and K- are
-                              in h->amix) */
-  double* jp = xm + 6 * n6; /* 3 x nv, then the jacobian derivative */
-  double* jr = jp + 3 * nv;
-  double* bias = jr + 3 * nv;
+  double* f = hydro_added_scratch(m, h);
+  double* bias = f + 2 * m->nv;
   if (early) { /* in the passive stage MuJoCo has not computed qfrc_bias yet */
     mj_rne(m, d, 0, bias);
     smooth_force(m, d, bias, f);
@@ -324,132 +276,7 @@ void hydro_added_mass(const mjModel* m, mjData* d, hydro_instance* h, int early,
   }
   if (h->all_lone) {
     added_mass_lone(m, d, h, f, target);
-    return;
-  }
-  double dt2 = midpoint_step(m);
-  mj_fullM(m, d, H);
-  int k = 0;
-  for (int i = 0; i < h->nbody; i++) {
-    const hydro_body* b = h->body + i;
-    if (!hydro_body_added(b)) continue;
-    const mjtNum* com = hydro_com(d, h, b);
-    const mjtNum* rot = hydro_imat(d, h, b);
-    double* Ak = A + 6 * k * nv;
-    int ncol;
-    const int* cols = columns(h, nv, k, &ncol);
-    mj_jac(m, d, jp, jr, com, b->id);
-    for (int c = 0; c < ncol; c++) { /* rows: R' jacp, R' jacr */
-      int col = cols[c];
-      for (int a = 0; a < 3; a++) {
-        Ak[a * nv + col] =
-            rot[a] * jp[col] + rot[3 + a] * jp[nv + col] + rot[6 + a] * jp[2 * nv + col];
-        Ak[(3 + a) * nv + col] =
-            rot[a] * jr[col] + rot[3 + a] * jr[nv + col] + rot[6 + a] * jr[2 * nv + col];
-      }
-    }
-    double vw[6], vel[6], ul[3], al[3], dp[3] = {0, 0, 0}, dr[3] = {0, 0, 0};
-    hydro_velocity(m, d, h, b, vw); /* [omega, v] at the CoM, world, then inertial frame */
-    hv_mult(vel, rot, vw);
-    hv_mult(vel + 3, rot, vw + 3);
-    mj_jacDot(m, d, jp, jr, com, b->id);
-    for (int a = 0; a < 3; a++) {
-      for (int c = 0; c < ncol; c++) {
-        int col = cols[c];
-        dp[a] += jp[a * nv + col] * d->qvel[col];
-        dr[a] += jr[a * nv + col] * d->qvel[col];
-      }
-    }
-    hv_mult(ul, rot, h->flow + 6 * i);
-    hv_mult(al, rot, h->flow + 6 * i + 3);
-    double bl[3], br[3], x1[3], x2[3];
-    hv_mult(bl, rot, dp);
-    hv_mult(br, rot, dr);
-    hv_cross(x1, vel, vel + 3); /* d/dt (R' v) = R' a - omega x (R' v) */
-    hv_cross(x2, vel, ul);      /* and the water's: d/dt (R' u) = R' du/dt - omega x (R' u) */
-    double* bk = beta + 6 * k;
-    for (int a = 0; a < 3; a++) {
-      bk[a] = bl[a] - x1[a] - al[a] + x2[a];
-      bk[3 + a] = br[a];
-      nu[6 * k + a] = vel[3 + a] - ul[a];
-      nu[6 * k + 3 + a] = vel[a];
-    }
-    const double* mix = h->amix + AMIX_WIDTH * i;
-    double* x = xm + 36 * k;
-    for (int a = 0; a < 36; a++) x[a] = mix[a] + dt2 * mix[AMIX_KPOS + a];
-    /* H += A_k' X_k A_k, by AX = (X_k A_k) (6 x nv) */
-    for (int a = 0; a < 6; a++) {
-      for (int c = 0; c < ncol; c++) {
-        int col = cols[c];
-        double sum = 0.0;
-        for (int l = 0; l < 6; l++) sum += x[6 * a + l] * Ak[l * nv + col];
-        AX[a * nv + col] = sum;
-      }
-    }
-    for (int cr = 0; cr < ncol; cr++) { /* the lower triangle, which the factor reads */
-      int r = cols[cr];
-      for (int c = 0; c <= cr; c++) {
-        int col = cols[c];
-        double sum = 0.0;
-        for (int a = 0; a < 6; a++) sum += Ak[a * nv + r] * AX[a * nv + col];
-        H[r * nv + col] += sum;
-      }
-    }
-    fixed_part(x, bk, mix + AMIX_KPOS, nu + 6 * k, 1, fixed + 6 * k); /* X beta + K+ nu */
-    k++;
-  }
-  for (int r = 0; r < nv; r++) { /* H symmetric: its upper triangle from the lower */
-    for (int c = 0; c < r; c++) H[c * nv + r] = H[r * nv + c];
-  }
-  if (mju_cholFactor(H, nv, 0.0) < nv) return;
-  memcpy(mid, nu, sizeof(double) * n6);
-  for (int pass = 0; pass < 2; pass++) {
-    memcpy(rhs, f, sizeof(double) * nv);
-    for (int i = 0, kk = 0; i < h->nbody; i++) {
-      if (!hydro_body_added(h->body + i)) continue;
-      int o = 6 * kk;
-      const double* mix = h->amix + AMIX_WIDTH * i;
-      known_part(fixed + o, mix, mix + AMIX_KNEG, mid + o, 1, ck + o); /* X beta + c */
-      const double* Ak = A + 6 * kk * nv;
-      int ncol;
-      const int* cols = columns(h, nv, kk, &ncol);
-      for (int c = 0; c < ncol; c++) {
-        int col = cols[c];
-        double sum = 0.0;
-        for (int a = 0; a < 6; a++) sum += Ak[a * nv + col] * ck[o + a];
-        rhs[col] -= sum;
-      }
-      kk++;
-    }
-    mju_cholSolve(qacc, H, rhs, nv);
-    for (int kk = 0; kk < h->nadded; kk++) { /* F = -(X (A qacc) + X beta + c) */
-      int o = 6 * kk;
-      const double* Ak = A + 6 * kk * nv;
-      const double* x = xm + 36 * kk;
-      int ncol;
-      const int* cols = columns(h, nv, kk, &ncol);
-      double aq[6];
-      for (int a = 0; a < 6; a++) {
-        double sum = 0.0;
-        for (int c = 0; c < ncol; c++) sum += Ak[a * nv + cols[c]] * qacc[cols[c]];
-        aq[a] = sum;
-      }
-      for (int a = 0; a < 6; a++) {
-        double sum = ck[o + a];
-        for (int l = 0; l < 6; l++) sum += x[6 * a + l] * aq[l];
-        force[o + a] = -sum;
-        if (!pass) mid[o + a] = nu[o + a] + dt2 * (aq[a] + beta[o + a]); /* the midpoint */
-      }
-    }
-  }
-  k = 0;
-  for (int i = 0; i < h->nbody && k < h->nadded; i++) {
-    const hydro_body* b = h->body + i;
-    if (!hydro_body_added(b)) continue;
-    const mjtNum* rot = hydro_imat(d, h, b);
-    double fw[3], tw[3];
-    hv_mul(fw, rot, force + 6 * k);
-    hv_mul(tw, rot, force + 6 * k + 3);
-    hydro_apply(m, d, b, fw, tw, hydro_com(d, h, b), target);
-    k++;
+  } else {
+    hydro_added_tree(m, d, h, f, target);
   }
 }

@@ -201,7 +201,6 @@ void hydro_free(hydro_instance* h) {
   free(h->contrib);
   free(h->work);
   free(h->lone);
-  free(h->added_cols);
   free(h);
 }
 

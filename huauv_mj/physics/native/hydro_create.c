@@ -389,11 +389,9 @@ hydro_instance* hydro_create(const mjModel* m, int instance) {
   h->paper = hydro_paper_eligible(m, h);
   h->passive = h->paper ? hydro_paper_passive : hydro_passive; /* the mode, once */
   if (h->nadded) {
-    int n6 = 6 * h->nadded, nv = m->nv;
-    size_t n = (size_t)n6 * nv + (size_t)nv * nv + 12 * (size_t)n6 + 18 * (size_t)nv;
-    h->work = calloc(n, sizeof(double));
+    h->work = calloc(hydro_added_work(m, h->nadded), sizeof(double));
     h->lone = calloc(LONE_WIDTH * (size_t)nbody, sizeof(double));
-    if (!h->work || !h->lone || !hydro_added_columns(m, h)) {
+    if (!h->work || !h->lone) {
       hydro_fail(&c, "added_mass", "out of memory");
     }
     for (int i = 0; i < nbody; i++) h->lone[LONE_WIDTH * i + LONE_SYSTEM] = NAN; /* none yet */
