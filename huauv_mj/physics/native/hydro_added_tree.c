@@ -48,6 +48,32 @@ static void mul6t(const double* T, const double* x, double* y) { /* y = T' x */
   }
 }
 
+/* y += T' x T, a body's 6 x 6 x as an inertia in its tree's frame (T's lower right block
+   is zero, and the products skip it) */
+static void tree_inertia(const double* T, const double* x, double* y) {
+  double z[36]; /* x T */
+  for (int a = 0; a < 6; a++) {
+    for (int l = 0; l < 3; l++) {
+      double s = 0.0;
+      for (int j = 0; j < 6; j++) s += x[6 * a + j] * T[6 * j + l];
+      z[6 * a + l] = s;
+    }
+    for (int l = 3; l < 6; l++) {
+      double s = 0.0;
+      for (int j = 0; j < 3; j++) s += x[6 * a + j] * T[6 * j + l];
+      z[6 * a + l] = s;
+    }
+  }
+  for (int a = 0; a < 6; a++) {
+    int n = a < 3 ? 6 : 3;
+    for (int l = 0; l < 6; l++) {
+      double s = 0.0;
+      for (int j = 0; j < n; j++) s += T[6 * j + a] * z[6 * j + l];
+      y[6 * a + l] += s;
+    }
+  }
+}
+
 /* s[b] = s[parent] + sum over b's dofs of axis_j q_j, every body from the world's zero down */
 static void down(const mjModel* m, const mjtNum* axis, const double* q, double* s) {
   for (int i = 0; i < 6; i++) s[i] = 0.0;
@@ -163,21 +189,7 @@ void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const doub
     }
     const double* mix = h->amix + AMIX_WIDTH * i;
     for (int a = 0; a < 36; a++) x[a] = mix[a] + dt2 * mix[AMIX_KPOS + a];
-    double z[36], *yb = Y + 36 * b->id; /* Y_k = T' X T */
-    for (int a = 0; a < 6; a++) {
-      for (int l = 0; l < 6; l++) {
-        double s = 0.0;
-        for (int j = 0; j < 6; j++) s += x[6 * a + j] * T[6 * j + l];
-        z[6 * a + l] = s;
-      }
-    }
-    for (int a = 0; a < 6; a++) {
-      for (int l = 0; l < 6; l++) {
-        double s = 0.0;
-        for (int j = 0; j < 6; j++) s += T[6 * j + a] * z[6 * j + l];
-        yb[6 * a + l] += s;
-      }
-    }
+    tree_inertia(T, x, Y + 36 * b->id);
     any[b->id] = 1.0;
     hydro_added_fixed(x, beta, mix + AMIX_KPOS, nu, 1, rk + ROW_FIXED); /* X beta + K+ nu */
     memcpy(rk + ROW_MID, nu, 6 * sizeof(double)); /* the midpoint's: nu to start with */
@@ -236,14 +248,22 @@ void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const doub
       }
     }
   }
+  /* onto the dofs: A_k' F_k = C_k' (T_k' F_k), each body's wrench summed up the tree */
+  memset(sv, 0, sizeof(double) * 6 * m->nbody);
   for (int i = 0, k = 0; i < h->nbody; i++) {
     const hydro_body* b = h->body + i;
     if (!hydro_body_added(b)) continue;
-    const double* force = row + ADDED_ROW * k++ + ROW_F;
-    const mjtNum* rot = hydro_imat(d, h, b);
-    double fw[3], tw[3];
-    hv_mul(fw, rot, force);
-    hv_mul(tw, rot, force + 3);
-    hydro_apply(m, d, b, fw, tw, hydro_com(d, h, b), target);
+    const double* rk = row + ADDED_ROW * k++;
+    double w[6];
+    mul6t(rk + ROW_T, rk + ROW_F, w);
+    for (int a = 0; a < 6; a++) sv[6 * b->id + a] += w[a];
+  }
+  up(m, 6, sv, NULL);
+  for (int j = 0; j < nv; j++) {
+    const mjtNum* cj = d->cdof + 6 * j;
+    const double* w = sv + 6 * m->dof_bodyid[j];
+    double s = 0.0;
+    for (int a = 0; a < 6; a++) s += cj[a] * w[a];
+    target[j] += s;
   }
 }
