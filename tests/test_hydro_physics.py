@@ -202,7 +202,7 @@ def _lamb_ellipsoid(s, rho):
 
 def test_the_articulated_solve_agrees_with_the_lone_body_closed_form():
     """A child body (welded, 1e-9 kg) makes the ellipsoid articulated: the added mass is then
-    solved through the mass matrix (hydro_added.c's general path), and must move it as the
+    solved through the mass matrix (hydro_added_tree.c, along the tree), and must move it as the
     closed form moves the lone body."""
     runs = []
     for child in (
@@ -371,10 +371,10 @@ def _kinetic_energy(model, data) -> float:
 
 def test_the_joint_space_added_mass_solve_agrees_with_the_lone_bodys_closed_form():
     """An articulated body in the water makes the plugin solve the added mass in joint space
-    for every body, each over the dofs that move it. A free ellipsoid beside it (its dofs
-    after the arm's, or before them) moves as it does alone, where its 6 x 6 closed form
-    solves it, to 1e-12 over 1 s of tumbling; and the arm moves the same whichever side of
-    its dofs the ellipsoid's lie."""
+    for every body, along its tree. A free ellipsoid beside it (its dofs after the arm's, or
+    before them) moves as it does alone, where its 6 x 6 closed form solves it, to 1e-12 over
+    1 s of tumbling; and the arm moves the same whichever side of its dofs the ellipsoid's
+    lie."""
     alone = _motion(_two_trees(_ELLIPSOID, ""), "b")
     beside = _motion(_two_trees(_ARM, _ELLIPSOID), "b")
     before = _motion(_two_trees(_ELLIPSOID, _ARM), "b")
@@ -404,7 +404,7 @@ def test_a_branched_neutral_body_keeps_its_and_the_fluids_kinetic_energy():
     The added mass is solved along a branched tree (siblings, and a body of three dofs
     between others), and its forces do no work: under RK4 the bodies' and the fluid's
     kinetic energy stays constant within 1e-4 over 2 s (2e-6 here, the bare bodies' 2e-11),
-    while the limbs trade energy with the torso. (Under Euler this motion loses 3 % in 2 s,
+    while the limbs trade energy with the torso. (Under Euler this motion loses 3.3 % in 2 s,
     1.9 % at half the timestep, where the bare bodies keep theirs to 1e-4:
     docs/limitations.md.)"""
     hydro.load_plugin()
@@ -425,6 +425,55 @@ def test_a_branched_neutral_body_keeps_its_and_the_fluids_kinetic_energy():
         energies.append(_kinetic_energy(model, data))
     assert max(abs(e / first - 1) for e in energies) < 1e-4
     assert abs(data.qvel[hinge] - start) > 0.1  # the limb traded energy with the rest
+
+
+def _limb(inner: str) -> str:
+    """A free torso out of the fluid with a hinged limb in it (``inner`` beyond its first
+    part), and a free ball beside, in no fluid at all."""
+    return f"""<body name="t" pos="0 0 -3"><freejoint/>
+      <geom type="box" size="0.2 0.1 0.05" density="500"/>
+      <body name="l1" pos="0.25 0 0"><joint type="hinge" axis="0 1 0"/>
+        <geom type="capsule" fromto="0 0 0 0.2 0 0" size="0.03" density="1000"/>{inner}</body>
+      </body><body name="o" pos="2 0 -3"><freejoint/><geom type="sphere" size="0.1"/></body>"""
+
+
+_WELDED = """<body name="w" pos="0.22 0 0"><geom type="sphere" size="0.04" density="3000"/>
+  <body name="l2" pos="0.05 0 0"><joint type="hinge" axis="0 0 1"/>
+    <geom type="ellipsoid" size="0.1 0.04 0.02" density="1000"/></body></body>"""
+_MERGED = """<geom type="sphere" size="0.04" pos="0.22 0 0" density="3000"/>
+  <body name="l2" pos="0.27 0 0"><joint type="hinge" axis="0 0 1"/>
+    <geom type="ellipsoid" size="0.1 0.04 0.02" density="1000"/></body>"""
+
+
+@pytest.mark.parametrize("integrator", ["Euler", "RK4"])
+def test_a_welded_part_inside_a_limb_moves_as_the_same_limb_with_it_merged(integrator):
+    """A limb in the water under a torso that is not, a ball beside in no fluid at all, no
+    gravity, the added mass alone. In the limb, a heavy part welded between its two hinged
+    parts (a body without dofs, which the plugin counts with the part above it) moves as the
+    model with that part's geom on the part above: 1e-10 over 2 s of tumbling. And the
+    bodies' and the fluid's kinetic energy is kept, under RK4 to 1e-6 (9e-9 here)."""
+    runs = []
+    for inner in (_WELDED, _MERGED):
+        hydro.load_plugin()
+        xml = f"""<mujoco><option timestep="0.001" integrator="{integrator}" gravity="0 0 0">
+          <flag contact="disable"/></option><worldbody>{_limb(inner)}</worldbody></mujoco>"""
+        spec = mujoco.MjSpec.from_string(xml)
+        hydro.attach(spec, "l1", subtree=True, terms="added_mass")
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        data.qvel[:] = np.linspace(-1.5, 2.0, model.nv)
+        mujoco.mj_step(model, data)
+        first, energies, qpos = _kinetic_energy(model, data), [], [data.qpos.copy()]
+        for _ in range(20):
+            mujoco.mj_step(model, data, nstep=100)
+            qpos.append(data.qpos.copy())
+            energies.append(_kinetic_energy(model, data) / first - 1)
+        runs.append(np.array(qpos))
+    welded, merged = runs
+    assert np.abs(welded - merged).max() < 1e-10
+    assert np.abs(merged[-1] - merged[0]).max() > 1.0  # it did tumble
+    if integrator == "RK4":  # the merged model's rows are the bodies _kinetic_energy reads
+        assert max(abs(e) for e in energies) < 1e-6
 
 
 def test_an_articulated_neutral_body_keeps_its_and_the_fluids_kinetic_energy():

@@ -358,7 +358,7 @@ void hydro_added_fixed(const double* x, const double* acc0, const double* kp, co
                        int rates, double* fixed);
 void hydro_added_known(const double* fixed, const double* ma, const double* kn,
                        const double* mid, int rates, double* b);
-/* the added-mass solve's scratch, in doubles, for nadded bodies of m; its last 4 nv */
+/* the added-mass solve's scratch, in doubles, for nadded bodies of m; its last 3 nv */
 size_t hydro_added_work(const mjModel* m, int nadded);
 double* hydro_added_scratch(const mjModel* m, hydro_instance* h);
 void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const double* f,

@@ -11,7 +11,8 @@
    inertia of body k in the tree's frame, H = M + sum_k A_k' X_k A_k has the mass matrix's
    own sparsity (a dof and its ancestors), and it is built, factored and solved along the
    tree as MuJoCo builds M (composite inertias, mj_crb) and factors it (L'DL, its legacy
-   mj_factorI): the tree's work rather than a dense nv x nv factorization's. */
+   mj_factorI): H is held in a dense nv x nv array, but only a dof's entries at itself and
+   its ancestors are built, factored and read. */
 
 #include <string.h>
 
@@ -135,10 +136,10 @@ enum { TREE_Y = 0, TREE_ANY = 36, TREE_S = 37, ADDED_TREE = 43 };
 
 size_t hydro_added_work(const mjModel* m, int nadded) {
   return (size_t)nadded * ADDED_ROW + (size_t)m->nbody * ADDED_TREE + (size_t)m->nv * m->nv +
-         4 * (size_t)m->nv;
+         3 * (size_t)m->nv;
 }
 
-/* the scratch's last 4 nv: the other forces f, then the tree's qacc, and an nv for the bias */
+/* the scratch's last 3 nv: the other forces f, the tree's qacc, and the bias (early) */
 double* hydro_added_scratch(const mjModel* m, hydro_instance* h) {
   return h->work + (size_t)h->nadded * ADDED_ROW + (size_t)m->nbody * ADDED_TREE +
          (size_t)m->nv * m->nv;
@@ -149,8 +150,8 @@ double* hydro_added_scratch(const mjModel* m, hydro_instance* h) {
      (M + sum_k A_k' X_k A_k) qacc = f - sum_k A_k' (X_k beta_k + c_k),
      F_k = -(X_k (A_k qacc + beta_k) + c_k),
    X_k = M_A,k + dt/2 K+_k, c_k = C_A(nu_mid) nu_mid + K+ nu + K- nu_mid (hydro_added.c): the
-   same as (I + X G) F = -b, with one factorization along the tree for both passes. f: every
-   other force (hydro_added.c's smooth force). */
+   with one factorization along the tree for both passes. f: every other force (hydro_added.c's
+   smooth force). */
 void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const double* f,
                       mjtNum* target) {
   int nv = m->nv;
@@ -219,8 +220,9 @@ void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const doub
       double* rk = row + ADDED_ROW * k++;
       double w[6];
       const double* mix = h->amix + AMIX_WIDTH * i;
-      hydro_added_known(rk + ROW_FIXED, mix, mix + AMIX_KNEG, rk + ROW_MID, 1, rk + ROW_C); /* X beta + c */
-      mul6t(rk + ROW_T, rk + ROW_C, w); /* A_k' c_k = C_k' T' c_k: a wrench on the tree */
+      /* X beta + c */
+      hydro_added_known(rk + ROW_FIXED, mix, mix + AMIX_KNEG, rk + ROW_MID, 1, rk + ROW_C);
+      mul6t(rk + ROW_T, rk + ROW_C, w); /* A_k' (X beta + c) = C_k' T' (...): a wrench */
       for (int a = 0; a < 6; a++) sv[6 * b->id + a] += w[a];
     }
     up(m, 6, sv, NULL);
