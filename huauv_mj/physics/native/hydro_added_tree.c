@@ -18,6 +18,13 @@
 
 #include "hydro.h"
 
+/* an added-mass body's row of the general case's scratch: T, X, beta, nu, mid, c, F, X beta +
+   K+ nu; and each MuJoCo body's: its subtree's added inertia Y (c-frame), whether that is
+   nonzero, and a motion or a force passed down or up the tree */
+enum { ROW_T = 0, ROW_X = 36, ROW_BETA = 72, ROW_NU = 78, ROW_MID = 84, ROW_C = 90,
+       ROW_F = 96, ROW_FIXED = 102, ADDED_ROW = 108 };
+enum { TREE_Y = 0, TREE_ANY = 36, TREE_S = 37, ADDED_TREE = 43 };
+
 /* T: s = [omega; v] at c (world) to nu = [v; omega] at the CoM (inertial frame, rot its
    axes): [R' (-[r]x), R'; R', 0] */
 static void twist_map(const mjtNum* rot, const double r[3], double* T) {
@@ -99,6 +106,29 @@ static void up(const mjModel* m, int width, double* w, double* any) {
   }
 }
 
+/* q = sum_k A_k' g_k, g_k each added-mass body's 6-vector at its row's field (its frame):
+   C_k' (T_k' g_k), each body's wrench summed up the tree (sv: 6 each MuJoCo body) */
+static void onto_dofs(const mjModel* m, const mjData* d, const hydro_instance* h,
+                      const double* row, int field, double* sv, double* q) {
+  memset(sv, 0, sizeof(double) * 6 * m->nbody);
+  for (int i = 0, k = 0; i < h->nbody; i++) {
+    const hydro_body* b = h->body + i;
+    if (!hydro_body_added(b)) continue;
+    const double* rk = row + ADDED_ROW * k++;
+    double w[6];
+    mul6t(rk + ROW_T, rk + field, w);
+    for (int a = 0; a < 6; a++) sv[6 * b->id + a] += w[a];
+  }
+  up(m, 6, sv, NULL);
+  for (int j = 0; j < m->nv; j++) {
+    const mjtNum* cj = d->cdof + 6 * j;
+    const double* w = sv + 6 * m->dof_bodyid[j];
+    double s = 0.0;
+    for (int a = 0; a < 6; a++) s += cj[a] * w[a];
+    q[j] = s;
+  }
+}
+
 /* H = L' D L in place along the dof tree (L unit lower, in H's lower triangle; D on the
    diagonal; MuJoCo's legacy mj_factorI): 0 where a pivot is not positive */
 static int tree_factor(const mjModel* m, double* H, int nv) {
@@ -127,12 +157,6 @@ static void tree_solve(const mjModel* m, const double* H, int nv, double* x) {
   }
 }
 
-/* an added-mass body's row of the general case's scratch: T, X, beta, nu, mid, c, F, X beta +
-   K+ nu; and each MuJoCo body's: its subtree's added inertia Y (c-frame), whether that is
-   nonzero, and a motion or a force passed down or up the tree */
-enum { ROW_T = 0, ROW_X = 36, ROW_BETA = 72, ROW_NU = 78, ROW_MID = 84, ROW_C = 90,
-       ROW_F = 96, ROW_FIXED = 102, ADDED_ROW = 108 };
-enum { TREE_Y = 0, TREE_ANY = 36, TREE_S = 37, ADDED_TREE = 43 };
 
 size_t hydro_added_work(const mjModel* m, int nadded) {
   return (size_t)nadded * ADDED_ROW + (size_t)m->nbody * ADDED_TREE + (size_t)m->nv * m->nv +
@@ -218,21 +242,12 @@ void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const doub
       const hydro_body* b = h->body + i;
       if (!hydro_body_added(b)) continue;
       double* rk = row + ADDED_ROW * k++;
-      double w[6];
       const double* mix = h->amix + AMIX_WIDTH * i;
       /* X beta + c */
       hydro_added_known(rk + ROW_FIXED, mix, mix + AMIX_KNEG, rk + ROW_MID, 1, rk + ROW_C);
-      mul6t(rk + ROW_T, rk + ROW_C, w); /* A_k' (X beta + c) = C_k' T' (...): a wrench */
-      for (int a = 0; a < 6; a++) sv[6 * b->id + a] += w[a];
     }
-    up(m, 6, sv, NULL);
-    for (int j = 0; j < nv; j++) {
-      const mjtNum* cj = d->cdof + 6 * j;
-      const double* w = sv + 6 * m->dof_bodyid[j];
-      double s = 0.0;
-      for (int a = 0; a < 6; a++) s += cj[a] * w[a];
-      qacc[j] = f[j] - s;
-    }
+    onto_dofs(m, d, h, row, ROW_C, sv, qacc);
+    for (int j = 0; j < nv; j++) qacc[j] = f[j] - qacc[j];
     tree_solve(m, H, nv, qacc);
     down(m, d->cdof, qacc, sv);
     for (int i = 0, k = 0; i < h->nbody; i++) { /* F = -(X (A qacc) + X beta + c) */
@@ -250,22 +265,6 @@ void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const doub
       }
     }
   }
-  /* onto the dofs: A_k' F_k = C_k' (T_k' F_k), each body's wrench summed up the tree */
-  memset(sv, 0, sizeof(double) * 6 * m->nbody);
-  for (int i = 0, k = 0; i < h->nbody; i++) {
-    const hydro_body* b = h->body + i;
-    if (!hydro_body_added(b)) continue;
-    const double* rk = row + ADDED_ROW * k++;
-    double w[6];
-    mul6t(rk + ROW_T, rk + ROW_F, w);
-    for (int a = 0; a < 6; a++) sv[6 * b->id + a] += w[a];
-  }
-  up(m, 6, sv, NULL);
-  for (int j = 0; j < nv; j++) {
-    const mjtNum* cj = d->cdof + 6 * j;
-    const double* w = sv + 6 * m->dof_bodyid[j];
-    double s = 0.0;
-    for (int a = 0; a < 6; a++) s += cj[a] * w[a];
-    target[j] += s;
-  }
+  onto_dofs(m, d, h, row, ROW_F, sv, qacc);
+  for (int j = 0; j < nv; j++) target[j] += qacc[j];
 }
