@@ -352,7 +352,8 @@ void hydro_paper_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum*
 void hydro_passive(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
 void hydro_gyroscopic(const mjModel* m, mjData* d, const hydro_instance* h, mjtNum* target);
 void hydro_actuate(const mjModel* m, mjData* d, hydro_instance* h, mjtNum* state);
-/* hydro_added.c: the added mass's shared parts; hydro_added_tree.c: its general solve */
+/* hydro_added_terms.c: the added-mass force's shared parts; hydro_added_tree.c: its general
+   solve */
 double hydro_midpoint_step(const mjModel* m);
 void hydro_added_fixed(const double* x, const double* acc0, const double* kp, const double* nu,
                        int rates, double* fixed);
