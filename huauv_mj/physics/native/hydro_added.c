@@ -40,7 +40,6 @@
    afterwards, do not see the added mass; the flow it is relative to is the water's at the
    CoM (Kirchhoff's equations are for a uniform flow). */
 
-#include <math.h>
 #include <string.h>
 
 #include "hydro.h"

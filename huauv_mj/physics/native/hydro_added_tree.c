@@ -157,7 +157,6 @@ static void tree_solve(const mjModel* m, const double* H, int nv, double* x) {
   }
 }
 
-
 size_t hydro_added_work(const mjModel* m, int nadded) {
   return (size_t)nadded * ADDED_ROW + (size_t)m->nbody * ADDED_TREE + (size_t)m->nv * m->nv +
          3 * (size_t)m->nv;
@@ -173,7 +172,7 @@ double* hydro_added_scratch(const mjModel* m, hydro_instance* h) {
    solved in joint space, with the added mass in the mass matrix:
      (M + sum_k A_k' X_k A_k) qacc = f - sum_k A_k' (X_k beta_k + c_k),
      F_k = -(X_k (A_k qacc + beta_k) + c_k),
-   X_k = M_A,k + dt/2 K+_k, c_k = C_A(nu_mid) nu_mid + K+ nu + K- nu_mid (hydro_added.c): the
+   X_k = M_A,k + dt/2 K+_k, c_k = C_A(nu_mid) nu_mid + K+ nu + K- nu_mid (hydro_added.c),
    with one factorization along the tree for both passes. f: every other force (hydro_added.c's
    smooth force). */
 void hydro_added_tree(const mjModel* m, mjData* d, hydro_instance* h, const double* f,
