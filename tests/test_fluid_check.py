@@ -10,7 +10,7 @@ import dm_control
 import pytest
 
 from huauv_mj.cli import main
-from huauv_mj.experiments.fluid_check import CheckSettings, check_model
+from huauv_mj.experiments.fluid_check import CheckSettings, check_model, in_the_water
 
 SUITE = Path(os.path.dirname(dm_control.__file__)) / "suite"
 BOX = """<mujoco><option timestep="0.001"/><worldbody>
@@ -156,3 +156,22 @@ def test_a_mean_density_far_from_a_vehicles_names_it_and_exits_1(tmp_path, capsy
     rows = {c["name"]: c for c in json.loads(capsys.readouterr().out)["checks"]}
     assert rows["mean density, body 'drone'"]["ok"]
     assert "399.3 kg/m^3" in rows["mean density, body 'drone'"]["found"]
+
+
+def test_the_checks_model_without_its_fluid_is_the_same_model_with_no_plugin():
+    """``in_the_water(..., fluid=False)``, the bench's bare quadruped: the check's model and
+    options with the fluid taken out, so its step is MuJoCo's own and nothing of the plugin's."""
+    import mujoco
+
+    path = os.path.join(os.path.dirname(dm_control.__file__), "suite", "quadruped.xml")
+    wet, qwet = in_the_water(path, "torso")
+    bare, qbare = in_the_water(path, "torso", fluid=False)
+    assert wet.nplugin == 1 and bare.nplugin == 0 and qwet == qbare
+    for size in ("nq", "nv", "nbody", "ngeom", "nu", "nsensor"):
+        assert getattr(bare, size) == getattr(wet, size), size
+    assert bare.opt.timestep == wet.opt.timestep
+    assert bare.opt.disableflags == wet.opt.disableflags
+    assert bare.opt.enableflags == wet.opt.enableflags
+    data = mujoco.MjData(bare)
+    mujoco.mj_step(bare, data, nstep=10)
+    assert data.plugin_state.size == 0

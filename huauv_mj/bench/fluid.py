@@ -201,8 +201,9 @@ def batch_rates(nsim: int = 64, nstep: int = 1000, repeats: int = 5) -> dict:
 
 def public_costs(steps: int = 5000, repeats: int = 5, states: int = 10) -> dict:
     """µs per step of a public model nobody here wrote, dm_control's quadruped (17 bodies),
-    bare and with ``huauv.fluid`` in geometric immersion, every term on, its CoM at the
-    surface (as ``huauv fluid-check`` runs it: contacts off). Both step from the same
+    bare (MuJoCo's own step: the same model and options, the fluid taken out) and with
+    ``huauv.fluid`` in geometric immersion, every term on, its CoM at the surface (as
+    ``huauv fluid-check`` runs it: contacts off). Both step from the same
     ``states`` states of the wet run, ``steps / states`` steps from each: a bare run of its
     own falls, and its rangefinders then cast over other ground, which costs MuJoCo
     differently. Each round times both in turn; the times are each one's best round, the
@@ -217,7 +218,7 @@ def public_costs(steps: int = 5000, repeats: int = 5, states: int = 10) -> dict:
 
     path = os.path.join(os.path.dirname(dm_control.__file__), "suite", f"{PUBLIC[0]}.xml")
     wet, qadr = in_the_water(path, PUBLIC[1])
-    bare, _ = in_the_water(path, PUBLIC[1], terms="none")
+    bare, _ = in_the_water(path, PUBLIC[1], fluid=False)
     block = max(steps // states, 1)
     data = mujoco.MjData(wet)
     place(wet, data, qadr, "com", 0.0)

@@ -233,7 +233,11 @@ class _Model:
             b.plugin = plugin
         return self._compiled(spec)
 
+    keep_fluid = True  # False: compiled with the fluid taken out (in_the_water's fluid)
+
     def _compiled(self, spec: mujoco.MjSpec) -> mujoco.MjModel:
+        if not self.keep_fluid:
+            hydro.detach(spec)
         try:
             return hydro.compile_spec(spec)
         except ValueError as exc:
@@ -387,9 +391,17 @@ def _densities(m: mujoco.MjModel, bodies: list[int], volumes: list[float],
 
 
 def in_the_water(
-    path: str | Path, body: str, settings: CheckSettings | None = None, terms: str = "all"
+    path: str | Path,
+    body: str,
+    settings: CheckSettings | None = None,
+    terms: str = "all",
+    *,
+    fluid: bool = True,
 ) -> tuple[mujoco.MjModel, int]:
     """The model at ``path`` as the check runs it (``body`` and its subtree in the fluid with
-    ``terms``), and the qpos address of ``body``'s free joint."""
+    ``terms``), and the qpos address of ``body``'s free joint. ``fluid=False``: the same model
+    and options with the fluid taken out (MuJoCo's own step, nothing of the plugin's)."""
     fm = _Model(Path(path), body, settings or CheckSettings())
+    if not fluid:
+        fm.keep_fluid = False
     return fm.compile(terms), fm.qadr
