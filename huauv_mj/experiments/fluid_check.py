@@ -170,9 +170,10 @@ class _Model:
             self.freed = True
         return spec
 
-    def compile(self, terms: str, actuation: bool = True) -> mujoco.MjModel:
+    def compile(self, terms: str, actuation: bool = True, fluid: bool = True) -> mujoco.MjModel:
         """The model in the fluid with these ``terms``; ``actuation=False`` turns its actuators
-        off (a servo's spring holds energy that MuJoCo's energy does not count)."""
+        off (a servo's spring holds energy that MuJoCo's energy does not count); ``fluid=False``
+        takes the fluid out again (the same model and options, MuJoCo's own step)."""
         s = self.settings
         spec = self._spec()
         if not actuation:
@@ -205,7 +206,7 @@ class _Model:
             plugin = hydro.attach(spec, declared_on[0], **config)
             for name in declared_on[1:]:
                 spec.body(name).plugin = plugin
-            return self._compiled(spec)
+            return self._compiled(spec, fluid)
         self.geoms = geom_selection.class_geoms(spec, _subtree(spec.body(self.body)), s.geoms)
         config = {"geoms": self.geoms, "open_meshes": s.open_meshes, "rho_water": s.rho_water}
         wet = [
@@ -231,12 +232,10 @@ class _Model:
             raise ParameterError(f"model {str(self.path)!r}: {exc}") from exc
         for b in wet[1:]:  # the bodies without such a geom stay out of the water
             b.plugin = plugin
-        return self._compiled(spec)
+        return self._compiled(spec, fluid)
 
-    keep_fluid = True  # False: compiled with the fluid taken out (in_the_water's fluid)
-
-    def _compiled(self, spec: mujoco.MjSpec) -> mujoco.MjModel:
-        if not self.keep_fluid:
+    def _compiled(self, spec: mujoco.MjSpec, fluid: bool = True) -> mujoco.MjModel:
+        if not fluid:
             hydro.detach(spec)
         try:
             return hydro.compile_spec(spec)
@@ -402,6 +401,4 @@ def in_the_water(
     ``terms``), and the qpos address of ``body``'s free joint. ``fluid=False``: the same model
     and options with the fluid taken out (MuJoCo's own step, nothing of the plugin's)."""
     fm = _Model(Path(path), body, settings or CheckSettings())
-    if not fluid:
-        fm.keep_fluid = False
-    return fm.compile(terms), fm.qadr
+    return fm.compile(terms, fluid=fluid), fm.qadr
