@@ -404,8 +404,7 @@ def test_a_branched_neutral_body_keeps_its_and_the_fluids_kinetic_energy():
     The added mass is solved along a branched tree (siblings, and a body of three dofs
     between others), and its forces do no work: under RK4 the bodies' and the fluid's
     kinetic energy stays constant within 1e-4 over 2 s (2e-6 here, the bare bodies' 2e-11),
-    while the limbs trade energy with the torso. (Under Euler this motion loses 3.3 % in 2 s,
-    1.9 % at half the timestep, where the bare bodies keep theirs to 1e-4:
+    while the limbs trade energy with the torso. (Under Euler it is not kept as well:
     docs/limitations.md.)"""
     hydro.load_plugin()
     xml = f"""<mujoco><option timestep="0.001" integrator="RK4"><flag contact="disable"/>
