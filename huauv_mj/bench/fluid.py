@@ -199,15 +199,17 @@ def batch_rates(nsim: int = 64, nstep: int = 1000, repeats: int = 5) -> dict:
     return out
 
 
-def public_costs(steps: int = 5000, repeats: int = 5, states: int = 10) -> dict:
+def public_costs(steps: int = 5000, repeats: int = 5, states: int = 1000) -> dict:
     """µs per step of a public model nobody here wrote, dm_control's quadruped (17 bodies),
     bare (MuJoCo's own step: the same model and options, the fluid taken out) and with
     ``huauv.fluid`` in geometric immersion, every term on, its CoM at the surface (as
     ``huauv fluid-check`` runs it: contacts off). Both step from the same
-    ``states`` states of the wet run, ``steps / states`` steps from each: a bare run of its
-    own falls, and its rangefinders then cast over other ground, which costs MuJoCo
-    differently. Each round times both in turn; the times are each one's best round, the
-    ratio the median of the rounds' own (:func:`median_ratio`)."""
+    ``states`` states of the wet run, ``steps / states`` steps from each (five: 25 ms). A
+    bare run without the water falls, and its 20 rangefinders then cast over other ground,
+    which costs MuJoCo differently: from ten states, 500 steps each, the bare step cost
+    two thirds of what it costs at the wet run's own states. Each round times both in turn;
+    the times are each one's best round, the ratio the median of the rounds' own
+    (:func:`median_ratio`)."""
     import os
 
     import dm_control

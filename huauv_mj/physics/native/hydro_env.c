@@ -241,6 +241,14 @@ void hydro_water_motion(const hydro_env* e, const double p[3], double t, double 
 
 void hydro_water_motions(const hydro_env* e, int n, const double (*p)[3], double t,
                          double (*v)[3], double (*a)[3]) {
+  if (!e->nwave) { /* still water: the current and its shear alone, point by point */
+    for (int j = 0; j < n; j++) {
+      double sum[15];
+      motion_start(e, hv_fmin(p[j][2] - e->surface, 0.0), sum, 1);
+      motion_end(sum, 1, v[j], a ? a[j] : NULL);
+    }
+    return;
+  }
   if (e->nwave >= FEW) { /* each point's components several at once */
     for (int j = 0; j < n; j++) hydro_water_motion(e, p[j], t, v[j], a ? a[j] : NULL);
     return;
