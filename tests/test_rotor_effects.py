@@ -289,3 +289,49 @@ def test_rotors_that_do_not_push_along_their_site_z_are_refused_with_effects_on(
 def test_a_rotor_radius_without_effects_is_refused():
     with pytest.raises(ValueError, match="rotor_radius.*set, but rotor_effects is none"):
         _model(effects="none", extra="rotor_radius=0.1")
+
+
+def test_a_disc_deeper_than_every_effect_reaches_skips_the_sea_with_the_same_physics():
+    """In waves a disc whose centre lies below any surface the sea can have there (the surface
+    at the CoM and the sea's slope bound) by more than its widest half-extent and the
+    ventilation's stop depth gets the water gain without the sea at the disc: at random
+    poses, wherever the plugin took that way the local surface (the plugin's own, at the
+    disc) puts the disc that deep, so the full effects give the same gain; elsewhere the
+    reported height is the one above the local surface."""
+    from huauv_mj.core.vehicles import info
+    from huauv_mj.core.water import Sea
+
+    sea = Sea(0.5, 4.0, 3.3, 0.0, 10.0, 64).waves()  # the bench's 64-component sea
+    effects = RotorEffects(effects=ROTOR_EFFECTS)
+    params = VehicleParams(water=Water(immersion="geometric", waves=sea, rotor_effects=effects))
+    model, kind = load_model(params=params), info(params)
+    data, read = mujoco.MjData(model), hydro.Readout(model)
+    config = hydro.instance_config(model, kind.body)
+    water = [float(v) for v in config["rotor_water"].split()]
+    blend, stop = float(config["rotor_blend"]), float(config["ventilation"].split()[1])
+    rng, shortcut, full = np.random.default_rng(3), 0, 0
+    for _ in range(300):
+        mujoco.mj_resetDataKeyframe(model, data, model.key("hover").id)
+        data.qpos[2] = rng.uniform(-2.5, 0.3)
+        tilt = rng.normal(0.0, 0.3, 3)
+        mujoco.mju_axisAngle2Quat(data.qpos[3:7], tilt / np.linalg.norm(tilt), np.linalg.norm(tilt))
+        data.time = rng.uniform(0.0, 100.0)
+        mujoco.mj_forward(model, data)
+        com = data.xipos[model.body(kind.body).id]
+        eta_c = hydro.surface(model, data, kind.body, com[None, :2], data.time)[0][0]
+        for i, name in enumerate(kind.rotors):
+            actuator = model.actuator(name).id
+            site = model.actuator_trnid[actuator, 0]
+            p, radius = data.site_xpos[site], model.site_size[site, 0]
+            eta, grad = hydro.surface(model, data, kind.body, p[None, :2], data.time)
+            h_true = (p[2] - eta[0]) / math.sqrt(1.0 + grad[0] @ grad[0])
+            height, air, vented = read.rotor_surface(data, actuator)
+            if abs(height - h_true) > 1e-12:  # the sea left out at this disc
+                shortcut += 1
+                assert h_true < -max(math.hypot(radius, blend), stop * radius)
+                assert height == pytest.approx(p[2] - eta_c, abs=1e-12)
+                assert air == 0.0 and not vented
+                assert read.rotor(data, actuator)[0] == water[i]
+            else:
+                full += 1
+    assert shortcut > 100 and full > 100

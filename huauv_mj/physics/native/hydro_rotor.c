@@ -43,9 +43,36 @@ double hydro_near_water(double x, const double nw[4]) {
   return 1.0 + nw[0] * (cb - 1.0) - nw[3] * hydro_smoothstep((nw[1] - x) / (nw[1] - nw[2]));
 }
 
+/* whether a disc in waves is deeper than every effect reaches: its centre more than its
+   widest vertical half-extent sqrt(R^2 + w^2) (all of it in water) and the ventilation's
+   stop depth below any surface the sea can have there, the surface found at its body's CoM
+   eta_c and none steeper than the sea's slope bound s = sum a_i k_i: then
+   h <= (z - eta_c + s d_xy) / sqrt(1 + s^2), d_xy the disc's horizontal distance from the
+   CoM. Its effectiveness is then the water gain's, without the sea at the disc; up: its
+   height above the surface at the CoM (the blend's beyond its reach). */
+static int deep(const mjData* d, const hydro_instance* h, const hydro_rotor* ro,
+                const mjtNum* state, double* up) {
+  if (ro->row < 0 || !h->env.nwave) return 0;
+  const mjtNum* p = d->site_xpos + 3 * ro->site;
+  const mjtNum* com = hydro_com(d, h, h->body + ro->row);
+  double eta = state[ro->row * OUT_BODY_WIDTH + OUT_SURFACE] + com[2], s = h->env.slope;
+  double dxy = sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]));
+  double r = ro->radius, w = h->rotor_blend;
+  double reach = hv_fmax(sqrt(r * r + w * w), h->ventilation[1] * r) + 1e-9;
+  *up = p[2] - eta;
+  return (p[2] - eta + s * dxy) / sqrt(1.0 + s * s) < -reach;
+}
+
 /* the effects on: the disc against the local surface's tangent plane at its centre */
 static double surface_effects(const mjData* d, const hydro_instance* h, const hydro_rotor* ro,
-                              mjtNum* row) {
+                              const mjtNum* state, mjtNum* row) {
+  double up;
+  if (deep(d, h, ro, state, &up)) {
+    row[OUT_HEIGHT] = up;
+    row[OUT_AIR] = 0.0;
+    row[OUT_VENTILATED] = 0.0;
+    return ro->gain[0];
+  }
   const mjtNum* p = d->site_xpos + 3 * ro->site;
   const mjtNum* x = d->site_xmat + 9 * ro->site;
   double w = h->rotor_blend, g[2];
@@ -115,7 +142,7 @@ void hydro_rotor_media(const mjData* d, const hydro_instance* h, mjtNum* state) 
       row[OUT_AIR] = 1.0;
       row[OUT_VENTILATED] = 0.0;
     } else if (h->rotor_effects) {
-      eff = surface_effects(d, h, ro, row);
+      eff = surface_effects(d, h, ro, state, row);
     } else {
       eff = blend(d, h, ro, state, row);
     }
