@@ -170,11 +170,11 @@ HYDRO_INLINE void motion_end(const double* sum, int stride, double* v, double* a
   }
 }
 
-/* the water's motion at n <= HYDRO_POINTS points p of a sea of fewer than FEW components
-   (a: NULL, or their accelerations): each component in turn over the points, several points at
-   once (n rounded up to eight, the last lanes repeating the first point and thrown away, so
-   that no loop has a tail). Each point sees the same operations in the same order as it
-   would alone, so the same bits. */
+/* the water's motion at n <= HYDRO_POINTS points p (a: NULL, or their accelerations): each
+   component in turn over the points, several points at once (n rounded up to eight, the last
+   lanes repeating the first point and thrown away, so that no loop has a tail); for a sea of
+   fewer than FEW components, and eight points at a time of a larger one. Each point sees the
+   same operations in the same order as it would alone, so the same bits. */
 HYDRO_WIDE static void motion_points(const hydro_env* restrict e, int n,
                                      const double (*restrict p)[3], double t,
                                      double (*restrict v)[3], double (*restrict a)[3]) {
@@ -249,8 +249,12 @@ void hydro_water_motions(const hydro_env* e, int n, const double (*p)[3], double
     }
     return;
   }
-  if (e->nwave >= FEW) { /* each point's components several at once */
-    for (int j = 0; j < n; j++) hydro_water_motion(e, p[j], t, v[j], a ? a[j] : NULL);
+  if (e->nwave >= FEW) { /* eight points at a time each component over them (their 15 sums
+                            each step several wide, where one point's are one add at a
+                            time), the rest each point's components several at once */
+    int j0 = 0;
+    for (; n - j0 >= 8; j0 += 8) motion_points(e, 8, p + j0, t, v + j0, a ? a + j0 : NULL);
+    for (int j = j0; j < n; j++) hydro_water_motion(e, p[j], t, v[j], a ? a[j] : NULL);
     return;
   }
   for (int j0 = 0; j0 < n; j0 += HYDRO_POINTS) {
