@@ -335,3 +335,50 @@ def test_a_disc_deeper_than_every_effect_reaches_skips_the_sea_with_the_same_phy
             else:
                 full += 1
     assert shortcut > 100 and full > 100
+
+
+def test_the_deep_disc_shortcut_holds_at_its_threshold_and_keeps_the_ventilation_loop():
+    """Two ventilating discs (one at the CoM, one 0.3 m off it) in a wave whose surface falls
+    from the CoM to the far disc at its steepest, so that the shortcut's bound is nearly
+    tight for both: lowered from 0.5 R through the hysteresis band to 3 R in 0.2 mm steps,
+    each disc's effectiveness is the closed form of its own local surface at every height,
+    the ventilation's loss held until the stop depth. A looser bound (no ventilation stop in
+    it, or a smaller slope) would give a disc the water gain inside the band."""
+    a, period, w = 0.2, 2.0, 1e-4
+    xml = f"""<mujoco>
+  <extension><plugin plugin="huauv.fluid"><instance name="f">
+    <config key="terms" value="medium"/><config key="rotors" value="r1 r2"/>
+    <config key="rotor_air" value="0 0"/><config key="rotor_water" value="1 1"/>
+    <config key="rotor_blend" value="{w}"/><config key="rotor_effects" value="all"/>
+    <config key="waves" value="{a} {period} 0 {math.pi / 2}"/>
+  </instance></plugin></extension>
+  <worldbody>
+    <body name="b"><joint type="slide" axis="0 0 1"/><plugin instance="f"/>
+      <geom type="sphere" size="0.05" mass="1e6"/>
+      <site name="d1" size="{R}"/><site name="d2" pos="0.3 0 0" size="{R}"/>
+    </body>
+  </worldbody>
+  <actuator><motor name="r1" site="d1" gear="0 0 1 0 0 0"/>
+    <motor name="r2" site="d2" gear="0 0 1 0 0 0"/></actuator>
+</mujoco>"""
+    hydro.load_plugin()
+    model = mujoco.MjModel.from_xml_string(xml)
+    data, read = mujoco.MjData(model), hydro.Readout(model)
+    data.ctrl[:] = 1.0
+    start, stop, loss = RotorEffects().ventilation
+    vent, shortcut = [1, 1], [0, 0]
+    for z in np.concatenate([[-0.5 * R], np.arange(-0.09, -0.3, -2e-4)]):
+        data.qpos[0] = z
+        mujoco.mj_forward(model, data)
+        for i in range(2):
+            p = data.site_xpos[i]
+            eta, grad = hydro.surface(model, data, "b", p[None, :2], data.time)
+            h = (p[2] - eta[0]) / math.sqrt(1.0 + grad[0] @ grad[0])  # along the normal
+            depth = -h / R
+            vent[i] = 1 if depth < start else (0 if depth > stop else vent[i])
+            height, air, vented = read.rotor_surface(data, i)
+            if depth >= 0.9:  # all of the disc in water: the loss alone
+                assert air == 0.0 and vented == bool(vent[i])
+                assert read.rotor(data, i)[0] == pytest.approx(1.0 - loss * vent[i], abs=1e-12)
+            shortcut[i] += abs(height - h) > 1e-12
+    assert shortcut[0] > 100 and shortcut[1] > 100  # the deep end took the shortcut

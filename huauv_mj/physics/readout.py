@@ -106,8 +106,8 @@ class Readout:
     def rotor_surface(self, data: mujoco.MjData, actuator: int) -> tuple[float, float, bool]:
         """(height of its disc's centre above the local surface [m], the part of its disc in
         air, whether it ventilates) of one rotor in the last step (README: "Rotors at the
-        surface"; in waves, a disc deeper than the effects reach reports its height above the
-        surface at its body's CoM)."""
+        surface"; in waves, a disc beyond the reach of the effects, or of the medium blend
+        where they are off, reports its height above the surface at its body's CoM)."""
         s = data.plugin_state
         return (
             float(s[self.rotor_index(actuator, "height")]),

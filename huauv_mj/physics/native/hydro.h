@@ -54,7 +54,9 @@ enum {
   OUT_ACTUATOR = 0, /* actuator id */
   OUT_EFFECTIVENESS, /* thrust delivered per unit of actuator force */
   OUT_THRUST,       /* the delivered force [N] */
-  OUT_HEIGHT,       /* its disc's centre above the local surface [m] (hydro_rotor.c) */
+  OUT_HEIGHT,       /* its disc's centre above the local surface [m]; in waves beyond the
+                       effects' or the blend's reach, above the surface at the CoM
+                       (hydro_rotor.c) */
   OUT_AIR,          /* the part of its disc in air, in [0, 1] */
   OUT_VENTILATED,   /* 1 while it ventilates (the ventilation effect's state), else 0 */
   OUT_ROTOR_WIDTH
