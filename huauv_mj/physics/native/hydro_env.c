@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "hydro.h"
+#include "hydro_lanes.h"
 #include "hydro_wide.h"
 
 /* sin and cos of wave phases, n at a time (hydro_sincos, hydro_wide.h); a phase beyond
@@ -35,6 +36,7 @@ HYDRO_WIDE static void exp_many(int n, const double* restrict x, double* restric
 
 enum { CHUNK = 32 }; /* phases evaluated together */
 enum { FEW = 4 };    /* fewer components than this: one at a time, each the same bits */
+enum { LANED = 5 };  /* a larger sea: this many points or more, hydro_lanes.h's lanes */
 
 double hydro_smoothstep(double x) {
   return x <= 0.0 ? 0.0 : (x >= 1.0 ? 1.0 : x * x * (3.0 - 2.0 * x));
@@ -172,9 +174,9 @@ HYDRO_INLINE void motion_end(const double* sum, int stride, double* v, double* a
 
 /* the water's motion at n <= HYDRO_POINTS points p (a: NULL, or their accelerations): each
    component in turn over the points, several points at once (n rounded up to eight, the last
-   lanes repeating the first point and thrown away, so that no loop has a tail); for a sea of
-   fewer than FEW components, and eight points at a time of a larger one. Each point sees the
-   same operations in the same order as it would alone, so the same bits. */
+   lanes repeating the first point and thrown away, so that no loop has a tail), for a sea of
+   fewer than FEW components. Each point sees the same operations in the same order as it
+   would alone, so the same bits. */
 HYDRO_WIDE static void motion_points(const hydro_env* restrict e, int n,
                                      const double (*restrict p)[3], double t,
                                      double (*restrict v)[3], double (*restrict a)[3]) {
@@ -205,6 +207,21 @@ HYDRO_WIDE static void motion_points(const hydro_env* restrict e, int n,
     }
   }
   for (int j = 0; j < n; j++) motion_end(&sum[0][j], HYDRO_POINTS, v[j], acc ? a[j] : NULL);
+}
+
+/* the water's motion at n <= 8 points p of a sea of FEW components or more (a: NULL, or
+   their accelerations), each point a lane of hydro_lanes.h's kernel (the last lanes
+   repeating the first point and thrown away): the same bits as each point alone */
+HYDRO_WIDE static void motion_lanes(const hydro_env* restrict e, int n,
+                                    const double (*restrict p)[3], double t,
+                                    double (*restrict v)[3], double (*restrict a)[3]) {
+  double x[HYDRO_LANES], y[HYDRO_LANES], z[HYDRO_LANES], sum[15 * HYDRO_LANES];
+  for (int j = 0; j < HYDRO_LANES; j++) {
+    const double* q = p[j < n ? j : 0];
+    x[j] = q[0], y[j] = q[1], z[j] = hv_fmin(q[2] - e->surface, 0.0);
+  }
+  hl_motion(e, x, y, z, t, a != NULL, sum);
+  for (int j = 0; j < n; j++) motion_end(sum + j, HYDRO_LANES, v[j], a ? a[j] : NULL);
 }
 
 /* the water's velocity v and its acceleration a = Dv/Dt at p (a may be NULL): the local
@@ -249,11 +266,14 @@ void hydro_water_motions(const hydro_env* e, int n, const double (*p)[3], double
     }
     return;
   }
-  if (e->nwave >= FEW) { /* eight points at a time each component over them (their 15 sums
-                            each step several wide, where one point's are one add at a
-                            time), the rest each point's components several at once */
+  if (e->nwave >= FEW) { /* up to eight points at a time, each a lane (their 15 sums each
+                            step eight wide, where one point's are one add at a time), the
+                            last few each over its components several at once */
     int j0 = 0;
-    for (; n - j0 >= 8; j0 += 8) motion_points(e, 8, p + j0, t, v + j0, a ? a + j0 : NULL);
+    for (; n - j0 >= LANED; j0 += HYDRO_LANES) {
+      int m = n - j0 < HYDRO_LANES ? n - j0 : HYDRO_LANES;
+      motion_lanes(e, m, p + j0, t, v + j0, a ? a + j0 : NULL);
+    }
     for (int j = j0; j < n; j++) hydro_water_motion(e, p[j], t, v[j], a ? a[j] : NULL);
     return;
   }
