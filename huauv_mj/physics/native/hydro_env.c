@@ -219,6 +219,7 @@ HYDRO_WIDE static void motion_lanes(const hydro_env* restrict e, int n,
   for (int j = 0; j < HYDRO_LANES; j++) {
     const double* q = p[j < n ? j : 0];
     x[j] = q[0], y[j] = q[1], z[j] = hv_fmin(q[2] - e->surface, 0.0);
+    motion_start(e, z[j], sum + j, HYDRO_LANES);
   }
   hl_motion(e, x, y, z, t, a != NULL, sum);
   for (int j = 0; j < n; j++) motion_end(sum + j, HYDRO_LANES, v[j], a ? a[j] : NULL);

@@ -50,13 +50,21 @@ double hydro_near_water(double x, const double nw[4]) {
    h <= (z - eta_c + s d_xy) / sqrt(1 + s^2), d_xy the disc's horizontal distance from the
    CoM. Its effectiveness is then the water gain's, without the sea at the disc; up: its
    height above the surface at the CoM (the blend's beyond its reach). */
+/* the surface at the CoM of the disc's body (its output row, this step's), and the disc's
+   horizontal distance from that CoM into *dxy; the rotor must have a row */
+static double com_surface(const mjData* d, const hydro_instance* h, const hydro_rotor* ro,
+                          const mjtNum* state, double* dxy) {
+  const mjtNum* p = d->site_xpos + 3 * ro->site;
+  const mjtNum* com = hydro_com(d, h, h->body + ro->row);
+  *dxy = sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]));
+  return state[ro->row * OUT_BODY_WIDTH + OUT_SURFACE] + com[2];
+}
+
 static int deep(const mjData* d, const hydro_instance* h, const hydro_rotor* ro,
                 const mjtNum* state, double* up) {
   if (ro->row < 0 || !h->env.nwave) return 0;
   const mjtNum* p = d->site_xpos + 3 * ro->site;
-  const mjtNum* com = hydro_com(d, h, h->body + ro->row);
-  double eta = state[ro->row * OUT_BODY_WIDTH + OUT_SURFACE] + com[2], s = h->env.slope;
-  double dxy = sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]));
+  double dxy, eta = com_surface(d, h, ro, state, &dxy), s = h->env.slope;
   double r = ro->radius, w = h->rotor_blend;
   double reach = hv_fmax(sqrt(r * r + w * w), h->ventilation[1] * r) + 1e-9;
   *up = p[2] - eta;
@@ -111,9 +119,7 @@ static double blend(const mjData* d, const hydro_instance* h, const hydro_rotor*
   const mjtNum* p = d->site_xpos + 3 * ro->site;
   double up = p[2] - h->env.surface, margin = h->env.reach + w, air;
   if (ro->row >= 0 && h->env.nwave) { /* the surface found at the body's CoM, and no */
-    const mjtNum* com = hydro_com(d, h, h->body + ro->row); /* slope steeper than this */
-    double eta = state[ro->row * OUT_BODY_WIDTH + OUT_SURFACE] + com[2];
-    double dxy = sqrt((p[0] - com[0]) * (p[0] - com[0]) + (p[1] - com[1]) * (p[1] - com[1]));
+    double dxy, eta = com_surface(d, h, ro, state, &dxy); /* slope steeper than this */
     up = p[2] - eta;
     margin = w + h->env.slope * dxy + 1e-9;
   }

@@ -33,28 +33,59 @@
 /* phases beyond this are libm's own (hydro_sincos's reduction is exact below it) */
 #define HYDRO_PHASE_FAR 1.6e6
 
+/* fdlibm's arithmetic, written once for hydro_sincos and hydro_exp here and for their lanes in
+   hydro_lanes.h (the macros take doubles or vectors of them alike): the rounding shift 1.5 2^52
+   (x + shift - shift rounds x to a whole number, held in the sum's low bits); pi/2 in three
+   parts (its first 33 bits, the next 33, the rest) and the sine and cosine kernels on
+   [-pi/4, pi/4]; ln 2 in two parts and e^x's rational kernel. */
+#define HW_SHIFT 0x1.8p52
+#define HW_INVPIO2 6.36619772367581382433e-01
+#define HW_PIO2_1 1.57079632673412561417e+00
+#define HW_PIO2_2 6.07710050630396597660e-11
+#define HW_PIO2_2T 2.02226624879595063154e-21
+#define HW_S1 -1.66666666666666324348e-01
+#define HW_S2 8.33333333332248946124e-03
+#define HW_S3 -1.98412698298579493134e-04
+#define HW_S4 2.75573137070700676789e-06
+#define HW_S5 -2.50507602534068634195e-08
+#define HW_S6 1.58969099521155010221e-10
+#define HW_C1 4.16666666666666019037e-02
+#define HW_C2 -1.38888888888741095749e-03
+#define HW_C3 2.48015872894767294178e-05
+#define HW_C4 -2.75573143513906633035e-07
+#define HW_C5 2.08757232129817482790e-09
+#define HW_C6 -1.13596475577881948265e-11
+#define HW_INVLN2 1.44269504088896338700e+00
+#define HW_LN2HI 6.93147180369123816490e-01
+#define HW_LN2LO 1.90821492927058770002e-10
+#define HW_P1 1.66666666666666019037e-01
+#define HW_P2 -2.77777777770155933842e-03
+#define HW_P3 6.61375632143793436117e-05
+#define HW_P4 -1.65339022054652515390e-06
+#define HW_P5 4.13813679705723846039e-08
+/* x - n pi/2 from n = fn; the kernels at r (z = r^2); e^x's from r = hi - lo, t = r^2 */
+#define HW_REDUCE(v, fn) ((((v) - (fn) * HW_PIO2_1) - (fn) * HW_PIO2_2) - (fn) * HW_PIO2_2T)
+#define HW_SINPOLY(z) \
+  (HW_S1 + (z) * (HW_S2 + (z) * (HW_S3 + (z) * (HW_S4 + (z) * (HW_S5 + (z) * HW_S6)))))
+#define HW_COSPOLY(z) \
+  (HW_C1 + (z) * (HW_C2 + (z) * (HW_C3 + (z) * (HW_C4 + (z) * (HW_C5 + (z) * HW_C6)))))
+#define HW_SIN(r, z) ((r) + (r) * (z) * HW_SINPOLY(z))
+#define HW_COS(z) (1.0 - (0.5 * (z) - (z) * (z) * HW_COSPOLY(z)))
+#define HW_EXPPOLY(r, t) \
+  ((r) - (t) * (HW_P1 + (t) * (HW_P2 + (t) * (HW_P3 + (t) * (HW_P4 + (t) * HW_P5)))))
+#define HW_EXPKERNEL(hi, lo, r, c) (1.0 - (((lo) - ((r) * (c)) / (2.0 - (c))) - (hi)))
+
 /* sin and cos of a wave phase x, |x| < HYDRO_PHASE_FAR: a reduction by pi/2 in three parts
    (fdlibm's 33-bit pi/2 split, exact products for |n| < 2^20) and fdlibm's kernels on
    [-pi/4, pi/4], the quadrant taken from the rounded quotient's low bits rather than a
    branch; within 2.3e-16 of libm's (tests/test_sea.py, against libm on 120 000 phases).
    Beyond, x counts as 0: the caller takes libm's there. */
 HYDRO_INLINE void hydro_sincos(double x, double* s, double* c) {
-  static const double invpio2 = 6.36619772367581382433e-01, shift = 0x1.8p52;
-  static const double pio2_1 = 1.57079632673412561417e+00; /* pi/2's first 33 bits */
-  static const double pio2_2 = 6.07710050630396597660e-11; /* the next 33 */
-  static const double pio2_2t = 2.02226624879595063154e-21; /* the rest */
-  static const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
-                      S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
-                      S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
-  static const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
-                      C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
-                      C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
   double v = fabs(x) < HYDRO_PHASE_FAR ? x : 0.0;
-  double tn = v * invpio2 + shift, fn = tn - shift; /* fn: the nearest whole number */
-  double r = ((v - fn * pio2_1) - fn * pio2_2) - fn * pio2_2t;
+  double tn = v * HW_INVPIO2 + HW_SHIFT, fn = tn - HW_SHIFT; /* fn: the nearest whole number */
+  double r = HW_REDUCE(v, fn);
   double z = r * r;
-  double sr = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
-  double cr = 1.0 - (0.5 * z - z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+  double sr = HW_SIN(r, z), cr = HW_COS(z);
   uint64_t q; /* tn's low bits hold fn: fn mod 4, the quadrant */
   memcpy(&q, &tn, sizeof(q));
   q &= 3u;
@@ -69,17 +100,13 @@ HYDRO_INLINE void hydro_sincos(double x, double* s, double* c) {
    libm's (tests/test_sea.py). x is held to [-700, 700]: e^-700 is below 1e-304, nothing
    beside the orbital speeds it scales. */
 HYDRO_INLINE double hydro_exp(double x) {
-  static const double invln2 = 1.44269504088896338700e+00, shift = 0x1.8p52;
-  static const double ln2hi = 6.93147180369123816490e-01, ln2lo = 1.90821492927058770002e-10;
-  static const double P1 = 1.66666666666666019037e-01, P2 = -2.77777777770155933842e-03,
-                      P3 = 6.61375632143793436117e-05, P4 = -1.65339022054652515390e-06,
-                      P5 = 4.13813679705723846039e-08;
+  static const double shift = HW_SHIFT;
   double v = x < -700.0 ? -700.0 : (x > 700.0 ? 700.0 : x);
-  double tk = v * invln2 + shift, k = tk - shift; /* k: the nearest whole number */
-  double hi = v - k * ln2hi, lo = k * ln2lo, r = hi - lo;
+  double tk = v * HW_INVLN2 + HW_SHIFT, k = tk - HW_SHIFT; /* k: the nearest whole number */
+  double hi = v - k * HW_LN2HI, lo = k * HW_LN2LO, r = hi - lo;
   double t = r * r;
-  double c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
-  double e = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
+  double c = HW_EXPPOLY(r, t);
+  double e = HW_EXPKERNEL(hi, lo, r, c);
   uint64_t bits, base; /* tk's low bits hold k: 2^k from them (unsigned: defined for any) */
   memcpy(&bits, &tk, sizeof(bits));
   memcpy(&base, &shift, sizeof(base));
